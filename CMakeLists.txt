@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(geomocap VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Markerless motion capture from silhouettes to animated skeletons")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GEOMOCAP_BUILD_TESTS "Build the test suite" ON)
+option(GEOMOCAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GEOMOCAP_BUILD_EXAMPLES "Build the example programs" ON)
+option(GEOMOCAP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Public dependencies: Debian packages only (scripts/setup.sh installs them).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(assimp REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(cmake/GeomocapTargets.cmake)
+
+add_subdirectory(src)
+add_subdirectory(exporters)
+
+if(GEOMOCAP_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GEOMOCAP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(GEOMOCAP_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

@@ -1,0 +1,2 @@
+add_executable(make_sample_masks make_sample_masks.cc)
+target_link_libraries(make_sample_masks PRIVATE geomocap::synth opencv_imgcodecs geomocap_warnings geomocap_sanitize)

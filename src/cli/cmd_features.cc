@@ -1,0 +1,150 @@
+// geomocap features: crucial-point candidates of a mask sequence, as CSV, with debug images.
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "commands.h"
+#include "geomocap/core/atomic_file.h"
+#include "geomocap/core/progress.h"
+#include "geomocap/features/debug_draw.h"
+#include "geomocap/features/extractor.h"
+#include "geomocap/io/candidates_csv.h"
+#include "geomocap/media/image_sequence.h"
+
+namespace geomocap::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using features::ExtractionMode;
+using features::GeodesicMethod;
+using features::GridMetric;
+using features::StructuringElement;
+
+struct FeaturesArgs {
+  std::string masks;
+  std::string out;
+  std::string debug_dir;
+  float h = 0.f;
+  float h_fraction = features::ExtractionOptions{}.h_fraction;
+  ExtractionMode mode = ExtractionMode::kCandidates;
+  GeodesicMethod method = GeodesicMethod::kSlices;
+  GridMetric metric = GridMetric::k4;
+  StructuringElement element = StructuringElement::kSquare;
+  int element_size = 3;
+  bool quiet = false;
+};
+
+int Fail(const Status& status) {
+  std::fprintf(stderr, "geomocap features: error: %s\n", status.message().c_str());
+  return kExitFailure;
+}
+
+int RunFeatures(const FeaturesArgs& args) {
+  features::ExtractionOptions options;
+  options.mode = args.mode;
+  options.h_pixels = args.h;
+  options.h_fraction = args.h_fraction;
+  options.geodesic.method = args.method;
+  options.geodesic.metric = args.metric;
+  options.geodesic.element = args.element;
+  options.geodesic.element_size = args.element_size;
+  options.keep_distance_map = !args.debug_dir.empty();
+  features::Extractor extractor(options);
+  if (Status s = extractor.Validate(); !s.ok()) return Fail(s);
+
+  auto files = media::ListImageFiles(args.masks);
+  if (!files.ok()) return Fail(files.status());
+  media::MaskSequence sequence(std::move(files).value());
+
+  if (!args.debug_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(args.debug_dir, ec);
+    if (ec) return Fail(IoError("cannot create debug directory '" + args.debug_dir + "': " + ec.message()));
+  }
+  AtomicFile csv;
+  if (Status s = csv.Open(args.out); !s.ok()) return Fail(s);
+  std::string text = std::string(io::kCandidatesCsvHeader) + "\n";
+  csv.Write(text);
+
+  Progress progress("features", static_cast<long>(sequence.size()), args.quiet);
+  cv::Mat mask;
+  features::Candidates candidates;
+  long total_candidates = 0;
+  long frames_without_silhouette = 0;
+  long frames_with_dropped = 0;
+  for (size_t i = 0; i < sequence.size(); ++i) {
+    if (Status s = sequence.Read(i, &mask); !s.ok()) return Fail(s);
+    if (Status s = extractor.Run(mask, &candidates); !s.ok()) {
+      return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
+    }
+    if (candidates.empty()) ++frames_without_silhouette;
+    if (candidates.silhouette.dropped_components > 0) ++frames_with_dropped;
+    const FrameCandidates frame = candidates.ToFrameCandidates(static_cast<int>(i));
+    total_candidates += static_cast<long>(frame.candidates.size());
+    text.clear();
+    io::AppendCandidateRows(frame, &text);
+    csv.Write(text);
+    if (!args.debug_dir.empty()) {
+      char name[64];
+      std::snprintf(name, sizeof name, "features_%05zu.png", i);
+      const cv::Mat panel = features::DrawDebugPanel(candidates);
+      if (Status s = media::WriteImageAtomically(fs::path(args.debug_dir) / name, panel); !s.ok()) return Fail(s);
+    }
+    progress.Update(static_cast<long>(i + 1));
+  }
+  if (Status s = csv.Commit(); !s.ok()) return Fail(s);
+  progress.Finish(static_cast<long>(sequence.size()));
+  if (!args.quiet) {
+    std::fprintf(stderr, "features: %ld candidates in %zu frames -> %s\n", total_candidates, sequence.size(),
+                 args.out.c_str());
+    if (frames_without_silhouette > 0) {
+      std::fprintf(stderr, "features: warning: %ld frames have no silhouette (empty mask)\n", frames_without_silhouette);
+    }
+    if (frames_with_dropped > 0) {
+      std::fprintf(stderr, "features: %ld frames had extra blobs; only the largest was kept\n", frames_with_dropped);
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddFeaturesCommand(CLI::App& app, Runner* runner) {
+  auto args = std::make_shared<FeaturesArgs>();
+  CLI::App* cmd = app.add_subcommand("features", "Crucial-point candidates of a mask sequence (thesis 2.3)");
+  cmd->add_option("--masks", args->masks, "Directory of masks, a glob such as 'dir/*.png', or one file")->required();
+  cmd->add_option("--out", args->out, "Output CSV: frame,index,x,y,intensity,contour_index")->required();
+  cmd->add_option("--h", args->h, "H of the H-maxima filter in pixels (default: --h-fraction of the silhouette height)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--h-fraction", args->h_fraction, "H as a fraction of the silhouette height when --h is not given")
+      ->check(CLI::Range(0.0001, 0.9999))
+      ->capture_default_str();
+  const std::map<std::string, ExtractionMode> modes{{"candidates", ExtractionMode::kCandidates},
+                                                    {"intra", ExtractionMode::kIntra}};
+  cmd->add_option("--mode", args->mode, "candidates: all maxima at fixed H; intra: raise H until at most 5 remain")
+      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
+  const std::map<std::string, GeodesicMethod> methods{{"slices", GeodesicMethod::kSlices},
+                                                      {"exact", GeodesicMethod::kExact},
+                                                      {"morph", GeodesicMethod::kMorphological}};
+  cmd->add_option("--geodesic", args->method, "Geodesic algorithm: slices (O(N), default), exact, morph")
+      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case));
+  const std::map<std::string, GridMetric> metrics{{"4", GridMetric::k4}, {"8", GridMetric::k8},
+                                                  {"chamfer", GridMetric::kChamfer34}};
+  cmd->add_option("--metric", args->metric, "Step costs of --geodesic exact: 4, 8 or chamfer (3-4)")
+      ->transform(CLI::CheckedTransformer(metrics, CLI::ignore_case));
+  const std::map<std::string, StructuringElement> elements{{"square", StructuringElement::kSquare},
+                                                           {"octagon", StructuringElement::kOctagon},
+                                                           {"cross", StructuringElement::kCross}};
+  cmd->add_option("--se", args->element, "Structuring element of --geodesic morph: square, octagon, cross")
+      ->transform(CLI::CheckedTransformer(elements, CLI::ignore_case));
+  cmd->add_option("--se-size", args->element_size, "Structuring element size (odd, >= 3)")->capture_default_str();
+  cmd->add_option("--debug-dir", args->debug_dir, "Write a debug image per frame (geodesic map, f(p) and g(p))");
+  cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
+  cmd->callback([args, runner] { *runner = [args] { return RunFeatures(*args); }; });
+}
+
+}  // namespace geomocap::cli

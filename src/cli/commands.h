@@ -1,0 +1,22 @@
+// The geomocap command line: each subcommand registers its options and, when chosen, the
+// function that runs it. Commands only parse and wire stages together.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace geomocap::cli {
+
+// Set by the chosen subcommand's callback; returns the process exit code.
+using Runner = std::function<int()>;
+
+void AddFeaturesCommand(CLI::App& app, Runner* runner);
+
+// Exit codes shared by every command.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;    // bad input data, I/O errors
+inline constexpr int kExitUsage = 2;      // bad command line (CLI11's own code is 105+)
+inline constexpr int kExitInterrupted = 130;
+
+}  // namespace geomocap::cli

@@ -1,0 +1,22 @@
+#include <cstdio>
+
+#include "commands.h"
+
+#ifndef GEOMOCAP_VERSION
+#define GEOMOCAP_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"geomocap: markerless motion capture from silhouettes to animated skeletons"};
+  app.set_version_flag("--version", std::string("geomocap ") + GEOMOCAP_VERSION);
+  app.require_subcommand(1);
+  geomocap::cli::Runner runner;
+  geomocap::cli::AddFeaturesCommand(app, &runner);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : geomocap::cli::kExitUsage;
+  }
+  return runner ? runner() : geomocap::cli::kExitUsage;
+}

@@ -1,0 +1,3 @@
+geomocap_module(core
+  SOURCES status.cc atomic_file.cc progress.cc
+  PUBLIC_DEPS Eigen3::Eigen)

@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# Tests that read ../shared/data skip with a message when it is absent (a fresh clone).
+set(GEOMOCAP_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Third-party evaluation data (optional)")
+
+add_subdirectory(support)
+
+# geomocap_test(<name> SOURCES ... LIBS ...): one GoogleTest executable, its tests registered
+# one by one with ctest.
+function(geomocap_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} geomocap_test_support GTest::gtest_main
+    geomocap_warnings geomocap_sanitize)
+  target_compile_definitions(${name} PRIVATE
+    GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GEOMOCAP_SHARED_DIR="${GEOMOCAP_SHARED_DIR}"
+    GEOMOCAP_CLI="$<TARGET_FILE:geomocap>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(media)
+add_subdirectory(features)
+add_subdirectory(synth)
+add_subdirectory(cli)

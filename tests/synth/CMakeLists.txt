@@ -1,0 +1,1 @@
+geomocap_test(synth_test SOURCES stick_figure_test.cc LIBS geomocap::synth opencv_imgproc opencv_imgcodecs)
