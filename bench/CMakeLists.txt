@@ -1,1 +1,14 @@
+# Google Benchmark programs. Each prints its own baseline (measured in the same run) and the
+# ratio of every measured stage to it.
+add_executable(features_bench features_bench.cc bench_report.cc)
+target_link_libraries(features_bench PRIVATE geomocap::features geomocap::synth geomocap::media
+  opencv_imgproc opencv_imgcodecs benchmark::benchmark geomocap_warnings)
+target_compile_definitions(features_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The benchmark must keep working: a smoke run of a few iterations in the test suite (it
+# asserts nothing about speed; the targets are read from a full run).
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.features_smoke
+           COMMAND features_bench --benchmark_filter=320x240 --benchmark_min_time=0.001
+                   --benchmark_repetitions=1)
+endif()

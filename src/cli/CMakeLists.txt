@@ -1,4 +1,4 @@
-add_executable(geomocap main.cc cmd_features.cc)
+add_executable(geomocap main.cc cmd_features.cc interrupt.cc)
 target_compile_definitions(geomocap PRIVATE GEOMOCAP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geomocap PRIVATE
   geomocap::features geomocap::io geomocap::media CLI11::CLI11 opencv_imgproc

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "interrupt.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/features/debug_draw.h"
@@ -77,6 +78,10 @@ int RunFeatures(const FeaturesArgs& args) {
   long frames_without_silhouette = 0;
   long frames_with_dropped = 0;
   for (size_t i = 0; i < sequence.size(); ++i) {
+    if (Interrupted()) {
+      std::fprintf(stderr, "\ngeomocap features: interrupted after %zu frames; no output written\n", i);
+      return kExitInterrupted;  // `csv` is abandoned: its temporary file goes away
+    }
     if (Status s = sequence.Read(i, &mask); !s.ok()) return Fail(s);
     if (Status s = extractor.Run(mask, &candidates); !s.ok()) {
       return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));

@@ -1,6 +1,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "interrupt.h"
 
 #ifndef GEOMOCAP_VERSION
 #define GEOMOCAP_VERSION "unknown"
@@ -18,5 +19,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : geomocap::cli::kExitUsage;
   }
-  return runner ? runner() : geomocap::cli::kExitUsage;
+  if (!runner) return geomocap::cli::kExitUsage;
+  geomocap::cli::InstallInterruptHandlers();
+  return runner();
 }

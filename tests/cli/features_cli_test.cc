@@ -1,7 +1,14 @@
 // `geomocap features` end to end, and its bad-input paths: clear message, non-zero exit,
 // no partial output.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -105,6 +112,44 @@ TEST(FeaturesCli, BadOptionsAreUsageErrors) {
   const auto unwritable = test::RunCli("features --masks " + SampleMasks().string() + " --out /nonexistent-dir/c.csv");
   EXPECT_EQ(unwritable.exit_code, 1);
   EXPECT_NE(unwritable.output.find("/nonexistent-dir/c.csv"), std::string::npos) << unwritable.output;
+}
+
+// Ctrl-C in the middle of a long run: exit code 130 and no file in the output folder.
+TEST(FeaturesCli, InterruptLeavesNoPartialOutput) {
+  const fs::path dir = test::MakeTempDir("cli-int");
+  const fs::path masks = dir / "masks";
+  fs::create_directories(masks);
+  // Large frames with the slow morphological method: seconds of work to interrupt.
+  cv::Mat big = cv::Mat::zeros(720, 1280, CV_8UC1);
+  big(cv::Rect(100, 100, 1000, 520)).setTo(255);
+  for (int i = 0; i < 200; ++i) cv::imwrite((masks / ("m" + std::to_string(i) + ".png")).string(), big);
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  const std::string csv = (out / "c.csv").string();
+  const std::string masks_arg = masks.string();
+  std::vector<std::string> args = {GEOMOCAP_CLI, "features", "--quiet", "--geodesic", "morph",
+                                   "--masks", masks_arg, "--out", csv, "--debug-dir", (out / "dbg").string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(::posix_spawn(&pid, GEOMOCAP_CLI, nullptr, nullptr, argv.data(), environ), 0);
+  // Wait until the run is under way (its first debug image exists), then interrupt it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out / "dbg" / "features_00000.png") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  // Debug images already finished stay (each is complete); the CSV and any temporary file do not.
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename(), "dbg") << e.path();
+  for (const auto& e : fs::directory_iterator(out / "dbg")) {
+    EXPECT_EQ(e.path().filename().string().rfind(".", 0), std::string::npos) << "temporary file left: " << e.path();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
