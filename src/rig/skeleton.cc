@@ -1,0 +1,82 @@
+#include "geomocap/rig/skeleton.h"
+
+#include <unordered_map>
+
+namespace geomocap::rig {
+namespace {
+
+std::string JointLabel(const Skeleton& skeleton, int index) {
+  return "joint " + std::to_string(index) + " '" + skeleton.joints[static_cast<size_t>(index)].name + "'";
+}
+
+bool IsFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+}  // namespace
+
+const char* RotationOrderName(RotationOrder order) {
+  switch (order) {
+    case RotationOrder::kXYZ: return "XYZ";
+    case RotationOrder::kXZY: return "XZY";
+    case RotationOrder::kYXZ: return "YXZ";
+    case RotationOrder::kYZX: return "YZX";
+    case RotationOrder::kZXY: return "ZXY";
+    case RotationOrder::kZYX: return "ZYX";
+  }
+  return "unknown";
+}
+
+Eigen::Quaterniond EulerToQuaternion(const Eigen::Vector3d& angles_rad, RotationOrder order) {
+  const Eigen::Quaterniond x(Eigen::AngleAxisd(angles_rad.x(), Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond y(Eigen::AngleAxisd(angles_rad.y(), Eigen::Vector3d::UnitY()));
+  const Eigen::Quaterniond z(Eigen::AngleAxisd(angles_rad.z(), Eigen::Vector3d::UnitZ()));
+  switch (order) {
+    case RotationOrder::kXYZ: return x * y * z;
+    case RotationOrder::kXZY: return x * z * y;
+    case RotationOrder::kYXZ: return y * x * z;
+    case RotationOrder::kYZX: return y * z * x;
+    case RotationOrder::kZXY: return z * x * y;
+    case RotationOrder::kZYX: return z * y * x;
+  }
+  return Eigen::Quaterniond::Identity();
+}
+
+int Skeleton::FindJoint(std::string_view name) const {
+  for (size_t i = 0; i < joints.size(); ++i) {
+    if (joints[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+Status Skeleton::Validate() const {
+  if (joints.empty()) return InvalidArgumentError("skeleton has no joints");
+  std::unordered_map<std::string_view, int> seen;
+  seen.reserve(joints.size());
+  for (int i = 0; i < num_joints(); ++i) {
+    const Joint& joint = joints[static_cast<size_t>(i)];
+    if (joint.name.empty()) return InvalidArgumentError("joint " + std::to_string(i) + " has an empty name");
+    const auto [it, inserted] = seen.emplace(joint.name, i);
+    if (!inserted) {
+      return InvalidArgumentError(JointLabel(*this, i) + ": duplicate name, already used by joint " +
+                                  std::to_string(it->second));
+    }
+    if (i == 0 && joint.parent != -1) {
+      return InvalidArgumentError(JointLabel(*this, i) +
+                                  ": the root must come first and have parent -1, found parent " +
+                                  std::to_string(joint.parent));
+    }
+    if (i > 0 && joint.parent == -1) {
+      return InvalidArgumentError(JointLabel(*this, i) + ": a second root (parent -1); only joint 0 may be a root");
+    }
+    if (i > 0 && (joint.parent < 0 || joint.parent >= i)) {
+      return InvalidArgumentError(JointLabel(*this, i) + ": parent " + std::to_string(joint.parent) +
+                                  " is not an earlier joint (joints must be in topological order)");
+    }
+    if (!IsFinite(joint.rest_offset)) return InvalidArgumentError(JointLabel(*this, i) + ": rest offset is not finite");
+    if (joint.end_site && !IsFinite(*joint.end_site)) {
+      return InvalidArgumentError(JointLabel(*this, i) + ": End Site offset is not finite");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace geomocap::rig
