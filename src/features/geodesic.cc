@@ -18,14 +18,13 @@ size_t Idx(int i) { return static_cast<size_t>(i); }
 // Dial's algorithm: a circular array of buckets indexed by distance modulo (max step + 1).
 // Every step cost is a small positive integer, so each pixel is settled once and the total work
 // is O(N + max distance).
-void DialOnGrid(int width, int height, int seed_index, int straight, int diagonal,
+void DialOnGrid(int width, int seed_index, int straight, int diagonal,
                 std::vector<int32_t>& cost, std::vector<std::vector<int32_t>>& buckets) {
   const int n_buckets = std::max(straight, diagonal) + 1;
   if (static_cast<int>(buckets.size()) < n_buckets) buckets.resize(Idx(n_buckets));
   for (auto& b : buckets) b.clear();
   const int offsets[8] = {1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1};
   const int32_t weights[8] = {straight, straight, straight, straight, diagonal, diagonal, diagonal, diagonal};
-  (void)height;
   cost[Idx(seed_index)] = 0;
   buckets[0].push_back(seed_index);
   long pending = 1;
@@ -95,7 +94,7 @@ void ExactMap(const RunSilhouette& s, cv::Point seed, GridMetric metric, Geodesi
     scale = 1.f / 3.f;
   }
   const int seed_index = (seed.y - box.y + 1) * w + (seed.x - box.x + 1);
-  DialOnGrid(w, h, seed_index, straight, diagonal, ctx->cost, ctx->buckets);
+  DialOnGrid(w, seed_index, straight, diagonal, ctx->cost, ctx->buckets);
 
   FillUnreachable(s.image_size, distance);
   for (const Run& r : s.runs) {
@@ -223,7 +222,7 @@ SliceDistances ComputeSliceDistances(const RunSilhouette& s, cv::Point seed, Geo
   auto& buckets = ctx->buckets;
   if (static_cast<int>(buckets.size()) < n_buckets) buckets.resize(Idx(n_buckets));
   for (int b = 0; b < n_buckets; ++b) buckets[Idx(b)].clear();
-  std::vector<int32_t>& settled = ctx->queue;  // reused as a settled flag per run
+  std::vector<uint8_t>& settled = ctx->run_settled;
   settled.assign(n, 0);
 
   ctx->run_key_x[Idx(seed_run)] = seed.x;
@@ -277,7 +276,7 @@ void ComputeGeodesicMap(const RunSilhouette& s, cv::Point seed, const GeodesicOp
       MorphologicalMap(s, seed, options, context, distance);
       return;
     case GeodesicMethod::kSlices: {
-      const SliceDistances slices = ComputeSliceDistances(s, seed, context);
+      ComputeSliceDistances(s, seed, context);
       FillUnreachable(s.image_size, distance);
       for (size_t i = 0; i < s.runs.size(); ++i) {
         const Run& r = s.runs[i];
@@ -286,7 +285,6 @@ void ComputeGeodesicMap(const RunSilhouette& s, cv::Point seed, const GeodesicOp
         const int32_t kd = context->run_key_distance[i];
         for (int x = r.x0; x <= r.x1; ++x) out[x] = static_cast<float>(kd + std::abs(x - key));
       }
-      (void)slices;
       return;
     }
   }

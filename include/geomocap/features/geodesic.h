@@ -73,7 +73,7 @@ struct GeodesicContext {
   // kSlices
   std::vector<int32_t> run_key_x;            // key pixel column of each run, -1 = not reached
   std::vector<int32_t> run_key_distance;     // block distance of the key pixel from the seed
-  std::vector<int32_t> queue;
+  std::vector<uint8_t> run_settled;
   int morphological_iterations = 0;          // dilations run by the last kMorphological call
 };
 
