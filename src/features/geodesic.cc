@@ -152,6 +152,48 @@ void MorphologicalMap(const RunSilhouette& s, cv::Point seed, const GeodesicOpti
   ctx->morphological_iterations = n - 1;
 }
 
+// Calls link(i, j) for every pair of 8-connected runs i in row y, j in row y + 1. One merge-like
+// sweep per pair of rows: runs of a row are sorted and disjoint, so advancing the run that ends
+// first never skips a pair. O(R) for the whole silhouette.
+template <typename Link>
+void ForEachAdjacentRunPair(const RunSilhouette& s, Link&& link) {
+  for (int y = s.top; y < s.bottom; ++y) {
+    int a = 0, a_end = 0, b = 0, b_end = 0;
+    s.RowRange(y, &a, &a_end);
+    s.RowRange(y + 1, &b, &b_end);
+    while (a < a_end && b < b_end) {
+      const Run& ra = s.runs[Idx(a)];
+      const Run& rb = s.runs[Idx(b)];
+      if (ra.x0 - 1 <= rb.x1 && rb.x0 <= ra.x1 + 1) link(a, b);
+      // Ties advance the upper run: its 1-pixel-widened reach may still touch the next lower run.
+      if (ra.x1 + 1 <= rb.x1) {
+        ++a;
+      } else {
+        ++b;
+      }
+    }
+  }
+}
+
+// Compressed adjacency lists of the run graph (both directions).
+void BuildRunAdjacency(const RunSilhouette& s, std::vector<int32_t>* begin, std::vector<int32_t>* edges) {
+  const size_t n = s.runs.size();
+  begin->assign(n + 1, 0);
+  ForEachAdjacentRunPair(s, [&](int a, int b) {
+    ++(*begin)[Idx(a) + 1];
+    ++(*begin)[Idx(b) + 1];
+  });
+  for (size_t i = 0; i < n; ++i) (*begin)[i + 1] += (*begin)[i];
+  edges->resize(static_cast<size_t>((*begin)[n]));
+  // Fill using the begin offsets as write cursors, then shift them back.
+  ForEachAdjacentRunPair(s, [&](int a, int b) {
+    (*edges)[static_cast<size_t>((*begin)[Idx(a)]++)] = b;
+    (*edges)[static_cast<size_t>((*begin)[Idx(b)]++)] = a;
+  });
+  for (size_t i = n; i > 0; --i) (*begin)[i] = (*begin)[i - 1];
+  (*begin)[0] = 0;
+}
+
 }  // namespace
 
 bool GeodesicOptions::IsValid(std::string* error) const {
@@ -224,6 +266,7 @@ SliceDistances ComputeSliceDistances(const RunSilhouette& s, cv::Point seed, Geo
   for (int b = 0; b < n_buckets; ++b) buckets[Idx(b)].clear();
   std::vector<uint8_t>& settled = ctx->run_settled;
   settled.assign(n, 0);
+  BuildRunAdjacency(s, &ctx->run_adjacency_begin, &ctx->run_adjacency);
 
   ctx->run_key_x[Idx(seed_run)] = seed.x;
   ctx->run_key_distance[Idx(seed_run)] = 0;
@@ -236,27 +279,18 @@ SliceDistances ComputeSliceDistances(const RunSilhouette& s, cv::Point seed, Geo
       --pending;
       if (settled[Idx(ri)] != 0 || ctx->run_key_distance[Idx(ri)] != d) continue;
       settled[Idx(ri)] = 1;
-      const Run& run = s.runs[Idx(ri)];
       const int32_t px = ctx->run_key_x[Idx(ri)];
-      for (int dy = -1; dy <= 1; dy += 2) {
-        int begin = 0, end = 0;
-        s.RowRange(run.y + dy, &begin, &end);
-        // 8-connected neighbours: columns overlapping [x0 - 1, x1 + 1].
-        const auto first = s.runs.begin() + begin;
-        const auto last = s.runs.begin() + end;
-        auto it = std::lower_bound(first, last, run.x0 - 1,
-                                   [](const Run& r, int value) { return r.x1 < value; });
-        for (; it != last && it->x0 <= run.x1 + 1; ++it) {
-          const auto ci = static_cast<int32_t>(it - s.runs.begin());
-          if (settled[Idx(ci)] != 0) continue;
-          const int32_t x = std::clamp(px, it->x0, it->x1);
-          const int32_t nd = d + std::abs(x - px) + 1;
-          if (nd < ctx->run_key_distance[Idx(ci)]) {
-            ctx->run_key_distance[Idx(ci)] = nd;
-            ctx->run_key_x[Idx(ci)] = x;
-            buckets[Idx(nd % n_buckets)].push_back(ci);
-            ++pending;
-          }
+      for (int32_t e = ctx->run_adjacency_begin[Idx(ri)]; e < ctx->run_adjacency_begin[Idx(ri) + 1]; ++e) {
+        const int32_t ci = ctx->run_adjacency[Idx(e)];
+        if (settled[Idx(ci)] != 0) continue;
+        const Run& next = s.runs[Idx(ci)];
+        const int32_t x = std::clamp(px, next.x0, next.x1);
+        const int32_t nd = d + std::abs(x - px) + 1;
+        if (nd < ctx->run_key_distance[Idx(ci)]) {
+          ctx->run_key_distance[Idx(ci)] = nd;
+          ctx->run_key_x[Idx(ci)] = x;
+          buckets[Idx(nd % n_buckets)].push_back(ci);
+          ++pending;
         }
       }
     }

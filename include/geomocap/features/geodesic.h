@@ -8,7 +8,8 @@
 //    thesis's standard, slow, visual method: O(N) per dilation, O(N * L) in all.
 //  - kSlices: the thesis's single pass over horizontal runs (2.3.2): each run gets one "key"
 //    pixel, the Manhattan-nearest one to its parent's key pixel; distances inside a run grow
-//    by the block distance from that key pixel. O(N) for the runs, O(R) for the pass.
+//    by the block distance from that key pixel. O(N) to find the runs, then O(R + D) for the
+//    run graph and the pass (R runs, D the largest distance): linear in the pixels.
 #pragma once
 
 #include <cstdint>
@@ -74,6 +75,8 @@ struct GeodesicContext {
   std::vector<int32_t> run_key_x;            // key pixel column of each run, -1 = not reached
   std::vector<int32_t> run_key_distance;     // block distance of the key pixel from the seed
   std::vector<uint8_t> run_settled;
+  std::vector<int32_t> run_adjacency_begin;   // run graph, compressed rows
+  std::vector<int32_t> run_adjacency;
   int morphological_iterations = 0;          // dilations run by the last kMorphological call
 };
 
