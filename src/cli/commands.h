@@ -12,6 +12,7 @@ namespace geomocap::cli {
 using Runner = std::function<int()>;
 
 void AddFeaturesCommand(CLI::App& app, Runner* runner);
+void AddEvalCommand(CLI::App& app, Runner* runner);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   geomocap::cli::Runner runner;
   geomocap::cli::AddFeaturesCommand(app, &runner);
+  geomocap::cli::AddEvalCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,82 @@
+// Readers for the ground truth that `geomocap synth` writes beside each rendered view
+// (docs/GROUND_TRUTH.md is the contract): truth.json (tips and visibility per frame) and the
+// per-frame label-region bit masks regions/regions_NNNNN.png.
+//
+// The region images are decoded with OpenCV inside the implementation only: what crosses this
+// header is a plain byte mask, so the metric (metric.h) is tested on hand-made masks and any
+// tool can score a sequence without seeing an OpenCV type.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "geomocap/core/candidates.h"
+#include "geomocap/core/status.h"
+
+namespace geomocap::eval {
+
+// The five crucial-point labels, in region-bit order: label k owns bit (1 << k) of a region
+// mask (GROUND_TRUTH.md). Sides are the subject's anatomical sides (DESIGN.md).
+inline constexpr int kNumLabels = 5;
+inline constexpr std::array<std::string_view, kNumLabels> kLabelNames = {"head", "left_hand", "right_hand",
+                                                                        "left_foot", "right_foot"};
+inline constexpr int kHead = 0;
+inline constexpr int kLeftHand = 1;
+inline constexpr int kRightHand = 2;
+inline constexpr int kLeftFoot = 3;
+inline constexpr int kRightFoot = 4;
+
+// Index of `name` in kLabelNames, or -1.
+int LabelIndex(std::string_view name);
+
+// One frame's label regions: bits[y * width + x] has bit (1 << k) set where the region of label
+// k lies (regions may overlap). Image pixels, origin top-left, y down; row-major, no padding.
+struct RegionMask {
+  int width = 0;
+  int height = 0;
+  std::vector<uint8_t> bits;
+
+  // True when the sizes agree (bits.size() == width * height, both positive).
+  bool Validate() const;
+  // The byte at (x, y); 0 outside the image.
+  uint8_t at(int x, int y) const;
+};
+
+// One frame of truth.json: where each extremity ends and whether it sticks out of the silhouette.
+struct TruthFrame {
+  int frame = -1;                              // 0-based index, names regions_NNNNN.png
+  std::array<ImagePoint, kNumLabels> tips{};   // image pixels of each extremity's end, always given
+  std::array<bool, kNumLabels> visible{};      // GROUND_TRUTH.md's visibility rule
+};
+
+// What the metric needs from truth.json. Joints and silhouette areas are not read here.
+struct GroundTruth {
+  std::string view;             // "front", "side", or "" when the file has no "view"
+  int image_width = 0;          // pixels; every region mask must have this size
+  int image_height = 0;
+  double frame_rate_hz = 0;     // 0 when the file has none
+  std::vector<TruthFrame> frames;  // strictly increasing `frame`, at least one
+};
+
+// Parses truth.json text. Strict: "version" must be 1, "image_size" [w, h] positive integers,
+// "labels" exactly kLabelNames in that order (it fixes the region bits), every frame an object
+// with an integer "frame" (strictly increasing, >= 0), "tips" holding [x, y] finite numbers
+// and "visible" holding a boolean for every label. Errors name `name` and the field:
+// "truth.json: frames[12].tips.left_hand: expected [x, y]".
+StatusOr<GroundTruth> ParseTruthJson(const std::string& text, const std::string& name);
+
+// Reads `view_dir`/truth.json.
+StatusOr<GroundTruth> ReadTruthJson(const std::filesystem::path& view_dir);
+
+// `view_dir`/regions/regions_NNNNN.png (five digits, zero-padded).
+std::filesystem::path RegionMaskPath(const std::filesystem::path& view_dir, int frame);
+
+// Decodes a region PNG: 8-bit, one channel, exactly `expected_width` x `expected_height`, and
+// no bit above bit 4 set (those would be labels this build does not know). Errors name the file.
+StatusOr<RegionMask> ReadRegionMask(const std::filesystem::path& path, int expected_width, int expected_height);
+
+}  // namespace geomocap::eval

@@ -1,0 +1,158 @@
+// The thesis's error metric (2.3.4, 2.4.4, 3.5; docs/GROUND_TRUTH.md) for a labelled track,
+// and the extraction-stage scores for a candidate dump.
+//
+// Label level, per label and frame (thesis Tables 2.3 and 3.1), against the label's region
+// dilated by the tolerance:
+//   - label error:      the label is present but outside its region;
+//   - missed detection: the extremity is visible but the label is absent;
+//   - otherwise correct (a present label inside its region, visible or not; an absent label
+//     of a hidden extremity).
+// Error rate = (label errors + missed detections) / frames, where frames are all frames of the
+// truth (a frame without track rows has every label absent); the average error rate is the mean
+// of the five per-label rates.
+//
+// Class level forgives left/right swaps. The classes are head {head}, hands {left_hand,
+// right_hand} and feet {left_foot, right_foot}; for a label L whose class partner is P (the
+// head has none, so its class level equals its label level), per frame, at most one error:
+//   - label error:      L is present and lies in neither L's nor P's region;
+//   - else missed detection: L's extremity is visible and neither label L nor label P
+//     (whichever are present) lies in L's region;
+//   - otherwise correct.
+// So a swap (L in P's region and P in L's region) costs two label errors and no class error;
+// one hand labelled twice (L and P both in L's region, P's hand visible) costs P a missed
+// detection; a lone L placed on P's visible hand while L's own hand is visible costs L a missed
+// detection (one hand is not found), not a label error. Every class-level error is also a
+// label-level error of the same label and frame, so the class rate never exceeds the label rate.
+//
+// "Inside a region with tolerance t" means: the label's position rounded to the nearest pixel is
+// within Euclidean distance t of a pixel carrying the region's bit, i.e. inside the region
+// dilated by a disc of radius t. Positions outside the image can still be within t of it.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "geomocap/core/candidates.h"
+#include "geomocap/core/status.h"
+#include "geomocap/eval/ground_truth.h"
+#include "geomocap/eval/track_csv.h"
+
+namespace geomocap::eval {
+
+struct EvalOptions {
+  // Region dilation radius in image pixels. The default 2 px absorbs the rasterisation and
+  // contour-tracing offsets of a correct label (a contour pixel of a noisy mask can sit a pixel
+  // or two off the clean region) without forgiving a label on the wrong limb segment.
+  double tolerance_px = 2.0;
+
+  // False (with a reason) when tolerance_px is negative, not finite or above 100 px.
+  bool IsValid(std::string* error) const;
+};
+
+// True when `p` lies inside the region of `label` (bit 1 << label) dilated by `tolerance_px`.
+bool InsideRegion(const RegionMask& regions, int label, ImagePoint p, double tolerance_px);
+
+enum class Outcome { kCorrect, kLabelError, kMissedDetection };
+
+// The outcomes of one frame (for tests and tools that list the failing frames).
+struct FrameOutcome {
+  std::array<Outcome, kNumLabels> label_level{};
+  std::array<Outcome, kNumLabels> class_level{};
+  // Pixels from the label to its tip when present and visible, else NaN.
+  std::array<double, kNumLabels> distance_px{};
+};
+
+// Scores one frame. `track` may be null (no rows in this frame). Precondition: regions.Validate().
+FrameOutcome ScoreFrame(const TruthFrame& truth, const RegionMask& regions, const TrackFrame* track,
+                        double tolerance_px);
+
+struct LabelScore {
+  int frames = 0;                   // truth frames scored
+  int visible_frames = 0;           // frames where the extremity is visible
+  int label_errors = 0;
+  int missed_detections = 0;
+  double error_rate_percent = 0;    // 100 * (label_errors + missed_detections) / frames
+  int class_label_errors = 0;
+  int class_missed_detections = 0;
+  double class_error_rate_percent = 0;
+  int distance_samples = 0;         // present labels of visible extremities
+  double median_distance_px = std::numeric_limits<double>::quiet_NaN();  // NaN without samples
+};
+
+struct EvalReport {
+  std::string view;                 // from truth.json
+  int frames = 0;                   // truth frames
+  int track_frames = 0;             // frames with at least one label row
+  double tolerance_px = 0;
+  std::array<LabelScore, kNumLabels> labels{};  // kLabelNames order
+  int label_errors = 0;             // sums over the labels
+  int missed_detections = 0;
+  double average_error_rate_percent = 0;        // mean of the five label rates (thesis tables)
+  double average_class_error_rate_percent = 0;  // mean of the five class-level rates
+  double median_distance_px = std::numeric_limits<double>::quiet_NaN();  // over all labels' samples
+  std::vector<std::string> warnings;
+};
+
+// Accumulates frames one at a time, so that a long sequence never holds all its region masks.
+class TrackScorer {
+ public:
+  explicit TrackScorer(const EvalOptions& options);
+  void Add(const TruthFrame& truth, const RegionMask& regions, const TrackFrame* track);
+  EvalReport Finish() const;
+
+ private:
+  EvalOptions options_;
+  EvalReport report_;
+  std::array<std::vector<double>, kNumLabels> distances_;
+};
+
+struct CandidateLabelScore {
+  int visible_frames = 0;           // frames where the extremity is visible
+  int detected = 0;                 // of those, frames with >= 1 candidate inside its region
+  double detected_percent = std::numeric_limits<double>::quiet_NaN();  // NaN when never visible
+};
+
+// The extraction stage alone (thesis 2.3.4): does some candidate reach every visible extremity,
+// and how many candidates are noise?
+struct CandidateReport {
+  std::string view;
+  int frames = 0;                   // truth frames; frames without candidate rows have none
+  double tolerance_px = 0;
+  std::array<CandidateLabelScore, kNumLabels> labels{};
+  int visible_total = 0;            // sums over the labels
+  int detected_total = 0;
+  double detected_percent = std::numeric_limits<double>::quiet_NaN();  // detected / visible
+  long candidates = 0;
+  long candidates_outside = 0;      // candidates in no region (any of the five bits)
+  double outside_percent = std::numeric_limits<double>::quiet_NaN();  // NaN without candidates
+  double mean_candidates_per_frame = 0;  // candidates / frames
+};
+
+class CandidateScorer {
+ public:
+  explicit CandidateScorer(const EvalOptions& options);
+  // `candidates` may be null (no rows in this frame).
+  void Add(const TruthFrame& truth, const RegionMask& regions, const FrameCandidates* candidates);
+  CandidateReport Finish() const;
+
+ private:
+  EvalOptions options_;
+  CandidateReport report_;
+};
+
+// Scores `track` against the view folder `view_dir` (truth.json + regions/), reading one region
+// mask at a time. Errors: bad options, unreadable truth or regions (naming the file), and track
+// frames that the truth does not have ("track.csv: track frame 7 is not in the ground truth
+// (frames 0-3, 4 frames in 'view/truth.json')", the prefix being track.source).
+StatusOr<EvalReport> EvaluateTrack(const std::filesystem::path& view_dir, const Track& track,
+                                   const EvalOptions& options);
+
+// The same for a candidate dump (io::ReadCandidatesCsv); `source` names it in messages.
+StatusOr<CandidateReport> EvaluateCandidates(const std::filesystem::path& view_dir,
+                                             const std::vector<FrameCandidates>& candidates,
+                                             const EvalOptions& options, const std::string& source = "");
+
+}  // namespace geomocap::eval

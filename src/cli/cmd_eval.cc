@@ -1,0 +1,93 @@
+// geomocap eval: the thesis's error tables for a labelled track, or extraction scores for a
+// candidate dump, against a synthetic view's ground truth (docs/GROUND_TRUTH.md).
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "geomocap/core/atomic_file.h"
+#include "geomocap/eval/metric.h"
+#include "geomocap/eval/report_format.h"
+#include "geomocap/eval/track_csv.h"
+#include "geomocap/io/candidates_csv.h"
+
+namespace geomocap::cli {
+namespace {
+
+struct EvalArgs {
+  std::string truth;
+  std::string track;
+  std::string candidates;
+  std::string out;
+  std::string format = "md";  // md or json
+  double tolerance_px = eval::EvalOptions{}.tolerance_px;
+  bool quiet = false;
+};
+
+int Fail(const Status& status) {
+  std::fprintf(stderr, "geomocap eval: error: %s\n", status.message().c_str());
+  return kExitFailure;
+}
+
+int RunEval(const EvalArgs& args) {
+  eval::EvalOptions options;
+  options.tolerance_px = args.tolerance_px;
+  std::string text;
+  std::vector<std::string> warnings;
+  if (!args.track.empty()) {
+    auto track = eval::ReadTrackCsv(args.track);
+    if (!track.ok()) return Fail(track.status());
+    auto report = eval::EvaluateTrack(args.truth, *track, options);
+    if (!report.ok()) return Fail(report.status());
+    text = args.format == "json" ? eval::FormatJson(*report) : eval::FormatMarkdown(*report);
+    warnings = report->warnings;
+  } else {
+    auto candidates = io::ReadCandidatesCsv(args.candidates);
+    if (!candidates.ok()) return Fail(candidates.status());
+    auto report = eval::EvaluateCandidates(args.truth, *candidates, options, args.candidates);
+    if (!report.ok()) return Fail(report.status());
+    text = args.format == "json" ? eval::FormatJson(*report) : eval::FormatMarkdown(*report);
+  }
+  if (args.out.empty()) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    if (std::fflush(stdout) != 0) return Fail(IoError("cannot write to standard output"));
+  } else {
+    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
+  }
+  if (!args.quiet) {
+    for (const std::string& w : warnings) std::fprintf(stderr, "eval: warning: %s\n", w.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, Runner* runner) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Error rates of a track (label errors, missed detections; thesis 2.3.4, 3.5) or candidate scores");
+  cmd->add_option("--truth", args->truth, "View folder of a synthetic sequence: truth.json and regions/")->required();
+  CLI::Option* track = cmd->add_option("--track", args->track, "Track CSV: frame,label,x,y[,intensity,...]");
+  CLI::Option* candidates =
+      cmd->add_option("--candidates", args->candidates, "Candidate CSV from `geomocap features`");
+  track->excludes(candidates);
+  candidates->excludes(track);
+  cmd->add_option("--format", args->format, "Output format: md (Markdown table) or json")
+      ->transform(CLI::IsMember({"md", "json"}, CLI::ignore_case))
+      ->capture_default_str();
+  cmd->add_option("--tolerance", args->tolerance_px, "Region dilation radius in pixels")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--out", args->out, "Write the report here (atomically) instead of standard output");
+  cmd->add_flag("--quiet,-q", args->quiet, "No warnings on stderr");
+  // Exactly one input: CLI11 enforces "not both"; "not neither" is checked here so that the
+  // message names both options.
+  cmd->callback([args, runner] {
+    if (args->track.empty() == args->candidates.empty()) {
+      throw CLI::ValidationError("eval", "give exactly one of --track FILE or --candidates FILE");
+    }
+    *runner = [args] { return RunEval(*args); };
+  });
+}
+
+}  // namespace geomocap::cli

@@ -1,0 +1,194 @@
+#include "geomocap/eval/ground_truth.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace geomocap::eval {
+namespace {
+
+using json = nlohmann::json;
+
+// Reads [x, y] finite numbers.
+bool ReadPoint(const json& j, ImagePoint* p) {
+  if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number()) return false;
+  const double x = j[0].get<double>();
+  const double y = j[1].get<double>();
+  if (!std::isfinite(x) || !std::isfinite(y)) return false;
+  p->x = static_cast<float>(x);
+  p->y = static_cast<float>(y);
+  return true;
+}
+
+bool ReadInt(const json& j, int* value) {
+  if (!j.is_number_integer()) return false;
+  const auto v = j.get<long long>();
+  if (v < -2147483647LL || v > 2147483647LL) return false;
+  *value = static_cast<int>(v);
+  return true;
+}
+
+Status ParseFrame(const json& j, const std::string& where, TruthFrame* frame) {
+  if (!j.is_object()) return DataError(where + ": expected an object");
+  const auto f = j.find("frame");
+  if (f == j.end() || !ReadInt(*f, &frame->frame) || frame->frame < 0) {
+    return DataError(where + ".frame: expected a non-negative integer");
+  }
+  const auto tips = j.find("tips");
+  if (tips == j.end() || !tips->is_object()) return DataError(where + ".tips: expected an object");
+  const auto visible = j.find("visible");
+  if (visible == j.end() || !visible->is_object()) return DataError(where + ".visible: expected an object");
+  for (int k = 0; k < kNumLabels; ++k) {
+    const std::string label(kLabelNames[static_cast<size_t>(k)]);
+    const auto t = tips->find(label);
+    if (t == tips->end()) return DataError(where + ".tips." + label + ": missing");
+    if (!ReadPoint(*t, &frame->tips[static_cast<size_t>(k)])) {
+      return DataError(where + ".tips." + label + ": expected [x, y]");
+    }
+    const auto v = visible->find(label);
+    if (v == visible->end()) return DataError(where + ".visible." + label + ": missing");
+    if (!v->is_boolean()) return DataError(where + ".visible." + label + ": expected true or false");
+    frame->visible[static_cast<size_t>(k)] = v->get<bool>();
+  }
+  return Status::Ok();
+}
+
+StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
+  if (!doc.is_object()) return DataError(name + ": expected a JSON object at the top level");
+  GroundTruth truth;
+  const auto version = doc.find("version");
+  int v = 0;
+  if (version == doc.end() || !ReadInt(*version, &v)) return DataError(name + ": version: expected an integer");
+  if (v != 1) return UnsupportedError(name + ": version: " + std::to_string(v) + " is not supported (expected 1)");
+
+  if (const auto view = doc.find("view"); view != doc.end()) {
+    if (!view->is_string()) return DataError(name + ": view: expected a string");
+    truth.view = view->get<std::string>();
+  }
+  const auto size = doc.find("image_size");
+  if (size == doc.end() || !size->is_array() || size->size() != 2 || !ReadInt((*size)[0], &truth.image_width) ||
+      !ReadInt((*size)[1], &truth.image_height) || truth.image_width <= 0 || truth.image_height <= 0) {
+    return DataError(name + ": image_size: expected [width, height], positive integers");
+  }
+  if (const auto rate = doc.find("frame_rate_hz"); rate != doc.end()) {
+    if (!rate->is_number() || !(rate->get<double>() > 0) || !std::isfinite(rate->get<double>())) {
+      return DataError(name + ": frame_rate_hz: expected a positive number");
+    }
+    truth.frame_rate_hz = rate->get<double>();
+  }
+  const auto labels = doc.find("labels");
+  if (labels == doc.end() || !labels->is_array() || labels->size() != kNumLabels) {
+    return DataError(name + ": labels: expected the five labels head, left_hand, right_hand, left_foot, right_foot");
+  }
+  for (size_t k = 0; k < kNumLabels; ++k) {
+    const json& l = (*labels)[k];
+    if (!l.is_string() || l.get<std::string>() != kLabelNames[k]) {
+      return DataError(name + ": labels[" + std::to_string(k) + "]: expected \"" + std::string(kLabelNames[k]) +
+                       "\" (the order fixes the region bits)");
+    }
+  }
+  const auto frames = doc.find("frames");
+  if (frames == doc.end() || !frames->is_array()) return DataError(name + ": frames: expected an array");
+  if (frames->empty()) return DataError(name + ": frames: empty, nothing to evaluate");
+  truth.frames.reserve(frames->size());
+  for (size_t i = 0; i < frames->size(); ++i) {
+    const std::string where = name + ": frames[" + std::to_string(i) + "]";
+    TruthFrame frame;
+    GEOMOCAP_RETURN_IF_ERROR(ParseFrame((*frames)[i], where, &frame));
+    if (!truth.frames.empty() && frame.frame <= truth.frames.back().frame) {
+      return DataError(where + ".frame: " + std::to_string(frame.frame) + " does not follow frame " +
+                       std::to_string(truth.frames.back().frame) + ": frames must increase");
+    }
+    truth.frames.push_back(frame);
+  }
+  return truth;
+}
+
+}  // namespace
+
+int LabelIndex(std::string_view name) {
+  for (int k = 0; k < kNumLabels; ++k) {
+    if (kLabelNames[static_cast<size_t>(k)] == name) return k;
+  }
+  return -1;
+}
+
+bool RegionMask::Validate() const {
+  return width > 0 && height > 0 && bits.size() == static_cast<size_t>(width) * static_cast<size_t>(height);
+}
+
+uint8_t RegionMask::at(int x, int y) const {
+  if (x < 0 || y < 0 || x >= width || y >= height) return 0;
+  return bits[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)];
+}
+
+StatusOr<GroundTruth> ParseTruthJson(const std::string& text, const std::string& name) {
+  // nlohmann reports syntax errors by exception; none may leave this function.
+  try {
+    const json doc = json::parse(text);
+    return ParseDocument(doc, name);
+  } catch (const json::exception& e) {
+    return DataError(name + ": not valid JSON: " + e.what());
+  }
+}
+
+StatusOr<GroundTruth> ReadTruthJson(const std::filesystem::path& view_dir) {
+  const std::filesystem::path path = view_dir / "truth.json";
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return NotFoundError("cannot open ground truth '" + path.string() + "'");
+  std::ostringstream buffer;
+  buffer << file.rdbuf();
+  if (file.bad()) return IoError("cannot read ground truth '" + path.string() + "'");
+  return ParseTruthJson(buffer.str(), path.string());
+}
+
+std::filesystem::path RegionMaskPath(const std::filesystem::path& view_dir, int frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "regions_%05d.png", frame);
+  return view_dir / "regions" / name;
+}
+
+StatusOr<RegionMask> ReadRegionMask(const std::filesystem::path& path, int expected_width, int expected_height) {
+  const std::string where = "region mask '" + path.string() + "'";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(where + ": no such file");
+  cv::Mat image;
+  try {
+    image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    return DataError(where + ": cannot decode: " + e.what());
+  }
+  if (image.empty()) return DataError(where + ": not a readable image file");
+  if (image.type() != CV_8UC1) {
+    return DataError(where + ": expected an 8-bit single-channel image, found " + std::to_string(image.channels()) +
+                     " channel(s) of depth " + std::to_string(image.depth()));
+  }
+  if (image.cols != expected_width || image.rows != expected_height) {
+    return DataError(where + ": size " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                     " differs from truth.json image_size " + std::to_string(expected_width) + "x" +
+                     std::to_string(expected_height));
+  }
+  RegionMask mask;
+  mask.width = image.cols;
+  mask.height = image.rows;
+  mask.bits.resize(static_cast<size_t>(image.cols) * static_cast<size_t>(image.rows));
+  constexpr uint8_t kKnownBits = (1u << kNumLabels) - 1u;
+  for (int y = 0; y < image.rows; ++y) {
+    const uint8_t* row = image.ptr<uint8_t>(y);
+    for (int x = 0; x < image.cols; ++x) {
+      if ((row[x] & ~kKnownBits) != 0) {
+        return DataError(where + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has value " +
+                         std::to_string(row[x]) + ": only bits 0-4 (the five labels) may be set");
+      }
+      mask.bits[static_cast<size_t>(y) * static_cast<size_t>(image.cols) + static_cast<size_t>(x)] = row[x];
+    }
+  }
+  return mask;
+}
+
+}  // namespace geomocap::eval

@@ -1,0 +1,173 @@
+// truth.json and region-mask readers: the happy path and every error path (the message names
+// the file and the field or pixel).
+#include "geomocap/eval/ground_truth.h"
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include <gtest/gtest.h>
+
+#include "eval/truth_fixture.h"
+#include "support/test_paths.h"
+
+namespace geomocap::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+TEST(GroundTruth, LabelNamesFollowRegionBitOrder) {
+  EXPECT_EQ(LabelIndex("head"), 0);
+  EXPECT_EQ(LabelIndex("left_hand"), kLeftHand);
+  EXPECT_EQ(LabelIndex("right_foot"), kRightFoot);
+  EXPECT_EQ(LabelIndex("noise"), -1);
+  EXPECT_EQ(LabelIndex(""), -1);
+}
+
+TEST(GroundTruth, ParsesTheDocumentedLayout) {
+  std::vector<TruthFrame> frames = {test::StandardTruth(0), test::StandardTruth(1)};
+  frames[1].visible[kRightHand] = false;
+  frames[1].tips[kHead] = ImagePoint{1.25f, 2.5f};
+  auto truth = ParseTruthJson(test::TruthJson(frames).dump(), "truth.json");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  EXPECT_EQ(truth->view, "front");
+  EXPECT_EQ(truth->image_width, test::kWidth);
+  EXPECT_EQ(truth->image_height, test::kHeight);
+  EXPECT_DOUBLE_EQ(truth->frame_rate_hz, 30.0);
+  ASSERT_EQ(truth->frames.size(), 2u);
+  EXPECT_EQ(truth->frames[1].frame, 1);
+  EXPECT_FALSE(truth->frames[1].visible[kRightHand]);
+  EXPECT_TRUE(truth->frames[1].visible[kLeftHand]);
+  EXPECT_FLOAT_EQ(truth->frames[1].tips[kHead].x, 1.25f);
+  EXPECT_FLOAT_EQ(truth->frames[1].tips[kHead].y, 2.5f);
+}
+
+TEST(GroundTruth, OptionalFieldsMayBeAbsentAndFramesMaySkip) {
+  json j = test::TruthJson({test::StandardTruth(0), test::StandardTruth(5)});
+  j.erase("view");
+  j.erase("frame_rate_hz");
+  j.erase("joint_names");
+  auto truth = ParseTruthJson(j.dump(), "truth.json");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  EXPECT_EQ(truth->view, "");
+  EXPECT_EQ(truth->frame_rate_hz, 0.0);
+  EXPECT_EQ(truth->frames[1].frame, 5);
+}
+
+struct BadTruth {
+  std::string name;
+  std::function<void(json*)> edit;
+  std::string expected;  // substring of the message, after the file name
+};
+
+TEST(GroundTruth, EveryErrorNamesTheFileAndTheField) {
+  const std::vector<BadTruth> cases = {
+      {"top level", [](json* j) { *j = json::array(); }, "expected a JSON object"},
+      {"no version", [](json* j) { j->erase("version"); }, "version: expected an integer"},
+      {"version 2", [](json* j) { (*j)["version"] = 2; }, "version: 2 is not supported"},
+      {"size", [](json* j) { (*j)["image_size"] = {40}; }, "image_size: expected [width, height]"},
+      {"size zero", [](json* j) { (*j)["image_size"] = {0, 30}; }, "image_size"},
+      {"rate", [](json* j) { (*j)["frame_rate_hz"] = "fast"; }, "frame_rate_hz: expected a positive number"},
+      {"view", [](json* j) { (*j)["view"] = 3; }, "view: expected a string"},
+      {"labels", [](json* j) { (*j)["labels"] = {"head"}; }, "labels: expected the five labels"},
+      {"label order",
+       [](json* j) { (*j)["labels"] = {"head", "right_hand", "left_hand", "left_foot", "right_foot"}; },
+       "labels[1]: expected \"left_hand\""},
+      {"no frames", [](json* j) { j->erase("frames"); }, "frames: expected an array"},
+      {"empty frames", [](json* j) { (*j)["frames"] = json::array(); }, "frames: empty"},
+      {"frame object", [](json* j) { (*j)["frames"][1] = 7; }, "frames[1]: expected an object"},
+      {"frame number", [](json* j) { (*j)["frames"][1]["frame"] = 1.5; }, "frames[1].frame: expected a non-negative"},
+      {"negative frame", [](json* j) { (*j)["frames"][0]["frame"] = -1; }, "frames[0].frame"},
+      {"order", [](json* j) { (*j)["frames"][2]["frame"] = 1; }, "frames[2].frame: 1 does not follow frame 1"},
+      {"tips", [](json* j) { (*j)["frames"][1].erase("tips"); }, "frames[1].tips: expected an object"},
+      {"tip shape", [](json* j) { (*j)["frames"][0]["tips"]["left_hand"] = {1.0}; },
+       "frames[0].tips.left_hand: expected [x, y]"},
+      {"tip type", [](json* j) { (*j)["frames"][2]["tips"]["left_hand"] = {"a", 2}; },
+       "frames[2].tips.left_hand: expected [x, y]"},
+      {"tip missing", [](json* j) { (*j)["frames"][1]["tips"].erase("right_foot"); },
+       "frames[1].tips.right_foot: missing"},
+      {"visible", [](json* j) { (*j)["frames"][1].erase("visible"); }, "frames[1].visible: expected an object"},
+      {"visible type", [](json* j) { (*j)["frames"][1]["visible"]["head"] = 1; },
+       "frames[1].visible.head: expected true or false"},
+      {"visible missing", [](json* j) { (*j)["frames"][2]["visible"].erase("left_foot"); },
+       "frames[2].visible.left_foot: missing"},
+  };
+  for (const BadTruth& c : cases) {
+    json j = test::TruthJson({test::StandardTruth(0), test::StandardTruth(1), test::StandardTruth(2)});
+    c.edit(&j);
+    auto truth = ParseTruthJson(j.dump(), "view/truth.json");
+    ASSERT_FALSE(truth.ok()) << c.name;
+    EXPECT_EQ(truth.status().message().rfind("view/truth.json: ", 0), 0u) << c.name << ": " << truth.status().message();
+    EXPECT_NE(truth.status().message().find(c.expected), std::string::npos)
+        << c.name << ": " << truth.status().message();
+  }
+}
+
+TEST(GroundTruth, SyntaxErrorsAreDataErrorsNotExceptions) {
+  for (const std::string text : {"", "{", "{\"version\": 1,}", "nul"}) {
+    auto truth = ParseTruthJson(text, "truth.json");
+    ASSERT_FALSE(truth.ok()) << text;
+    EXPECT_EQ(truth.status().code(), StatusCode::kDataError);
+    EXPECT_NE(truth.status().message().find("truth.json: not valid JSON"), std::string::npos)
+        << truth.status().message();
+  }
+}
+
+TEST(GroundTruth, MissingFileIsNotFoundNamingThePath) {
+  const fs::path dir = geomocap::test::MakeTempDir("eval-gt");
+  auto truth = ReadTruthJson(dir);
+  ASSERT_FALSE(truth.ok());
+  EXPECT_EQ(truth.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(truth.status().message().find((dir / "truth.json").string()), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(RegionMask, PathIsZeroPaddedToFiveDigits) {
+  EXPECT_EQ(RegionMaskPath("v", 12), fs::path("v") / "regions" / "regions_00012.png");
+}
+
+TEST(RegionMask, RoundTripsThroughPng) {
+  const fs::path dir = geomocap::test::MakeTempDir("eval-rm");
+  const fs::path path = dir / "r.png";
+  cv::Mat m = test::StandardRegionsMat();
+  m.at<uint8_t>(5, 20) |= 1 << kLeftHand;  // overlapping regions keep both bits
+  ASSERT_TRUE(cv::imwrite(path.string(), m));
+  auto mask = ReadRegionMask(path, test::kWidth, test::kHeight);
+  ASSERT_TRUE(mask.ok()) << mask.status().message();
+  ASSERT_TRUE(mask->Validate());
+  EXPECT_EQ(mask->at(20, 3), 1 << kHead);
+  EXPECT_EQ(mask->at(20, 5), (1 << kHead) | (1 << kLeftHand));
+  EXPECT_EQ(mask->at(35, 11), 1 << kLeftHand);
+  EXPECT_EQ(mask->at(0, 0), 0);
+  EXPECT_EQ(mask->at(-1, 3), 0);   // outside the image
+  EXPECT_EQ(mask->at(40, 3), 0);
+  fs::remove_all(dir);
+}
+
+TEST(RegionMask, ErrorsNameTheFile) {
+  const fs::path dir = geomocap::test::MakeTempDir("eval-rm-bad");
+  cv::imwrite((dir / "small.png").string(), cv::Mat::zeros(10, 10, CV_8UC1));
+  cv::imwrite((dir / "colour.png").string(), cv::Mat::zeros(test::kHeight, test::kWidth, CV_8UC3));
+  cv::Mat high = test::StandardRegionsMat();
+  high.at<uint8_t>(7, 3) = 1 << 5;
+  cv::imwrite((dir / "high.png").string(), high);
+  std::ofstream(dir / "text.png") << "not a png";
+  const std::pair<std::string, std::string> cases[] = {
+      {"missing.png", "no such file"},
+      {"small.png", "size 10x10 differs from truth.json image_size 40x30"},
+      {"colour.png", "expected an 8-bit single-channel image"},
+      {"high.png", "pixel (3, 7) has value 32"},
+      {"text.png", "not a readable image"},
+  };
+  for (const auto& [file, expected] : cases) {
+    auto mask = ReadRegionMask(dir / file, test::kWidth, test::kHeight);
+    ASSERT_FALSE(mask.ok()) << file;
+    EXPECT_NE(mask.status().message().find((dir / file).string()), std::string::npos) << mask.status().message();
+    EXPECT_NE(mask.status().message().find(expected), std::string::npos) << mask.status().message();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geomocap::eval

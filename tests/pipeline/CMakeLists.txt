@@ -1,0 +1,1 @@
+geomocap_test(pipeline_test SOURCES parallel_test.cc LIBS geomocap::pipeline)
