@@ -12,3 +12,13 @@ if(GEOMOCAP_BUILD_TESTS)
            COMMAND features_bench --benchmark_filter=320x240 --benchmark_min_time=0.001
                    --benchmark_repetitions=1)
 endif()
+
+# Synthetic mask rendering against PNG-encoding the same mask (bench/synth_bench.cc).
+add_executable(synth_bench synth_bench.cc bench_report.cc)
+target_link_libraries(synth_bench PRIVATE geomocap::synth geomocap::rig opencv_imgcodecs benchmark::benchmark
+  geomocap_warnings)
+target_compile_definitions(synth_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.synth_smoke
+           COMMAND synth_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
+endif()

@@ -13,6 +13,8 @@ using Runner = std::function<int()>;
 
 void AddFeaturesCommand(CLI::App& app, Runner* runner);
 void AddEvalCommand(CLI::App& app, Runner* runner);
+void AddSynthCommand(CLI::App& app, Runner* runner);
+void AddBatchCommand(CLI::App& app, Runner* runner);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -13,7 +13,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   geomocap::cli::Runner runner;
   geomocap::cli::AddFeaturesCommand(app, &runner);
+  geomocap::cli::AddSynthCommand(app, &runner);
   geomocap::cli::AddEvalCommand(app, &runner);
+  geomocap::cli::AddBatchCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

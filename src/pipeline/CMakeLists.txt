@@ -1,6 +1,7 @@
-# The thin layer that wires stages together for whole sequences (the CLI's batch commands).
+# The thin layer that wires stages together for whole sequences (the CLI's batch commands): the
+# only library besides the CLI that sees every stage.
 find_package(Threads REQUIRED)
 geomocap_module(pipeline
-  SOURCES parallel.cc
-  PUBLIC_DEPS geomocap::core
-  PRIVATE_DEPS Threads::Threads)
+  SOURCES parallel.cc sequence_spec.cc extraction_eval.cc
+  PUBLIC_DEPS geomocap::core geomocap::synth geomocap::features geomocap::eval
+  PRIVATE_DEPS geomocap::media nlohmann_json::nlohmann_json Threads::Threads)

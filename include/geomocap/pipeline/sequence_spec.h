@@ -1,0 +1,50 @@
+// Benchmark sequences as data: a JSON (or CSV) manifest says what to render, so that a
+// researcher's batch is a folder of small files (bench/sequences/*.json) rather than a script.
+//
+// JSON: one object per sequence, or an array of them, or {"sequences": [...]}. Keys (all
+// optional but `name`, and one of `motion` / `bvh`):
+//   name        [A-Za-z0-9_.-]+, the output folder's name
+//   motion      a procedural motion (dodge, ballet, wave, jumping_jacks, walk, wheelchair)
+//   bvh, map    a BVH clip and its bone map (rigs/maps/*.json); relative paths are resolved
+//               against the manifest's folder
+//   views       "front" | "side" | "both"                        default "front"
+//   size        [width, height] pixels                           default [320, 240]
+//   projection  "pinhole" | "orthographic"                       default "pinhole"
+//   fps         output frame rate, Hz                            default 30
+//   frames      frame count (0 = the whole motion)               default 0
+//   max_frames  cap after that (0 = none)                        default 0
+//   seed        variation and noise seed                         default 0
+//   body        {"shape": average|thin|broad|child, "clothing": tight|loose|skirt, "height_m": 1.75}
+//   camera      {"fill": 0.8, "distance_start": 1, "distance_end": 1, "fov_y_deg": 40, "pitch_deg": 0}
+//   noise       {"shadow": s, "blocks": s, "speckle": s, "fragment": s}, strengths in [0, 1]
+//   rgb, video  booleans                                         default false
+// CSV: a header naming any of the flat keys above (name, motion, bvh, map, views, width,
+// height, projection, fps, frames, max_frames, seed, shape, clothing, height_m, shadow,
+// blocks, speckle, fragment, rgb, video), one sequence per row.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "geomocap/core/status.h"
+#include "geomocap/synth/sequence.h"
+
+namespace geomocap::pipeline {
+
+struct SequenceSpec {
+  std::string name;
+  synth::SequenceOptions options;
+  std::filesystem::path manifest;  // where it was declared, for messages
+};
+
+// Reads every manifest named (files, directories of *.json / *.csv, or glob patterns), in
+// order. Errors name the manifest and the field ("bench/sequences/x.json: size: expected
+// [width, height]"); duplicate sequence names across manifests are an error too.
+StatusOr<std::vector<SequenceSpec>> LoadSequenceSpecs(const std::vector<std::string>& paths);
+
+// The same for one manifest's text (`name` in messages, `base_dir` for relative paths).
+StatusOr<std::vector<SequenceSpec>> ParseSequenceManifest(const std::string& text, const std::string& name,
+                                                          const std::filesystem::path& base_dir);
+
+}  // namespace geomocap::pipeline

@@ -1,0 +1,185 @@
+// geomocap batch synth|eval: many benchmark sequences from manifests, in parallel on all cores.
+// One sequence's failure is reported and the others carry on; the exit code says whether all
+// succeeded.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "geomocap/core/atomic_file.h"
+#include "geomocap/eval/report_format.h"
+#include "geomocap/io/candidates_csv.h"
+#include "geomocap/pipeline/extraction_eval.h"
+#include "geomocap/pipeline/parallel.h"
+#include "geomocap/pipeline/sequence_spec.h"
+#include "interrupt.h"
+
+namespace geomocap::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BatchArgs {
+  std::vector<std::string> manifests;
+  std::string out;
+  int jobs = 0;
+  bool quiet = false;
+  // eval only
+  float h_fraction = features::ExtractionOptions{}.h_fraction;
+  double tolerance = eval::EvalOptions{}.tolerance_px;
+  std::string summary;
+  std::string json;
+};
+
+int Fail(const char* what, const Status& s) {
+  std::fprintf(stderr, "geomocap batch %s: error: %s\n", what, s.message().c_str());
+  return kExitFailure;
+}
+
+// Runs `job` for every spec with a per-sequence line on stderr; returns the exit code.
+int RunBatch(const char* what, const BatchArgs& a, const std::vector<pipeline::SequenceSpec>& specs,
+             const std::function<Status(const pipeline::SequenceSpec&)>& job) {
+  const auto start = std::chrono::steady_clock::now();
+  pipeline::ParallelOptions po;
+  po.jobs = a.jobs;
+  const auto results = pipeline::RunParallel(
+      specs.size(), [&](size_t i) { return job(specs[i]); }, po,
+      [&](size_t done, size_t total, size_t i, const Status& s) {
+        if (a.quiet && s.ok()) return;
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::fprintf(stderr, "[%zu/%zu %.1f s] %s %s%s%s\n", done, total, t, specs[i].name.c_str(),
+                     s.ok() ? "ok" : "FAILED: ", s.ok() ? "" : s.message().c_str(), "");
+      },
+      [] { return Interrupted(); });
+  size_t failed = 0;
+  for (const Status& s : results) failed += s.ok() ? 0u : 1u;
+  std::fprintf(stderr, "batch %s: %zu of %zu sequences ok%s\n", what, specs.size() - failed, specs.size(),
+               failed ? ", failures above" : "");
+  if (Interrupted()) return kExitInterrupted;
+  return failed ? kExitFailure : kExitOk;
+}
+
+int RunBatchSynth(const BatchArgs& a) {
+  auto specs = pipeline::LoadSequenceSpecs(a.manifests);
+  if (!specs.ok()) return Fail("synth", specs.status());
+  return RunBatch("synth", a, *specs, [&](const pipeline::SequenceSpec& spec) {
+    return synth::RenderSequence(spec.options, fs::path(a.out) / spec.name, [](int, int) { return !Interrupted(); });
+  });
+}
+
+struct EvalRow {
+  std::string sequence;
+  std::string view;
+  eval::CandidateReport report;
+  double ms_per_frame = 0;
+};
+
+std::string Percent(double v) {
+  if (std::isnan(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+std::string SummaryMarkdown(const std::vector<EvalRow>& rows, double h_fraction, double tolerance) {
+  std::string md;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "Extraction (candidates mode, H = %.3g x silhouette height, region tolerance %.3g px): share of "
+                "visible extremities reached by a candidate inside their region, %%.\n\n",
+                h_fraction, tolerance);
+  md += line;
+  md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | all | candidates outside regions % | candidates / frame | ms / frame |\n";
+  md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const EvalRow& r : rows) {
+    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %.3f |\n",
+                  r.sequence.c_str(), r.view.c_str(), r.report.frames, Percent(r.report.labels[0].detected_percent).c_str(),
+                  Percent(r.report.labels[1].detected_percent).c_str(), Percent(r.report.labels[2].detected_percent).c_str(),
+                  Percent(r.report.labels[3].detected_percent).c_str(), Percent(r.report.labels[4].detected_percent).c_str(),
+                  Percent(r.report.detected_percent).c_str(), Percent(r.report.outside_percent).c_str(),
+                  r.report.mean_candidates_per_frame, r.ms_per_frame);
+    md += line;
+  }
+  return md;
+}
+
+int RunBatchEval(const BatchArgs& a) {
+  auto specs = pipeline::LoadSequenceSpecs(a.manifests);
+  if (!specs.ok()) return Fail("eval", specs.status());
+  features::ExtractionOptions extraction;
+  extraction.h_fraction = a.h_fraction;
+  eval::EvalOptions scoring;
+  scoring.tolerance_px = a.tolerance;
+  std::mutex mutex;
+  std::vector<std::vector<EvalRow>> per_sequence(specs->size());
+  const int code = RunBatch("eval", a, *specs, [&](const pipeline::SequenceSpec& spec) -> Status {
+    const fs::path dir = fs::path(a.out) / spec.name;
+    const auto views = pipeline::RenderedViews(dir);
+    if (views.empty()) {
+      return NotFoundError("'" + dir.string() + "' holds no rendered view (run geomocap batch synth first)");
+    }
+    std::vector<EvalRow> rows;
+    for (const std::string& view : views) {
+      GEOMOCAP_ASSIGN_OR_RETURN(pipeline::ExtractionEvalResult r, pipeline::EvaluateExtraction(dir / view, extraction, scoring));
+      std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
+      for (const FrameCandidates& f : r.candidates) io::AppendCandidateRows(f, &csv);
+      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "candidates.csv", csv));
+      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "candidates_eval.json", eval::FormatJson(r.report)));
+      rows.push_back(EvalRow{spec.name, view, r.report, r.extraction_ms_per_frame});
+    }
+    const size_t index = static_cast<size_t>(&spec - specs->data());
+    std::lock_guard<std::mutex> lock(mutex);
+    per_sequence[index] = std::move(rows);
+    return Status::Ok();
+  });
+  std::vector<EvalRow> rows;
+  for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
+  const std::string md = SummaryMarkdown(rows, a.h_fraction, a.tolerance);
+  std::fputs(md.c_str(), stdout);
+  if (!a.summary.empty()) {
+    if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
+  }
+  if (!a.json.empty()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const EvalRow& r : rows) {
+      j.push_back({{"sequence", r.sequence}, {"view", r.view}, {"ms_per_frame", r.ms_per_frame},
+                   {"report", nlohmann::json::parse(eval::FormatJson(r.report))}});
+    }
+    if (Status s = WriteFileAtomically(a.json, j.dump(2) + "\n"); !s.ok()) return Fail("eval", s);
+  }
+  return code;
+}
+
+void AddCommon(CLI::App* cmd, BatchArgs* a) {
+  cmd->add_option("--manifest", a->manifests, "Manifests: .json/.csv files, folders of them, or globs")->required();
+  cmd->add_option("--out", a->out, "Folder of rendered sequences, one sub-folder per sequence name")->required();
+  cmd->add_option("--jobs,-j", a->jobs, "Parallel jobs (default: all cores)");
+  cmd->add_flag("--quiet,-q", a->quiet, "Report failures only");
+}
+
+}  // namespace
+
+void AddBatchCommand(CLI::App& app, Runner* runner) {
+  CLI::App* batch = app.add_subcommand("batch", "Many sequences from manifests, in parallel");
+  batch->require_subcommand(1);
+  auto s = std::make_shared<BatchArgs>();
+  CLI::App* synth_cmd = batch->add_subcommand("synth", "Render every sequence of the manifests");
+  AddCommon(synth_cmd, s.get());
+  synth_cmd->callback([s, runner] { *runner = [s] { return RunBatchSynth(*s); }; });
+  auto e = std::make_shared<BatchArgs>();
+  CLI::App* eval_cmd = batch->add_subcommand("eval", "Extract candidates on every rendered view and score them");
+  AddCommon(eval_cmd, e.get());
+  eval_cmd->add_option("--h-fraction", e->h_fraction, "H as a fraction of the silhouette height")->capture_default_str();
+  eval_cmd->add_option("--tolerance", e->tolerance, "Region tolerance, pixels")->capture_default_str();
+  eval_cmd->add_option("--summary", e->summary, "Also write the summary table (Markdown) here");
+  eval_cmd->add_option("--json", e->json, "Also write every report as JSON here");
+  eval_cmd->callback([e, runner] { *runner = [e] { return RunBatchEval(*e); }; });
+}
+
+}  // namespace geomocap::cli

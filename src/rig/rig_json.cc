@@ -1,0 +1,258 @@
+#include "geomocap/rig/rig_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace geomocap::rig {
+namespace {
+
+using nlohmann::json;
+
+StatusOr<std::string> ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path.string() + ": cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return IoError(path.string() + ": read failed");
+  return ss.str();
+}
+
+StatusOr<json> Parse(std::string_view text, const std::string& name) {
+  json doc = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) return DataError(name + ": not valid JSON");
+  if (!doc.is_object()) return DataError(name + ": the top level must be an object");
+  return doc;
+}
+
+Status ReadVersion(const json& doc, const std::string& name, int* version) {
+  const auto it = doc.find("version");
+  if (it == doc.end()) return DataError(name + ": missing \"version\"");
+  if (!it->is_number_integer() || it->get<int>() != 1)
+    return DataError(name + ": \"version\" must be the integer 1 (the only version this build reads)");
+  *version = 1;
+  return Status::Ok();
+}
+
+Status ReadNumber(const json& v, const std::string& where, double* out) {
+  if (!v.is_number()) return DataError(where + ": expected a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) return DataError(where + ": not a finite number");
+  *out = d;
+  return Status::Ok();
+}
+
+Status ReadVector3(const json& v, const std::string& where, Eigen::Vector3d* out) {
+  if (!v.is_array() || v.size() != 3) return DataError(where + ": expected an array of 3 numbers");
+  for (int i = 0; i < 3; ++i)
+    GEOMOCAP_RETURN_IF_ERROR(ReadNumber(v[static_cast<size_t>(i)], where + "[" + std::to_string(i) + "]", &(*out)[i]));
+  return Status::Ok();
+}
+
+bool ParseOrder(const std::string& s, RotationOrder* order) {
+  for (RotationOrder o : {RotationOrder::kXYZ, RotationOrder::kXZY, RotationOrder::kYXZ, RotationOrder::kYZX,
+                          RotationOrder::kZXY, RotationOrder::kZYX}) {
+    if (s == RotationOrderName(o)) {
+      *order = o;
+      return true;
+    }
+  }
+  return false;
+}
+
+StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
+  RigDefinition rig;
+  GEOMOCAP_RETURN_IF_ERROR(ReadVersion(doc, name, &rig.version));
+  if (const auto it = doc.find("name"); it != doc.end()) {
+    if (!it->is_string()) return DataError(name + ": \"name\" must be a string");
+    rig.name = it->get<std::string>();
+  }
+  const auto joints = doc.find("joints");
+  if (joints == doc.end() || !joints->is_array() || joints->empty())
+    return DataError(name + ": \"joints\" must be a non-empty array");
+  std::map<std::string, int> index;
+  for (size_t k = 0; k < joints->size(); ++k) {
+    const json& j = (*joints)[k];
+    std::string where = name + ": joints[" + std::to_string(k) + "]";
+    if (!j.is_object()) return DataError(where + ": expected an object");
+    const auto n = j.find("name");
+    if (n == j.end() || !n->is_string() || n->get<std::string>().empty())
+      return DataError(where + ".name: missing or not a non-empty string");
+    Joint joint;
+    joint.name = n->get<std::string>();
+    where += " '" + joint.name + "'";
+    if (index.count(joint.name)) return DataError(where + ".name: duplicate joint name");
+    const auto p = j.find("parent");
+    if (p == j.end()) return DataError(where + ".parent: missing (null for the root)");
+    if (p->is_null()) {
+      if (k != 0) return DataError(where + ".parent: only the first joint may be the root (null parent)");
+    } else {
+      if (!p->is_string()) return DataError(where + ".parent: expected a joint name or null");
+      const auto found = index.find(p->get<std::string>());
+      if (found == index.end())
+        return DataError(where + ".parent: unknown joint '" + p->get<std::string>() +
+                         "' (parents must be listed before their children, so cycles cannot occur)");
+      if (k == 0) return DataError(where + ".parent: the first joint must be the root (null parent)");
+      joint.parent = found->second;
+    }
+    const auto off = j.find("offset");
+    if (off == j.end()) return DataError(where + ".offset: missing");
+    GEOMOCAP_RETURN_IF_ERROR(ReadVector3(*off, where + ".offset", &joint.rest_offset));
+    if (const auto o = j.find("rotation_order"); o != j.end()) {
+      if (!o->is_string() || !ParseOrder(o->get<std::string>(), &joint.rotation_order))
+        return DataError(where + ".rotation_order: expected one of XYZ, XZY, YXZ, YZX, ZXY, ZYX");
+    }
+    if (const auto e = j.find("end_site"); e != j.end()) {
+      Eigen::Vector3d end;
+      GEOMOCAP_RETURN_IF_ERROR(ReadVector3(*e, where + ".end_site", &end));
+      joint.end_site = end;
+    }
+    JointLimits limits;
+    if (const auto l = j.find("limits_deg"); l != j.end()) {
+      if (!l->is_object()) return DataError(where + ".limits_deg: expected an object {x, y, z}");
+      for (int axis = 0; axis < 3; ++axis) {
+        const char* key = axis == 0 ? "x" : axis == 1 ? "y" : "z";
+        const auto a = l->find(key);
+        if (a == l->end()) continue;
+        const std::string w = where + ".limits_deg." + key;
+        if (!a->is_array() || a->size() != 2) return DataError(w + ": expected [min, max]");
+        GEOMOCAP_RETURN_IF_ERROR(ReadNumber((*a)[0], w + "[0]", &limits.min_deg[axis]));
+        GEOMOCAP_RETURN_IF_ERROR(ReadNumber((*a)[1], w + "[1]", &limits.max_deg[axis]));
+        if (limits.min_deg[axis] > limits.max_deg[axis]) return DataError(w + ": min > max");
+      }
+    }
+    index[joint.name] = static_cast<int>(k);
+    rig.skeleton.joints.push_back(std::move(joint));
+    rig.limits.push_back(limits);
+  }
+  const Status valid = rig.skeleton.Validate();
+  if (!valid.ok()) return DataError(name + ": " + valid.message());
+  return rig;
+}
+
+constexpr const char* kRoleNames[kNumBoneRoles] = {
+    "hips", "spine", "chest", "neck", "head", "head_top",
+    "left_shoulder", "left_elbow", "left_wrist", "left_hand_tip",
+    "right_shoulder", "right_elbow", "right_wrist", "right_hand_tip",
+    "left_hip", "left_knee", "left_ankle", "left_toe",
+    "right_hip", "right_knee", "right_ankle", "right_toe"};
+
+StatusOr<Eigen::Vector3d> ParseAxis(const json& v, const std::string& where) {
+  if (!v.is_string()) return DataError(where + ": expected \"+X\", \"-X\", \"+Y\", \"-Y\", \"+Z\" or \"-Z\"");
+  const std::string s = v.get<std::string>();
+  if (s.size() != 2 || (s[0] != '+' && s[0] != '-'))
+    return DataError(where + ": expected \"+X\", \"-X\", \"+Y\", \"-Y\", \"+Z\" or \"-Z\", got \"" + s + "\"");
+  const double sign = s[0] == '-' ? -1.0 : 1.0;
+  switch (s[1]) {
+    case 'X': return Eigen::Vector3d(sign * Eigen::Vector3d::UnitX());
+    case 'Y': return Eigen::Vector3d(sign * Eigen::Vector3d::UnitY());
+    case 'Z': return Eigen::Vector3d(sign * Eigen::Vector3d::UnitZ());
+    default: return DataError(where + ": unknown axis \"" + s + "\"");
+  }
+}
+
+StatusOr<BoneMap> ParseMapDoc(const json& doc, const std::string& name) {
+  BoneMap map;
+  GEOMOCAP_RETURN_IF_ERROR(ReadVersion(doc, name, &map.version));
+  if (const auto it = doc.find("name"); it != doc.end()) {
+    if (!it->is_string()) return DataError(name + ": \"name\" must be a string");
+    map.name = it->get<std::string>();
+  }
+  if (const auto it = doc.find("up"); it != doc.end()) {
+    GEOMOCAP_ASSIGN_OR_RETURN(map.up, ParseAxis(*it, name + ": up"));
+  }
+  if (const auto it = doc.find("forward"); it != doc.end()) {
+    GEOMOCAP_ASSIGN_OR_RETURN(map.forward, ParseAxis(*it, name + ": forward"));
+  }
+  if (std::abs(map.up.dot(map.forward)) > 0.5) return DataError(name + ": \"up\" and \"forward\" must be different axes");
+  const auto roles = doc.find("roles");
+  if (roles == doc.end() || !roles->is_object()) return DataError(name + ": \"roles\" must be an object");
+  for (int r = 0; r < kNumBoneRoles; ++r) {
+    const std::string where = name + ": roles." + kRoleNames[r];
+    const auto it = roles->find(kRoleNames[r]);
+    if (it == roles->end()) return DataError(where + ": missing");
+    auto& candidates = map.roles[static_cast<size_t>(r)];
+    const json list = it->is_array() ? *it : json::array({*it});
+    if (list.empty()) return DataError(where + ": empty list of candidates");
+    for (size_t c = 0; c < list.size(); ++c) {
+      const json& v = list[c];
+      BonePoint p;
+      if (v.is_string()) {
+        p.joint = v.get<std::string>();
+      } else if (v.is_object() && v.contains("end_site") && v["end_site"].is_string()) {
+        p.joint = v["end_site"].get<std::string>();
+        p.end_site = true;
+      } else {
+        return DataError(where + ": expected a joint name, {\"end_site\": \"<joint>\"} or a list of those");
+      }
+      if (p.joint.empty()) return DataError(where + ": empty joint name");
+      candidates.push_back(std::move(p));
+    }
+  }
+  for (const auto& [key, value] : roles->items()) {
+    bool known = false;
+    for (const char* n : kRoleNames) known |= key == n;
+    if (!known) return DataError(name + ": roles." + key + ": unknown role");
+  }
+  return map;
+}
+
+}  // namespace
+
+StatusOr<RigDefinition> ParseRigJson(std::string_view text, const std::string& name) {
+  try {
+    GEOMOCAP_ASSIGN_OR_RETURN(json doc, Parse(text, name));
+    return ParseRigDoc(doc, name);
+  } catch (const std::exception& e) {  // nlohmann_json errors never cross the API
+    return DataError(name + ": " + e.what());
+  }
+}
+
+StatusOr<RigDefinition> LoadRigJson(const std::filesystem::path& path) {
+  GEOMOCAP_ASSIGN_OR_RETURN(std::string text, ReadText(path));
+  return ParseRigJson(text, path.string());
+}
+
+const char* BoneRoleName(BoneRole role) { return kRoleNames[static_cast<int>(role)]; }
+
+StatusOr<BoneMap> ParseBoneMapJson(std::string_view text, const std::string& name) {
+  try {
+    GEOMOCAP_ASSIGN_OR_RETURN(json doc, Parse(text, name));
+    return ParseMapDoc(doc, name);
+  } catch (const std::exception& e) {
+    return DataError(name + ": " + e.what());
+  }
+}
+
+StatusOr<BoneMap> LoadBoneMapJson(const std::filesystem::path& path) {
+  GEOMOCAP_ASSIGN_OR_RETURN(std::string text, ReadText(path));
+  return ParseBoneMapJson(text, path.string());
+}
+
+StatusOr<ResolvedBoneMap> ResolveBoneMap(const BoneMap& map, const Skeleton& skeleton) {
+  ResolvedBoneMap out;
+  for (int r = 0; r < kNumBoneRoles; ++r) {
+    const std::string where = "bone map '" + map.name + "': roles." + kRoleNames[r];
+    std::string tried;
+    bool found = false;
+    for (const BonePoint& p : map.roles[static_cast<size_t>(r)]) {
+      const int j = skeleton.FindJoint(p.joint);
+      if (j < 0) {
+        tried += (tried.empty() ? "'" : ", '") + p.joint + "'";
+        continue;
+      }
+      if (p.end_site && !skeleton.joints[static_cast<size_t>(j)].end_site)
+        return DataError(where + ": joint '" + p.joint + "' has no End Site");
+      out[static_cast<size_t>(r)] = {j, p.end_site};
+      found = true;
+      break;
+    }
+    if (!found) return NotFoundError(where + ": the skeleton has no joint " + tried);
+  }
+  return out;
+}
+
+}  // namespace geomocap::rig

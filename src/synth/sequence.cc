@@ -1,0 +1,354 @@
+#include "geomocap/synth/sequence.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "geomocap/core/atomic_file.h"
+#include "geomocap/media/image_sequence.h"
+#include "geomocap/media/video.h"
+#include "geomocap/rig/bvh_reader.h"
+#include "geomocap/rig/rig_json.h"
+#include "geomocap/synth/contact_sheet.h"
+#include "geomocap/synth/render.h"
+
+#ifndef GEOMOCAP_DEFAULT_RIGS_DIR
+#define GEOMOCAP_DEFAULT_RIGS_DIR "rigs"
+#endif
+
+namespace geomocap::synth {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+double Round(double v, double unit) { return std::round(v / unit) * unit; }
+
+json Point2(const Eigen::Vector2d& p) { return json::array({Round(p.x(), 0.01), Round(p.y(), 0.01)}); }
+json Point3(const Eigen::Vector3d& p) {
+  return json::array({Round(p.x(), 1e-4), Round(p.y(), 1e-4), Round(p.z(), 1e-4)});
+}
+
+std::string Numbered(const char* stem, int frame) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%05d.png", stem, frame);
+  return buf;
+}
+
+// The vitruvian rig's own bone map: its joints are named after the roles.
+rig::BoneMap VitruvianMap() {
+  rig::BoneMap map;
+  map.name = "vitruvian";
+  for (int r = 0; r < rig::kNumBoneRoles; ++r)
+    map.roles[static_cast<size_t>(r)] = {{rig::BoneRoleName(static_cast<rig::BoneRole>(r)), false}};
+  return map;
+}
+
+Status MakeDir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return IoError(dir.string() + ": cannot create directory: " + ec.message());
+  return Status::Ok();
+}
+
+// The header keys one per line, then one frame per line: diffable and greppable by frame.
+std::string TruthText(const json& header, const json& frames) {
+  std::string text = "{\n";
+  for (const auto& [key, value] : header.items()) text += "  \"" + key + "\": " + value.dump() + ",\n";
+  text += "  \"frames\": [\n";
+  for (size_t k = 0; k < frames.size(); ++k) text += "    " + frames[k].dump() + (k + 1 < frames.size() ? ",\n" : "\n");
+  text += "  ]\n}\n";
+  return text;
+}
+
+struct ViewState {
+  ViewRig rig;
+  fs::path dir;
+  json frames = json::array();
+  std::optional<AppearanceRenderer> appearance;
+  std::unique_ptr<media::VideoWriter> video;
+};
+
+// Where the subject's lower foot meets the floor (world y = 0), in image rows: the line the
+// cast shadow lies on.
+double FloorRow(const SubjectFrame& subject, const Camera& cam) {
+  const Eigen::Vector3d& l = subject.roles[static_cast<size_t>(rig::BoneRole::kLeftToe)];
+  const Eigen::Vector3d& r = subject.roles[static_cast<size_t>(rig::BoneRole::kRightToe)];
+  Eigen::Vector3d ground = l.y() < r.y() ? l : r;
+  ground.y() = 0;
+  Eigen::Vector2d px;
+  return cam.Project(ground, &px) ? px.y() : -1;
+}
+
+}  // namespace
+
+const char* ViewSetName(ViewSet views) {
+  switch (views) {
+    case ViewSet::kFront: return "front";
+    case ViewSet::kSide: return "side";
+    case ViewSet::kBoth: return "both";
+  }
+  return "front";
+}
+
+bool ParseViewSet(const std::string& name, ViewSet* views) {
+  for (ViewSet v : {ViewSet::kFront, ViewSet::kSide, ViewSet::kBoth}) {
+    if (name == ViewSetName(v)) {
+      *views = v;
+      return true;
+    }
+  }
+  return false;
+}
+
+Status SequenceOptions::Validate() const {
+  if (!(frame_rate_hz > 0 && frame_rate_hz <= 1000)) return InvalidArgumentError("frame_rate_hz must be in (0, 1000]");
+  if (num_frames < 0 || num_frames > 1000000) return InvalidArgumentError("num_frames must be in [0, 1000000]");
+  if (max_frames < 0) return InvalidArgumentError("max_frames must be >= 0");
+  if (bvh_path.empty()) {
+    bool known = false;
+    for (const std::string& n : ProceduralMotionNames()) known |= n == motion;
+    if (!known) return InvalidArgumentError("motion '" + motion + "': unknown (dodge, ballet, wave, jumping_jacks, walk, wheelchair)");
+  } else if (bone_map_path.empty()) {
+    return InvalidArgumentError("bone_map_path: required with bvh_path (" + bvh_path.string() + "); see rigs/maps/");
+  }
+  if (!std::isfinite(pitch_deg) || std::abs(pitch_deg) >= 89) return InvalidArgumentError("pitch_deg must be in (-89, 89)");
+  std::string why;
+  if (!noise.IsValid(&why)) return InvalidArgumentError("noise: " + why);
+  if (rgb && !appearance.IsValid(&why)) return InvalidArgumentError("appearance: " + why);
+  GEOMOCAP_RETURN_IF_ERROR(body.Validate());
+  return camera.Validate();
+}
+
+Status RenderSequence(const SequenceOptions& options, const fs::path& out, const SequenceProgress& progress) {
+  GEOMOCAP_RETURN_IF_ERROR(options.Validate());
+
+  // The motion, as a subject in the world frame.
+  rig::Clip clip;
+  rig::BoneMap map;
+  Facing facing = options.facing;
+  std::vector<std::string> warnings;
+  CameraOptions camera = options.camera;
+  if (options.bvh_path.empty()) {
+    const fs::path rig_path =
+        options.rig_path.empty() ? fs::path(GEOMOCAP_DEFAULT_RIGS_DIR) / "vitruvian.json" : options.rig_path;
+    GEOMOCAP_ASSIGN_OR_RETURN(const rig::RigDefinition rig, rig::LoadRigJson(rig_path));
+    MotionOptions mo;
+    mo.frame_rate_hz = options.frame_rate_hz;
+    mo.num_frames = options.num_frames;
+    mo.seed = options.seed;
+    if (options.max_frames > 0 && (mo.num_frames == 0 || mo.num_frames > options.max_frames)) {
+      const int natural = mo.num_frames > 0 ? mo.num_frames : DefaultFrames(options.motion, mo.frame_rate_hz);
+      mo.num_frames = std::min(natural, options.max_frames);
+    }
+    GEOMOCAP_ASSIGN_OR_RETURN(clip, MakeProceduralMotion(options.motion, rig, mo));
+    map = VitruvianMap();
+    facing = Facing::kFileAxes;  // authored in the world frame (walk crosses the frame sideways)
+    if (options.motion_camera_schedule)
+      DefaultDistanceSchedule(options.motion, &camera.distance_factor_start, &camera.distance_factor_end);
+  } else {
+    GEOMOCAP_ASSIGN_OR_RETURN(rig::BvhClip bvh, rig::ReadBvh(options.bvh_path));
+    clip = std::move(bvh.clip);
+    warnings = std::move(bvh.warnings);
+    GEOMOCAP_ASSIGN_OR_RETURN(map, rig::LoadBoneMapJson(options.bone_map_path));
+  }
+  PrepareOptions po;
+  po.height_m = options.body.height_m;
+  po.facing = facing;
+  po.limb_length_factor = LimbLengthFactor(options.body.shape);
+  const std::string source = options.bvh_path.empty() ? options.motion : options.bvh_path.string();
+  auto prepared_or = PrepareMotion(std::move(clip), map, po);
+  if (!prepared_or.ok()) return prepared_or.status().WithContext(source + ": ");
+  const PreparedMotion& motion = *prepared_or;
+
+  int n = options.num_frames > 0
+              ? options.num_frames
+              : static_cast<int>(std::floor(motion.clip.duration_s() * options.frame_rate_hz + 1e-9)) + 1;
+  if (options.max_frames > 0) n = std::min(n, options.max_frames);
+  if (!options.bvh_path.empty() && options.num_frames == 0 && motion.clip.num_frames() < 2) n = 1;
+
+  // Every frame's subject and body first: auto-framing sees the whole motion.
+  std::vector<SubjectFrame> subjects(static_cast<size_t>(n));
+  std::vector<std::vector<Primitive>> bodies(static_cast<size_t>(n));
+  SubjectContext sctx;
+  for (int k = 0; k < n; ++k) {
+    SubjectAt(motion, k / options.frame_rate_hz, &sctx, &subjects[static_cast<size_t>(k)]);
+    BuildBody(subjects[static_cast<size_t>(k)].roles, options.body, &bodies[static_cast<size_t>(k)]);
+  }
+
+  std::vector<ViewOptions> view_list;
+  if (options.views != ViewSet::kSide) view_list.push_back({"front", 0, options.pitch_deg});
+  if (options.views != ViewSet::kFront) view_list.push_back({"side", 90, options.pitch_deg});
+  std::vector<ViewState> views;
+  for (const ViewOptions& v : view_list) {
+    ViewState s;
+    s.rig = FrameView(camera, v, options.body.height_m, bodies);
+    s.dir = out / v.name;
+    GEOMOCAP_RETURN_IF_ERROR(MakeDir(s.dir / "masks"));
+    GEOMOCAP_RETURN_IF_ERROR(MakeDir(s.dir / "regions"));
+    if (!options.noise.IsIdentity()) GEOMOCAP_RETURN_IF_ERROR(MakeDir(s.dir / "clean"));
+    if (options.rgb) {
+      GEOMOCAP_RETURN_IF_ERROR(MakeDir(s.dir / "frames"));
+      GEOMOCAP_ASSIGN_OR_RETURN(AppearanceRenderer a,
+                                AppearanceRenderer::Create(camera.image_size, options.appearance,
+                                                           options.seed * 2 + views.size()));
+      s.appearance.emplace(std::move(a));
+    }
+    if (options.video) {
+      s.video = std::make_unique<media::VideoWriter>();
+      media::VideoWriterOptions vo;
+      vo.fps = options.frame_rate_hz;
+      GEOMOCAP_RETURN_IF_ERROR(s.video->Open(s.dir / "video.avi", camera.image_size, vo));
+    }
+    views.push_back(std::move(s));
+  }
+  const bool noisy = !options.noise.IsIdentity();
+  cv::Mat segmented, fragment, bgr;
+
+  std::vector<Primitive2D> projected;
+  cv::Mat mask, regions;
+  TruthContext tctx;
+  FrameTruth truth;
+  const int total = n * static_cast<int>(views.size());
+  int done = 0;
+  // preview.png: eight key frames of the first view, tips marked in their label colours.
+  const std::vector<int> key_frames = KeyFrames(n, 8);
+  std::vector<ContactSheetFrame> sheet;
+  for (int k = 0; k < n; ++k) {
+    const SubjectFrame& subject = subjects[static_cast<size_t>(k)];
+    for (ViewState& view : views) {
+      const Camera cam = CameraAt(view.rig, k, n);
+      ProjectBody(bodies[static_cast<size_t>(k)], cam, &projected);
+      RasteriseMask(projected, cam.image_size, 0, &mask);
+      ComputeRegionsAndVisibility(projected, mask, &tctx, &regions, &truth);
+      if (&view == &views.front() && std::find(key_frames.begin(), key_frames.end(), k) != key_frames.end()) {
+        ContactSheetFrame f{mask.clone(), k, {}};
+        for (int l = 0; l < kNumLabels; ++l) {
+          const Eigen::Vector2d& t = truth.tips[static_cast<size_t>(l)];
+          f.marks.push_back({cv::Point2d(t.x(), t.y()), LabelColour(l)});
+        }
+        sheet.push_back(std::move(f));
+      }
+      const cv::Mat* written = &mask;
+      if (noisy) {
+        const size_t v = static_cast<size_t>(&view - views.data());
+        const cv::Point2d feet[2] = {{truth.tips[3].x(), truth.tips[3].y()}, {truth.tips[4].x(), truth.tips[4].y()}};
+        NoiseScene scene{feet, FloorRow(subject, cam), nullptr};
+        if (options.noise.fragment.strength > 0) {
+          // The missing fragment takes turns between the hands, a second at a time.
+          const uint8_t bit = (k / std::max(1, static_cast<int>(options.frame_rate_hz))) % 2 == 0 ? 2 : 4;
+          cv::bitwise_and(regions, cv::Scalar(bit), fragment);
+          scene.fragment_region = &fragment;
+        }
+        GEOMOCAP_RETURN_IF_ERROR(ApplyNoise(mask, scene, options.noise, options.seed * 31 + v, k, &segmented));
+        GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "clean" / Numbered("mask", k), mask));
+        written = &segmented;
+      }
+      GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "masks" / Numbered("mask", k), *written));
+      if (view.appearance) {
+        GEOMOCAP_RETURN_IF_ERROR(view.appearance->Render(mask, nullptr, k, &bgr));
+        GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "frames" / Numbered("frame", k), bgr));
+      }
+      if (view.video) GEOMOCAP_RETURN_IF_ERROR(view.video->Write(view.appearance ? bgr : *written));
+      GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "regions" / Numbered("regions", k), regions));
+      json f;
+      f["frame"] = k;
+      f["silhouette_area"] = truth.silhouette_area;
+      json tips = json::object(), visible = json::object();
+      for (int l = 0; l < kNumLabels; ++l) {
+        tips[LabelName(static_cast<Label>(l))] = Point2(truth.tips[static_cast<size_t>(l)]);
+        visible[LabelName(static_cast<Label>(l))] = truth.visible[static_cast<size_t>(l)];
+      }
+      f["tips"] = std::move(tips);
+      f["visible"] = std::move(visible);
+      json j2 = json::array(), j3 = json::array();
+      for (const Eigen::Vector3d& p : subject.joints) {
+        Eigen::Vector2d px;
+        cam.Project(p, &px);
+        j2.push_back(Point2(px));
+        j3.push_back(Point3(p));
+      }
+      f["joints_2d"] = std::move(j2);
+      f["joints_3d"] = std::move(j3);
+      view.frames.push_back(std::move(f));
+      ++done;
+      if (progress && !progress(done, total))
+        return CancelledError("synth: interrupted at frame " + std::to_string(k) + " of " + out.string());
+    }
+  }
+
+  json joint_names = json::array();
+  for (const rig::Joint& j : motion.clip.skeleton.joints) joint_names.push_back(j.name);
+  json labels = json::array();
+  for (int l = 0; l < kNumLabels; ++l) labels.push_back(LabelName(static_cast<Label>(l)));
+  json cameras = json::array();
+  for (ViewState& view : views) {
+    json t;
+    t["version"] = 1;
+    t["view"] = view.rig.view.name;
+    t["image_size"] = {camera.image_size.width, camera.image_size.height};
+    t["frame_rate_hz"] = options.frame_rate_hz;
+    t["labels"] = labels;
+    t["joint_names"] = joint_names;
+    GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view.dir / "truth.json", TruthText(t, view.frames)));
+    const Camera first = CameraAt(view.rig, 0, n), last = CameraAt(view.rig, n - 1, n);
+    json c;
+    c["view"] = view.rig.view.name;
+    c["yaw_deg"] = view.rig.view.yaw_deg;
+    c["pitch_deg"] = view.rig.view.pitch_deg;
+    c["projection"] = ProjectionName(camera.projection);
+    c["focal_px_first"] = first.focal_px;
+    c["focal_px_last"] = last.focal_px;
+    c["position_m_first"] = Point3(first.position);
+    c["position_m_last"] = Point3(last.position);
+    c["target_m"] = Point3(view.rig.target);
+    c["fov_y_deg"] = camera.fov_y_deg;
+    c["fill"] = camera.fill;
+    c["distance_factor_start"] = camera.distance_factor_start;
+    c["distance_factor_end"] = camera.distance_factor_end;
+    cameras.push_back(std::move(c));
+  }
+  for (ViewState& view : views) {
+    if (view.video) GEOMOCAP_RETURN_IF_ERROR(view.video->Close());
+  }
+  GEOMOCAP_ASSIGN_OR_RETURN(const cv::Mat preview, MakeContactSheet(sheet, {}));
+  GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(out / "preview.png", preview));
+
+  json seq;
+  seq["version"] = 1;
+  seq["generator"] = "geomocap synth";
+  seq["motion"] = options.bvh_path.empty() ? json(options.motion) : json(nullptr);
+  seq["bvh_path"] = options.bvh_path.empty() ? json(nullptr) : json(options.bvh_path.string());
+  seq["bone_map"] = map.name;
+  seq["skeleton_joints"] = motion.clip.skeleton.num_joints();
+  seq["measured_height_file_units"] = motion.measured_height;
+  seq["height_m"] = options.body.height_m;
+  seq["body"] = {{"shape", BodyShapeName(options.body.shape)},
+                 {"clothing", ClothingName(options.body.clothing)},
+                 {"radius_scale", options.body.radius_scale}};
+  seq["facing"] = facing == Facing::kFrontCamera ? "front_camera" : "file_axes";
+  seq["cameras"] = std::move(cameras);
+  seq["image_size"] = {camera.image_size.width, camera.image_size.height};
+  seq["frame_rate_hz"] = options.frame_rate_hz;
+  seq["num_frames"] = n;
+  seq["seed"] = options.seed;
+  seq["noise"] = noisy ? json{{"shadow", options.noise.shadow.strength},
+                               {"blocks", options.noise.blocks.strength},
+                               {"speckle", options.noise.speckle.strength},
+                               {"fragment", options.noise.fragment.strength}}
+                        : json(nullptr);
+  seq["rgb"] = options.rgb;
+  seq["video"] = options.video;
+  seq["views"] = json::array();
+  for (const ViewState& v : views) seq["views"].push_back(v.rig.view.name);
+  seq["warnings"] = warnings;
+  return WriteFileAtomically(out / "sequence.json", seq.dump(2) + "\n");
+}
+
+}  // namespace geomocap::synth
