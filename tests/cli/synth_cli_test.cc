@@ -1,0 +1,102 @@
+// `geomocap synth` and `geomocap batch synth|eval` end to end: the researcher's path from a
+// manifest to a scored table, and their failure reporting.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli/cli_runner.h"
+#include "support/test_paths.h"
+
+namespace geomocap {
+namespace {
+
+namespace fs = std::filesystem;
+
+size_t CountFiles(const fs::path& dir) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
+  return n;
+}
+
+TEST(SynthCli, RendersMasksTruthRgbVideoAndPreview) {
+  const fs::path out = test::MakeTempDir("synth");
+  const auto r = test::RunCli("synth --quiet --motion wave --frames 12 --size 160x120 --view both --noise shadow=0.5,blocks=1 "
+                              "--rgb --video --seed 3 --out " + (out / "wave").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* view : {"front", "side"}) {
+    const fs::path v = out / "wave" / view;
+    EXPECT_EQ(CountFiles(v / "masks"), 12u) << view;
+    EXPECT_EQ(CountFiles(v / "clean"), 12u) << view;
+    EXPECT_EQ(CountFiles(v / "regions"), 12u) << view;
+    EXPECT_EQ(CountFiles(v / "frames"), 12u) << view;
+    EXPECT_TRUE(fs::is_regular_file(v / "video.avi")) << view;
+    std::ifstream in(v / "truth.json");
+    const nlohmann::json truth = nlohmann::json::parse(in);
+    EXPECT_EQ(truth["view"], view);
+    EXPECT_EQ(truth["frames"].size(), 12u);
+    EXPECT_EQ(truth["image_size"][0], 160);
+    const cv::Mat frame = cv::imread((v / "frames" / "frame_00005.png").string());
+    EXPECT_EQ(frame.type(), CV_8UC3);
+  }
+  std::ifstream seq(out / "wave" / "sequence.json");
+  const nlohmann::json s = nlohmann::json::parse(seq);
+  EXPECT_DOUBLE_EQ(s["noise"]["shadow"].get<double>(), 0.5);
+  EXPECT_TRUE(fs::is_regular_file(out / "wave" / "preview.png"));
+  fs::remove_all(out);
+}
+
+TEST(SynthCli, BadOptionsAreNamed) {
+  const fs::path out = test::MakeTempDir("synth-bad");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--motion wave --noise smoke=1", "unknown model 'smoke'"},
+      {"--motion wave --noise shadow=3", "strength outside [0, 1]"},
+      {"--motion wave --size 100", "--size: '100': expected WxH"},
+      {"--motion moonwalk", "motion 'moonwalk': unknown"},
+      {"--bvh /nonexistent/clip.bvh --map /nonexistent/map.json", "/nonexistent/clip.bvh"},
+      {"--bvh x.bvh", "--bvh needs --map"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const auto r = test::RunCli("synth --quiet " + args + " --out " + (out / "s").string());
+    EXPECT_EQ(r.exit_code, 1) << args << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << args << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out / "s" / "sequence.json")) << args;
+  }
+  fs::remove_all(out);
+}
+
+TEST(BatchCli, RendersScoresAndReportsOneFailureWithoutStoppingTheRest) {
+  const fs::path dir = test::MakeTempDir("batch");
+  std::ofstream(dir / "seqs.json") << R"([
+    {"name": "jj", "motion": "jumping_jacks", "frames": 16, "size": [160, 120]},
+    {"name": "wv", "motion": "wave", "frames": 16, "size": [160, 120], "views": "both"},
+    {"name": "missing_clip", "bvh": "does/not/exist.bvh", "map": "nope.json", "size": [160, 120]}
+  ])";
+  const std::string manifest = (dir / "seqs.json").string();
+  const std::string out = (dir / "out").string();
+  const auto synth = test::RunCli("batch synth --jobs 2 --manifest " + manifest + " --out " + out);
+  EXPECT_EQ(synth.exit_code, 1) << synth.output;  // one sequence failed
+  EXPECT_NE(synth.output.find("missing_clip FAILED"), std::string::npos) << synth.output;
+  EXPECT_NE(synth.output.find("2 of 3 sequences ok"), std::string::npos) << synth.output;
+  EXPECT_TRUE(fs::is_regular_file(dir / "out" / "jj" / "sequence.json"));
+  EXPECT_TRUE(fs::is_regular_file(dir / "out" / "wv" / "side" / "truth.json"));
+
+  const auto eval = test::RunCli("batch eval --manifest " + manifest + " --out " + out + " --summary " +
+                                 (dir / "summary.md").string() + " --json " + (dir / "summary.json").string());
+  EXPECT_EQ(eval.exit_code, 1) << eval.output;
+  EXPECT_NE(eval.output.find("missing_clip FAILED"), std::string::npos) << eval.output;
+  EXPECT_NE(eval.output.find("| jj | front | 16 |"), std::string::npos) << eval.output;
+  EXPECT_NE(eval.output.find("| wv | side | 16 |"), std::string::npos) << eval.output;
+  std::ifstream js(dir / "summary.json");
+  const nlohmann::json rows = nlohmann::json::parse(js);
+  ASSERT_EQ(rows.size(), 3u);  // jj front, wv front, wv side
+  // Jumping jacks seen from the front: every visible extremity sticks out and is reached.
+  EXPECT_GE(rows[0]["report"]["overall"]["detected_percent"].get<double>(), 90.0) << rows[0].dump();
+  EXPECT_TRUE(fs::is_regular_file(dir / "out" / "jj" / "front" / "candidates.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geomocap
