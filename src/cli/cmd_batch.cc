@@ -2,6 +2,7 @@
 // One sequence's failure is reported and the others carry on; the exit code says whether all
 // succeeded.
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -32,6 +33,7 @@ struct BatchArgs {
   bool quiet = false;
   // eval only
   float h_fraction = features::ExtractionOptions{}.h_fraction;
+  features::ExtractionMode mode = features::ExtractionMode::kCandidates;
   double tolerance = eval::EvalOptions{}.tolerance_px;
   std::string summary;
   std::string json;
@@ -87,13 +89,13 @@ std::string Percent(double v) {
   return b;
 }
 
-std::string SummaryMarkdown(const std::vector<EvalRow>& rows, double h_fraction, double tolerance) {
+std::string SummaryMarkdown(const std::vector<EvalRow>& rows, const BatchArgs& a) {
   std::string md;
   char line[512];
   std::snprintf(line, sizeof line,
-                "Extraction (candidates mode, H = %.3g x silhouette height, region tolerance %.3g px): share of "
+                "Extraction (%s mode, H = %.3g x silhouette height, region tolerance %.3g px): share of "
                 "visible extremities reached by a candidate inside their region, %%.\n\n",
-                h_fraction, tolerance);
+                a.mode == features::ExtractionMode::kIntra ? "intra" : "candidates", static_cast<double>(a.h_fraction), a.tolerance);
   md += line;
   md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | all | candidates outside regions % | candidates / frame | ms / frame |\n";
   md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
@@ -114,6 +116,7 @@ int RunBatchEval(const BatchArgs& a) {
   if (!specs.ok()) return Fail("eval", specs.status());
   features::ExtractionOptions extraction;
   extraction.h_fraction = a.h_fraction;
+  extraction.mode = a.mode;
   eval::EvalOptions scoring;
   scoring.tolerance_px = a.tolerance;
   std::mutex mutex;
@@ -140,7 +143,7 @@ int RunBatchEval(const BatchArgs& a) {
   });
   std::vector<EvalRow> rows;
   for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
-  const std::string md = SummaryMarkdown(rows, a.h_fraction, a.tolerance);
+  const std::string md = SummaryMarkdown(rows, a);
   std::fputs(md.c_str(), stdout);
   if (!a.summary.empty()) {
     if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
@@ -177,6 +180,10 @@ void AddBatchCommand(CLI::App& app, Runner* runner) {
   AddCommon(eval_cmd, e.get());
   eval_cmd->add_option("--h-fraction", e->h_fraction, "H as a fraction of the silhouette height")->capture_default_str();
   eval_cmd->add_option("--tolerance", e->tolerance, "Region tolerance, pixels")->capture_default_str();
+  const std::map<std::string, features::ExtractionMode> modes{{"candidates", features::ExtractionMode::kCandidates},
+                                                              {"intra", features::ExtractionMode::kIntra}};
+  eval_cmd->add_option("--mode", e->mode, "candidates (all maxima) or intra (at most five)")
+      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
   eval_cmd->add_option("--summary", e->summary, "Also write the summary table (Markdown) here");
   eval_cmd->add_option("--json", e->json, "Also write every report as JSON here");
   eval_cmd->callback([e, runner] { *runner = [e] { return RunBatchEval(*e); }; });
