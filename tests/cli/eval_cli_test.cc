@@ -17,11 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-size_t CountFiles(const fs::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
-  return n;
-}
+using test::CountFiles;
 
 std::string Slurp(const fs::path& path) {
   std::ifstream in(path);

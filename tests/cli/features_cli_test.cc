@@ -24,11 +24,7 @@ namespace fs = std::filesystem;
 
 fs::path SampleMasks() { return test::SourceDir() / "examples" / "sample_masks" / "masks"; }
 
-size_t CountFiles(const fs::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
-  return n;
-}
+using test::CountFiles;
 
 TEST(FeaturesCli, SampleMasksToCsvAndDebugImages) {
   const fs::path out = test::MakeTempDir("cli");

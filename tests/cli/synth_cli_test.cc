@@ -15,11 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-size_t CountFiles(const fs::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
-  return n;
-}
+using test::CountFiles;
 
 TEST(SynthCli, RendersMasksTruthRgbVideoAndPreview) {
   const fs::path out = test::MakeTempDir("synth");

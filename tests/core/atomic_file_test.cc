@@ -23,11 +23,7 @@ std::string Slurp(const fs::path& p) {
   return s.str();
 }
 
-size_t FileCount(const fs::path& dir) {
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++n;
-  return n;
-}
+using test::CountFiles;
 
 TEST(AtomicFile, CommitMovesTheCompleteFileIntoPlace) {
   const fs::path dir = test::MakeTempDir("atomic");
@@ -39,7 +35,7 @@ TEST(AtomicFile, CommitMovesTheCompleteFileIntoPlace) {
   f.Write("1,2\n");
   ASSERT_TRUE(f.Commit().ok());
   EXPECT_EQ(Slurp(out), "a,b\n1,2\n");
-  EXPECT_EQ(FileCount(dir), 1u);
+  EXPECT_EQ(CountFiles(dir), 1u);
   fs::remove_all(dir);
 }
 
@@ -53,7 +49,7 @@ TEST(AtomicFile, AbandonedFileLeavesNothingAndKeepsTheOldFile) {
     f.Write("new but unfinished");
   }  // destroyed without Commit
   EXPECT_EQ(Slurp(out), "old");
-  EXPECT_EQ(FileCount(dir), 1u);
+  EXPECT_EQ(CountFiles(dir), 1u);
   fs::remove_all(dir);
 }
 
@@ -85,7 +81,7 @@ TEST(AtomicFile, FullDiskIsReportedAndLeavesNothing) {
   std::signal(SIGXFSZ, old_handler);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("big.csv"), std::string::npos) << s.message();
-  EXPECT_EQ(FileCount(dir), 0u);  // neither the output nor a temporary file remains
+  EXPECT_EQ(CountFiles(dir), 0u);  // neither the output nor a temporary file remains
   fs::remove_all(dir);
 }
 

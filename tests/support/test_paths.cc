@@ -23,4 +23,10 @@ std::filesystem::path MakeTempDir(const std::string& tag) {
   return dir;
 }
 
+size_t CountFiles(const std::filesystem::path& dir) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+  return n;
+}
+
 }  // namespace geomocap::test

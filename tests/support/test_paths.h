@@ -16,6 +16,10 @@ std::filesystem::path SharedDataDir();
 // A fresh, empty directory under the system temp dir, removed by the caller if wanted.
 std::filesystem::path MakeTempDir(const std::string& tag);
 
+// Entries directly in `dir` (files and folders, hidden ones included): the check that a failed
+// run left no partial or temporary file behind.
+size_t CountFiles(const std::filesystem::path& dir);
+
 }  // namespace geomocap::test
 
 #define GEOMOCAP_SKIP_WITHOUT_SHARED()                                                         \
