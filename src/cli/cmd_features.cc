@@ -77,6 +77,8 @@ int RunFeatures(const FeaturesArgs& args) {
   long total_candidates = 0;
   long frames_without_silhouette = 0;
   long frames_with_dropped = 0;
+  long dropped_blobs = 0;
+  long dropped_pixels = 0;
   for (size_t i = 0; i < sequence.size(); ++i) {
     if (Interrupted()) {
       std::fprintf(stderr, "\ngeomocap features: interrupted after %zu frames; no output written\n", i);
@@ -88,6 +90,8 @@ int RunFeatures(const FeaturesArgs& args) {
     }
     if (candidates.empty()) ++frames_without_silhouette;
     if (candidates.silhouette.dropped_components > 0) ++frames_with_dropped;
+    dropped_blobs += candidates.silhouette.dropped_components;
+    dropped_pixels += candidates.silhouette.dropped_area;
     const FrameCandidates frame = candidates.ToFrameCandidates(static_cast<int>(i));
     total_candidates += static_cast<long>(frame.candidates.size());
     text.clear();
@@ -110,7 +114,8 @@ int RunFeatures(const FeaturesArgs& args) {
       std::fprintf(stderr, "features: warning: %ld frames have no silhouette (empty mask)\n", frames_without_silhouette);
     }
     if (frames_with_dropped > 0) {
-      std::fprintf(stderr, "features: %ld frames had extra blobs; only the largest was kept\n", frames_with_dropped);
+      std::fprintf(stderr, "features: %ld frames had extra blobs (%ld blobs, %ld pixels dropped); only the largest was kept\n",
+                   frames_with_dropped, dropped_blobs, dropped_pixels);
     }
   }
   return kExitOk;

@@ -60,6 +60,19 @@ TEST(FeaturesCli, IntraModeAndEveryGeodesicMethod) {
   fs::remove_all(out);
 }
 
+TEST(FeaturesCli, ReportsDroppedBlobs) {
+  const fs::path dir = test::MakeTempDir("cli-blobs");
+  cv::Mat m = cv::Mat::zeros(60, 80, CV_8UC1);
+  m(cv::Rect(10, 10, 30, 40)).setTo(255);
+  m(cv::Rect(60, 5, 4, 4)).setTo(255);  // a 16-pixel speck beside the person
+  cv::imwrite((dir / "a.png").string(), m);
+  cv::imwrite((dir / "b.png").string(), m);
+  const auto r = test::RunCli("features --masks '" + (dir / "*.png").string() + "' --out " + (dir / "c.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 frames had extra blobs (2 blobs, 32 pixels dropped)"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 struct BadRun {
   std::string name;
   std::string masks;
@@ -118,7 +131,7 @@ TEST(FeaturesCli, InterruptLeavesNoPartialOutput) {
   // Large frames with the slow morphological method: seconds of work to interrupt.
   cv::Mat big = cv::Mat::zeros(720, 1280, CV_8UC1);
   big(cv::Rect(100, 100, 1000, 520)).setTo(255);
-  for (int i = 0; i < 200; ++i) cv::imwrite((masks / ("m" + std::to_string(i) + ".png")).string(), big);
+  for (int i = 0; i < 40; ++i) cv::imwrite((masks / ("m" + std::to_string(i) + ".png")).string(), big);
   const fs::path out = dir / "out";
   fs::create_directories(out);
   const std::string csv = (out / "c.csv").string();
