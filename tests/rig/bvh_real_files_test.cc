@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 #include <numbers>
 
 #include "geomocap/rig/bvh_reader.h"
@@ -32,6 +33,9 @@ struct RealClip {
   const char* right_foot;
   bool per_joint_translations;
 };
+
+// Names the clip in test listings (otherwise GoogleTest prints the struct's bytes).
+void PrintTo(const RealClip& clip, std::ostream* os) { *os << clip.path; }
 
 // Expected counts read off the files' headers (grep -c JOINT/ROOT, "Frames:", "Frame Time:").
 const RealClip kClips[] = {
