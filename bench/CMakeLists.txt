@@ -22,3 +22,11 @@ if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.synth_smoke
            COMMAND synth_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
 endif()
+
+# Intra-image labelling (skeleton, pruning, maps, torso, classification) against extraction.
+add_executable(label_bench label_bench.cc bench_report.cc)
+target_link_libraries(label_bench PRIVATE geomocap::features geomocap::label geomocap::synth benchmark::benchmark
+  geomocap_warnings)
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.label_smoke COMMAND label_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
+endif()

@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(rig)
 add_subdirectory(io)
+add_subdirectory(label)
 add_subdirectory(media)
 add_subdirectory(features)
 add_subdirectory(synth)

@@ -21,6 +21,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(label)
 add_subdirectory(media)
 add_subdirectory(features)
 add_subdirectory(rig)

@@ -1,6 +1,6 @@
-add_executable(geomocap main.cc cmd_features.cc cmd_eval.cc cmd_synth.cc cmd_batch.cc interrupt.cc)
+add_executable(geomocap main.cc cmd_features.cc cmd_eval.cc cmd_synth.cc cmd_batch.cc cmd_label.cc interrupt.cc)
 target_compile_definitions(geomocap PRIVATE GEOMOCAP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(geomocap PRIVATE
-  geomocap::features geomocap::eval geomocap::io geomocap::media geomocap::synth geomocap::pipeline
+  geomocap::features geomocap::eval geomocap::io geomocap::media geomocap::synth geomocap::pipeline geomocap::label
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc
   geomocap_warnings geomocap_sanitize)

@@ -17,6 +17,7 @@
 #include "geomocap/eval/report_format.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/pipeline/extraction_eval.h"
+#include "geomocap/pipeline/label_eval.h"
 #include "geomocap/pipeline/parallel.h"
 #include "geomocap/pipeline/sequence_spec.h"
 #include "interrupt.h"
@@ -37,6 +38,7 @@ struct BatchArgs {
   double tolerance = eval::EvalOptions{}.tolerance_px;
   std::string summary;
   std::string json;
+  std::string stage = "extraction";  // or "intra": label every frame (thesis 2.4) and score the track
 };
 
 int Fail(const char* what, const Status& s) {
@@ -111,7 +113,88 @@ std::string SummaryMarkdown(const std::vector<EvalRow>& rows, const BatchArgs& a
   return md;
 }
 
+// --stage intra: the intra-image labeller (thesis 2.4) on every view, scored with the thesis's
+// metric (eval::EvaluateTrack); one row per view, error rates per label like Table 2.3.
+struct IntraRow {
+  std::string sequence;
+  std::string view;
+  eval::EvalReport report;
+  double mean_reliability = 0;
+  double extraction_ms = 0;
+  double skeleton_ms = 0;
+};
+
+std::string IntraSummaryMarkdown(const std::vector<IntraRow>& rows, const BatchArgs& a) {
+  std::string md;
+  char line[640];
+  std::snprintf(line, sizeof line,
+                "Intra-image labelling (thesis 2.4; H = %.3g x silhouette height, adaptive; region tolerance %.3g px): "
+                "error rate %% = (label errors + missed detections) / frames.\n\n",
+                static_cast<double>(a.h_fraction), a.tolerance);
+  md += line;
+  md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | average | class average | mean RC | extraction ms | skeleton ms |\n";
+  md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const IntraRow& r : rows) {
+    const auto& l = r.report.labels;
+    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %.3f | %.3f |\n",
+                  r.sequence.c_str(), r.view.c_str(), r.report.frames, Percent(l[0].error_rate_percent).c_str(),
+                  Percent(l[1].error_rate_percent).c_str(), Percent(l[2].error_rate_percent).c_str(),
+                  Percent(l[3].error_rate_percent).c_str(), Percent(l[4].error_rate_percent).c_str(),
+                  Percent(r.report.average_error_rate_percent).c_str(),
+                  Percent(r.report.average_class_error_rate_percent).c_str(), r.mean_reliability, r.extraction_ms,
+                  r.skeleton_ms);
+    md += line;
+  }
+  return md;
+}
+
+int RunBatchEvalIntra(const BatchArgs& a) {
+  auto specs = pipeline::LoadSequenceSpecs(a.manifests);
+  if (!specs.ok()) return Fail("eval", specs.status());
+  pipeline::IntraLabelOptions options;
+  options.extraction.h_fraction = a.h_fraction;
+  eval::EvalOptions scoring;
+  scoring.tolerance_px = a.tolerance;
+  std::mutex mutex;
+  std::vector<std::vector<IntraRow>> per_sequence(specs->size());
+  const int code = RunBatch("eval", a, *specs, [&](const pipeline::SequenceSpec& spec) -> Status {
+    const fs::path dir = fs::path(a.out) / spec.name;
+    const auto views = pipeline::RenderedViews(dir);
+    if (views.empty()) {
+      return NotFoundError("'" + dir.string() + "' holds no rendered view (run geomocap batch synth first)");
+    }
+    std::vector<IntraRow> rows;
+    for (const std::string& view : views) {
+      GEOMOCAP_ASSIGN_OR_RETURN(pipeline::IntraEvalResult r, pipeline::EvaluateIntraLabelling(dir / view, options, scoring));
+      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "track_intra.csv", r.track_csv));
+      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "track_intra_eval.json", eval::FormatJson(r.report)));
+      rows.push_back(IntraRow{spec.name, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame});
+    }
+    const size_t index = static_cast<size_t>(&spec - specs->data());
+    std::lock_guard<std::mutex> lock(mutex);
+    per_sequence[index] = std::move(rows);
+    return Status::Ok();
+  });
+  std::vector<IntraRow> rows;
+  for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
+  const std::string md = IntraSummaryMarkdown(rows, a);
+  std::fputs(md.c_str(), stdout);
+  if (!a.summary.empty()) {
+    if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
+  }
+  if (!a.json.empty()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const IntraRow& r : rows) {
+      j.push_back({{"sequence", r.sequence}, {"view", r.view}, {"mean_reliability", r.mean_reliability},
+                   {"report", nlohmann::json::parse(eval::FormatJson(r.report))}});
+    }
+    if (Status s = WriteFileAtomically(a.json, j.dump(2) + "\n"); !s.ok()) return Fail("eval", s);
+  }
+  return code;
+}
+
 int RunBatchEval(const BatchArgs& a) {
+  if (a.stage == "intra") return RunBatchEvalIntra(a);
   auto specs = pipeline::LoadSequenceSpecs(a.manifests);
   if (!specs.ok()) return Fail("eval", specs.status());
   features::ExtractionOptions extraction;
@@ -186,6 +269,8 @@ void AddBatchCommand(CLI::App& app, Runner* runner) {
       ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
   eval_cmd->add_option("--summary", e->summary, "Also write the summary table (Markdown) here");
   eval_cmd->add_option("--json", e->json, "Also write every report as JSON here");
+  eval_cmd->add_option("--stage", e->stage, "extraction (candidates, default) or intra (label every frame, thesis 2.4)")
+      ->check(CLI::IsMember({"extraction", "intra"}));
   eval_cmd->callback([e, runner] { *runner = [e] { return RunBatchEval(*e); }; });
 }
 

@@ -15,6 +15,7 @@ void AddFeaturesCommand(CLI::App& app, Runner* runner);
 void AddEvalCommand(CLI::App& app, Runner* runner);
 void AddSynthCommand(CLI::App& app, Runner* runner);
 void AddBatchCommand(CLI::App& app, Runner* runner);
+void AddLabelCommand(CLI::App& app, Runner* runner);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddSynthCommand(app, &runner);
   geomocap::cli::AddEvalCommand(app, &runner);
   geomocap::cli::AddBatchCommand(app, &runner);
+  geomocap::cli::AddLabelCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

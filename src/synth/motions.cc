@@ -163,7 +163,7 @@ rig::Pose Ballet(PoseBuilder& b, const Ids& id, const Variation& v, double t) {
   b.Begin();
   const double up = Smoothstep(0.4, 1.4, t) * (1 - Smoothstep(5.0, 5.8, t));
   const double turn = Smoothstep(1.2, 5.2, t);
-  Arms arm{Lerp(-60, 150, up), Lerp(20, 15, up), 0, Lerp(20, 35, up)};
+  Arms arm{Lerp(-60, 120, up), Lerp(20, 15, up), 0, Lerp(20, 35, up)};
   arm.raise *= v.Amp(1);
   SetArm(b, id.l_sh, id.l_el, true, arm);
   SetArm(b, id.r_sh, id.r_el, false, arm);
@@ -195,8 +195,8 @@ rig::Pose JumpingJacks(PoseBuilder& b, const Ids& id, const Variation& v, double
   const double f = 0.9 * v.Amp(1);
   const double open = 0.5 - 0.5 * std::cos(2 * kPi * f * t);
   const double air = std::pow(std::sin(2 * kPi * f * t), 2);
-  SetArm(b, id.l_sh, id.l_el, true, {-78 + 240 * open, 0, 0, 12 + 10 * open});
-  SetArm(b, id.r_sh, id.r_el, false, {-78 + 240 * open, 0, 0, 12 + 10 * open});
+  SetArm(b, id.l_sh, id.l_el, true, {-78 + 150 * open, 0, 0, 12 + 10 * open});
+  SetArm(b, id.r_sh, id.r_el, false, {-78 + 150 * open, 0, 0, 12 + 10 * open});
   const double land = 20 * (1 - air) * open;
   SetLeg(b, id.l_hip, id.l_kn, id.l_an, true, {land / 2, 3 + 20 * open * v.Amp(2), 4 + land, 10 * air});
   SetLeg(b, id.r_hip, id.r_kn, id.r_an, false, {land / 2, 3 + 20 * open * v.Amp(2), 4 + land, 10 * air});

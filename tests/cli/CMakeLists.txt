@@ -4,3 +4,5 @@ geomocap_test(eval_cli_test SOURCES eval_cli_test.cc LIBS geomocap::eval geomoca
 add_dependencies(eval_cli_test geomocap)
 geomocap_test(synth_cli_test SOURCES synth_cli_test.cc LIBS opencv_imgcodecs nlohmann_json::nlohmann_json)
 add_dependencies(synth_cli_test geomocap)
+geomocap_test(label_cli_test SOURCES label_cli_test.cc LIBS geomocap::eval opencv_imgcodecs)
+add_dependencies(label_cli_test geomocap)

@@ -1,0 +1,41 @@
+// The torso's principal axis (thesis 2.4.3, eq 2.12-2.15): the silhouette is eroded by a disc
+// so that the limbs vanish and mostly the torso remains ([Ohya et al. 2002]); the axis is the
+// least-squares line through what is left, from its central moments.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace geomocap::features {
+
+struct TorsoOptions {
+  // Erosion disc radius as a fraction of the silhouette's bounding-box height. It must exceed a
+  // limb's radius (arms ~0.025-0.03, legs ~0.035-0.045 of the height) and stay below the
+  // torso's half width (~0.075-0.1): 0.055 keeps the torso (and often the head, which lies on
+  // the same axis) and drops the limbs. The thesis leaves it as an initial parameter.
+  float erosion_fraction = 0.055f;
+  // When less than this fraction of the silhouette area survives, the radius is halved (up to
+  // three times), then the whole silhouette is used: thin or small subjects keep an axis.
+  float min_area_fraction = 0.02f;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct TorsoAxis {
+  bool valid = false;
+  double angle_rad = 0;        // eq 2.13: orientation in image coordinates (x right, y down), mod pi
+  cv::Point2d centre{-1, -1};  // eq 2.14 (alpha, beta): centroid of the eroded area, pixels
+  double radius_px = 0;        // erosion radius actually used (0: the whole silhouette)
+  long area = 0;               // pixels left after erosion
+};
+
+struct TorsoContext {
+  cv::Mat distance;  // CV_32FC1 distance to the background, bounding-box ROI
+};
+
+// `silhouette` is CV_8UC1, non-zero = person; `height_px` its bounding-box height.
+TorsoAxis ComputeTorsoAxis(const cv::Mat& silhouette, cv::Rect bounding_box, double height_px,
+                           const TorsoOptions& options, TorsoContext* context);
+
+}  // namespace geomocap::features
