@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "mask_run.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/label/intra.h"
@@ -47,18 +48,11 @@ int RunLabel(const LabelArgs& args) {
   pipeline::IntraLabeller labeller(options);
   if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
 
-  auto files = media::ListImageFiles(args.masks);
-  if (!files.ok()) return Fail(files.status());
-  media::MaskSequence sequence(std::move(files).value());
-  if (!args.debug_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(args.debug_dir, ec);
-    if (ec) return Fail(IoError("cannot create debug directory '" + args.debug_dir + "': " + ec.message()));
-  }
-  AtomicFile csv;
-  if (Status s = csv.Open(args.out); !s.ok()) return Fail(s);
-  std::string text = std::string(label::kTrackCsvHeader) + "\n";
-  csv.Write(text);
+  MaskRun run;
+  if (Status s = OpenMaskRun(args.masks, args.out, args.debug_dir, label::kTrackCsvHeader, &run); !s.ok()) return Fail(s);
+  media::MaskSequence& sequence = *run.sequence;
+  AtomicFile& csv = run.csv;
+  std::string text;
 
   Progress progress("label", static_cast<long>(sequence.size()), args.quiet);
   cv::Mat mask;
