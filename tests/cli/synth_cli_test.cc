@@ -91,6 +91,17 @@ TEST(BatchCli, RendersScoresAndReportsOneFailureWithoutStoppingTheRest) {
   // Jumping jacks seen from the front: every visible extremity sticks out and is reached.
   EXPECT_GE(rows[0]["report"]["overall"]["detected_percent"].get<double>(), 90.0) << rows[0].dump();
   EXPECT_TRUE(fs::is_regular_file(dir / "out" / "jj" / "front" / "candidates.csv"));
+
+  // The intra labeller scored the same way, with the thesis's error rates.
+  const auto intra = test::RunCli("batch eval --stage intra --manifest " + manifest + " --out " + out + " --json " +
+                                  (dir / "intra.json").string());
+  EXPECT_EQ(intra.exit_code, 1) << intra.output;
+  EXPECT_NE(intra.output.find("missing_clip FAILED"), std::string::npos) << intra.output;
+  EXPECT_NE(intra.output.find("| jj | front | 16 |"), std::string::npos) << intra.output;
+  EXPECT_NE(intra.output.find("class average"), std::string::npos) << intra.output;
+  std::ifstream ij(dir / "intra.json");
+  const nlohmann::json intra_rows = nlohmann::json::parse(ij);
+  ASSERT_EQ(intra_rows.size(), 3u);
   fs::remove_all(dir);
 }
 
