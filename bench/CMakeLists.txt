@@ -1,9 +1,16 @@
 # Google Benchmark programs. Each prints its own baseline (measured in the same run) and the
 # ratio of every measured stage to it.
-add_executable(features_bench features_bench.cc bench_report.cc)
-target_link_libraries(features_bench PRIVATE geomocap::features geomocap::synth geomocap::media
-  opencv_imgproc opencv_imgcodecs benchmark::benchmark geomocap_warnings)
-target_compile_definitions(features_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# What the programs share: the median-collecting runner and the benchmark masks.
+add_library(geomocap_bench_common STATIC bench_report.cc bench_frames.cc)
+target_link_libraries(geomocap_bench_common
+  PUBLIC benchmark::benchmark opencv_core
+  PRIVATE geomocap::synth geomocap::media opencv_imgproc opencv_imgcodecs geomocap_warnings)
+target_compile_definitions(geomocap_bench_common PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(features_bench features_bench.cc)
+target_link_libraries(features_bench PRIVATE geomocap_bench_common geomocap::features geomocap::synth
+  opencv_imgproc geomocap_warnings)
 
 # The benchmark must keep working: a smoke run of a few iterations in the test suite (it
 # asserts nothing about speed; the targets are read from a full run).
@@ -14,8 +21,8 @@ if(GEOMOCAP_BUILD_TESTS)
 endif()
 
 # Synthetic mask rendering against PNG-encoding the same mask (bench/synth_bench.cc).
-add_executable(synth_bench synth_bench.cc bench_report.cc)
-target_link_libraries(synth_bench PRIVATE geomocap::synth geomocap::rig opencv_imgcodecs benchmark::benchmark
+add_executable(synth_bench synth_bench.cc)
+target_link_libraries(synth_bench PRIVATE geomocap_bench_common geomocap::synth geomocap::rig opencv_imgcodecs
   geomocap_warnings)
 target_compile_definitions(synth_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(GEOMOCAP_BUILD_TESTS)
@@ -24,8 +31,8 @@ if(GEOMOCAP_BUILD_TESTS)
 endif()
 
 # Intra-image labelling (skeleton, pruning, maps, torso, classification) against extraction.
-add_executable(label_bench label_bench.cc bench_report.cc)
-target_link_libraries(label_bench PRIVATE geomocap::features geomocap::label geomocap::synth benchmark::benchmark
+add_executable(label_bench label_bench.cc)
+target_link_libraries(label_bench PRIVATE geomocap_bench_common geomocap::features geomocap::label geomocap::synth
   geomocap_warnings)
 if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.label_smoke COMMAND label_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)

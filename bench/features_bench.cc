@@ -11,13 +11,11 @@
 #include <vector>
 
 #include <opencv2/core/utility.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_frames.h"
 #include "bench_report.h"
 #include "geomocap/features/extractor.h"
-#include "geomocap/media/image_sequence.h"
-#include "geomocap/synth/stick_figure.h"
 
 namespace geomocap::bench {
 namespace {
@@ -32,26 +30,8 @@ std::string SizeName(cv::Size s) { return std::to_string(s.width) + "x" + std::t
 // The bundled sample masks scaled to `size`, and the capsule figure drawn natively in eight
 // poses at that size.
 std::vector<cv::Mat> Frames(cv::Size size) {
-  std::vector<cv::Mat> frames;
-  auto files = media::ListImageFiles(std::string(GEOMOCAP_SOURCE_DIR) + "/examples/sample_masks/masks");
-  if (files.ok()) {
-    for (const auto& f : *files) {
-      cv::Mat m = cv::imread(f.string(), cv::IMREAD_GRAYSCALE), scaled;
-      if (m.empty()) continue;
-      cv::resize(m, scaled, size, 0, 0, cv::INTER_NEAREST);
-      frames.push_back(scaled);
-    }
-  }
-  for (const char* name : {"stand", "star", "t_pose", "wave", "arms_up", "jump", "kick", "crouch"}) {
-    synth::StickFigurePose pose;
-    synth::NamedStickFigurePose(name, &pose);
-    synth::StickFigureGeometry g;
-    g.height_px = 0.75 * size.height;
-    g.pelvis = {size.width / 2.0, size.height * 0.55};
-    cv::Mat m = cv::Mat::zeros(size, CV_8UC1);
-    synth::DrawStickFigure(pose, g, &m);
-    frames.push_back(m);
-  }
+  std::vector<cv::Mat> frames = SampleMaskFrames(size);
+  for (cv::Mat& m : FigureFrames(size)) frames.push_back(m);
   return frames;
 }
 

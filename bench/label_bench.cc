@@ -9,11 +9,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "bench_frames.h"
 #include "bench_report.h"
 #include "geomocap/features/extractor.h"
 #include "geomocap/features/skeleton.h"
 #include "geomocap/label/intra.h"
-#include "geomocap/synth/stick_figure.h"
 
 namespace geomocap::bench {
 namespace {
@@ -21,20 +21,7 @@ namespace {
 const cv::Size kSizes[] = {{320, 240}, {640, 480}};
 std::string SizeName(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
-std::vector<cv::Mat> Frames(cv::Size size) {
-  std::vector<cv::Mat> frames;
-  for (const char* name : {"stand", "star", "t_pose", "wave", "arms_up", "jump", "kick", "crouch"}) {
-    synth::StickFigurePose pose;
-    synth::NamedStickFigurePose(name, &pose);
-    synth::StickFigureGeometry g;
-    g.height_px = 0.75 * size.height;
-    g.pelvis = {size.width / 2.0, size.height * 0.55};
-    cv::Mat m = cv::Mat::zeros(size, CV_8UC1);
-    synth::DrawStickFigure(pose, g, &m);
-    frames.push_back(m);
-  }
-  return frames;
-}
+std::vector<cv::Mat> Frames(cv::Size size) { return FigureFrames(size); }
 
 features::ExtractionOptions Intra() {
   features::ExtractionOptions o;
