@@ -10,6 +10,11 @@ class CollectingReporter : public benchmark::ConsoleReporter {
   explicit CollectingReporter(Medians* medians) : medians_(medians) {}
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
+      // A single repetition has no aggregates: its one run stands for the median.
+      if (run.run_type == Run::RT_Iteration && run.repetitions <= 1) {
+        (*medians_)[run.benchmark_name()] = run.GetAdjustedRealTime() * TimeUnitToNs(run.time_unit);
+        continue;
+      }
       if (run.run_type != Run::RT_Aggregate || run.aggregate_name != "median") continue;
       std::string name = run.benchmark_name();
       const std::string suffix = "_median";
