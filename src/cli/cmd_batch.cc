@@ -2,6 +2,7 @@
 // One sequence's failure is reported and the others carry on; the exit code says whether all
 // succeeded.
 #include <chrono>
+#include <functional>
 #include <map>
 #include <cmath>
 #include <cstdio>
@@ -148,98 +149,92 @@ std::string IntraSummaryMarkdown(const std::vector<IntraRow>& rows, const BatchA
   return md;
 }
 
-int RunBatchEvalIntra(const BatchArgs& a) {
+// Scores every rendered view of every sequence with `score_view` (which also writes the
+// view's own outputs), in parallel; then prints the table `summary` makes and writes the
+// summary and JSON files the options ask for. The two stages differ only in those three parts.
+template <typename Row>
+int EvaluateViews(const BatchArgs& a,
+                  const std::function<StatusOr<Row>(const std::string& sequence, const fs::path& view_dir,
+                                                    const std::string& view)>& score_view,
+                  const std::function<std::string(const std::vector<Row>&)>& summary,
+                  const std::function<nlohmann::json(const Row&)>& json_row) {
   auto specs = pipeline::LoadSequenceSpecs(a.manifests);
   if (!specs.ok()) return Fail("eval", specs.status());
-  pipeline::IntraLabelOptions options;
-  options.extraction.h_fraction = a.h_fraction;
-  eval::EvalOptions scoring;
-  scoring.tolerance_px = a.tolerance;
   std::mutex mutex;
-  std::vector<std::vector<IntraRow>> per_sequence(specs->size());
+  std::vector<std::vector<Row>> per_sequence(specs->size());
   const int code = RunBatch("eval", a, *specs, [&](const pipeline::SequenceSpec& spec) -> Status {
     const fs::path dir = fs::path(a.out) / spec.name;
     const auto views = pipeline::RenderedViews(dir);
     if (views.empty()) {
       return NotFoundError("'" + dir.string() + "' holds no rendered view (run geomocap batch synth first)");
     }
-    std::vector<IntraRow> rows;
+    std::vector<Row> rows;
     for (const std::string& view : views) {
-      GEOMOCAP_ASSIGN_OR_RETURN(pipeline::IntraEvalResult r, pipeline::EvaluateIntraLabelling(dir / view, options, scoring));
-      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "track_intra.csv", r.track_csv));
-      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "track_intra_eval.json", eval::FormatJson(r.report)));
-      rows.push_back(IntraRow{spec.name, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame});
+      GEOMOCAP_ASSIGN_OR_RETURN(Row row, score_view(spec.name, dir / view, view));
+      rows.push_back(std::move(row));
     }
     const size_t index = static_cast<size_t>(&spec - specs->data());
     std::lock_guard<std::mutex> lock(mutex);
     per_sequence[index] = std::move(rows);
     return Status::Ok();
   });
-  std::vector<IntraRow> rows;
+  std::vector<Row> rows;
   for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
-  const std::string md = IntraSummaryMarkdown(rows, a);
+  const std::string md = summary(rows);
   std::fputs(md.c_str(), stdout);
   if (!a.summary.empty()) {
     if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
   }
   if (!a.json.empty()) {
     nlohmann::json j = nlohmann::json::array();
-    for (const IntraRow& r : rows) {
-      j.push_back({{"sequence", r.sequence}, {"view", r.view}, {"mean_reliability", r.mean_reliability},
-                   {"report", nlohmann::json::parse(eval::FormatJson(r.report))}});
-    }
+    for (const Row& r : rows) j.push_back(json_row(r));
     if (Status s = WriteFileAtomically(a.json, j.dump(2) + "\n"); !s.ok()) return Fail("eval", s);
   }
   return code;
 }
 
+int RunBatchEvalIntra(const BatchArgs& a) {
+  pipeline::IntraLabelOptions options;
+  options.extraction.h_fraction = a.h_fraction;
+  eval::EvalOptions scoring;
+  scoring.tolerance_px = a.tolerance;
+  return EvaluateViews<IntraRow>(
+      a,
+      [&](const std::string& sequence, const fs::path& view_dir, const std::string& view) -> StatusOr<IntraRow> {
+        GEOMOCAP_ASSIGN_OR_RETURN(pipeline::IntraEvalResult r, pipeline::EvaluateIntraLabelling(view_dir, options, scoring));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra.csv", r.track_csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra_eval.json", eval::FormatJson(r.report)));
+        return IntraRow{sequence, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame};
+      },
+      [&](const std::vector<IntraRow>& rows) { return IntraSummaryMarkdown(rows, a); },
+      [](const IntraRow& r) {
+        return nlohmann::json{{"sequence", r.sequence}, {"view", r.view}, {"mean_reliability", r.mean_reliability},
+                              {"report", nlohmann::json::parse(eval::FormatJson(r.report))}};
+      });
+}
+
 int RunBatchEval(const BatchArgs& a) {
   if (a.stage == "intra") return RunBatchEvalIntra(a);
-  auto specs = pipeline::LoadSequenceSpecs(a.manifests);
-  if (!specs.ok()) return Fail("eval", specs.status());
   features::ExtractionOptions extraction;
   extraction.h_fraction = a.h_fraction;
   extraction.mode = a.mode;
   eval::EvalOptions scoring;
   scoring.tolerance_px = a.tolerance;
-  std::mutex mutex;
-  std::vector<std::vector<EvalRow>> per_sequence(specs->size());
-  const int code = RunBatch("eval", a, *specs, [&](const pipeline::SequenceSpec& spec) -> Status {
-    const fs::path dir = fs::path(a.out) / spec.name;
-    const auto views = pipeline::RenderedViews(dir);
-    if (views.empty()) {
-      return NotFoundError("'" + dir.string() + "' holds no rendered view (run geomocap batch synth first)");
-    }
-    std::vector<EvalRow> rows;
-    for (const std::string& view : views) {
-      GEOMOCAP_ASSIGN_OR_RETURN(pipeline::ExtractionEvalResult r, pipeline::EvaluateExtraction(dir / view, extraction, scoring));
-      std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
-      for (const FrameCandidates& f : r.candidates) io::AppendCandidateRows(f, &csv);
-      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "candidates.csv", csv));
-      GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(dir / view / "candidates_eval.json", eval::FormatJson(r.report)));
-      rows.push_back(EvalRow{spec.name, view, r.report, r.extraction_ms_per_frame});
-    }
-    const size_t index = static_cast<size_t>(&spec - specs->data());
-    std::lock_guard<std::mutex> lock(mutex);
-    per_sequence[index] = std::move(rows);
-    return Status::Ok();
-  });
-  std::vector<EvalRow> rows;
-  for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
-  const std::string md = SummaryMarkdown(rows, a);
-  std::fputs(md.c_str(), stdout);
-  if (!a.summary.empty()) {
-    if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
-  }
-  if (!a.json.empty()) {
-    nlohmann::json j = nlohmann::json::array();
-    for (const EvalRow& r : rows) {
-      j.push_back({{"sequence", r.sequence}, {"view", r.view}, {"ms_per_frame", r.ms_per_frame},
-                   {"report", nlohmann::json::parse(eval::FormatJson(r.report))}});
-    }
-    if (Status s = WriteFileAtomically(a.json, j.dump(2) + "\n"); !s.ok()) return Fail("eval", s);
-  }
-  return code;
+  return EvaluateViews<EvalRow>(
+      a,
+      [&](const std::string& sequence, const fs::path& view_dir, const std::string& view) -> StatusOr<EvalRow> {
+        GEOMOCAP_ASSIGN_OR_RETURN(pipeline::ExtractionEvalResult r, pipeline::EvaluateExtraction(view_dir, extraction, scoring));
+        std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
+        for (const FrameCandidates& f : r.candidates) io::AppendCandidateRows(f, &csv);
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates.csv", csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates_eval.json", eval::FormatJson(r.report)));
+        return EvalRow{sequence, view, r.report, r.extraction_ms_per_frame};
+      },
+      [&](const std::vector<EvalRow>& rows) { return SummaryMarkdown(rows, a); },
+      [](const EvalRow& r) {
+        return nlohmann::json{{"sequence", r.sequence}, {"view", r.view}, {"ms_per_frame", r.ms_per_frame},
+                              {"report", nlohmann::json::parse(eval::FormatJson(r.report))}};
+      });
 }
 
 void AddCommon(CLI::App* cmd, BatchArgs* a) {
