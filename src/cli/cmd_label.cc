@@ -86,6 +86,9 @@ int RunLabel(const LabelArgs& args) {
       char name[64];
       std::snprintf(name, sizeof name, "label_%05zu.png", i);
       if (Status s = media::WriteImageAtomically(fs::path(args.debug_dir) / name, panel); !s.ok()) return Fail(s);
+      std::snprintf(name, sizeof name, "maps_%05zu.png", i);
+      const cv::Mat maps = features::DrawSkeletonMaps(labeller.skeleton(), labeller.features());
+      if (Status s = media::WriteImageAtomically(fs::path(args.debug_dir) / name, maps); !s.ok()) return Fail(s);
     }
     progress.Update(static_cast<long>(i + 1));
   }
@@ -115,7 +118,7 @@ void AddLabelCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::Range(0.0, 0.4999))
       ->capture_default_str();
   cmd->add_option("--debug-dir", args->debug_dir,
-                  "Write a debug image per frame: raw and pruned skeleton, torso axis, labels (head red, hands green, feet blue)");
+                  "Write two debug images per frame: label_N.png (raw and pruned skeleton, torso axis, labels: head red, hands green, feet blue) and maps_N.png (the geodesic skeleton maps)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args, runner] { *runner = [args] { return RunLabel(*args); }; });
 }

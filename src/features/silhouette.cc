@@ -162,7 +162,8 @@ void ExtractLargestComponent(const cv::Mat& mask, SilhouetteContext* context, Ru
 
 void Rasterize(const RunSilhouette& silhouette, cv::Mat* mask) {
   mask->create(silhouette.image_size, CV_8UC1);
-  mask->setTo(0);
+  // Row by row: Mat::setTo allocates on every call, and this runs once per frame.
+  for (int y = 0; y < mask->rows; ++y) std::memset(mask->ptr<uint8_t>(y), 0, static_cast<size_t>(mask->cols));
   for (const Run& r : silhouette.runs) {
     std::memset(mask->ptr<uint8_t>(r.y) + r.x0, 255, static_cast<size_t>(r.length()));
   }

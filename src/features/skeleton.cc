@@ -5,6 +5,8 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 
 #include <opencv2/imgproc.hpp>
@@ -86,21 +88,60 @@ cv::Rect Grow(cv::Rect r, int by, cv::Size size) {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+// Mat::setTo allocates a scalar buffer on every call; rows of zeros do not.
+void ZeroFill(cv::Mat* m) {
+  for (int y = 0; y < m->rows; ++y) std::memset(m->ptr<uint8_t>(y), 0, static_cast<size_t>(m->cols) * m->elemSize());
+}
+
+// Dijkstra along skeleton pixels only: 1 per straight step, sqrt(2) per diagonal one.
+// `distance` is image-sized (row-major, skeleton.cols wide) and +inf everywhere on entry;
+// `touched` receives every pixel this run set, so that the caller can reset just those.
+void SkeletonDijkstra(const cv::Mat& skeleton, cv::Point source, float* distance, std::vector<int32_t>* touched,
+                      std::vector<std::pair<float, int32_t>>* heap) {
+  const int w = skeleton.cols;
+  heap->clear();
+  touched->clear();
+  const auto greater = [](const std::pair<float, int32_t>& a, const std::pair<float, int32_t>& b) { return a.first > b.first; };
+  const int32_t s = source.y * w + source.x;
+  distance[s] = 0;
+  touched->push_back(s);
+  heap->emplace_back(0.f, s);
+  const float diag = std::sqrt(2.f);
+  while (!heap->empty()) {
+    std::pop_heap(heap->begin(), heap->end(), greater);
+    const auto [d, i] = heap->back();
+    heap->pop_back();
+    if (d > distance[i]) continue;
+    const int x = i % w, y = i / w;
+    for (size_t k = 0; k < 8; ++k) {
+      const int nx = x + kDx[k], ny = y + kDy[k];
+      if (nx < 0 || ny < 0 || nx >= w || ny >= skeleton.rows || !skeleton.at<uint8_t>(ny, nx)) continue;
+      const float nd = d + ((k & 1) ? diag : 1.f);
+      float& cur = distance[ny * w + nx];
+      if (nd < cur) {
+        if (cur == kInf) touched->push_back(ny * w + nx);
+        cur = nd;
+        heap->emplace_back(nd, ny * w + nx);
+        std::push_heap(heap->begin(), heap->end(), greater);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void ThinHomotopic(const cv::Mat& mask, cv::Mat* skeleton, ThinningContext* ctx) {
   CV_Assert(mask.type() == CV_8UC1 && skeleton != nullptr && ctx != nullptr);
   const int w = mask.cols, h = mask.rows;
   const int32_t s = w + 2;
-  ctx->padded.create(h + 2, w + 2, CV_8UC1);
-  ctx->padded.setTo(0);
+  const size_t total = static_cast<size_t>(s) * static_cast<size_t>(h + 2);
+  ctx->padded.assign(total, 0);
+  uint8_t* p = ctx->padded.data();
   for (int y = 0; y < h; ++y) {
     const uint8_t* src = mask.ptr<uint8_t>(y);
-    uint8_t* dst = ctx->padded.ptr<uint8_t>(y + 1) + 1;
+    uint8_t* dst = p + static_cast<size_t>(y + 1) * static_cast<size_t>(s) + 1;
     for (int x = 0; x < w; ++x) dst[x] = src[x] != 0 ? 1 : 0;
   }
-  uint8_t* p = ctx->padded.ptr<uint8_t>(0);
-  const size_t total = static_cast<size_t>(s) * static_cast<size_t>(h + 2);
   ctx->queued.assign(total, 0);
   ctx->border.clear();
   for (int y = 1; y <= h; ++y) {
@@ -150,7 +191,7 @@ void ThinHomotopic(const cv::Mat& mask, cv::Mat* skeleton, ThinningContext* ctx)
   }
   skeleton->create(h, w, CV_8UC1);
   for (int y = 0; y < h; ++y) {
-    const uint8_t* src = ctx->padded.ptr<uint8_t>(y + 1) + 1;
+    const uint8_t* src = p + static_cast<size_t>(y + 1) * static_cast<size_t>(s) + 1;
     uint8_t* dst = skeleton->ptr<uint8_t>(y);
     for (int x = 0; x < w; ++x) dst[x] = src[x] ? 255 : 0;
   }
@@ -323,36 +364,7 @@ void SkeletonAnalyzer::Link(SkeletonResult* r) {
 }
 
 void SkeletonAnalyzer::Dijkstra(const cv::Mat& skeleton, cv::Point source, std::vector<float>* distance) {
-  // Along skeleton pixels only: 1 per straight step, sqrt(2) per diagonal one. `distance` is
-  // image-sized and +inf everywhere on entry; the caller resets what this run touched (queue_).
-  const int w = skeleton.cols;
-  heap_.clear();
-  queue_.clear();
-  const auto greater = [](const std::pair<float, int32_t>& a, const std::pair<float, int32_t>& b) { return a.first > b.first; };
-  const int32_t s = source.y * w + source.x;
-  (*distance)[static_cast<size_t>(s)] = 0;
-  queue_.push_back(s);
-  heap_.emplace_back(0.f, s);
-  const float diag = std::sqrt(2.f);
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), greater);
-    const auto [d, i] = heap_.back();
-    heap_.pop_back();
-    if (d > (*distance)[static_cast<size_t>(i)]) continue;
-    const int x = i % w, y = i / w;
-    for (size_t k = 0; k < 8; ++k) {
-      const int nx = x + kDx[k], ny = y + kDy[k];
-      if (nx < 0 || ny < 0 || nx >= w || ny >= skeleton.rows || !skeleton.at<uint8_t>(ny, nx)) continue;
-      const float nd = d + ((k & 1) ? diag : 1.f);
-      float& cur = (*distance)[static_cast<size_t>(ny * w + nx)];
-      if (nd < cur) {
-        if (cur == kInf) queue_.push_back(ny * w + nx);
-        cur = nd;
-        heap_.emplace_back(nd, ny * w + nx);
-        std::push_heap(heap_.begin(), heap_.end(), greater);
-      }
-    }
-  }
+  SkeletonDijkstra(skeleton, source, distance->data(), &queue_, &heap_);
 }
 
 void SkeletonAnalyzer::Run(const Candidates& c, int frame, SkeletonResult* r, IntraFeatures* out, int max_points) {
@@ -376,7 +388,7 @@ void SkeletonAnalyzer::Run(const Candidates& c, int frame, SkeletonResult* r, In
     out->silhouette_height = 0;
     out->silhouette_bottom = 0;
     r->silhouette.create(c.image_size.height > 0 ? c.image_size : cv::Size(1, 1), CV_8UC1);
-    r->silhouette.setTo(0);
+    ZeroFill(&r->silhouette);
     r->silhouette.copyTo(r->raw);
     r->silhouette.copyTo(r->pruned);
     return;
@@ -394,9 +406,13 @@ void SkeletonAnalyzer::Run(const Candidates& c, int frame, SkeletonResult* r, In
     pts.push_back(Candidate{ImagePoint{static_cast<float>(p.x), static_cast<float>(p.y)}, m.intensity, m.index});
   }
   if (max_points >= 0 && static_cast<int>(pts.size()) > max_points) {
-    std::stable_sort(pts.begin(), pts.end(), [](const Candidate& a, const Candidate& b) { return a.intensity > b.intensity; });
+    // Equal intensities fall back on contour order: deterministic, and std::sort (unlike
+    // stable_sort) needs no buffer.
+    std::sort(pts.begin(), pts.end(), [](const Candidate& a, const Candidate& b) {
+      return a.intensity != b.intensity ? a.intensity > b.intensity : a.contour_index < b.contour_index;
+    });
     pts.resize(static_cast<size_t>(max_points));
-    std::stable_sort(pts.begin(), pts.end(), [](const Candidate& a, const Candidate& b) { return a.contour_index < b.contour_index; });
+    std::sort(pts.begin(), pts.end(), [](const Candidate& a, const Candidate& b) { return a.contour_index < b.contour_index; });
   }
   for (const Candidate& p : pts) points_.emplace_back(static_cast<int>(p.position.x), static_cast<int>(p.position.y));
 
@@ -404,7 +420,7 @@ void SkeletonAnalyzer::Run(const Candidates& c, int frame, SkeletonResult* r, In
   FillSmallHoles(c, r);
   const cv::Rect roi = Grow(box, 1, c.image_size);
   r->raw.create(c.image_size, CV_8UC1);
-  r->raw.setTo(0);
+  ZeroFill(&r->raw);
   cv::Mat raw_roi = r->raw(roi);
   ThinHomotopic(r->silhouette(roi), &raw_roi, &thinning_);
   r->euler = EulerNumber8(r->silhouette(roi));
@@ -413,13 +429,12 @@ void SkeletonAnalyzer::Run(const Candidates& c, int frame, SkeletonResult* r, In
   r->raw.copyTo(r->pruned);
   Link(r);
   // Anchors lie on the raw skeleton; pruning keeps them and removes every other branch end.
-  std::vector<cv::Point> keep;
+  keep_.clear();
   for (const cv::Point& a : r->anchors) {
-    if (a.x >= 0) keep.push_back(a);
+    if (a.x >= 0) keep_.push_back(a - roi.tl());
   }
   cv::Mat pruned_roi = r->pruned(roi);
-  for (cv::Point& k : keep) k -= roi.tl();
-  PruneSelectively(keep, &pruned_roi, &queue_);
+  PruneSelectively(keep_, &pruned_roi, &queue_);
   // One component: loops = 1 - Euler number (pruning and thinning keep it).
   out->loops = std::max(0, 1 - r->euler);
   const auto t2 = Clock::now();
@@ -506,6 +521,79 @@ cv::Mat DrawSkeletonPanel(const SkeletonResult& r, std::span<const DebugMark> ma
   if (r.cog_projection.x >= 0) cv::circle(right, r.cog_projection, 2, cv::Scalar(255, 0, 255), cv::FILLED);
   cv::Mat panel;
   cv::hconcat(left, right, panel);
+  return panel;
+}
+
+cv::Mat DrawSkeletonMaps(const SkeletonResult& r, const IntraFeatures& features) {
+  // One tile per source (each crucial point, then the CoG's projection), cropped to the
+  // silhouette: the pruned skeleton coloured by geodesic distance from the source (blue near,
+  // red far), the source ringed in white, every other point with its distance (Table 2.2).
+  const cv::Size size = r.silhouette.size();
+  cv::Rect box = size.area() > 0 ? cv::boundingRect(r.silhouette) : cv::Rect();
+  if (box.empty()) return cv::Mat(cv::Size(64, 64), CV_8UC3, cv::Scalar(40, 40, 40));
+  box = Grow(box, 24, size);
+  std::vector<cv::Point> sources(r.anchors.begin(), r.anchors.end());
+  sources.push_back(r.cog_projection);
+  cv::Mat distance(size, CV_32FC1, cv::Scalar(kInf));
+  std::vector<int32_t> touched;
+  std::vector<std::pair<float, int32_t>> heap;
+  std::vector<cv::Mat> tiles;
+  const int n = static_cast<int>(features.points.size());
+  for (size_t t = 0; t < sources.size(); ++t) {
+    cv::Mat tile(size, CV_8UC3, cv::Scalar(40, 40, 40));
+    tile.setTo(cv::Scalar(90, 90, 90), r.silhouette);
+    const cv::Point source = sources[t];
+    const bool is_cog = t + 1 == sources.size();
+    if (source.x >= 0) {
+      SkeletonDijkstra(r.pruned, source, distance.ptr<float>(0), &touched, &heap);
+      float far = 1.f;
+      for (int32_t i : touched) far = std::max(far, distance.ptr<float>(0)[i]);
+      cv::Mat level(1, 256, CV_8UC1);
+      for (int v = 0; v < 256; ++v) level.at<uint8_t>(0, v) = static_cast<uint8_t>(v);
+      cv::Mat lut;
+      cv::applyColorMap(level, lut, cv::COLORMAP_JET);
+      for (int32_t i : touched) {
+        const float d = distance.ptr<float>(0)[i];
+        const int v = std::clamp(static_cast<int>(d / far * 255.f), 0, 255);
+        tile.at<cv::Vec3b>(i / size.width, i % size.width) = lut.at<cv::Vec3b>(0, v);
+        distance.ptr<float>(0)[i] = kInf;
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      const ImagePoint& q = features.points[static_cast<size_t>(j)].position;
+      const cv::Point p(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+      if (static_cast<size_t>(j) < r.anchors.size() && r.anchors[static_cast<size_t>(j)].x >= 0) {
+        cv::line(tile, p, r.anchors[static_cast<size_t>(j)], cv::Scalar(200, 200, 200), 1);
+      }
+      const bool own = !is_cog && static_cast<int>(t) == j;
+      cv::circle(tile, p, own ? 6 : 3, own ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 255, 255), own ? 2 : cv::FILLED,
+                 cv::LINE_AA);
+      if (own) continue;
+      const float d = is_cog ? (static_cast<size_t>(j) < features.from_cog.size() ? features.from_cog[static_cast<size_t>(j)] : kInf)
+                             : (features.geodesic.size() == static_cast<size_t>(n * n) ? features.Geodesic(static_cast<int>(t), j) : kInf);
+      char text[32];
+      if (std::isfinite(d)) std::snprintf(text, sizeof text, "%.0f", static_cast<double>(d));
+      else std::snprintf(text, sizeof text, "inf");
+      int baseline = 0;
+      const cv::Size extent = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &baseline);
+      // Beside the point, on whichever side keeps the number inside the tile.
+      cv::Point at = p + cv::Point(5, -5);
+      if (at.x + extent.width > box.x + box.width) at.x = p.x - 5 - extent.width;
+      if (at.y - extent.height < box.y) at.y = p.y + 5 + extent.height;
+      cv::putText(tile, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    }
+    if (is_cog && source.x >= 0) cv::drawMarker(tile, source, cv::Scalar(255, 0, 255), cv::MARKER_CROSS, 9, 2);
+    // A title strip above the crop, so that the title never covers a point.
+    cv::Mat crop;
+    cv::copyMakeBorder(tile(box), crop, 18, 0, 0, 1, cv::BORDER_CONSTANT, cv::Scalar(20, 20, 20));
+    char title[32];
+    if (is_cog) std::snprintf(title, sizeof title, "from CoG");
+    else std::snprintf(title, sizeof title, "map %zu", t + 1);
+    cv::putText(crop, title, cv::Point(4, 13), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    tiles.push_back(crop);
+  }
+  cv::Mat panel;
+  cv::hconcat(tiles, panel);
   return panel;
 }
 

@@ -3,9 +3,67 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgproc.hpp>
-
 namespace geomocap::features {
+
+namespace {
+
+constexpr float kFar = 1e20f;
+
+// Felzenszwalb-Huttenlocher: out[q] = min_p (q - p)^2 + f[p], the lower envelope of parabolas
+// rooted at every p, in O(n).
+void Transform1D(const float* f, int n, float* out, int* v, float* z) {
+  auto intersect = [&](int q, int p) {
+    const double fq = static_cast<double>(f[q]) + static_cast<double>(q) * q;
+    const double fp = static_cast<double>(f[p]) + static_cast<double>(p) * p;
+    return static_cast<float>((fq - fp) / (2.0 * (q - p)));
+  };
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kFar;
+  z[1] = kFar;
+  for (int q = 1; q < n; ++q) {
+    float s = intersect(q, v[k]);
+    while (s <= z[k]) s = intersect(q, v[--k]);
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kFar;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < static_cast<float>(q)) ++k;
+    const float dq = static_cast<float>(q - v[k]);
+    out[q] = dq * dq + f[v[k]];
+  }
+}
+
+// Exact squared Euclidean distance from every pixel of `mask` to its nearest zero pixel, into
+// context->squared (row-major, mask-sized); columns first, then rows. Pixels outside `mask` do
+// not count as background.
+void SquaredDistanceToBackground(const cv::Mat& mask, TorsoContext* c) {
+  const int w = mask.cols, h = mask.rows;
+  c->squared.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
+  const size_t longest = static_cast<size_t>(std::max(w, h));
+  c->line.resize(2 * longest);
+  c->envelope_v.resize(longest);
+  c->envelope_z.resize(longest + 1);
+  float* in = c->line.data();
+  float* out = in + longest;
+  float* g = c->squared.data();
+  const size_t stride = static_cast<size_t>(w);
+  for (int x = 0; x < w; ++x) {
+    for (int y = 0; y < h; ++y) in[y] = mask.at<uint8_t>(y, x) != 0 ? kFar : 0.f;
+    Transform1D(in, h, out, c->envelope_v.data(), c->envelope_z.data());
+    for (int y = 0; y < h; ++y) g[static_cast<size_t>(y) * stride + static_cast<size_t>(x)] = out[y];
+  }
+  for (int y = 0; y < h; ++y) {
+    float* row = g + static_cast<size_t>(y) * stride;
+    std::copy(row, row + w, in);
+    Transform1D(in, w, row, c->envelope_v.data(), c->envelope_z.data());
+  }
+}
+
+}  // namespace
 
 bool TorsoOptions::IsValid(std::string* error) const {
   if (!(erosion_fraction >= 0.f && erosion_fraction < 0.5f)) {
@@ -24,25 +82,24 @@ TorsoAxis ComputeTorsoAxis(const cv::Mat& silhouette, cv::Rect box, double heigh
   TorsoAxis axis;
   box &= cv::Rect(0, 0, silhouette.cols, silhouette.rows);
   if (box.empty()) return axis;
-  // Erosion by a disc of radius r = the pixels farther than r from the background: one
-  // Euclidean distance transform (O(N)) serves every radius tried.
+  // Erosion by a disc of radius r = the pixels farther than r from the background: one exact
+  // Euclidean distance transform (O(N), separable) serves every radius tried.
   const cv::Rect roi(box.x - 1, box.y - 1, box.width + 2, box.height + 2);
   const cv::Rect clipped = roi & cv::Rect(0, 0, silhouette.cols, silhouette.rows);
-  cv::distanceTransform(silhouette(clipped), context->distance, cv::DIST_L2, cv::DIST_MASK_5, CV_32F);
+  SquaredDistanceToBackground(silhouette(clipped), context);
+  const int w = clipped.width, h = clipped.height;
+  const std::vector<float>& d2 = context->squared;
   long total = 0;
-  for (int y = 0; y < context->distance.rows; ++y) {
-    const float* d = context->distance.ptr<float>(y);
-    for (int x = 0; x < context->distance.cols; ++x) total += d[x] > 0.f ? 1 : 0;
-  }
+  for (float v : d2) total += v > 0.f ? 1 : 0;
   double radius = static_cast<double>(options.erosion_fraction) * height_px;
   for (int attempt = 0; attempt < 5; ++attempt) {
     // Moments of the eroded area (eq 2.15), accumulated about the ROI origin.
     double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m02 = 0, m11 = 0;
-    const float r = static_cast<float>(radius);
-    for (int y = 0; y < context->distance.rows; ++y) {
-      const float* d = context->distance.ptr<float>(y);
-      for (int x = 0; x < context->distance.cols; ++x) {
-        if (!(d[x] > r)) continue;
+    const float r2 = static_cast<float>(radius * radius);
+    for (int y = 0; y < h; ++y) {
+      const float* d = d2.data() + static_cast<size_t>(y) * static_cast<size_t>(w);
+      for (int x = 0; x < w; ++x) {
+        if (!(d[x] > r2)) continue;
         const double fx = x, fy = y;
         m00 += 1;
         m10 += fx;

@@ -34,12 +34,17 @@ TEST(LabelCli, SampleMasksToTrackWithReliabilityAndDebugImages) {
   for (const auto& f : track->frames) {
     for (int k = 0; k < 5; ++k) EXPECT_TRUE(f.present[static_cast<size_t>(k)]) << "frame " << f.frame << " label " << k;
   }
-  EXPECT_EQ(test::CountFiles(out / "debug"), 48u);
+  EXPECT_EQ(test::CountFiles(out / "debug"), 2u * 48u);
   const cv::Mat panel = cv::imread((out / "debug" / "label_00000.png").string());
   ASSERT_FALSE(panel.empty());
   const cv::Mat mask = cv::imread((SampleMasks() / "mask_000.png").string(), cv::IMREAD_GRAYSCALE);
   EXPECT_EQ(panel.cols, 2 * mask.cols);
   EXPECT_EQ(panel.rows, mask.rows);
+  // Five crucial points and the CoG: six map tiles side by side.
+  const cv::Mat maps = cv::imread((out / "debug" / "maps_00000.png").string());
+  ASSERT_FALSE(maps.empty());
+  EXPECT_EQ(maps.cols % 6, 0);
+  EXPECT_GT(maps.cols, 2 * maps.rows);
   fs::remove_all(out);
 }
 

@@ -1,4 +1,5 @@
-// Per-frame work reuses buffers: once warm, Extractor::Run allocates nothing.
+// Per-frame work reuses buffers: once warm, Extractor::Run and SkeletonAnalyzer::Run allocate
+// nothing.
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -6,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "geomocap/features/extractor.h"
+#include "geomocap/features/skeleton.h"
 #include "geomocap/synth/stick_figure.h"
 
 namespace {
@@ -75,6 +77,32 @@ TEST(ExtractorAllocations, IntraModeWithDebugMapAllocatesNothingOnceWarm) {
   o.mode = ExtractionMode::kIntra;
   o.keep_distance_map = true;
   ExpectNoAllocationOnceWarm(o);
+}
+
+// Thinning, links, pruning, the skeleton maps and the torso axis reuse the analyzer's buffers.
+TEST(SkeletonAllocations, AnalyzerAllocatesNothingOnceWarm) {
+  const std::vector<cv::Mat> frames = Sequence();
+  ExtractionOptions o;
+  o.mode = ExtractionMode::kIntra;
+  Extractor extractor(o);
+  std::vector<Candidates> candidates(frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE(extractor.Run(frames[i], &candidates[i]).ok());
+  SkeletonAnalyzer analyzer(SkeletonOptions{});
+  SkeletonResult result;
+  IntraFeatures features;
+  for (size_t i = 0; i < frames.size(); ++i) analyzer.Run(candidates[i], static_cast<int>(i), &result, &features);
+  g_allocations = 0;
+  g_counting = true;
+  long points = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t i = 0; i < frames.size(); ++i) {
+      analyzer.Run(candidates[i], static_cast<int>(i), &result, &features);
+      points += features.size();
+    }
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(points, 4L * static_cast<long>(frames.size()));  // the analysis really ran
 }
 
 }  // namespace

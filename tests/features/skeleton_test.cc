@@ -214,6 +214,66 @@ TEST(SkeletonAnalyzer, EmptyAndTinyMasksHaveDefinedOutput) {
   EXPECT_EQ(cv::countNonZero(a.result.pruned), 1);
 }
 
+TEST(SkeletonMaps, OneTilePerPointPlusTheCogColouredByDistance) {
+  Analysed a;
+  Analyse(Figure("star"), &a);
+  ASSERT_EQ(a.features.size(), 5);
+  const cv::Mat panel = DrawSkeletonMaps(a.result, a.features);
+  ASSERT_EQ(panel.type(), CV_8UC3);
+  const int tile = panel.cols / 6;
+  ASSERT_EQ(panel.cols, 6 * tile);
+  const cv::Rect box = cv::boundingRect(a.result.silhouette);
+  EXPECT_GE(tile, box.width);
+  // In each point's tile, its own skeleton end is the map's minimum (JET blue) and some
+  // skeleton pixel is the maximum (red): the colour follows the distance from that source.
+  for (int t = 0; t < 5; ++t) {
+    const cv::Mat m = panel(cv::Rect(t * tile, 0, tile, panel.rows));
+    int blue = 0, red = 0;
+    for (int y = 0; y < m.rows; ++y) {
+      for (int x = 0; x < m.cols; ++x) {
+        const cv::Vec3b c = m.at<cv::Vec3b>(y, x);
+        if (c[0] > 100 && c[1] < 40 && c[2] < 40) ++blue;
+        if (c[2] > 100 && c[1] < 40 && c[0] < 40) ++red;
+      }
+    }
+    EXPECT_GT(blue, 3) << "tile " << t;
+    EXPECT_GT(red, 3) << "tile " << t;
+  }
+  Analysed empty;
+  Analyse(cv::Mat::zeros(60, 80, CV_8UC1), &empty);
+  EXPECT_FALSE(DrawSkeletonMaps(empty.result, empty.features).empty());
+}
+
+TEST(TorsoAxis, ErosionIsTheExactEuclideanDiscAndTheAxisFollowsATiltedBody) {
+  // A tilted 40 x 160 bar with thin "arms": eroding by more than the arms' radius and less
+  // than the bar's half width leaves the bar, whose principal axis is the tilt.
+  for (double deg : {0.0, 20.0, -35.0, 90.0}) {
+    cv::Mat m = cv::Mat::zeros(300, 300, CV_8UC1);
+    const cv::RotatedRect body(cv::Point2f(150, 150), cv::Size2f(40, 160), static_cast<float>(deg));
+    cv::Point2f corners[4];
+    body.points(corners);
+    std::vector<cv::Point> poly(corners, corners + 4);
+    cv::fillConvexPoly(m, poly, cv::Scalar(255));
+    cv::line(m, cv::Point(150, 150), cv::Point(20, 60), cv::Scalar(255), 5);
+    const cv::Rect box = cv::boundingRect(m);
+    TorsoOptions o;
+    o.erosion_fraction = static_cast<float>(10.0 / box.height);
+    TorsoContext ctx;
+    const TorsoAxis axis = ComputeTorsoAxis(m, box, box.height, o, &ctx);
+    ASSERT_TRUE(axis.valid) << deg;
+    // What survives is what OpenCV's exact distance transform keeps at that radius.
+    cv::Mat reference;
+    cv::distanceTransform(m, reference, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
+    const long expected = cv::countNonZero(reference > axis.radius_px);
+    EXPECT_NEAR(static_cast<double>(axis.area), static_cast<double>(expected), 0.01 * static_cast<double>(expected)) << deg;
+    // The bar's long side is along (-sin, cos) of the RotatedRect angle in image coordinates.
+    const double want = std::atan2(std::cos(deg * CV_PI / 180), -std::sin(deg * CV_PI / 180));
+    double diff = std::fmod(std::abs(axis.angle_rad - want), CV_PI);
+    diff = std::min(diff, CV_PI - diff);
+    EXPECT_LT(diff, 3.0 * CV_PI / 180) << deg << " got " << axis.angle_rad * 180 / CV_PI;
+  }
+}
+
 TEST(SkeletonOptions, Validity) {
   std::string why;
   EXPECT_TRUE(SkeletonOptions{}.IsValid(&why));

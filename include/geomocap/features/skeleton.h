@@ -31,7 +31,7 @@ namespace geomocap::features {
 
 // Buffers of the thinning, reused across frames.
 struct ThinningContext {
-  cv::Mat padded;                 // CV_8UC1, one pixel of background around the image
+  std::vector<uint8_t> padded;    // 0/1, the image with one pixel of background around it
   std::vector<int32_t> border;    // indices into `padded` of current border pixels
   std::vector<int32_t> next;
   std::vector<int32_t> candidates;  // of one directional sub-pass
@@ -117,6 +117,7 @@ class SkeletonAnalyzer {
   std::vector<float> map_;
   std::vector<std::pair<float, int32_t>> heap_;
   std::vector<cv::Point> points_;
+  std::vector<cv::Point> keep_;  // anchors in ROI coordinates, for the pruning
 };
 
 // Debug panel like thesis Fig. 2.16: the silhouette in grey with the raw skeleton (left) and the
@@ -126,5 +127,10 @@ struct DebugMark {
   cv::Scalar colour;  // BGR
 };
 cv::Mat DrawSkeletonPanel(const SkeletonResult& result, std::span<const DebugMark> marks, ImagePoint cog);
+
+// The geodesic skeleton maps (thesis Fig. 2.17, Table 2.2): one tile per crucial point of
+// `features`, then one for the CoG's projection (Fig. 2.19), each the pruned skeleton coloured by
+// distance from its source with the other points' distances written beside them.
+cv::Mat DrawSkeletonMaps(const SkeletonResult& result, const IntraFeatures& features);
 
 }  // namespace geomocap::features

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -30,8 +31,13 @@ struct TorsoAxis {
   long area = 0;               // pixels left after erosion
 };
 
+// Buffers reused across frames: once they have grown to the largest silhouette seen, the axis
+// allocates nothing.
 struct TorsoContext {
-  cv::Mat distance;  // CV_32FC1 distance to the background, bounding-box ROI
+  std::vector<float> squared;  // squared Euclidean distance to the background, bounding-box ROI
+  std::vector<float> line;     // one row or column of the 1D transform
+  std::vector<float> envelope_z;
+  std::vector<int> envelope_v;
 };
 
 // `silhouette` is CV_8UC1, non-zero = person; `height_px` its bounding-box height.
