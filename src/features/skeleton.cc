@@ -199,19 +199,33 @@ void ThinHomotopic(const cv::Mat& mask, cv::Mat* skeleton, ThinningContext* ctx)
 
 int EulerNumber8(const cv::Mat& mask) {
   CV_Assert(mask.type() == CV_8UC1);
-  // Gray's bit quads over the zero-padded image: E8 = (Q1 - Q3 - 2 QD) / 4.
-  long q1 = 0, q3 = 0, qd = 0;
-  auto at = [&](int x, int y) { return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x) != 0; };
+  // Gray's bit quads over the zero-padded image: E8 = (Q1 - Q3 - 2 QD) / 4. Each 2x2 quad is
+  // coded a | b << 1 | c << 2 | d << 3 (a b above, c d below) and looked up.
+  constexpr std::array<int, 16> kWeight = [] {
+    std::array<int, 16> w{};
+    for (int q = 0; q < 16; ++q) {
+      const int n = std::popcount(static_cast<unsigned>(q));
+      w[static_cast<size_t>(q)] = n == 1 ? 1 : n == 3 ? -1 : (q == 0b1001 || q == 0b0110) ? -2 : 0;
+    }
+    return w;
+  }();
+  long sum = 0;
+  const int w = mask.cols;
   for (int y = -1; y < mask.rows; ++y) {
-    for (int x = -1; x < mask.cols; ++x) {
-      const bool a = at(x, y), b = at(x + 1, y), c = at(x, y + 1), d = at(x + 1, y + 1);
-      const int n = a + b + c + d;
-      if (n == 1) ++q1;
-      else if (n == 3) ++q3;
-      else if (n == 2 && a == d) ++qd;
+    const uint8_t* up = y >= 0 ? mask.ptr<uint8_t>(y) : nullptr;
+    const uint8_t* down = y + 1 < mask.rows ? mask.ptr<uint8_t>(y + 1) : nullptr;
+    // Sliding over x: the left column of the quad is the previous right column.
+    int left = 0;
+    for (int x = 0; x <= w; ++x) {
+      const int b = x < w && up && up[x] ? 1 : 0;
+      const int d = x < w && down && down[x] ? 1 : 0;
+      const int right = b | d << 1;
+      const int q = (left & 1) | (right & 1) << 1 | (left >> 1) << 2 | (right >> 1) << 3;
+      sum += kWeight[static_cast<size_t>(q)];
+      left = right;
     }
   }
-  return static_cast<int>((q1 - q3 - 2 * qd) / 4);
+  return static_cast<int>(sum / 4);
 }
 
 std::vector<cv::Point> SkeletonEndPoints(const cv::Mat& skeleton) {
@@ -417,13 +431,18 @@ void SkeletonAnalyzer::Run(const Candidates& c, int frame, SkeletonResult* r, In
   for (const Candidate& p : pts) points_.emplace_back(static_cast<int>(p.position.x), static_cast<int>(p.position.y));
 
   Rasterize(c.silhouette, &r->silhouette);
-  FillSmallHoles(c, r);
   const cv::Rect roi = Grow(box, 1, c.image_size);
+  // One component: Euler number 1 means no hole, and most frames have none, so the hole search
+  // runs only when there is something to find.
+  r->euler = EulerNumber8(r->silhouette(roi));
+  if (r->euler < 1) {
+    FillSmallHoles(c, r);
+    r->euler = EulerNumber8(r->silhouette(roi));
+  }
   r->raw.create(c.image_size, CV_8UC1);
   ZeroFill(&r->raw);
   cv::Mat raw_roi = r->raw(roi);
   ThinHomotopic(r->silhouette(roi), &raw_roi, &thinning_);
-  r->euler = EulerNumber8(r->silhouette(roi));
   const auto t1 = Clock::now();
 
   r->raw.copyTo(r->pruned);

@@ -44,18 +44,27 @@ void SquaredDistanceToBackground(const cv::Mat& mask, TorsoContext* c) {
   const int w = mask.cols, h = mask.rows;
   c->squared.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
   const size_t longest = static_cast<size_t>(std::max(w, h));
-  c->line.resize(2 * longest);
+  c->line.resize(longest);
   c->envelope_v.resize(longest);
   c->envelope_z.resize(longest + 1);
   float* in = c->line.data();
-  float* out = in + longest;
   float* g = c->squared.data();
   const size_t stride = static_cast<size_t>(w);
-  for (int x = 0; x < w; ++x) {
-    for (int y = 0; y < h; ++y) in[y] = mask.at<uint8_t>(y, x) != 0 ? kFar : 0.f;
-    Transform1D(in, h, out, c->envelope_v.data(), c->envelope_z.data());
-    for (int y = 0; y < h; ++y) g[static_cast<size_t>(y) * stride + static_cast<size_t>(x)] = out[y];
+  // Columns: the input is 0 or infinite, so the 1D transform is the squared run length to the
+  // nearest background pixel above or below: two scans over rows, row-major and cache-friendly.
+  // Steps are counted in floats (exact below 2^24) and squared at the end.
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* m = mask.ptr<uint8_t>(y);
+    float* row = g + static_cast<size_t>(y) * stride;
+    const float* above = y > 0 ? row - stride : nullptr;
+    for (int x = 0; x < w; ++x) row[x] = m[x] == 0 ? 0.f : (above ? above[x] + 1.f : kFar);
   }
+  for (int y = h - 2; y >= 0; --y) {
+    float* row = g + static_cast<size_t>(y) * stride;
+    const float* below = row + stride;
+    for (int x = 0; x < w; ++x) row[x] = std::min(row[x], below[x] + 1.f);
+  }
+  for (size_t i = 0; i < c->squared.size(); ++i) g[i] = g[i] >= kFar ? kFar : g[i] * g[i];
   for (int y = 0; y < h; ++y) {
     float* row = g + static_cast<size_t>(y) * stride;
     std::copy(row, row + w, in);
