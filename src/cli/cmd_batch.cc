@@ -19,6 +19,7 @@
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/pipeline/extraction_eval.h"
 #include "geomocap/pipeline/label_eval.h"
+#include "geomocap/pipeline/track_eval.h"
 #include "geomocap/pipeline/parallel.h"
 #include "geomocap/pipeline/sequence_spec.h"
 #include "interrupt.h"
@@ -39,7 +40,12 @@ struct BatchArgs {
   double tolerance = eval::EvalOptions{}.tolerance_px;
   std::string summary;
   std::string json;
-  std::string stage = "extraction";  // or "intra": label every frame (thesis 2.4) and score the track
+  std::string stage = "extraction";  // or "intra" (thesis 2.4), "track" (Chapter 3): label and score
+  std::string profiles_dir = DefaultProfilesDir();
+  int hold_frames = label::TrackerOptions{}.hold_frames;
+  bool no_joined_feet = false;
+  bool no_swap_repair = false;
+  bool smooth = false;
 };
 
 int Fail(const char* what, const Status& s) {
@@ -154,7 +160,7 @@ std::string IntraSummaryMarkdown(const std::vector<IntraRow>& rows, const BatchA
 // summary and JSON files the options ask for. The two stages differ only in those three parts.
 template <typename Row>
 int EvaluateViews(const BatchArgs& a,
-                  const std::function<StatusOr<Row>(const std::string& sequence, const fs::path& view_dir,
+                  const std::function<StatusOr<Row>(const pipeline::SequenceSpec& spec, const fs::path& view_dir,
                                                     const std::string& view)>& score_view,
                   const std::function<std::string(const std::vector<Row>&)>& summary,
                   const std::function<nlohmann::json(const Row&)>& json_row) {
@@ -170,7 +176,7 @@ int EvaluateViews(const BatchArgs& a,
     }
     std::vector<Row> rows;
     for (const std::string& view : views) {
-      GEOMOCAP_ASSIGN_OR_RETURN(Row row, score_view(spec.name, dir / view, view));
+      GEOMOCAP_ASSIGN_OR_RETURN(Row row, score_view(spec, dir / view, view));
       rows.push_back(std::move(row));
     }
     const size_t index = static_cast<size_t>(&spec - specs->data());
@@ -200,11 +206,11 @@ int RunBatchEvalIntra(const BatchArgs& a) {
   scoring.tolerance_px = a.tolerance;
   return EvaluateViews<IntraRow>(
       a,
-      [&](const std::string& sequence, const fs::path& view_dir, const std::string& view) -> StatusOr<IntraRow> {
+      [&](const pipeline::SequenceSpec& spec, const fs::path& view_dir, const std::string& view) -> StatusOr<IntraRow> {
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::IntraEvalResult r, pipeline::EvaluateIntraLabelling(view_dir, options, scoring));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra.csv", r.track_csv));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra_eval.json", eval::FormatJson(r.report)));
-        return IntraRow{sequence, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame};
+        return IntraRow{spec.name, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame};
       },
       [&](const std::vector<IntraRow>& rows) { return IntraSummaryMarkdown(rows, a); },
       [](const IntraRow& r) {
@@ -213,8 +219,85 @@ int RunBatchEvalIntra(const BatchArgs& a) {
       });
 }
 
+// --stage track: the Bayesian tracker (thesis Chapter 3) with each sequence's profile.
+struct TrackRow {
+  std::string sequence;
+  std::string view;
+  std::string profile;
+  eval::EvalReport report;
+  pipeline::TrackEvalResult timing;  // without the track text
+};
+
+std::string TrackSummaryMarkdown(const std::vector<TrackRow>& rows, const BatchArgs& a) {
+  std::string md;
+  char line[720];
+  std::snprintf(line, sizeof line,
+                "Bayesian tracking (thesis 3; H = %.3g x silhouette height, every maximum; region tolerance %.3g px; "
+                "hold %d frames, joined feet %s, swap repair %s, One Euro %s): error rate %% = (label errors + missed "
+                "detections) / frames; '-' = not labelled by the profile.\n\n",
+                static_cast<double>(a.h_fraction), a.tolerance, a.hold_frames, a.no_joined_feet ? "off" : "on",
+                a.no_swap_repair ? "off" : "on", a.smooth ? "on" : "off");
+  md += line;
+  md += "| sequence | view | profile | frames | head | left hand | right hand | left foot | right foot | average | class average | "
+        "extraction ms | measures ms | tracker ms |\n";
+  md += "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const TrackRow& r : rows) {
+    const auto& l = r.report.labels;
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3f | %.4f |\n",
+                  r.sequence.c_str(), r.view.c_str(), r.profile.c_str(), r.report.frames,
+                  Percent(l[0].error_rate_percent).c_str(), Percent(l[1].error_rate_percent).c_str(),
+                  Percent(l[2].error_rate_percent).c_str(), Percent(l[3].error_rate_percent).c_str(),
+                  Percent(l[4].error_rate_percent).c_str(), Percent(r.report.average_error_rate_percent).c_str(),
+                  Percent(r.report.average_class_error_rate_percent).c_str(), r.timing.extraction_ms_per_frame,
+                  r.timing.measure_ms_per_frame, r.timing.tracker_ms_per_frame);
+    md += line;
+  }
+  return md;
+}
+
+int RunBatchEvalTrack(const BatchArgs& a) {
+  eval::EvalOptions scoring;
+  scoring.tolerance_px = a.tolerance;
+  std::mutex profiles_mutex;
+  std::map<std::string, label::TrackingProfile> profiles;
+  return EvaluateViews<TrackRow>(
+      a,
+      [&](const pipeline::SequenceSpec& spec, const fs::path& view_dir, const std::string& view) -> StatusOr<TrackRow> {
+        const std::string& name = spec.profile;
+        label::TrackingProfile profile;
+        {
+          std::lock_guard<std::mutex> lock(profiles_mutex);
+          auto it = profiles.find(name);
+          if (it == profiles.end()) {
+            GEOMOCAP_ASSIGN_OR_RETURN(label::TrackingProfile loaded, pipeline::FindProfile(name, a.profiles_dir));
+            it = profiles.emplace(name, std::move(loaded)).first;
+          }
+          profile = it->second;
+        }
+        pipeline::TrackLabelOptions options;
+        options.extraction.h_fraction = a.h_fraction;
+        options.tracker.profile = profile;
+        options.tracker.hold_frames = a.hold_frames;
+        options.tracker.joined_feet = !a.no_joined_feet;
+        options.tracker.swap_repair = !a.no_swap_repair;
+        options.tracker.smoothing.enabled = a.smooth;
+        GEOMOCAP_ASSIGN_OR_RETURN(pipeline::TrackEvalResult r, pipeline::EvaluateTracking(view_dir, options, scoring));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.csv", r.track_csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes_eval.json", eval::FormatJson(r.report)));
+        r.track_csv.clear();
+        return TrackRow{spec.name, view, name, r.report, std::move(r)};
+      },
+      [&](const std::vector<TrackRow>& rows) { return TrackSummaryMarkdown(rows, a); },
+      [](const TrackRow& r) {
+        return nlohmann::json{{"sequence", r.sequence}, {"view", r.view}, {"profile", r.profile},
+                              {"labels", {{"detected", r.timing.detected}, {"tracked", r.timing.tracked}, {"inferred", r.timing.inferred}}},
+                              {"report", nlohmann::json::parse(eval::FormatJson(r.report))}};
+      });
+}
+
 int RunBatchEval(const BatchArgs& a) {
   if (a.stage == "intra") return RunBatchEvalIntra(a);
+  if (a.stage == "track") return RunBatchEvalTrack(a);
   features::ExtractionOptions extraction;
   extraction.h_fraction = a.h_fraction;
   extraction.mode = a.mode;
@@ -222,13 +305,13 @@ int RunBatchEval(const BatchArgs& a) {
   scoring.tolerance_px = a.tolerance;
   return EvaluateViews<EvalRow>(
       a,
-      [&](const std::string& sequence, const fs::path& view_dir, const std::string& view) -> StatusOr<EvalRow> {
+      [&](const pipeline::SequenceSpec& spec, const fs::path& view_dir, const std::string& view) -> StatusOr<EvalRow> {
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::ExtractionEvalResult r, pipeline::EvaluateExtraction(view_dir, extraction, scoring));
         std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
         for (const FrameCandidates& f : r.candidates) io::AppendCandidateRows(f, &csv);
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates.csv", csv));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates_eval.json", eval::FormatJson(r.report)));
-        return EvalRow{sequence, view, r.report, r.extraction_ms_per_frame};
+        return EvalRow{spec.name, view, r.report, r.extraction_ms_per_frame};
       },
       [&](const std::vector<EvalRow>& rows) { return SummaryMarkdown(rows, a); },
       [](const EvalRow& r) {
@@ -264,8 +347,18 @@ void AddBatchCommand(CLI::App& app, Runner* runner) {
       ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
   eval_cmd->add_option("--summary", e->summary, "Also write the summary table (Markdown) here");
   eval_cmd->add_option("--json", e->json, "Also write every report as JSON here");
-  eval_cmd->add_option("--stage", e->stage, "extraction (candidates, default) or intra (label every frame, thesis 2.4)")
-      ->check(CLI::IsMember({"extraction", "intra"}));
+  eval_cmd->add_option("--stage", e->stage,
+                       "extraction (candidates, default), intra (label every frame, thesis 2.4) or track (the Bayesian "
+                       "tracker, thesis 3, with each sequence's profile)")
+      ->check(CLI::IsMember({"extraction", "intra", "track"}));
+  eval_cmd->add_option("--profiles-dir", e->profiles_dir, "Where tracking profiles <name>.json live (--stage track)")
+      ->capture_default_str();
+  eval_cmd->add_option("--hold", e->hold_frames, "--stage track: hold a lost label up to N frames, flagged inferred")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  eval_cmd->add_flag("--no-joined-feet", e->no_joined_feet, "--stage track: never label both feet at one point");
+  eval_cmd->add_flag("--no-swap-repair", e->no_swap_repair, "--stage track: no left/right repair after fusion");
+  eval_cmd->add_flag("--smooth", e->smooth, "--stage track: One Euro filter on the output trajectories");
   eval_cmd->callback([e, runner] { *runner = [e] { return RunBatchEval(*e); }; });
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +17,11 @@ void AddEvalCommand(CLI::App& app, Runner* runner);
 void AddSynthCommand(CLI::App& app, Runner* runner);
 void AddBatchCommand(CLI::App& app, Runner* runner);
 void AddLabelCommand(CLI::App& app, Runner* runner);
+void AddTrackCommand(CLI::App& app, Runner* runner);
+
+// Where the tracking profiles live: $GEOMOCAP_RIGS_DIR/profiles when set, else the source
+// tree's rigs/profiles (compiled in) until an installed layout exists.
+std::string DefaultProfilesDir();
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddEvalCommand(app, &runner);
   geomocap::cli::AddBatchCommand(app, &runner);
   geomocap::cli::AddLabelCommand(app, &runner);
+  geomocap::cli::AddTrackCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

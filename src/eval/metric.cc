@@ -61,6 +61,10 @@ bool EvalOptions::IsValid(std::string* error) const {
     if (error != nullptr) *error = "tolerance_px must be within [0, 100] pixels, got " + std::to_string(tolerance_px);
     return false;
   }
+  if (std::none_of(scored.begin(), scored.end(), [](bool b) { return b; })) {
+    if (error != nullptr) *error = "no label is scored";
+    return false;
+  }
   return true;
 }
 
@@ -151,8 +155,18 @@ EvalReport TrackScorer::Finish() const {
   EvalReport r = report_;
   std::vector<double> all;
   double sum = 0, class_sum = 0;
+  int scored = 0;
   for (size_t k = 0; k < kNumLabels; ++k) {
     LabelScore& s = r.labels[k];
+    s.scored = options_.scored[k];
+    if (!s.scored) {
+      s = LabelScore{};
+      s.scored = false;
+      s.error_rate_percent = kNaN;
+      s.class_error_rate_percent = kNaN;
+      continue;
+    }
+    ++scored;
     s.error_rate_percent = s.frames > 0 ? Percent(s.label_errors + s.missed_detections, s.frames) : 0;
     s.class_error_rate_percent = s.frames > 0 ? Percent(s.class_label_errors + s.class_missed_detections, s.frames) : 0;
     s.distance_samples = static_cast<int>(distances_[k].size());
@@ -163,8 +177,8 @@ EvalReport TrackScorer::Finish() const {
     sum += s.error_rate_percent;
     class_sum += s.class_error_rate_percent;
   }
-  r.average_error_rate_percent = sum / kNumLabels;
-  r.average_class_error_rate_percent = class_sum / kNumLabels;
+  r.average_error_rate_percent = scored > 0 ? sum / scored : kNaN;
+  r.average_class_error_rate_percent = scored > 0 ? class_sum / scored : kNaN;
   r.median_distance_px = Median(std::move(all));
   return r;
 }

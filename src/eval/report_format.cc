@@ -73,14 +73,15 @@ std::string FormatJson(const EvalReport& r) {
   for (size_t k = 0; k < kNumLabels; ++k) {
     const LabelScore& l = r.labels[k];
     labels[std::string(kLabelNames[k])] = {
+        {"scored", l.scored},
         {"frames", l.frames},
         {"visible_frames", l.visible_frames},
         {"label_errors", l.label_errors},
         {"missed_detections", l.missed_detections},
-        {"error_rate_percent", l.error_rate_percent},
+        {"error_rate_percent", Number(l.error_rate_percent)},
         {"class_label_errors", l.class_label_errors},
         {"class_missed_detections", l.class_missed_detections},
-        {"class_error_rate_percent", l.class_error_rate_percent},
+        {"class_error_rate_percent", Number(l.class_error_rate_percent)},
         {"distance_samples", l.distance_samples},
         {"median_distance_px", Number(l.median_distance_px)},
     };
@@ -89,8 +90,8 @@ std::string FormatJson(const EvalReport& r) {
   j["average"] = {
       {"label_errors", r.label_errors},
       {"missed_detections", r.missed_detections},
-      {"error_rate_percent", r.average_error_rate_percent},
-      {"class_error_rate_percent", r.average_class_error_rate_percent},
+      {"error_rate_percent", Number(r.average_error_rate_percent)},
+      {"class_error_rate_percent", Number(r.average_class_error_rate_percent)},
       {"median_distance_px", Number(r.median_distance_px)},
   };
   j["warnings"] = r.warnings;

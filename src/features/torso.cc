@@ -101,6 +101,22 @@ TorsoAxis ComputeTorsoAxis(const cv::Mat& silhouette, cv::Rect box, double heigh
   long total = 0;
   for (float v : d2) total += v > 0.f ? 1 : 0;
   double radius = static_cast<double>(options.erosion_fraction) * height_px;
+  // Thesis 3.3.1: the top of the silhouette after an erosion by half the torso element, so that
+  // raised arms do not count; the opening's top (that row moved back up by the half radius)
+  // is the head height limit.
+  {
+    const float half2 = static_cast<float>(0.25 * radius * radius);
+    for (int y = 0; y < h && axis.eroded_top_y < 0; ++y) {
+      const float* d = d2.data() + static_cast<size_t>(y) * static_cast<size_t>(w);
+      for (int x = 0; x < w; ++x) {
+        if (d[x] > half2) {
+          axis.eroded_top_y = y + clipped.y;
+          axis.head_limit_y = std::max(static_cast<double>(box.y), static_cast<double>(axis.eroded_top_y) - 0.5 * radius);
+          break;
+        }
+      }
+    }
+  }
   for (int attempt = 0; attempt < 5; ++attempt) {
     // Moments of the eroded area (eq 2.15), accumulated about the ROI origin.
     double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m02 = 0, m11 = 0;

@@ -1,5 +1,6 @@
-# Labelling of crucial points (thesis 2.4.3 intra-image); core only, no image library, so the
-# classification is tested on plain numbers.
+# Labelling of crucial points: intra-image (thesis 2.4.3) and the Bayesian tracker (Chapter 3);
+# core only, no image library, so the classification is tested on plain numbers.
 geomocap_module(label
-  SOURCES intra.cc
-  PUBLIC_DEPS geomocap::core)
+  SOURCES intra.cc bayes.cc profile_json.cc
+  PUBLIC_DEPS geomocap::core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

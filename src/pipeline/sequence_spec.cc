@@ -98,12 +98,15 @@ Status ParseOne(const json& j, const std::string& where, const fs::path& base, S
   if (!j.is_object()) return DataError((where.empty() ? std::string("sequence") : where) + ": expected an object");
   const Reader r(j, where);
   GEOMOCAP_RETURN_IF_ERROR(r.Unknown({"name", "motion", "bvh", "map", "views", "size", "projection", "fps", "frames",
-                                      "max_frames", "seed", "body", "camera", "noise", "rgb", "video", "comment"}));
+                                      "max_frames", "seed", "body", "camera", "noise", "rgb", "video", "profile", "comment"}));
   synth::SequenceOptions& o = spec->options;
   if (!r.Has("name")) return DataError(r.Where("name") + ": missing");
   GEOMOCAP_RETURN_IF_ERROR(r.String("name", &spec->name));
   if (!ValidName(spec->name)) return DataError(r.Where("name") + ": '" + spec->name + "' is not a valid folder name");
   o.camera.image_size = cv::Size(320, 240);
+  GEOMOCAP_RETURN_IF_ERROR(r.String("profile", &spec->profile));
+  if (spec->profile.empty()) spec->profile = "biped_standing";
+  if (!ValidName(spec->profile)) return DataError(r.Where("profile") + ": '" + spec->profile + "' is not a profile name");
 
   std::string motion, bvh, map, views, projection;
   GEOMOCAP_RETURN_IF_ERROR(r.String("motion", &motion));

@@ -47,8 +47,12 @@ struct EvalOptions {
   // contour-tracing offsets of a correct label (a contour pixel of a noisy mask can sit a pixel
   // or two off the clean region) without forgiving a label on the wrong limb segment.
   double tolerance_px = 2.0;
+  // Labels to score (kLabelNames order). An unscored label (the feet of a wheelchair user,
+  // thesis Table 3.6 "-") reports NaN rates and stays out of the averages.
+  std::array<bool, kNumLabels> scored{true, true, true, true, true};
 
-  // False (with a reason) when tolerance_px is negative, not finite or above 100 px.
+  // False (with a reason) when tolerance_px is negative, not finite or above 100 px, or when no
+  // label is scored.
   bool IsValid(std::string* error) const;
 };
 
@@ -74,6 +78,7 @@ struct LabelScore {
   int visible_frames = 0;           // frames where the extremity is visible
   int label_errors = 0;
   int missed_detections = 0;
+  bool scored = true;               // false: EvalOptions::scored left it out (rates are NaN)
   double error_rate_percent = 0;    // 100 * (label_errors + missed_detections) / frames
   int class_label_errors = 0;
   int class_missed_detections = 0;
@@ -90,8 +95,8 @@ struct EvalReport {
   std::array<LabelScore, kNumLabels> labels{};  // kLabelNames order
   int label_errors = 0;             // sums over the labels
   int missed_detections = 0;
-  double average_error_rate_percent = 0;        // mean of the five label rates (thesis tables)
-  double average_class_error_rate_percent = 0;  // mean of the five class-level rates
+  double average_error_rate_percent = 0;        // mean of the scored label rates (thesis tables)
+  double average_class_error_rate_percent = 0;  // mean of the scored class-level rates
   double median_distance_px = std::numeric_limits<double>::quiet_NaN();  // over all labels' samples
   std::vector<std::string> warnings;
 };

@@ -29,6 +29,10 @@ struct TorsoAxis {
   cv::Point2d centre{-1, -1};  // eq 2.14 (alpha, beta): centroid of the eroded area, pixels
   double radius_px = 0;        // erosion radius actually used (0: the whole silhouette)
   long area = 0;               // pixels left after erosion
+  // Thesis 3.3.1: highest row left after an erosion by half the nominal radius (-1: none), and
+  // the head height limit, that row moved back up by the half radius (never above the box).
+  int eroded_top_y = -1;
+  double head_limit_y = -1;
 };
 
 // Buffers reused across frames: once they have grown to the largest silhouette seen, the axis

@@ -18,9 +18,11 @@
 //   camera      {"fill": 0.8, "distance_start": 1, "distance_end": 1, "fov_y_deg": 40, "pitch_deg": 0}
 //   noise       {"shadow": s, "blocks": s, "speckle": s, "fragment": s}, strengths in [0, 1]
 //   rgb, video  booleans                                         default false
+//   profile     the tracking profile (rigs/profiles/<name>.json) that `batch eval --stage track`
+//               labels it with                                   default "biped_standing"
 // CSV: a header naming any of the flat keys above (name, motion, bvh, map, views, width,
 // height, projection, fps, frames, max_frames, seed, shape, clothing, height_m, shadow,
-// blocks, speckle, fragment, rgb, video), one sequence per row.
+// blocks, speckle, fragment, rgb, video, profile), one sequence per row.
 #pragma once
 
 #include <filesystem>
@@ -35,6 +37,7 @@ namespace geomocap::pipeline {
 struct SequenceSpec {
   std::string name;
   synth::SequenceOptions options;
+  std::string profile = "biped_standing";  // tracking profile name (rigs/profiles)
   std::filesystem::path manifest;  // where it was declared, for messages
 };
 

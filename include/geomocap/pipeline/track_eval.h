@@ -1,0 +1,76 @@
+// The Bayesian tracker (thesis Chapter 3) wired end to end: mask -> crucial-point candidates
+// (features, fixed H, every maximum) -> silhouette measures for the prior maps (CoG, height,
+// head height limit, lowest row, torso axis: features/torso.h) -> label::BayesTracker. Used by
+// `geomocap track` and scored by `geomocap batch eval --stage track`.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "geomocap/core/status.h"
+#include "geomocap/eval/metric.h"
+#include "geomocap/features/extractor.h"
+#include "geomocap/features/torso.h"
+#include "geomocap/label/bayes.h"
+
+namespace geomocap::pipeline {
+
+struct TrackLabelOptions {
+  features::ExtractionOptions extraction;  // candidates mode (every maximum, thesis 3.1)
+  features::TorsoOptions torso;
+  label::TrackerOptions tracker;
+};
+
+// The silhouette measures the prior maps need, from an extraction and its rasterised silhouette.
+label::SilhouetteMeasures MeasureSilhouette(const features::Candidates& candidates, const features::TorsoAxis& torso);
+
+// One frame at a time, in order; owns every stage's buffers and the tracker's state.
+class TrackLabeller {
+ public:
+  explicit TrackLabeller(const TrackLabelOptions& options);
+  Status Validate() const;
+  // `mask` CV_8UC1, non-zero = person. An empty mask gives a frame without detections.
+  Status Run(const cv::Mat& mask, int frame, label::TrackedFrame* out);
+
+  const features::Candidates& candidates() const { return candidates_; }
+  const label::BayesObservation& observation() const { return observation_; }
+  const label::PriorMaps& maps() const { return tracker_.maps(); }
+  const features::TorsoAxis& torso() const { return torso_; }
+  const cv::Mat& silhouette() const { return silhouette_; }
+  double extraction_ms() const { return candidates_.timings.total_ms; }
+  double measure_ms() const { return measure_ms_; }
+  double tracker_ms() const { return tracker_ms_; }
+
+ private:
+  TrackLabelOptions options_;
+  features::Extractor extractor_;
+  label::BayesTracker tracker_;
+  features::Candidates candidates_;
+  features::TorsoContext torso_context_;
+  features::TorsoAxis torso_;
+  cv::Mat silhouette_;
+  label::BayesObservation observation_;
+  double measure_ms_ = 0;
+  double tracker_ms_ = 0;
+};
+
+struct TrackEvalResult {
+  eval::EvalReport report;
+  std::string track_csv;                 // label::kBayesTrackCsvHeader and every frame's rows
+  double extraction_ms_per_frame = 0;
+  double measure_ms_per_frame = 0;       // rasterising + torso axis + head limit
+  double tracker_ms_per_frame = 0;       // prior maps + tracking + detection
+  long detected = 0, tracked = 0, inferred = 0;  // label states over the sequence
+};
+
+// Tracks <view_dir>/masks/*.png and scores the track against <view_dir>/truth.json and
+// regions/ (eval::EvaluateTrack); labels whose class the profile disables are not scored.
+StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir, const TrackLabelOptions& options,
+                                           const eval::EvalOptions& scoring);
+
+// Finds a profile by name in `profiles_dir` (<name>.json) or reads a path to a file.
+StatusOr<label::TrackingProfile> FindProfile(const std::string& name_or_path, const std::filesystem::path& profiles_dir);
+
+}  // namespace geomocap::pipeline

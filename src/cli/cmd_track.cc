@@ -1,0 +1,221 @@
+// geomocap track: masks -> candidates -> the Bayesian tracker (thesis Chapter 3) -> track CSV
+// (DESIGN.md + state), and an optional overlay (silhouette outline, translucent prior maps,
+// labelled points) as PNGs in a folder or as one video.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "commands.h"
+#include "geomocap/core/progress.h"
+#include "geomocap/media/image_sequence.h"
+#include "geomocap/media/video.h"
+#include "geomocap/pipeline/track_eval.h"
+#include "interrupt.h"
+#include "mask_run.h"
+
+#ifndef GEOMOCAP_SOURCE_RIGS_DIR
+#define GEOMOCAP_SOURCE_RIGS_DIR "rigs"
+#endif
+
+namespace geomocap::cli {
+
+std::string DefaultProfilesDir() {
+  if (const char* env = std::getenv("GEOMOCAP_RIGS_DIR"); env != nullptr && *env != '\0') {
+    return (std::filesystem::path(env) / "profiles").string();
+  }
+  return (std::filesystem::path(GEOMOCAP_SOURCE_RIGS_DIR) / "profiles").string();
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TrackArgs {
+  std::string masks;
+  std::string out;
+  std::string profile = "biped_standing";
+  std::string profiles_dir = DefaultProfilesDir();
+  std::string overlay;
+  float h_fraction = features::ExtractionOptions{}.h_fraction;
+  int hold_frames = label::TrackerOptions{}.hold_frames;
+  bool no_joined_feet = false;
+  bool no_swap_repair = false;
+  bool smooth = false;
+  double fps = 30;
+  bool quiet = false;
+};
+
+int Fail(const Status& s) {
+  std::fprintf(stderr, "geomocap track: error: %s\n", s.message().c_str());
+  return kExitFailure;
+}
+
+// The thesis's colours (BGR): head red, hands green, feet blue.
+cv::Scalar Colour(int k) {
+  if (k == 0) return {0, 0, 255};
+  return k <= 2 ? cv::Scalar(0, 200, 0) : cv::Scalar(255, 80, 0);
+}
+
+bool IsVideoPath(const std::string& p) {
+  const std::string ext = fs::path(p).extension().string();
+  return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".webm";
+}
+
+// Fig. 3.6: each class's map tinted in its colour, the silhouette outline, the labels (filled
+// when tracked, ringed when detected, crossed when inferred) and the noise candidates in grey.
+void DrawOverlay(const pipeline::TrackLabeller& t, const label::TrackedFrame& frame, cv::Mat* image) {
+  const cv::Mat& sil = t.silhouette();
+  const cv::Size size = t.candidates().image_size;
+  image->create(size, CV_8UC3);
+  image->setTo(cv::Scalar(30, 30, 30));
+  if (t.candidates().empty()) return;
+  image->setTo(cv::Scalar(70, 70, 70), sil);
+  const label::PriorMaps& maps = t.maps();
+  if (maps.valid) {
+    // Every other pixel is enough to see the maps; the result is upsampled by the blend.
+    for (int y = 0; y < size.height; ++y) {
+      cv::Vec3b* row = image->ptr<cv::Vec3b>(y);
+      for (int x = 0; x < size.width; ++x) {
+        double b = 0, g = 0, r = 0;
+        const ImagePoint z{static_cast<float>(x), static_cast<float>(y)};
+        for (int k = 0; k < label::kNumClasses; ++k) {
+          const double p = maps.At(k, z);
+          if (p <= 0) continue;
+          const cv::Scalar c = Colour(k);
+          b = std::max(b, p * c[0]);
+          g = std::max(g, p * c[1]);
+          r = std::max(r, p * c[2]);
+        }
+        cv::Vec3b& px = row[x];
+        px[0] = cv::saturate_cast<uchar>(0.55 * px[0] + 0.45 * b);
+        px[1] = cv::saturate_cast<uchar>(0.55 * px[1] + 0.45 * g);
+        px[2] = cv::saturate_cast<uchar>(0.55 * px[2] + 0.45 * r);
+      }
+    }
+  }
+  std::vector<std::vector<cv::Point>> outline{t.candidates().contour};
+  cv::polylines(*image, outline, true, cv::Scalar(230, 230, 230), 1, cv::LINE_8);
+  for (const Candidate& c : t.observation().candidates) {
+    cv::circle(*image, cv::Point(static_cast<int>(c.position.x), static_cast<int>(c.position.y)), 2, cv::Scalar(160, 160, 160),
+               cv::FILLED);
+  }
+  for (int k = 0; k < label::kNumClasses; ++k) {
+    const label::TrackedLabel& l = frame.labels[static_cast<size_t>(k)];
+    if (l.state == label::LabelState::kNone) continue;
+    const cv::Point p(static_cast<int>(std::lround(l.position.x)), static_cast<int>(std::lround(l.position.y)));
+    if (l.state == label::LabelState::kTracked) cv::circle(*image, p, 5, Colour(k), cv::FILLED, cv::LINE_AA);
+    if (l.state == label::LabelState::kDetected) cv::circle(*image, p, 6, Colour(k), 2, cv::LINE_AA);
+    if (l.state == label::LabelState::kInferred) cv::drawMarker(*image, p, Colour(k), cv::MARKER_TILTED_CROSS, 10, 2);
+  }
+  char text[64];
+  std::snprintf(text, sizeof text, "frame %d", frame.frame);
+  cv::putText(*image, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+int RunTrack(const TrackArgs& args) {
+  auto profile = pipeline::FindProfile(args.profile, args.profiles_dir);
+  if (!profile.ok()) return Fail(profile.status());
+  pipeline::TrackLabelOptions options;
+  options.extraction.h_fraction = args.h_fraction;
+  options.tracker.profile = *profile;
+  options.tracker.hold_frames = args.hold_frames;
+  options.tracker.joined_feet = !args.no_joined_feet;
+  options.tracker.swap_repair = !args.no_swap_repair;
+  options.tracker.smoothing.enabled = args.smooth;
+  options.tracker.fps = args.fps;
+  pipeline::TrackLabeller labeller(options);
+  if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
+
+  const bool overlay_video = !args.overlay.empty() && IsVideoPath(args.overlay);
+  MaskRun run;
+  if (Status s = OpenMaskRun(args.masks, args.out, overlay_video ? "" : args.overlay, label::kBayesTrackCsvHeader, &run); !s.ok()) {
+    return Fail(s);
+  }
+  media::MaskSequence& sequence = *run.sequence;
+  media::VideoWriter video;
+  std::string text;
+  Progress progress("track", static_cast<long>(sequence.size()), args.quiet);
+  cv::Mat mask, picture;
+  label::TrackedFrame frame;
+  long detected = 0, tracked = 0, inferred = 0, noise = 0;
+  for (size_t i = 0; i < sequence.size(); ++i) {
+    if (Interrupted()) {
+      std::fprintf(stderr, "\ngeomocap track: interrupted after %zu frames; no output written\n", i);
+      return kExitInterrupted;
+    }
+    if (Status s = sequence.Read(i, &mask); !s.ok()) return Fail(s);
+    if (Status s = labeller.Run(mask, static_cast<int>(i), &frame); !s.ok()) {
+      return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
+    }
+    for (const label::TrackedLabel& l : frame.labels) {
+      detected += l.state == label::LabelState::kDetected ? 1 : 0;
+      tracked += l.state == label::LabelState::kTracked ? 1 : 0;
+      inferred += l.state == label::LabelState::kInferred ? 1 : 0;
+    }
+    noise += frame.noise;
+    text.clear();
+    label::AppendTrackRows(frame, &text);
+    run.csv.Write(text);
+    if (!args.overlay.empty()) {
+      DrawOverlay(labeller, frame, &picture);
+      if (overlay_video) {
+        if (!video.is_open()) {
+          media::VideoWriterOptions vo;
+          vo.fps = args.fps;
+          if (Status s = video.Open(args.overlay, picture.size(), vo); !s.ok()) return Fail(s);
+        }
+        if (Status s = video.Write(picture); !s.ok()) return Fail(s);
+      } else {
+        char name[64];
+        std::snprintf(name, sizeof name, "track_%05zu.png", i);
+        if (Status s = media::WriteImageAtomically(fs::path(args.overlay) / name, picture); !s.ok()) return Fail(s);
+      }
+    }
+    progress.Update(static_cast<long>(i + 1));
+  }
+  if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
+  if (video.is_open()) {
+    if (Status s = video.Close(); !s.ok()) return Fail(s);
+  }
+  progress.Finish(static_cast<long>(sequence.size()));
+  if (!args.quiet) {
+    std::fprintf(stderr, "track: %zu frames, profile %s: %ld tracked, %ld detected, %ld inferred labels, %ld noise candidates -> %s\n",
+                 sequence.size(), options.tracker.profile.name.c_str(), tracked, detected, inferred, noise, args.out.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddTrackCommand(CLI::App& app, Runner* runner) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* cmd = app.add_subcommand("track", "Label and track head, hands and feet over a mask sequence (thesis 3)");
+  cmd->add_option("--masks", args->masks, "Directory of masks, a glob such as 'dir/*.png', or one file")->required();
+  cmd->add_option("--out", args->out, "Output track CSV: frame,label,x,y,intensity,state")->required();
+  cmd->add_option("--profile", args->profile, "Tracking profile: a name in --profiles-dir (biped_standing, wheelchair, tennis) or a .json file")
+      ->capture_default_str();
+  cmd->add_option("--profiles-dir", args->profiles_dir, "Where profiles <name>.json live")->capture_default_str();
+  cmd->add_option("--overlay", args->overlay,
+                  "Draw the outline, the prior maps and the labels: a folder of PNGs, or a video (.mp4 .avi .mkv .webm)");
+  cmd->add_option("--h", args->h_fraction, "H of the H-maxima filter as a fraction of the silhouette height")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--hold", args->hold_frames, "Hold a lost label at its last position up to N frames, flagged inferred")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->add_flag("--no-joined-feet", args->no_joined_feet, "Never label both feet at one point");
+  cmd->add_flag("--no-swap-repair", args->no_swap_repair, "No left/right repair after same-class fusion");
+  cmd->add_flag("--smooth", args->smooth, "One Euro filter on the output trajectories");
+  cmd->add_option("--fps", args->fps, "Frame rate (the One Euro filter and the overlay video)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("-q,--quiet", args->quiet, "No progress or summary on stderr");
+  cmd->callback([args, runner] { *runner = [args] { return RunTrack(*args); }; });
+}
+
+}  // namespace geomocap::cli

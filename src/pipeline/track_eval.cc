@@ -1,0 +1,118 @@
+#include "geomocap/pipeline/track_eval.h"
+
+#include <chrono>
+
+#include "geomocap/eval/track_csv.h"
+#include "geomocap/media/image_sequence.h"
+
+namespace geomocap::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+}  // namespace
+
+label::SilhouetteMeasures MeasureSilhouette(const features::Candidates& c, const features::TorsoAxis& torso) {
+  label::SilhouetteMeasures m;
+  const cv::Rect box = c.silhouette.bounding_box;
+  m.centre_of_gravity = ImagePoint{c.centre.centroid.x, c.centre.centroid.y};
+  m.height = static_cast<float>(box.height);
+  m.bottom_y = static_cast<float>(box.y + box.height - 1);
+  m.head_limit_y = torso.head_limit_y >= 0 ? static_cast<float>(torso.head_limit_y) : static_cast<float>(box.y);
+  m.torso_valid = torso.valid;
+  m.torso_angle = static_cast<float>(torso.angle_rad);
+  return m;
+}
+
+TrackLabeller::TrackLabeller(const TrackLabelOptions& options)
+    : options_(options), extractor_(options.extraction), tracker_(options.tracker) {}
+
+Status TrackLabeller::Validate() const {
+  GEOMOCAP_RETURN_IF_ERROR(extractor_.Validate());
+  std::string why;
+  if (!options_.torso.IsValid(&why)) return InvalidArgumentError("torso options: " + why);
+  return tracker_.Validate();
+}
+
+Status TrackLabeller::Run(const cv::Mat& mask, int frame, label::TrackedFrame* out) {
+  GEOMOCAP_RETURN_IF_ERROR(extractor_.Run(mask, &candidates_));
+  const auto t0 = Clock::now();
+  observation_.frame = frame;
+  observation_.has_silhouette = !candidates_.empty();
+  observation_.candidates.clear();
+  torso_ = features::TorsoAxis{};
+  if (observation_.has_silhouette) {
+    for (const features::CircularMaximum& m : candidates_.maxima) {
+      const cv::Point& p = candidates_.contour[static_cast<size_t>(m.index)];
+      observation_.candidates.push_back(
+          Candidate{ImagePoint{static_cast<float>(p.x), static_cast<float>(p.y)}, m.intensity, m.index});
+    }
+    features::Rasterize(candidates_.silhouette, &silhouette_);
+    const cv::Rect box = candidates_.silhouette.bounding_box;
+    torso_ = features::ComputeTorsoAxis(silhouette_, box, static_cast<double>(box.height), options_.torso, &torso_context_);
+    observation_.measures = MeasureSilhouette(candidates_, torso_);
+  }
+  const auto t1 = Clock::now();
+  tracker_.Step(observation_, out);
+  const auto t2 = Clock::now();
+  measure_ms_ = Ms(t0, t1);
+  tracker_ms_ = Ms(t1, t2);
+  return Status::Ok();
+}
+
+StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir, const TrackLabelOptions& options,
+                                           const eval::EvalOptions& scoring) {
+  GEOMOCAP_ASSIGN_OR_RETURN(auto files, media::ListImageFiles((view_dir / "masks").string()));
+  media::MaskSequence masks(std::move(files));
+  TrackLabeller labeller(options);
+  GEOMOCAP_RETURN_IF_ERROR(labeller.Validate());
+  TrackEvalResult result;
+  result.track_csv = std::string(label::kBayesTrackCsvHeader) + "\n";
+  cv::Mat mask;
+  label::TrackedFrame frame;
+  double extraction_ms = 0, measure_ms = 0, tracker_ms = 0;
+  for (size_t i = 0; i < masks.size(); ++i) {
+    GEOMOCAP_RETURN_IF_ERROR(masks.Read(i, &mask));
+    GEOMOCAP_RETURN_IF_ERROR(
+        labeller.Run(mask, static_cast<int>(i), &frame).WithContext("mask '" + masks.path(i).string() + "': "));
+    extraction_ms += labeller.extraction_ms();
+    measure_ms += labeller.measure_ms();
+    tracker_ms += labeller.tracker_ms();
+    for (const label::TrackedLabel& l : frame.labels) {
+      result.detected += l.state == label::LabelState::kDetected ? 1 : 0;
+      result.tracked += l.state == label::LabelState::kTracked ? 1 : 0;
+      result.inferred += l.state == label::LabelState::kInferred ? 1 : 0;
+    }
+    label::AppendTrackRows(frame, &result.track_csv);
+  }
+  const double n = static_cast<double>(masks.size());
+  result.extraction_ms_per_frame = n > 0 ? extraction_ms / n : 0;
+  result.measure_ms_per_frame = n > 0 ? measure_ms / n : 0;
+  result.tracker_ms_per_frame = n > 0 ? tracker_ms / n : 0;
+  eval::EvalOptions s = scoring;
+  for (int k = 0; k < label::kNumClasses; ++k) {
+    if (!options.tracker.profile.classes[static_cast<size_t>(k)].enabled) s.scored[static_cast<size_t>(k)] = false;
+  }
+  GEOMOCAP_ASSIGN_OR_RETURN(eval::Track track, eval::ParseTrackCsv(result.track_csv, (view_dir / "track.csv").string()));
+  GEOMOCAP_ASSIGN_OR_RETURN(result.report, eval::EvaluateTrack(view_dir, track, s));
+  return result;
+}
+
+StatusOr<label::TrackingProfile> FindProfile(const std::string& name_or_path, const std::filesystem::path& profiles_dir) {
+  const std::filesystem::path direct(name_or_path);
+  if (direct.extension() == ".json" || name_or_path.find('/') != std::string::npos) return label::LoadProfileJson(direct);
+  const std::filesystem::path file = profiles_dir / (name_or_path + ".json");
+  if (!std::filesystem::exists(file)) {
+    std::string known;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(profiles_dir, ec)) {
+      if (e.path().extension() == ".json") known += (known.empty() ? "" : ", ") + e.path().stem().string();
+    }
+    return NotFoundError("profile '" + name_or_path + "': no " + file.string() +
+                         (known.empty() ? "" : " (profiles there: " + known + ")"));
+  }
+  return label::LoadProfileJson(file);
+}
+
+}  // namespace geomocap::pipeline
