@@ -163,7 +163,7 @@ std::string ProfileToJson(const TrackingProfile& p) {
 
 TrackingProfile DefaultProfile() {
   // Proportions of the vitruvian model (thesis Fig. 3.4), in silhouette heights h from the CoG
-  // (h / 2 above the floor): shoulders 0.32 h above it and 0.12 h to each side, arms 3h/7.
+  // (h / 2 above the floor): shoulders 0.26 h above it and 0.12 h to each side, arms 3h/7.
   TrackingProfile p;
   p.name = "biped_standing";
   p.description = "A person standing, walking or dancing, seen from the front (thesis 3.3.1, Fig. 3.4-3.7)";
@@ -172,7 +172,9 @@ TrackingProfile DefaultProfile() {
   head.walk_sigma = {0.04, 0.04};
   head.map_centre = {0, -0.03};
   head.map_sigma = {0.08, 0.08};
-  head.cone_deg = 22.5;  // phi = pi / 8
+  // The thesis's phi = pi / 8 (22.5 degrees) presumes a steady torso axis; ours, from the eroded
+  // silhouette, tilts with a raised leg or arm, and 60 degrees scored best (docs/ACCURACY.md).
+  head.cone_deg = 60;
   for (int k : {1, 2}) {
     ClassProfile& hand = p.classes[static_cast<size_t>(k)];
     const double side = k == 1 ? 1 : -1;  // the left hand is on the image's right
@@ -180,8 +182,8 @@ TrackingProfile DefaultProfile() {
     hand.walk_sigma = {0.08, 0.08};
     hand.map_centre = {side * 0.3, 0.05};
     hand.map_sigma = {0.3, 0.3};
-    hand.shoulder = {side * 0.12, 0.32};
-    hand.reach = 3.0 / 7.0;
+    hand.shoulder = {side * 0.12, 0.26};
+    hand.reach = 0.5;  // the thesis's 3h/7 cut off hands hanging beside the hips (docs/ACCURACY.md)
   }
   for (int k : {3, 4}) {
     ClassProfile& foot = p.classes[static_cast<size_t>(k)];

@@ -67,9 +67,9 @@ struct TrackingProfile {
   double gate_hard = 0.1;          // delta of eq 3.9, first pass
   double gate_soft = 0.005;        // second pass, for candidates of intensity >= soft_intensity
   double soft_intensity = 0.08;    // x h
-  double m_a = 0.05;               // eq 3.13: detection considers intensities >= m_a x h
+  double m_a = 0.03;               // eq 3.13: detection considers intensities >= m_a x h
   double m_b = 0.5;                // upper end of the uniform intensity density, x h (eq 3.11)
-  double delta_2 = 0.02;           // eq 3.17 detection threshold on p(z|w)
+  double delta_2 = 0.1;            // eq 3.17 detection threshold on p(z|w)
   double margin = 0.04;            // x h, slack of every truncation limit (pixels are discrete)
 
   bool IsValid(std::string* error) const;
