@@ -192,7 +192,7 @@ TrackingProfile DefaultProfile() {
     foot.walk_sigma = {0.05, 0.04};
     foot.map_centre = {side * 0.1, -0.45};
     foot.map_sigma = {0.2, 0.15};
-    foot.reach = 1.0;
+    foot.reach = 1.3;  // x CoG_down: spread legs reach farther from the CoG than straight down
   }
   return p;
 }

@@ -102,6 +102,17 @@ TEST(BatchCli, RendersScoresAndReportsOneFailureWithoutStoppingTheRest) {
   std::ifstream ij(dir / "intra.json");
   const nlohmann::json intra_rows = nlohmann::json::parse(ij);
   ASSERT_EQ(intra_rows.size(), 3u);
+
+  // And the Bayesian tracker, with each sequence's profile (the default here).
+  const auto track = test::RunCli("batch eval --stage track --manifest " + manifest + " --out " + out + " --json " +
+                                  (dir / "track.json").string());
+  EXPECT_EQ(track.exit_code, 1) << track.output;
+  EXPECT_NE(track.output.find("| jj | front | biped_standing | 16 |"), std::string::npos) << track.output;
+  std::ifstream tj(dir / "track.json");
+  const nlohmann::json track_rows = nlohmann::json::parse(tj);
+  ASSERT_EQ(track_rows.size(), 3u);
+  EXPECT_LE(track_rows[0]["report"]["average"]["error_rate_percent"].get<double>(), 5.0) << track_rows[0].dump();
+  EXPECT_TRUE(fs::is_regular_file(dir / "out" / "jj" / "front" / "track_bayes.csv"));
   fs::remove_all(dir);
 }
 

@@ -1,0 +1,108 @@
+// geomocap track end to end: the bundled sample masks to a track with states that eval reads, an
+// overlay as PNGs and as a video, profiles by name and by file, and bad inputs (exit code, the
+// file or field named, nothing left behind).
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "cli_runner.h"
+#include "geomocap/eval/track_csv.h"
+#include "support/test_paths.h"
+
+namespace geomocap {
+namespace {
+
+namespace fs = std::filesystem;
+fs::path SampleMasks() { return test::SourceDir() / "examples" / "sample_masks" / "masks"; }
+
+TEST(TrackCli, SampleMasksToTrackWithStatesAndOverlay) {
+  const fs::path out = test::MakeTempDir("track-cli");
+  const auto r = test::RunCli("track --masks " + SampleMasks().string() + " --out " + (out / "track.csv").string() +
+                              " --overlay " + (out / "overlay").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("48 frames, profile biped_standing"), std::string::npos) << r.output;
+  std::ifstream in(out / "track.csv");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "frame,label,x,y,intensity,state");
+  long detected = 0, tracked = 0;
+  while (std::getline(in, line)) {
+    detected += line.ends_with(",detected") ? 1 : 0;
+    tracked += line.ends_with(",tracked") ? 1 : 0;
+  }
+  // The first frame is detected; the capsule figures then move smoothly enough to be tracked.
+  EXPECT_GE(detected, 5);
+  EXPECT_GT(tracked, 10 * detected);
+  auto track = eval::ReadTrackCsv(out / "track.csv");
+  ASSERT_TRUE(track.ok()) << track.status().message();
+  ASSERT_EQ(track->frames.size(), 48u);
+  for (const auto& f : track->frames) {
+    for (int k = 0; k < 5; ++k) EXPECT_TRUE(f.present[static_cast<size_t>(k)]) << "frame " << f.frame << " label " << k;
+  }
+  EXPECT_EQ(test::CountFiles(out / "overlay"), 48u);
+  const cv::Mat picture = cv::imread((out / "overlay" / "track_00000.png").string());
+  const cv::Mat mask = cv::imread((SampleMasks() / "mask_000.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(picture.empty());
+  EXPECT_EQ(picture.size(), mask.size());
+  fs::remove_all(out);
+}
+
+TEST(TrackCli, OverlayVideoAndProfileFile) {
+  const fs::path out = test::MakeTempDir("track-cli-video");
+  const std::string profile = (test::SourceDir() / "rigs" / "profiles" / "wheelchair.json").string();
+  const auto r = test::RunCli("track -q --masks " + SampleMasks().string() + " --profile " + profile + " --out " +
+                              (out / "t.csv").string() + " --overlay " + (out / "overlay.avi").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(r.output.empty()) << r.output;
+  cv::VideoCapture video((out / "overlay.avi").string());
+  ASSERT_TRUE(video.isOpened());
+  EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT)), 48);
+  // The wheelchair profile labels no feet.
+  std::ifstream in(out / "t.csv");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  EXPECT_EQ(text.find("_foot"), std::string::npos);
+  EXPECT_NE(text.find("left_hand"), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(TrackCli, BadInputsFailClearlyAndWriteNothing) {
+  const fs::path dir = test::MakeTempDir("track-cli-bad");
+  const fs::path text_file = dir / "text" / "frame_000.png";
+  fs::create_directories(text_file.parent_path());
+  std::ofstream(text_file) << "not an image";
+  const fs::path bad_profile = dir / "bad.json";
+  std::ofstream(bad_profile) << R"({"name": "bad"})";
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  const struct {
+    const char* name;
+    std::string args;
+    std::string expected;
+  } runs[] = {
+      {"non-image", "--masks " + text_file.parent_path().string(), "frame_000.png': not a readable image file"},
+      {"missing masks", "--masks " + (dir / "nope").string(), "nope"},
+      {"unknown profile", "--masks " + SampleMasks().string() + " --profile bipedd", "profile 'bipedd'"},
+      {"bad profile", "--masks " + SampleMasks().string() + " --profile " + bad_profile.string(), "bad.json: classes: missing"},
+  };
+  for (const auto& run : runs) {
+    const auto r = test::RunCli("track " + run.args + " --out " + (out / "t.csv").string() + " --overlay " +
+                                (out / "ov.avi").string() + " -q");
+    EXPECT_EQ(r.exit_code, 1) << run.name << ": " << r.output;
+    EXPECT_NE(r.output.find(run.expected), std::string::npos) << run.name << ": " << r.output;
+    EXPECT_NE(r.output.find("geomocap track: error"), std::string::npos) << run.name;
+    EXPECT_EQ(test::CountFiles(out), 0u) << run.name << ": partial output left behind";
+  }
+  EXPECT_EQ(test::RunCli("track --out /tmp/x.csv").exit_code, 2);
+  EXPECT_EQ(test::RunCli("track --masks " + SampleMasks().string() + " --out /tmp/x.csv --hold -1").exit_code, 2);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geomocap
