@@ -37,3 +37,12 @@ target_link_libraries(label_bench PRIVATE geomocap_bench_common geomocap::featur
 if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.label_smoke COMMAND label_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
 endif()
+
+# The Bayesian tracker, its silhouette measures and the whole masks -> track pipeline against
+# extraction.
+add_executable(track_bench track_bench.cc)
+target_link_libraries(track_bench PRIVATE geomocap_bench_common geomocap::pipeline geomocap::features geomocap::label
+  geomocap_warnings)
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.track_smoke COMMAND track_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
+endif()

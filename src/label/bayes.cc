@@ -183,7 +183,13 @@ void BayesTracker::Reset() {
 void BayesTracker::Classify(const BayesObservation& obs, TrackedFrame* out) {
   const TrackingProfile& p = options_.profile;
   const size_t n = obs.candidates.size();
-  taken_.assign(n, false);
+  taken_.assign(n, 0);
+  // p(z|w) of every candidate for every class, once: the thesis's "five exponentials" per
+  // candidate; the passes below only compare.
+  map_.resize(n * kNumClasses);
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < kNumClasses; ++k) map_[i * kNumClasses + static_cast<size_t>(k)] = maps_.At(k, obs.candidates[i].position);
+  }
   const double h = maps_.h;
   auto assign = [&](int k, size_t i, LabelState state, double score) {
     TrackedLabel& l = out->labels[static_cast<size_t>(k)];
@@ -192,7 +198,7 @@ void BayesTracker::Classify(const BayesObservation& obs, TrackedFrame* out) {
     l.intensity = obs.candidates[i].intensity;
     l.source = static_cast<int>(i);
     l.score = score;
-    taken_[i] = true;
+    taken_[i] = 1;
   };
   // Tracking step, two gating passes; only classes that were labelled in the previous frame.
   for (int pass = 0; pass < 2 && has_previous_; ++pass) {
@@ -208,7 +214,9 @@ void BayesTracker::Classify(const BayesObservation& obs, TrackedFrame* out) {
         if (taken_[i]) continue;
         const Candidate& z = obs.candidates[i];
         if (pass == 1 && !(static_cast<double>(z.intensity) >= p.soft_intensity * h)) continue;
-        const double evidence = maps_.At(k, z.position) * RandomWalk(c, h, before.position, z.position);
+        const double map = map_[i * kNumClasses + static_cast<size_t>(k)];
+        if (!(map > gate)) continue;  // the product cannot pass either: the walk is at most 1
+        const double evidence = map * RandomWalk(c, h, before.position, z.position);
         if (!(evidence > gate)) continue;
         const double posterior = evidence * c.prior;
         if (posterior > best) best = posterior, best_i = i;
@@ -224,10 +232,9 @@ void BayesTracker::Classify(const BayesObservation& obs, TrackedFrame* out) {
     size_t best_i = n;
     for (size_t i = 0; i < n; ++i) {
       if (taken_[i]) continue;
-      const Candidate& z = obs.candidates[i];
-      const double intensity = static_cast<double>(z.intensity);
+      const double intensity = static_cast<double>(obs.candidates[i].intensity);
       if (!(intensity >= p.m_a * h)) continue;  // eq 3.13
-      const double map = maps_.At(k, z.position);
+      const double map = map_[i * kNumClasses + static_cast<size_t>(k)];
       if (!(map > p.delta_2)) continue;         // eq 3.17: noise
       const double posterior = map * c.prior;   // p(I|w) is the same for every class (eq 3.12)
       if (posterior > best) best = posterior, best_i = i;

@@ -271,6 +271,17 @@ TEST(TorsoAxis, ErosionIsTheExactEuclideanDiscAndTheAxisFollowsATiltedBody) {
     double diff = std::fmod(std::abs(axis.angle_rad - want), CV_PI);
     diff = std::min(diff, CV_PI - diff);
     EXPECT_LT(diff, 3.0 * CV_PI / 180) << deg << " got " << axis.angle_rad * 180 / CV_PI;
+    // On 4 x 4 cells: the same axis within a few degrees, the same head limit within a cell.
+    TorsoOptions coarse = o;
+    coarse.cell_px = 4;
+    const TorsoAxis c = ComputeTorsoAxis(m, box, box.height, coarse, &ctx);
+    ASSERT_TRUE(c.valid) << deg;
+    double cdiff = std::fmod(std::abs(c.angle_rad - axis.angle_rad), CV_PI);
+    cdiff = std::min(cdiff, CV_PI - cdiff);
+    EXPECT_LT(cdiff, 4.0 * CV_PI / 180) << deg;
+    EXPECT_NEAR(c.head_limit_y, axis.head_limit_y, 4.5) << deg;
+    EXPECT_NEAR(c.centre.x, axis.centre.x, 3.0) << deg;
+    EXPECT_NEAR(c.centre.y, axis.centre.y, 3.0) << deg;
   }
 }
 

@@ -3,6 +3,7 @@
 // least-squares line through what is left, from its central moments.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,12 @@ struct TorsoOptions {
   // When less than this fraction of the silhouette area survives, the radius is halved (up to
   // three times), then the whole silhouette is used: thin or small subjects keep an axis.
   float min_area_fraction = 0.02f;
+  // Largest side of the square cells the erosion is computed on: 1 = every pixel (exact, the
+  // intra route's default); 4 = up to a 16 times smaller grid, what the Bayesian tracker's prior
+  // maps use, since their Gaussians are far wider than a cell (bench/track_bench,
+  // docs/PERFORMANCE.md). The cell used never exceeds the erosion radius / 2.5, so small
+  // subjects keep full resolution.
+  int cell_px = 1;
 
   bool IsValid(std::string* error) const;
 };
@@ -42,6 +49,8 @@ struct TorsoContext {
   std::vector<float> line;     // one row or column of the 1D transform
   std::vector<float> envelope_z;
   std::vector<int> envelope_v;
+  std::vector<uint8_t> coarse;  // the cell grid when cell_px > 1
+  std::vector<int> counts;      // foreground pixels per cell of one grid row
 };
 
 // `silhouette` is CV_8UC1, non-zero = person; `height_px` its bounding-box height.

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -199,7 +200,8 @@ class BayesTracker {
     double x = 0, y = 0, dx = 0, dy = 0;
   };
   std::array<Euro, kNumClasses> euro_{};
-  std::vector<bool> taken_;
+  std::vector<uint8_t> taken_;  // per candidate, reused
+  std::vector<double> map_;     // p(z|w) per candidate and class, reused
 };
 
 // The track file of DESIGN.md plus the label's state (tracked, detected, inferred), which

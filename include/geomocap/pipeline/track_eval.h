@@ -19,7 +19,14 @@ namespace geomocap::pipeline {
 
 struct TrackLabelOptions {
   features::ExtractionOptions extraction;  // candidates mode (every maximum, thesis 3.1)
-  features::TorsoOptions torso;
+  // The prior maps' torso axis and head height limit on cells of up to 2 x 2 pixels: the
+  // benchmark suite's error rates equal the exact ones, and the pipeline is 1.5x faster; 4 x 4
+  // was 2x faster but cost 20 points on one noisy sequence (docs/PERFORMANCE.md).
+  features::TorsoOptions torso = [] {
+    features::TorsoOptions o;
+    o.cell_px = 2;
+    return o;
+  }();
   label::TrackerOptions tracker;
 };
 
