@@ -75,7 +75,11 @@ StatusOr<TrackingProfile> ParseProfileJson(const std::string& text, const std::s
   if (doc.is_discarded()) return r.Error("(file)", "not valid JSON");
   TrackingProfile p;
   try {
-    GEOMOCAP_RETURN_IF_ERROR(r.Keys(doc, "", {"name", "description", "classes", "order", "gating", "detection", "margin"}));
+    GEOMOCAP_RETURN_IF_ERROR(
+        r.Keys(doc, "", {"version", "name", "description", "classes", "order", "gating", "detection", "margin"}));
+    if (!doc["version"].is_number_integer() || doc["version"].get<long>() != 1) {
+      return r.Error("version", "expected 1 (the profile format this build reads)");
+    }
     if (!doc["name"].is_string()) return r.Error("name", "expected a string");
     if (!doc["description"].is_string()) return r.Error("description", "expected a string");
     p.name = doc["name"].get<std::string>();
@@ -151,7 +155,8 @@ std::string ProfileToJson(const TrackingProfile& p) {
   }
   json order = json::array();
   for (int k : p.order) order.push_back(std::string(kExtremityNames[static_cast<size_t>(k)]));
-  const json doc = {{"name", p.name},
+  const json doc = {{"version", 1},
+                    {"name", p.name},
                     {"description", p.description},
                     {"classes", classes},
                     {"order", order},

@@ -370,6 +370,7 @@ TEST(Profiles, BadFilesNameTheField) {
   };
   const Case cases[] = {
       {"missing field", [](nlohmann::json& j) { j["classes"]["head"].erase("prior"); }, "x.json: classes.head.prior: missing"},
+      {"future version", [](nlohmann::json& j) { j["version"] = 2; }, "x.json: version: expected 1"},
       {"wrong type", [](nlohmann::json& j) { j["classes"]["left_hand"]["walk_sigma"] = "fast"; },
        "classes.left_hand.walk_sigma: expected two positive numbers"},
       {"negative sigma", [](nlohmann::json& j) { j["classes"]["left_foot"]["map_sigma"] = {0.1, -1}; },

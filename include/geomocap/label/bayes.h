@@ -146,8 +146,8 @@ struct TrackedFrame {
 
 struct OneEuroOptions {
   bool enabled = false;
-  double min_cutoff_hz = 1.5;  // smoothing at rest: lower = smoother, more lag
-  double beta = 0.02;          // speed coefficient (per pixel/s): higher = less lag when moving
+  double min_cutoff_hz = 5.0;  // smoothing at rest: lower = smoother, more lag
+  double beta = 0.05;          // speed coefficient (per pixel/s): higher = less lag when moving
   double d_cutoff_hz = 1.0;
 };
 
