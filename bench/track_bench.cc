@@ -78,7 +78,7 @@ void Measures(benchmark::State& state, const std::vector<cv::Mat>* frames, int c
     const cv::Rect box = c.silhouette.bounding_box;
     const features::TorsoAxis axis =
         features::ComputeTorsoAxis(silhouette, box, static_cast<double>(box.height), options, &context);
-    const label::SilhouetteMeasures m = pipeline::MeasureSilhouette(c, axis);
+    const SilhouetteMeasures m = pipeline::MeasureSilhouette(c, axis);
     benchmark::DoNotOptimize(m.head_limit_y);
   }
 }

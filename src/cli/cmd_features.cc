@@ -15,6 +15,8 @@
 #include "geomocap/features/debug_draw.h"
 #include "geomocap/features/extractor.h"
 #include "geomocap/io/candidates_csv.h"
+#include "geomocap/io/measures_csv.h"
+#include "geomocap/pipeline/track_eval.h"
 #include "geomocap/media/image_sequence.h"
 
 namespace geomocap::cli {
@@ -30,6 +32,7 @@ struct FeaturesArgs {
   std::string masks;
   std::string out;
   std::string debug_dir;
+  std::string measures;
   float h = 0.f;
   float h_fraction = features::ExtractionOptions{}.h_fraction;
   ExtractionMode mode = ExtractionMode::kCandidates;
@@ -62,6 +65,13 @@ int RunFeatures(const FeaturesArgs& args) {
   if (Status s = OpenMaskRun(args.masks, args.out, args.debug_dir, io::kCandidatesCsvHeader, &run); !s.ok()) return Fail(s);
   media::MaskSequence& sequence = *run.sequence;
   AtomicFile& csv = run.csv;
+  // The silhouette measures the tracker's prior maps need, as `geomocap track` computes them.
+  AtomicFile measures_csv;
+  pipeline::SilhouetteMeasurer measurer(pipeline::TrackLabelOptions{}.torso);
+  if (!args.measures.empty()) {
+    if (Status s = measures_csv.Open(args.measures); !s.ok()) return Fail(s);
+    measures_csv.Write(std::string(io::kMeasuresCsvHeader) + "\n");
+  }
   std::string text;
 
   Progress progress("features", static_cast<long>(sequence.size()), args.quiet);
@@ -90,6 +100,15 @@ int RunFeatures(const FeaturesArgs& args) {
     text.clear();
     io::AppendCandidateRows(frame, &text);
     csv.Write(text);
+    if (!args.measures.empty()) {
+      io::FrameMeasures m;
+      m.frame = static_cast<int>(i);
+      if (measurer.Measure(candidates, &m.measures)) {
+        text.clear();
+        io::AppendMeasuresRow(m, &text);
+        measures_csv.Write(text);
+      }
+    }
     if (!args.debug_dir.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "features_%05zu.png", i);
@@ -99,6 +118,9 @@ int RunFeatures(const FeaturesArgs& args) {
     progress.Update(static_cast<long>(i + 1));
   }
   if (Status s = csv.Commit(); !s.ok()) return Fail(s);
+  if (!args.measures.empty()) {
+    if (Status s = measures_csv.Commit(); !s.ok()) return Fail(s);
+  }
   progress.Finish(static_cast<long>(sequence.size()));
   if (!args.quiet) {
     std::fprintf(stderr, "features: %ld candidates in %zu frames -> %s\n", total_candidates, sequence.size(),
@@ -146,6 +168,9 @@ void AddFeaturesCommand(CLI::App& app, Runner* runner) {
       ->transform(CLI::CheckedTransformer(elements, CLI::ignore_case));
   cmd->add_option("--se-size", args->element_size, "Structuring element size (odd, >= 3)")->capture_default_str();
   cmd->add_option("--debug-dir", args->debug_dir, "Write a debug image per frame (geodesic map, f(p) and g(p))");
+  cmd->add_option("--measures", args->measures,
+                  "Also write the silhouette measures (CoG, height, head height limit, lowest row, torso angle) that "
+                  "`geomocap track --candidates` needs");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress or summary on stderr");
   cmd->callback([args, runner] { *runner = [args] { return RunFeatures(*args); }; });
 }

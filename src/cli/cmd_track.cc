@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/media/video.h"
@@ -37,6 +38,8 @@ namespace fs = std::filesystem;
 
 struct TrackArgs {
   std::string masks;
+  std::string candidates;
+  std::string measures;
   std::string out;
   std::string profile = "biped_standing";
   std::string profiles_dir = DefaultProfilesDir();
@@ -117,6 +120,53 @@ void DrawOverlay(const pipeline::TrackLabeller& t, const label::TrackedFrame& fr
   cv::putText(*image, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
+void Count(const label::TrackedFrame& frame, long* detected, long* tracked, long* inferred) {
+  for (const label::TrackedLabel& l : frame.labels) {
+    *detected += l.state == label::LabelState::kDetected ? 1 : 0;
+    *tracked += l.state == label::LabelState::kTracked ? 1 : 0;
+    *inferred += l.state == label::LabelState::kInferred ? 1 : 0;
+  }
+}
+
+void Summary(const TrackArgs& args, size_t frames, const std::string& profile, long tracked, long detected, long inferred,
+             long noise) {
+  if (args.quiet) return;
+  std::fprintf(stderr, "track: %zu frames, profile %s: %ld tracked, %ld detected, %ld inferred labels, %ld noise candidates -> %s\n",
+               frames, profile.c_str(), tracked, detected, inferred, noise, args.out.c_str());
+}
+
+// From a candidate dump and its measures (geomocap features --measures): no image is read.
+int RunTrackFromFiles(const TrackArgs& args, const label::TrackerOptions& options) {
+  label::BayesTracker tracker(options);
+  if (Status s = tracker.Validate(); !s.ok()) return Fail(s);
+  auto observations = pipeline::LoadObservations(args.candidates, args.measures);
+  if (!observations.ok()) return Fail(observations.status());
+  AtomicFile csv;
+  if (Status s = csv.Open(args.out); !s.ok()) return Fail(s);
+  csv.Write(std::string(label::kBayesTrackCsvHeader) + "\n");
+  Progress progress("track", static_cast<long>(observations->size()), args.quiet);
+  label::TrackedFrame frame;
+  std::string text;
+  long detected = 0, tracked = 0, inferred = 0, noise = 0;
+  for (size_t i = 0; i < observations->size(); ++i) {
+    if (Interrupted()) {
+      std::fprintf(stderr, "\ngeomocap track: interrupted after %zu frames; no output written\n", i);
+      return kExitInterrupted;
+    }
+    tracker.Step((*observations)[i], &frame);
+    Count(frame, &detected, &tracked, &inferred);
+    noise += frame.noise;
+    text.clear();
+    label::AppendTrackRows(frame, &text);
+    csv.Write(text);
+    progress.Update(static_cast<long>(i + 1));
+  }
+  if (Status s = csv.Commit(); !s.ok()) return Fail(s);
+  progress.Finish(static_cast<long>(observations->size()));
+  Summary(args, observations->size(), options.profile.name, tracked, detected, inferred, noise);
+  return kExitOk;
+}
+
 int RunTrack(const TrackArgs& args) {
   auto profile = pipeline::FindProfile(args.profile, args.profiles_dir);
   if (!profile.ok()) return Fail(profile.status());
@@ -128,6 +178,7 @@ int RunTrack(const TrackArgs& args) {
   options.tracker.swap_repair = !args.no_swap_repair;
   options.tracker.smoothing.enabled = args.smooth;
   options.tracker.fps = args.fps;
+  if (!args.candidates.empty()) return RunTrackFromFiles(args, options.tracker);
   pipeline::TrackLabeller labeller(options);
   if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
 
@@ -152,11 +203,7 @@ int RunTrack(const TrackArgs& args) {
     if (Status s = labeller.Run(mask, static_cast<int>(i), &frame); !s.ok()) {
       return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
     }
-    for (const label::TrackedLabel& l : frame.labels) {
-      detected += l.state == label::LabelState::kDetected ? 1 : 0;
-      tracked += l.state == label::LabelState::kTracked ? 1 : 0;
-      inferred += l.state == label::LabelState::kInferred ? 1 : 0;
-    }
+    Count(frame, &detected, &tracked, &inferred);
     noise += frame.noise;
     text.clear();
     label::AppendTrackRows(frame, &text);
@@ -183,10 +230,7 @@ int RunTrack(const TrackArgs& args) {
     if (Status s = video.Close(); !s.ok()) return Fail(s);
   }
   progress.Finish(static_cast<long>(sequence.size()));
-  if (!args.quiet) {
-    std::fprintf(stderr, "track: %zu frames, profile %s: %ld tracked, %ld detected, %ld inferred labels, %ld noise candidates -> %s\n",
-                 sequence.size(), options.tracker.profile.name.c_str(), tracked, detected, inferred, noise, args.out.c_str());
-  }
+  Summary(args, sequence.size(), options.tracker.profile.name, tracked, detected, inferred, noise);
   return kExitOk;
 }
 
@@ -195,13 +239,21 @@ int RunTrack(const TrackArgs& args) {
 void AddTrackCommand(CLI::App& app, Runner* runner) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = app.add_subcommand("track", "Label and track head, hands and feet over a mask sequence (thesis 3)");
-  cmd->add_option("--masks", args->masks, "Directory of masks, a glob such as 'dir/*.png', or one file")->required();
+  CLI::Option* masks = cmd->add_option("--masks", args->masks, "Directory of masks, a glob such as 'dir/*.png', or one file");
+  CLI::Option* candidates = cmd->add_option(
+      "--candidates", args->candidates, "Instead of --masks: a candidate dump of geomocap features (candidates mode)");
+  CLI::Option* measures =
+      cmd->add_option("--measures", args->measures, "With --candidates: the silhouette measures of geomocap features --measures");
+  masks->excludes(candidates);
+  candidates->needs(measures);
+  measures->needs(candidates);
   cmd->add_option("--out", args->out, "Output track CSV: frame,label,x,y,intensity,state")->required();
   cmd->add_option("--profile", args->profile, "Tracking profile: a name in --profiles-dir (biped_standing, wheelchair, tennis) or a .json file")
       ->capture_default_str();
   cmd->add_option("--profiles-dir", args->profiles_dir, "Where profiles <name>.json live")->capture_default_str();
   cmd->add_option("--overlay", args->overlay,
-                  "Draw the outline, the prior maps and the labels: a folder of PNGs, or a video (.mp4 .avi .mkv .webm)");
+                  "Draw the outline, the prior maps and the labels: a folder of PNGs, or a video (.mp4 .avi .mkv .webm)")
+      ->excludes(candidates);
   cmd->add_option("--h", args->h_fraction, "H of the H-maxima filter as a fraction of the silhouette height")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
@@ -215,7 +267,10 @@ void AddTrackCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress or summary on stderr");
-  cmd->callback([args, runner] { *runner = [args] { return RunTrack(*args); }; });
+  cmd->callback([args, runner, masks, candidates] {
+    if (masks->count() == 0 && candidates->count() == 0) throw CLI::RequiredError("--masks or --candidates");
+    *runner = [args] { return RunTrack(*args); };
+  });
 }
 
 }  // namespace geomocap::cli

@@ -4,4 +4,4 @@ find_package(Threads REQUIRED)
 geomocap_module(pipeline
   SOURCES parallel.cc sequence_spec.cc extraction_eval.cc label_eval.cc track_eval.cc
   PUBLIC_DEPS geomocap::core geomocap::synth geomocap::features geomocap::eval geomocap::label
-  PRIVATE_DEPS geomocap::media nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS geomocap::media geomocap::io nlohmann_json::nlohmann_json Threads::Threads)

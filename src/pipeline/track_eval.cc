@@ -1,8 +1,11 @@
 #include "geomocap/pipeline/track_eval.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "geomocap/eval/track_csv.h"
+#include "geomocap/io/candidates_csv.h"
+#include "geomocap/io/measures_csv.h"
 #include "geomocap/media/image_sequence.h"
 
 namespace geomocap::pipeline {
@@ -13,8 +16,8 @@ double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::durati
 
 }  // namespace
 
-label::SilhouetteMeasures MeasureSilhouette(const features::Candidates& c, const features::TorsoAxis& torso) {
-  label::SilhouetteMeasures m;
+SilhouetteMeasures MeasureSilhouette(const features::Candidates& c, const features::TorsoAxis& torso) {
+  SilhouetteMeasures m;
   const cv::Rect box = c.silhouette.bounding_box;
   m.centre_of_gravity = ImagePoint{c.centre.centroid.x, c.centre.centroid.y};
   m.height = static_cast<float>(box.height);
@@ -25,8 +28,18 @@ label::SilhouetteMeasures MeasureSilhouette(const features::Candidates& c, const
   return m;
 }
 
+bool SilhouetteMeasurer::Measure(const features::Candidates& c, SilhouetteMeasures* out) {
+  torso_ = features::TorsoAxis{};
+  if (c.empty()) return false;
+  features::Rasterize(c.silhouette, &silhouette_);
+  const cv::Rect box = c.silhouette.bounding_box;
+  torso_ = features::ComputeTorsoAxis(silhouette_, box, static_cast<double>(box.height), options_, &context_);
+  *out = MeasureSilhouette(c, torso_);
+  return true;
+}
+
 TrackLabeller::TrackLabeller(const TrackLabelOptions& options)
-    : options_(options), extractor_(options.extraction), tracker_(options.tracker) {}
+    : options_(options), extractor_(options.extraction), tracker_(options.tracker), measurer_(options.torso) {}
 
 Status TrackLabeller::Validate() const {
   GEOMOCAP_RETURN_IF_ERROR(extractor_.Validate());
@@ -41,17 +54,12 @@ Status TrackLabeller::Run(const cv::Mat& mask, int frame, label::TrackedFrame* o
   observation_.frame = frame;
   observation_.has_silhouette = !candidates_.empty();
   observation_.candidates.clear();
-  torso_ = features::TorsoAxis{};
-  if (observation_.has_silhouette) {
+  if (measurer_.Measure(candidates_, &observation_.measures)) {
     for (const features::CircularMaximum& m : candidates_.maxima) {
       const cv::Point& p = candidates_.contour[static_cast<size_t>(m.index)];
       observation_.candidates.push_back(
           Candidate{ImagePoint{static_cast<float>(p.x), static_cast<float>(p.y)}, m.intensity, m.index});
     }
-    features::Rasterize(candidates_.silhouette, &silhouette_);
-    const cv::Rect box = candidates_.silhouette.bounding_box;
-    torso_ = features::ComputeTorsoAxis(silhouette_, box, static_cast<double>(box.height), options_.torso, &torso_context_);
-    observation_.measures = MeasureSilhouette(candidates_, torso_);
   }
   const auto t1 = Clock::now();
   tracker_.Step(observation_, out);
@@ -97,6 +105,31 @@ StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir
   GEOMOCAP_ASSIGN_OR_RETURN(eval::Track track, eval::ParseTrackCsv(result.track_csv, (view_dir / "track.csv").string()));
   GEOMOCAP_ASSIGN_OR_RETURN(result.report, eval::EvaluateTrack(view_dir, track, s));
   return result;
+}
+
+StatusOr<std::vector<label::BayesObservation>> LoadObservations(const std::filesystem::path& candidates_path,
+                                                                const std::filesystem::path& measures_path) {
+  GEOMOCAP_ASSIGN_OR_RETURN(std::vector<FrameCandidates> candidates, io::ReadCandidatesCsv(candidates_path));
+  GEOMOCAP_ASSIGN_OR_RETURN(std::vector<io::FrameMeasures> measures, io::ReadMeasuresCsv(measures_path));
+  int last = -1;
+  if (!candidates.empty()) last = std::max(last, candidates.back().frame);
+  if (!measures.empty()) last = std::max(last, measures.back().frame);
+  std::vector<label::BayesObservation> out(static_cast<size_t>(last + 1));
+  for (int f = 0; f <= last; ++f) out[static_cast<size_t>(f)].frame = f;
+  for (const io::FrameMeasures& m : measures) {
+    label::BayesObservation& o = out[static_cast<size_t>(m.frame)];
+    o.has_silhouette = true;
+    o.measures = m.measures;
+  }
+  for (FrameCandidates& c : candidates) {
+    label::BayesObservation& o = out[static_cast<size_t>(c.frame)];
+    if (!o.has_silhouette) {
+      return DataError(measures_path.string() + ": no row for frame " + std::to_string(c.frame) + ", which has candidates in " +
+                       candidates_path.string() + " (were both written by the same geomocap features run?)");
+    }
+    o.candidates = std::move(c.candidates);
+  }
+  return out;
 }
 
 StatusOr<label::TrackingProfile> FindProfile(const std::string& name_or_path, const std::filesystem::path& profiles_dir) {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -69,6 +70,55 @@ TEST(TrackCli, OverlayVideoAndProfileFile) {
   const std::string text = buffer.str();
   EXPECT_EQ(text.find("_foot"), std::string::npos);
   EXPECT_NE(text.find("left_hand"), std::string::npos);
+  fs::remove_all(out);
+}
+
+// Everything but the intensity column (rounded differently by the two files).
+std::vector<std::string> LabelsOf(const fs::path& track) {
+  std::ifstream in(track);
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) {
+    const size_t a = line.find(',', line.find(',', line.find(',', line.find(',') + 1) + 1) + 1);
+    rows.push_back(line.substr(0, a) + line.substr(line.rfind(',')));
+  }
+  return rows;
+}
+
+TEST(TrackCli, FromCandidatesAndMeasuresFilesLikeFromMasks) {
+  const fs::path out = test::MakeTempDir("track-cli-files");
+  const std::string masks = SampleMasks().string();
+  ASSERT_EQ(test::RunCli("track -q --masks " + masks + " --out " + (out / "a.csv").string()).exit_code, 0);
+  const auto f = test::RunCli("features -q --masks " + masks + " --out " + (out / "c.csv").string() + " --measures " +
+                              (out / "m.csv").string());
+  ASSERT_EQ(f.exit_code, 0) << f.output;
+  std::ifstream m(out / "m.csv");
+  std::string header;
+  std::getline(m, header);
+  EXPECT_EQ(header, "frame,cog_x,cog_y,height,head_limit_y,bottom_y,torso_angle_deg,torso_valid");
+  const auto t = test::RunCli("track -q --candidates " + (out / "c.csv").string() + " --measures " + (out / "m.csv").string() +
+                              " --out " + (out / "b.csv").string());
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  const auto a = LabelsOf(out / "a.csv"), b = LabelsOf(out / "b.csv");
+  EXPECT_GT(a.size(), 200u);
+  EXPECT_EQ(a, b);
+  // Measures that do not belong to the candidates: the frame and both files named.
+  std::ofstream(out / "short.csv") << header << "\n0,100,100,150,20,190,90,1\n";
+  const auto bad = test::RunCli("track -q --candidates " + (out / "c.csv").string() + " --measures " +
+                                (out / "short.csv").string() + " --out " + (out / "x.csv").string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("short.csv: no row for frame 1"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(out / "x.csv"));
+  std::ofstream(out / "nan.csv") << header << "\n0,nan,100,150,20,190,90,1\n";
+  const auto nan = test::RunCli("track -q --candidates " + (out / "c.csv").string() + " --measures " +
+                                (out / "nan.csv").string() + " --out " + (out / "x.csv").string());
+  EXPECT_EQ(nan.exit_code, 1);
+  EXPECT_NE(nan.output.find("nan.csv:2: field 'cog_x' is not a finite number"), std::string::npos) << nan.output;
+  // --candidates needs --measures, and excludes --masks and --overlay.
+  EXPECT_EQ(test::RunCli("track --candidates " + (out / "c.csv").string() + " --out " + (out / "x.csv").string()).exit_code, 2);
+  EXPECT_EQ(test::RunCli("track --masks " + masks + " --candidates " + (out / "c.csv").string() + " --measures " +
+                         (out / "m.csv").string() + " --out " + (out / "x.csv").string())
+                .exit_code,
+            2);
   fs::remove_all(out);
 }
 

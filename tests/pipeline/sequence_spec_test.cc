@@ -83,6 +83,7 @@ TEST(SequenceSpec, ErrorsNameManifestAndField) {
       {R"([{"name": "a", "motion": "wave"}, {"name": "b", "motion": "wave", "fps": "fast"}])", "sequences[1].fps: expected a number"},
       {R"({"name": "a", "motion": "wave", "body": {"shape": "round"}})", "body.shape: 'round'"},
       {"{not json", "m.json: not valid JSON"},
+      {R"({"name": "a", "motion": "wave", "profile": "../x"})", "profile: '../x' is not a profile name"},
   };
   for (const auto& [text, expected] : cases) {
     auto r = Parse(text);
@@ -90,6 +91,13 @@ TEST(SequenceSpec, ErrorsNameManifestAndField) {
     EXPECT_NE(r.status().message().find(expected), std::string::npos) << "message: " << r.status().message()
                                                                       << "\nexpected: " << expected;
   }
+}
+
+TEST(SequenceSpec, TrackingProfileDefaultsToBipedStanding) {
+  auto r = Parse(R"([{"name": "a", "motion": "wave"}, {"name": "b", "motion": "wheelchair", "profile": "wheelchair"}])");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ((*r)[0].profile, "biped_standing");
+  EXPECT_EQ((*r)[1].profile, "wheelchair");
 }
 
 TEST(SequenceSpec, LoadsFoldersAndRejectsDuplicateNames) {

@@ -28,4 +28,16 @@ struct FrameCandidates {
   std::vector<Candidate> candidates;
 };
 
+// What the Bayesian tracker's prior maps are built from (thesis 3.3.1), measured on one frame's
+// silhouette (features/torso.h); written beside a candidate dump so that the tracker can run
+// from files (io/measures_csv.h).
+struct SilhouetteMeasures {
+  ImagePoint centre_of_gravity;
+  float height = 0;            // bounding-box height h, pixels
+  float head_limit_y = 0;      // the head height limit (top after erosion by half the torso element)
+  float bottom_y = 0;          // the lowest silhouette row
+  float torso_angle = 0;       // radians, image coordinates (x right, y down), modulo pi
+  bool torso_valid = false;
+};
+
 }  // namespace geomocap

@@ -86,16 +86,6 @@ StatusOr<TrackingProfile> LoadProfileJson(const std::filesystem::path& path);
 StatusOr<TrackingProfile> ParseProfileJson(const std::string& text, const std::string& name);
 std::string ProfileToJson(const TrackingProfile& profile);
 
-// What the prior maps are built from, measured on the frame's silhouette (features/torso.h).
-struct SilhouetteMeasures {
-  ImagePoint centre_of_gravity;
-  float height = 0;            // bounding-box height h, pixels
-  float head_limit_y = 0;      // the head height limit (top after erosion by half the torso element)
-  float bottom_y = 0;          // the lowest silhouette row
-  float torso_angle = 0;       // radians, image coordinates, modulo pi
-  bool torso_valid = false;
-};
-
 struct BayesObservation {
   int frame = -1;
   bool has_silhouette = false;

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -30,8 +31,24 @@ struct TrackLabelOptions {
   label::TrackerOptions tracker;
 };
 
-// The silhouette measures the prior maps need, from an extraction and its rasterised silhouette.
-label::SilhouetteMeasures MeasureSilhouette(const features::Candidates& candidates, const features::TorsoAxis& torso);
+// The silhouette measures the prior maps need, from an extraction and its torso axis.
+SilhouetteMeasures MeasureSilhouette(const features::Candidates& candidates, const features::TorsoAxis& torso);
+
+// Rasterises the kept silhouette and measures it; owns the buffers (one per thread).
+class SilhouetteMeasurer {
+ public:
+  explicit SilhouetteMeasurer(const features::TorsoOptions& options) : options_(options) {}
+  // False (and `out` untouched) when `candidates` has no silhouette.
+  bool Measure(const features::Candidates& candidates, SilhouetteMeasures* out);
+  const cv::Mat& silhouette() const { return silhouette_; }
+  const features::TorsoAxis& torso() const { return torso_; }
+
+ private:
+  features::TorsoOptions options_;
+  features::TorsoContext context_;
+  features::TorsoAxis torso_;
+  cv::Mat silhouette_;
+};
 
 // One frame at a time, in order; owns every stage's buffers and the tracker's state.
 class TrackLabeller {
@@ -44,8 +61,8 @@ class TrackLabeller {
   const features::Candidates& candidates() const { return candidates_; }
   const label::BayesObservation& observation() const { return observation_; }
   const label::PriorMaps& maps() const { return tracker_.maps(); }
-  const features::TorsoAxis& torso() const { return torso_; }
-  const cv::Mat& silhouette() const { return silhouette_; }
+  const features::TorsoAxis& torso() const { return measurer_.torso(); }
+  const cv::Mat& silhouette() const { return measurer_.silhouette(); }
   double extraction_ms() const { return candidates_.timings.total_ms; }
   double measure_ms() const { return measure_ms_; }
   double tracker_ms() const { return tracker_ms_; }
@@ -55,9 +72,7 @@ class TrackLabeller {
   features::Extractor extractor_;
   label::BayesTracker tracker_;
   features::Candidates candidates_;
-  features::TorsoContext torso_context_;
-  features::TorsoAxis torso_;
-  cv::Mat silhouette_;
+  SilhouetteMeasurer measurer_;
   label::BayesObservation observation_;
   double measure_ms_ = 0;
   double tracker_ms_ = 0;
@@ -76,6 +91,12 @@ struct TrackEvalResult {
 // regions/ (eval::EvaluateTrack); labels whose class the profile disables are not scored.
 StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir, const TrackLabelOptions& options,
                                            const eval::EvalOptions& scoring);
+
+// The tracker's input from files: a candidate dump (io/candidates_csv.h) and its measures
+// (io/measures_csv.h, `geomocap features --measures`). One observation per frame from 0 to the
+// last frame either file names; a frame with candidates but no measures row is an error.
+StatusOr<std::vector<label::BayesObservation>> LoadObservations(const std::filesystem::path& candidates,
+                                                                const std::filesystem::path& measures);
 
 // Finds a profile by name in `profiles_dir` (<name>.json) or reads a path to a file.
 StatusOr<label::TrackingProfile> FindProfile(const std::string& name_or_path, const std::filesystem::path& profiles_dir);
