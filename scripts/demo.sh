@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The main job on the bundled sample: installs what it needs, builds, and extracts the crucial
-# points of examples/sample_masks/masks (a capsule figure moving through eight poses) into
-# out/demo/: candidates.csv and one debug image per frame.
+# The main job on the bundled sample: installs what it needs, builds, and runs what exists so far
+# on examples/sample_masks/masks (a capsule figure moving through eight poses): the crucial points
+# into out/demo/candidates.csv with a debug image per frame, then the Bayesian tracker into
+# out/demo/track.csv with an overlay video (prior maps, outline, labels).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -10,5 +11,8 @@ cmake --build --preset release -j "$(nproc 2>/dev/null || echo 2)" --target geom
 mkdir -p out/demo
 build/src/cli/geomocap features --masks examples/sample_masks/masks \
   --out out/demo/candidates.csv --debug-dir out/demo/debug "$@"
+build/src/cli/geomocap track --masks examples/sample_masks/masks \
+  --out out/demo/track.csv --overlay out/demo/track_overlay.avi --fps 8 "$@"
 echo
 echo "demo: candidates in out/demo/candidates.csv; debug images (geodesic map, f(p), g(p)) in out/demo/debug/"
+echo "demo: head, hands and feet tracked in out/demo/track.csv; overlay video out/demo/track_overlay.avi"

@@ -77,7 +77,7 @@ void DrawOverlay(const pipeline::TrackLabeller& t, const label::TrackedFrame& fr
   image->create(size, CV_8UC3);
   image->setTo(cv::Scalar(30, 30, 30));
   if (t.candidates().empty()) return;
-  image->setTo(cv::Scalar(70, 70, 70), sil);
+  image->setTo(cv::Scalar(120, 120, 120), sil);
   const label::PriorMaps& maps = t.maps();
   if (maps.valid) {
     // Every other pixel is enough to see the maps; the result is upsampled by the blend.
