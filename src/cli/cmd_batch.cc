@@ -157,7 +157,7 @@ std::string IntraSummaryMarkdown(const std::vector<IntraRow>& rows, const BatchA
 
 // Scores every rendered view of every sequence with `score_view` (which also writes the
 // view's own outputs), in parallel; then prints the table `summary` makes and writes the
-// summary and JSON files the options ask for. The two stages differ only in those three parts.
+// summary and JSON files the options ask for. The stages differ only in those three parts.
 template <typename Row>
 int EvaluateViews(const BatchArgs& a,
                   const std::function<StatusOr<Row>(const pipeline::SequenceSpec& spec, const fs::path& view_dir,

@@ -60,12 +60,12 @@ bool TrackingProfile::IsValid(std::string* error) const {
 }
 
 double PriorMaps::At(int cls, ImagePoint z) const {
-  if (!valid || cls < 0 || cls >= kNumClasses || !enabled[static_cast<size_t>(cls)] || !Finite(z)) return 0;
-  const ClassProfile& c = profile->classes[static_cast<size_t>(cls)];
+  if (!valid || cls < 0 || cls >= kNumClasses || !classes[static_cast<size_t>(cls)].enabled || !Finite(z)) return 0;
+  const ClassProfile& c = classes[static_cast<size_t>(cls)];
   const double dx = static_cast<double>(z.x) - static_cast<double>(cog.x);
   const double dy = static_cast<double>(z.y) - static_cast<double>(cog.y);
   const double u = dx * right_x + dy * right_y, v = dx * up_x + dy * up_y;  // torso frame, pixels
-  const double slack = profile->margin * h;
+  const double slack = margin * h;
   const ImagePoint& mu = centre[static_cast<size_t>(cls)];
   const double mx = static_cast<double>(z.x) - static_cast<double>(mu.x);
   const double my = static_cast<double>(z.y) - static_cast<double>(mu.y);
@@ -90,7 +90,8 @@ double PriorMaps::At(int cls, ImagePoint z) const {
 
 PriorMaps BuildPriorMaps(const SilhouetteMeasures& m, const TrackingProfile& profile) {
   PriorMaps maps;
-  maps.profile = &profile;
+  maps.classes = profile.classes;
+  maps.margin = profile.margin;
   const double h = static_cast<double>(m.height);
   if (!(h > 1) || !Finite(m.centre_of_gravity) || !std::isfinite(m.head_limit_y) || !std::isfinite(m.bottom_y)) return maps;
   maps.valid = true;
@@ -114,7 +115,6 @@ PriorMaps BuildPriorMaps(const SilhouetteMeasures& m, const TrackingProfile& pro
   const double hx = cx + maps.up_x * maps.cog_up, hy = cy + maps.up_y * maps.cog_up;
   for (int k = 0; k < kNumClasses; ++k) {
     const ClassProfile& c = profile.classes[static_cast<size_t>(k)];
-    maps.enabled[static_cast<size_t>(k)] = c.enabled;
     const double a = c.map_centre[0] * h, b = c.map_centre[1] * h;
     double x = 0, y = 0;
     if (k == kHead) {
@@ -333,7 +333,6 @@ void BayesTracker::Step(const BayesObservation& obs, TrackedFrame* out) {
   *out = TrackedFrame{};
   out->frame = obs.frame;
   maps_ = obs.has_silhouette ? BuildPriorMaps(obs.measures, options_.profile) : PriorMaps{};
-  maps_.profile = &options_.profile;
   if (maps_.valid) {
     Classify(obs, out);
     if (options_.swap_repair) RepairSwaps(out);

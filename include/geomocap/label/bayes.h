@@ -104,8 +104,8 @@ struct PriorMaps {
   double cog_down = 0;           // vertical distance from the CoG to the lowest row
   double bottom_y = 0;
   std::array<ImagePoint, kNumClasses> centre{};   // mu_a in image pixels
-  std::array<bool, kNumClasses> enabled{};
-  const TrackingProfile* profile = nullptr;
+  std::array<ClassProfile, kNumClasses> classes{};  // the profile's classes (a copy: plain data)
+  double margin = 0;                                // the profile's margin
 
   // p(z | w): the truncated unnormalised Gaussian, in [0, 1]; 0 for a disabled class.
   double At(int cls, ImagePoint z) const;
@@ -168,7 +168,7 @@ class BayesTracker {
   explicit BayesTracker(const TrackerOptions& options);
   Status Validate() const;
   void Reset();
-  // `out` is overwritten. Never fails: no silhouette, no candidate, NaN-free garbage all give a
+  // `out` is overwritten. Never fails: no silhouette, no candidate, NaN or huge values all give a
   // defined frame (no labels, or held ones).
   void Step(const BayesObservation& obs, TrackedFrame* out);
   const PriorMaps& maps() const { return maps_; }
