@@ -16,7 +16,7 @@ option(GEOMOCAP_BUILD_EXAMPLES "Build the example programs" ON)
 option(GEOMOCAP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 # Public dependencies: Debian packages only (scripts/setup.sh installs them).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(assimp REQUIRED)

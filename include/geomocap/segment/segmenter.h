@@ -1,0 +1,133 @@
+// Silhouette segmentation from colour frames against a static background (thesis 1.5.1, 2.2).
+//
+//   background model  a plate of the empty scene, or the per-pixel median of the first frames
+//                     (a moving person does not stay on one pixel for half of them)
+//   decision          kWht: 4x4 Walsh-Hadamard transform of every block of frame and background
+//                     (per channel); a block is foreground when its coefficients changed by more
+//                     than a threshold (thesis Fig. 2.2, [Marichal et al. 2003]); then the
+//                     pixels of blocks on the silhouette's border are decided one by one, so the
+//                     outline is not a 4x4 staircase. kNaive: per-pixel difference (the thesis's
+//                     "navigation" sequence). kMog2, kKnn: OpenCV's adaptive mixtures.
+//   lighting          a global gain (the median ratio of block means, frame to background)
+//                     compensates uniform changes; background blocks adapt slowly (rate per
+//                     frame) so that gradual changes are absorbed, never where the person is
+//   shadows           foreground pixels darker than the background by a bounded ratio with the
+//                     same chromaticity are cast shadow, not person (kMog2: its own shadow label)
+//   clean-up          open, close, fill holes below a size (a hole between an arm and the body
+//                     is real and stays), keep the largest blob; a per-frame report says whether
+//                     the person is missing, cut by the image border, or merged with something
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "geomocap/core/status.h"
+
+namespace geomocap::segment {
+
+enum class Method { kWht, kNaive, kMog2, kKnn };
+std::string_view MethodName(Method m);
+bool ParseMethod(std::string_view name, Method* out);
+
+struct WhtOptions {
+  // Mean absolute change of a block's 16 coefficients, per channel, in grey levels (the
+  // transform is scaled by 1/4 so that the DC coefficient is the block mean times 4).
+  double block_threshold = 9.0;
+  // Weight of the DC coefficient (the block's mean brightness) against the 15 AC ones: below 1,
+  // texture and edges count more than brightness, which lighting changes most.
+  double dc_weight = 0.5;
+  // Border refinement: a pixel of a border block is person when some channel differs from the
+  // (gain-compensated) background by more than this many grey levels.
+  double pixel_threshold = 28.0;
+};
+
+struct ShadowOptions {
+  bool enabled = true;
+  // A foreground pixel whose brightness is this fraction of the background's ...
+  double min_ratio = 0.35;
+  double max_ratio = 0.92;
+  // ... and whose chromaticity (BGR / sum) differs by at most this much is shadow.
+  double max_chroma_change = 0.035;
+};
+
+struct CleanupOptions {
+  int open_radius_px = 1;         // removes specks up to about 2 px wide; 0 = off
+  int close_radius_px = 2;        // bridges cracks up to about 4 px wide; 0 = off
+  // Holes smaller than this fraction of the blob's bounding-box area are filled; larger ones
+  // (between an arm and the body) stay.
+  double max_hole_fraction = 0.004;
+  bool keep_largest = true;
+  // Report thresholds.
+  double min_area_fraction = 0.002;  // of the image: below, the person is missing
+  double merge_factor = 1.6;         // area above this times the recent median: merged
+};
+
+struct SegmentOptions {
+  Method method = Method::kWht;
+  int background_frames = 25;     // frames whose median is the background when no plate is given
+  double adapt_rate = 0.02;       // per frame, background pixels only (kWht, kNaive); 0 = static
+  bool compensate_gain = true;    // global lighting gain (kWht, kNaive)
+  double naive_threshold = 30.0;  // kNaive: grey levels, largest channel difference
+  double model_learning_rate = 0.002;  // kMog2, kKnn: per frame after training (1 / history 500)
+  WhtOptions wht;
+  ShadowOptions shadow;
+  CleanupOptions cleanup;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct FrameReport {
+  int frame = -1;
+  long area = 0;                  // pixels of the kept blob
+  cv::Rect box;                   // its bounding box
+  bool missing = false;           // no blob, or one below min_area_fraction
+  bool cut_by_border = false;     // the blob touches the image border
+  bool merged = false;            // the blob grew past merge_factor x the recent median area
+  long dropped_blobs = 0;         // other blobs removed by keep_largest
+  double gain = 1;                // lighting gain measured (kWht, kNaive)
+  long shadow_pixels = 0;         // foreground pixels relabelled as shadow
+};
+
+// One sequence at a time: frames in order, all of one size. Owns its buffers.
+class Segmenter {
+ public:
+  explicit Segmenter(const SegmentOptions& options);
+  ~Segmenter();
+  Segmenter(Segmenter&&) noexcept;
+  Segmenter& operator=(Segmenter&&) noexcept;
+
+  Status Validate() const;
+
+  // The background: a plate of the empty scene (CV_8UC3), or the median of `frames` (at least
+  // one, all CV_8UC3 of one size). kMog2 / kKnn are trained on them instead.
+  Status SetBackground(const cv::Mat& plate);
+  Status LearnBackground(const std::vector<cv::Mat>& frames);
+  bool has_background() const;
+  const cv::Mat& background() const;  // CV_8UC3, the current (adapted) model; kWht, kNaive
+
+  // `bgr` CV_8UC3 of the background's size; `mask` CV_8UC1, 255 = person. Errors: no
+  // background yet, another size or type (naming the frame).
+  Status Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameReport* report);
+
+ private:
+  struct State;
+  SegmentOptions options_;
+  std::unique_ptr<State> state_;
+};
+
+// The 4x4 Walsh-Hadamard transform of a block (row-major in and out), scaled by 1/4 so that
+// out[0] is 4 x the block mean: out = H in H^T / 4 with H the natural-order Hadamard matrix
+// [[1,1,1,1],[1,-1,1,-1],[1,1,-1,-1],[1,-1,-1,1]]. Exposed for tests.
+void Wht4x4(const std::array<float, 16>& in, std::array<float, 16>* out);
+
+// Intersection over union of two masks (non-zero = person); 1 when both are empty.
+double MaskIoU(const cv::Mat& a, const cv::Mat& b);
+// Boundary F-score (DAVIS-style): precision and recall of the two outlines within `tolerance_px`.
+double BoundaryFScore(const cv::Mat& a, const cv::Mat& truth, double tolerance_px = 2.0);
+
+}  // namespace geomocap::segment
