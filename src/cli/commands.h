@@ -18,6 +18,7 @@ void AddSynthCommand(CLI::App& app, Runner* runner);
 void AddBatchCommand(CLI::App& app, Runner* runner);
 void AddLabelCommand(CLI::App& app, Runner* runner);
 void AddTrackCommand(CLI::App& app, Runner* runner);
+void AddSegmentCommand(CLI::App& app, Runner* runner);
 
 // Where the tracking profiles live: $GEOMOCAP_RIGS_DIR/profiles when set, else the source
 // tree's rigs/profiles (compiled in) until an installed layout exists.

@@ -35,6 +35,9 @@ json Point3(const Eigen::Vector3d& p) {
   return json::array({Round(p.x(), 1e-4), Round(p.y(), 1e-4), Round(p.z(), 1e-4)});
 }
 
+// A cast shadow keeps the floor's colour and takes this share of its brightness.
+constexpr double kShadowDarkening = 0.6;
+
 std::string Numbered(const char* stem, int frame) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%s_%05d.png", stem, frame);
@@ -198,6 +201,10 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       GEOMOCAP_ASSIGN_OR_RETURN(AppearanceRenderer a,
                                 AppearanceRenderer::Create(camera.image_size, options.appearance,
                                                            options.seed * 2 + views.size()));
+      // The empty room as the first frame lights it: the plate a user films before stepping in.
+      cv::Mat plate;
+      a.background().convertTo(plate, CV_8UC3, a.Gain(0));
+      GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(s.dir / "background.png", plate));
       s.appearance.emplace(std::move(a));
     }
     if (options.video) {
@@ -209,7 +216,7 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
     views.push_back(std::move(s));
   }
   const bool noisy = !options.noise.IsIdentity();
-  cv::Mat segmented, fragment, bgr;
+  cv::Mat segmented, fragment, bgr, shadow;
 
   std::vector<Primitive2D> projected;
   cv::Mat mask, regions;
@@ -253,6 +260,24 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "masks" / Numbered("mask", k), *written));
       if (view.appearance) {
         GEOMOCAP_RETURN_IF_ERROR(view.appearance->Render(mask, nullptr, k, &bgr));
+        if (options.noise.shadow.strength > 0) {
+          // The cast shadow the mask noise adds, darkening the floor in the colour frame too, so
+          // that segmentation meets the thesis's largest real-world error (Fig. 2.9).
+          NoiseOptions shadow_only;
+          shadow_only.shadow = options.noise.shadow;
+          const size_t v = static_cast<size_t>(&view - views.data());
+          const cv::Point2d feet[2] = {{truth.tips[3].x(), truth.tips[3].y()}, {truth.tips[4].x(), truth.tips[4].y()}};
+          NoiseScene scene{feet, FloorRow(subject, cam), nullptr};
+          GEOMOCAP_RETURN_IF_ERROR(ApplyNoise(mask, scene, shadow_only, options.seed * 31 + v, k, &shadow));
+          for (int y = 0; y < bgr.rows; ++y) {
+            const uint8_t* sm = shadow.ptr<uint8_t>(y);
+            const uint8_t* pm = mask.ptr<uint8_t>(y);
+            uint8_t* px = bgr.ptr<uint8_t>(y);
+            for (int x = 0; x < bgr.cols * 3; ++x) {
+              if (sm[x / 3] && !pm[x / 3]) px[x] = static_cast<uint8_t>(px[x] * kShadowDarkening);
+            }
+          }
+        }
         GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "frames" / Numbered("frame", k), bgr));
       }
       if (view.video) GEOMOCAP_RETURN_IF_ERROR(view.video->Write(view.appearance ? bgr : *written));
