@@ -8,3 +8,5 @@ geomocap_test(label_cli_test SOURCES label_cli_test.cc LIBS geomocap::eval openc
 add_dependencies(label_cli_test geomocap)
 geomocap_test(track_cli_test SOURCES track_cli_test.cc LIBS geomocap::eval opencv_imgcodecs opencv_videoio)
 add_dependencies(track_cli_test geomocap)
+geomocap_test(segment_cli_test SOURCES segment_cli_test.cc LIBS geomocap::segment opencv_imgcodecs opencv_videoio)
+add_dependencies(segment_cli_test geomocap)
