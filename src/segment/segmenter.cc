@@ -10,6 +10,7 @@ namespace geomocap::segment {
 namespace {
 
 constexpr int kBlock = 4;
+constexpr int kAdaptEvery = 4;
 
 // One 4-point Hadamard butterfly in natural order: (a+b+c+d, a-b+c-d, a+b-c-d, a-b-c+d).
 inline void Butterfly(float a, float b, float c, float d, float* o0, float* o1, float* o2, float* o3) {
@@ -20,20 +21,28 @@ inline void Butterfly(float a, float b, float c, float d, float* o0, float* o1, 
   *o3 = s1 - s3;
 }
 
-// The scaled 4x4 transform of one channel of a block of an interleaved BGR image.
-inline void BlockWht(const uint8_t* top_left, size_t step, int channel, float* out) {
-  std::array<float, 16> in;
+// The unscaled 4x4 transform (4 x Wht4x4) of the three channels of a block of an interleaved
+// BGR image, in one pass over its 48 bytes: out[ch * 16 + k].
+inline void BlockWht3(const uint8_t* top_left, size_t step, float* out) {
+  float rows[48];
   for (size_t r = 0; r < 4; ++r) {
-    const uint8_t* p = top_left + r * step + static_cast<size_t>(channel);
-    for (size_t c = 0; c < 4; ++c) in[r * 4 + c] = p[c * 3];
+    const uint8_t* q = top_left + r * step;
+    for (size_t ch = 0; ch < 3; ++ch) {
+      float* o = rows + ch * 16 + r * 4;
+      Butterfly(q[ch], q[3 + ch], q[6 + ch], q[9 + ch], o, o + 1, o + 2, o + 3);
+    }
   }
-  std::array<float, 16> coefficients;
-  Wht4x4(in, &coefficients);
-  std::copy(coefficients.begin(), coefficients.end(), out);
+  for (size_t ch = 0; ch < 3; ++ch) {
+    const float* in = rows + ch * 16;
+    float* o = out + ch * 16;
+    for (size_t c = 0; c < 4; ++c) Butterfly(in[c], in[4 + c], in[8 + c], in[12 + c], o + c, o + 4 + c, o + 8 + c, o + 12 + c);
+  }
 }
 
 cv::Mat Disc(int radius) {
-  return radius > 0 ? cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)) : cv::Mat();
+  // Square elements: OpenCV runs them as separable row and column passes, several times faster
+  // than a disc, and at radii of 1-2 pixels the shapes hardly differ.
+  return radius > 0 ? cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius + 1, 2 * radius + 1)) : cv::Mat();
 }
 
 }  // namespace
@@ -98,6 +107,7 @@ struct Segmenter::State {
   std::vector<long> areas;         // recent blob areas (ring)
   size_t area_next = 0;
   int blocks_x = 0, blocks_y = 0;
+  int adapt_countdown = 0;
 };
 
 Segmenter::Segmenter(const SegmentOptions& options) : options_(options), state_(std::make_unique<State>()) {
@@ -132,8 +142,8 @@ Status Segmenter::SetBackground(const cv::Mat& plate) {
   for (int by = 0; by < s.blocks_y; ++by) {
     for (int bx = 0; bx < s.blocks_x; ++bx) {
       const uint8_t* p = s.background8.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3;
-      float* c = s.bg_coeff.data() + (static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx)) * 48;
-      for (int ch = 0; ch < 3; ++ch) BlockWht(p, s.background8.step[0], ch, c + ch * 16);
+      BlockWht3(p, s.background8.step[0],
+                s.bg_coeff.data() + (static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx)) * 48);
     }
   }
   s.areas.clear();
@@ -203,8 +213,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
       for (int bx = 0; bx < s.blocks_x; ++bx) {
         const size_t b = static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx);
         float* c = s.frame_coeff.data() + b * 48;
-        const uint8_t* p = bgr.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3;
-        for (int ch = 0; ch < 3; ++ch) BlockWht(p, bgr.step[0], ch, c + ch * 16);
+        BlockWht3(bgr.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3, bgr.step[0], c);
         const float dc_f = c[0] + c[16] + c[32];
         const float* g = s.bg_coeff.data() + b * 48;
         const float dc_b = g[0] + g[16] + g[32];
@@ -218,7 +227,8 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     }
     const float gf = static_cast<float>(gain);
     const float dc_w = static_cast<float>(options_.wht.dc_weight);
-    const float threshold = static_cast<float>(options_.wht.block_threshold * 3.0);
+    // Coefficients are unscaled (4 x Wht4x4): 16 x the threshold on the summed score.
+    const float threshold = static_cast<float>(options_.wht.block_threshold * 3.0 * 16.0);
     for (size_t b = 0; b < blocks; ++b) {
       const float* c = s.frame_coeff.data() + b * 48;
       const float* g = s.bg_coeff.data() + b * 48;
@@ -229,7 +239,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
         score += dc_w * std::abs(cc[0] - gf * gg[0]);
         for (int k = 1; k < 16; ++k) score += std::abs(cc[k] - gf * gg[k]);
       }
-      s.block_fg[b] = score / 4.f > threshold ? 1 : 0;
+      s.block_fg[b] = score > threshold ? 1 : 0;
     }
     // Pixels: inside foreground blocks person, inside background blocks background, and on
     // the border (a block with a neighbour of the other kind) decided one by one.
@@ -337,32 +347,45 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     report->shadow_pixels = shadows;
   }
 
-  // Clean-up.
+  // Clean-up, within the bounding box of what was found (grown by the morphology's reach):
+  // outside it everything is background, and a person fills a fraction of the frame.
   const CleanupOptions& co = options_.cleanup;
-  if (!s.open_kernel.empty()) cv::morphologyEx(raw, raw, cv::MORPH_OPEN, s.open_kernel);
-  if (!s.close_kernel.empty()) cv::morphologyEx(raw, raw, cv::MORPH_CLOSE, s.close_kernel);
   mask->create(s.size, CV_8UC1);
   mask->setTo(0);
-  const int n = cv::connectedComponentsWithStats(raw, s.labels, s.stats, s.centroids, 8, CV_32S);
+  const int reach = co.open_radius_px + co.close_radius_px + 1;
+  const cv::Rect found = cv::boundingRect(raw);
+  const cv::Rect work = cv::Rect(found.x - reach, found.y - reach, found.width + 2 * reach, found.height + 2 * reach) &
+                        cv::Rect(0, 0, w, h);
   int best = 0;
-  long best_area = 0;
-  for (int l = 1; l < n; ++l) {
-    const long a = s.stats.at<int>(l, cv::CC_STAT_AREA);
-    if (a > best_area) best_area = a, best = l;
+  cv::Rect box;
+  if (!found.empty()) {
+    cv::Mat r = raw(work);
+    if (!s.open_kernel.empty()) cv::morphologyEx(r, r, cv::MORPH_OPEN, s.open_kernel);
+    if (!s.close_kernel.empty()) cv::morphologyEx(r, r, cv::MORPH_CLOSE, s.close_kernel);
+    const int n = cv::connectedComponentsWithStats(r, s.labels, s.stats, s.centroids, 8, CV_32S);
+    long best_area = 0;
+    for (int l = 1; l < n; ++l) {
+      const long a = s.stats.at<int>(l, cv::CC_STAT_AREA);
+      if (a > best_area) best_area = a, best = l;
+    }
+    if (best > 0) {
+      report->dropped_blobs = n - 2;
+      const int bx0 = s.stats.at<int>(best, cv::CC_STAT_LEFT), by0 = s.stats.at<int>(best, cv::CC_STAT_TOP);
+      const int bw = s.stats.at<int>(best, cv::CC_STAT_WIDTH), bh = s.stats.at<int>(best, cv::CC_STAT_HEIGHT);
+      if (co.keep_largest) {
+        for (int y = by0; y < by0 + bh; ++y) {
+          const int* lab = s.labels.ptr<int>(y);
+          uint8_t* m = mask->ptr<uint8_t>(work.y + y) + work.x;
+          for (int x = bx0; x < bx0 + bw; ++x) m[x] = lab[x] == best ? 255 : 0;
+        }
+      } else {
+        report->dropped_blobs = 0;
+        r.copyTo((*mask)(work));
+      }
+      box = cv::Rect(work.x + bx0, work.y + by0, bw, bh);
+    }
   }
   if (best > 0) {
-    if (co.keep_largest) {
-      report->dropped_blobs = n - 2;
-      for (int y = 0; y < h; ++y) {
-        const int* lab = s.labels.ptr<int>(y);
-        uint8_t* m = mask->ptr<uint8_t>(y);
-        for (int x = 0; x < w; ++x) m[x] = lab[x] == best ? 255 : 0;
-      }
-    } else {
-      raw.copyTo(*mask);
-    }
-    const cv::Rect box(s.stats.at<int>(best, cv::CC_STAT_LEFT), s.stats.at<int>(best, cv::CC_STAT_TOP),
-                       s.stats.at<int>(best, cv::CC_STAT_WIDTH), s.stats.at<int>(best, cv::CC_STAT_HEIGHT));
     // Holes: background components inside the box (grown by one) that do not reach its frame.
     const cv::Rect grown = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(0, 0, w, h);
     cv::bitwise_not((*mask)(grown), s.holes);
@@ -381,7 +404,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
         }
       }
     }
-    report->area = cv::countNonZero(*mask);
+    report->area = cv::countNonZero((*mask)(work));
     report->box = box;
     report->cut_by_border = box.x == 0 || box.y == 0 || box.x + box.width == w || box.y + box.height == h;
   }
@@ -406,8 +429,11 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
 
   // Slow adaptation where there is no person: background blocks away from the silhouette (the
   // mask dilated by one block) follow the frame.
-  if (own_model && options_.adapt_rate > 0) {
-    const float a = static_cast<float>(options_.adapt_rate);
+  // Every kAdaptEvery-th frame at kAdaptEvery times the rate: the same time constant for a
+  // quarter of the work.
+  if (own_model && options_.adapt_rate > 0 && ++s.adapt_countdown >= kAdaptEvery) {
+    s.adapt_countdown = 0;
+    const float a = static_cast<float>(std::min(1.0, options_.adapt_rate * kAdaptEvery));
     cv::dilate(*mask, s.tmp, cv::Mat(), cv::Point(-1, -1), kBlock);
     for (int y = 0; y < h; ++y) {
       const uint8_t* f = bgr.ptr<uint8_t>(y);
