@@ -1,6 +1,8 @@
 // geomocap eval: the thesis's error tables for a labelled track, or extraction scores for a
 // candidate dump, against a synthetic view's ground truth (docs/GROUND_TRUTH.md).
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -10,6 +12,8 @@
 #include "geomocap/eval/report_format.h"
 #include "geomocap/eval/track_csv.h"
 #include "geomocap/io/candidates_csv.h"
+#include "geomocap/media/image_sequence.h"
+#include "geomocap/segment/segmenter.h"
 
 namespace geomocap::cli {
 namespace {
@@ -18,6 +22,7 @@ struct EvalArgs {
   std::string truth;
   std::string track;
   std::string candidates;
+  std::string masks;
   std::string out;
   std::string format = "md";  // md or json
   double tolerance_px = eval::EvalOptions{}.tolerance_px;
@@ -29,7 +34,47 @@ int Fail(const Status& status) {
   return kExitFailure;
 }
 
+// Segmentation quality: every mask of `args.masks` against the view's perfect segmentation
+// (clean/ when the view has noise models, else masks/), matched by file name.
+int RunMaskEval(const EvalArgs& args) {
+  namespace fs = std::filesystem;
+  const fs::path view(args.truth);
+  const fs::path truth_dir = fs::is_directory(view / "clean") ? view / "clean" : view / "masks";
+  auto files = media::ListImageFiles(args.masks);
+  if (!files.ok()) return Fail(files.status());
+  media::MaskSequence ours(*files);
+  cv::Mat a, t;
+  double iou_sum = 0, bf_sum = 0, iou_min = 1;
+  long n = 0;
+  for (size_t i = 0; i < ours.size(); ++i) {
+    if (Status s = ours.Read(i, &a); !s.ok()) return Fail(s);
+    const fs::path truth_file = truth_dir / ours.path(i).filename();
+    auto truth_files = media::ListImageFiles(truth_file.string());
+    if (!truth_files.ok()) return Fail(NotFoundError("'" + truth_file.string() + "': no perfect mask for '" + ours.path(i).string() + "'"));
+    media::MaskSequence one(*truth_files);
+    if (Status s = one.Read(0, &t); !s.ok()) return Fail(s);
+    if (t.size() != a.size()) return Fail(DataError("'" + ours.path(i).string() + "': size differs from '" + truth_file.string() + "'"));
+    const double iou = segment::MaskIoU(a, t);
+    iou_sum += iou;
+    iou_min = std::min(iou_min, iou);
+    bf_sum += segment::BoundaryFScore(a, t, args.tolerance_px);
+    ++n;
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "| masks | frames | mean IoU | min IoU | mean boundary F (%.3g px) |\n| --- | ---: | ---: | ---: | ---: |\n"
+                "| %s | %ld | %.3f | %.3f | %.3f |\n", args.tolerance_px, args.masks.c_str(), n, iou_sum / static_cast<double>(n), iou_min,
+                bf_sum / static_cast<double>(n));
+  const std::string text = line;
+  if (args.out.empty()) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return kExitOk;
+  }
+  if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
+  return kExitOk;
+}
+
 int RunEval(const EvalArgs& args) {
+  if (!args.masks.empty()) return RunMaskEval(args);
   eval::EvalOptions options;
   options.tolerance_px = args.tolerance_px;
   std::string text;
@@ -70,8 +115,12 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   CLI::Option* track = cmd->add_option("--track", args->track, "Track CSV: frame,label,x,y[,intensity,...]");
   CLI::Option* candidates =
       cmd->add_option("--candidates", args->candidates, "Candidate CSV from `geomocap features`");
+  CLI::Option* masks = cmd->add_option("--masks", args->masks,
+                                       "Segmented masks (folder or glob) to score against the view's perfect ones: IoU, boundary F");
   track->excludes(candidates);
   candidates->excludes(track);
+  masks->excludes(track);
+  masks->excludes(candidates);
   cmd->add_option("--format", args->format, "Output format: md (Markdown table) or json")
       ->transform(CLI::IsMember({"md", "json"}, CLI::ignore_case))
       ->capture_default_str();
@@ -83,8 +132,8 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   // Exactly one input: CLI11 enforces "not both"; "not neither" is checked here so that the
   // message names both options.
   cmd->callback([args, runner] {
-    if (args->track.empty() == args->candidates.empty()) {
-      throw CLI::ValidationError("eval", "give exactly one of --track FILE or --candidates FILE");
+    if (args->track.empty() + args->candidates.empty() + args->masks.empty() != 2) {
+      throw CLI::ValidationError("eval", "give exactly one of --track FILE, --candidates FILE or --masks DIR");
     }
     *runner = [args] { return RunEval(*args); };
   });

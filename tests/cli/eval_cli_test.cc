@@ -143,7 +143,7 @@ TEST_F(EvalCli, BadCommandLinesAreUsageErrors) {
   const std::string out = " --out " + (out_ / "r.md").string();
   const std::pair<std::string, std::string> runs[] = {
       {"eval --track " + track_.string(), "--truth"},
-      {"eval" + truth, "exactly one of --track FILE or --candidates FILE"},
+      {"eval" + truth, "exactly one of --track FILE, --candidates FILE or --masks DIR"},
       {"eval" + truth + " --track " + track_.string() + " --candidates " + track_.string(), "excludes"},
       {"eval" + truth + " --track " + track_.string() + " --tolerance -1", "--tolerance"},
       {"eval" + truth + " --track " + track_.string() + " --format csv", "--format"},

@@ -47,6 +47,10 @@ TEST(SegmentCli, RgbVideoWithAShadowToMasksForEveryMethod) {
     std::printf("%-6s mean IoU against the clean masks %.3f\n", method, iou);
     EXPECT_GT(iou, 0.95) << method;
   }
+  // geomocap eval --masks scores them the same way.
+  const auto scored = test::RunCli("eval --truth " + view.string() + " --masks " + (dir / "wht").string());
+  ASSERT_EQ(scored.exit_code, 0) << scored.output;
+  EXPECT_NE(scored.output.find("| 20 | 0.9"), std::string::npos) << scored.output;
   // Without shadow suppression the shadow joins the feet.
   const auto ns = test::RunCli("segment -q --no-shadow-suppression --input " + (view / "video.avi").string() + " --background " +
                                (view / "background.png").string() + " --out " + (dir / "ns").string());
