@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <array>
+#include <sstream>
 #include <string>
 
 #include "commands.h"
@@ -23,6 +25,7 @@ struct EvalArgs {
   std::string track;
   std::string candidates;
   std::string masks;
+  std::string labels = "all";
   std::string out;
   std::string format = "md";  // md or json
   double tolerance_px = eval::EvalOptions{}.tolerance_px;
@@ -73,9 +76,23 @@ int RunMaskEval(const EvalArgs& args) {
   return kExitOk;
 }
 
+// "all" or a comma-separated list of label names: the labels to score.
+Status ParseLabels(const std::string& text, std::array<bool, eval::kNumLabels>* scored) {
+  if (text == "all") return Status::Ok();
+  scored->fill(false);
+  std::stringstream in(text);
+  for (std::string name; std::getline(in, name, ',');) {
+    const int k = eval::LabelIndex(name);
+    if (k < 0) return InvalidArgumentError("--labels: unknown label '" + name + "' (head, left_hand, right_hand, left_foot, right_foot)");
+    (*scored)[static_cast<size_t>(k)] = true;
+  }
+  return Status::Ok();
+}
+
 int RunEval(const EvalArgs& args) {
   if (!args.masks.empty()) return RunMaskEval(args);
   eval::EvalOptions options;
+  if (Status s = ParseLabels(args.labels, &options.scored); !s.ok()) return Fail(s);
   options.tolerance_px = args.tolerance_px;
   std::string text;
   std::vector<std::string> warnings;
@@ -126,6 +143,9 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
       ->capture_default_str();
   cmd->add_option("--tolerance", args->tolerance_px, "Region dilation radius in pixels")
       ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--labels", args->labels,
+                  "--track: the labels to score, comma-separated (e.g. head,left_hand,right_hand for a wheelchair user)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Write the report here (atomically) instead of standard output");
   cmd->add_flag("--quiet,-q", args->quiet, "No warnings on stderr");

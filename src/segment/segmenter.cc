@@ -100,6 +100,7 @@ struct Segmenter::State {
   std::vector<float> bg_coeff;     // per block: 3 channels x 16 coefficients
   std::vector<float> frame_coeff;
   std::vector<uint8_t> block_fg;   // per block
+  std::vector<uint8_t> block_shadow;  // per block: darkened background (kWht)
   std::vector<float> ratios;       // gain estimation
   cv::Ptr<cv::BackgroundSubtractor> model;  // kMog2, kKnn
   cv::Mat raw, tmp, labels, stats, centroids, holes, hole_labels, hole_stats, hole_centroids;
@@ -109,6 +110,19 @@ struct Segmenter::State {
   int blocks_x = 0, blocks_y = 0;
   int adapt_countdown = 0;
 };
+
+namespace {
+bool NearShadowBlock(const Segmenter::State& s, int bx, int by) {
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int nx = bx + dx, ny = by + dy;
+      if (nx < 0 || ny < 0 || nx >= s.blocks_x || ny >= s.blocks_y) continue;
+      if (s.block_shadow[static_cast<size_t>(ny) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(nx)]) return true;
+    }
+  }
+  return false;
+}
+}  // namespace
 
 Segmenter::Segmenter(const SegmentOptions& options) : options_(options), state_(std::make_unique<State>()) {
   state_->open_kernel = Disc(options.cleanup.open_radius_px);
@@ -139,6 +153,7 @@ Status Segmenter::SetBackground(const cv::Mat& plate) {
   s.bg_coeff.assign(blocks * 48, 0.f);
   s.frame_coeff.assign(blocks * 48, 0.f);
   s.block_fg.assign(blocks, 0);
+  s.block_shadow.assign(blocks, 0);
   for (int by = 0; by < s.blocks_y; ++by) {
     for (int bx = 0; bx < s.blocks_x; ++bx) {
       const uint8_t* p = s.background8.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3;
@@ -229,6 +244,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     const float dc_w = static_cast<float>(options_.wht.dc_weight);
     // Coefficients are unscaled (4 x Wht4x4): 16 x the threshold on the summed score.
     const float threshold = static_cast<float>(options_.wht.block_threshold * 3.0 * 16.0);
+    std::fill(s.block_shadow.begin(), s.block_shadow.end(), uint8_t{0});
     for (size_t b = 0; b < blocks; ++b) {
       const float* c = s.frame_coeff.data() + b * 48;
       const float* g = s.bg_coeff.data() + b * 48;
@@ -240,6 +256,30 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
         for (int k = 1; k < 16; ++k) score += std::abs(cc[k] - gf * gg[k]);
       }
       s.block_fg[b] = score > threshold ? 1 : 0;
+      if (s.block_fg[b] && options_.shadow.enabled) {
+        // A cast shadow darkens the floor by one ratio per channel and keeps its texture: the
+        // block is the background's block scaled. Clothing that is merely darker than the
+        // floor changes the texture, so this test, not a pixel's colour, tells them apart.
+        float ratio[3];
+        bool dark = true;
+        for (int ch = 0; ch < 3 && dark; ++ch) {
+          const float bdc = gf * g[ch * 16];
+          ratio[ch] = bdc > 16.f ? c[ch * 16] / bdc : 0.f;
+          dark = ratio[ch] >= static_cast<float>(options_.shadow.min_ratio) && ratio[ch] <= static_cast<float>(options_.shadow.max_ratio);
+        }
+        if (dark && std::max({ratio[0], ratio[1], ratio[2]}) - std::min({ratio[0], ratio[1], ratio[2]}) <=
+                        static_cast<float>(options_.shadow.max_ratio_spread)) {
+          float residual = 0;
+          for (int ch = 0; ch < 3; ++ch) {
+            for (int k = 1; k < 16; ++k) residual += std::abs(c[ch * 16 + k] - ratio[ch] * gf * g[ch * 16 + k]);
+          }
+          if (residual <= threshold) {
+            s.block_fg[b] = 0;
+            s.block_shadow[b] = 1;
+            report->shadow_pixels += kBlock * kBlock;
+          }
+        }
+      }
     }
     // Pixels: inside foreground blocks person, inside background blocks background, and on
     // the border (a block with a neighbour of the other kind) decided one by one.
@@ -319,6 +359,8 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
   }
   report->gain = gain;
 
+  // kNaive: every foreground pixel; kWht: the pixels of border blocks next to a shadow block
+  // (the blocks themselves were decided by their texture above), where the shadow's edge is.
   if (own_model && options_.shadow.enabled) {
     // Cast shadow: darker by a bounded ratio, same chromaticity.
     const ShadowOptions& so = options_.shadow;
@@ -331,6 +373,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
       uint8_t* m = raw.ptr<uint8_t>(y);
       for (int x = 0; x < w; ++x) {
         if (!m[x]) continue;
+        if (options_.method == Method::kWht && !NearShadowBlock(s, x / kBlock, y / kBlock)) continue;
         const float fb = f[x * 3], fg = f[x * 3 + 1], fr = f[x * 3 + 2];
         const float bb = gf * g[x * 3], bg = gf * g[x * 3 + 1], br = gf * g[x * 3 + 2];
         const float sf = fb + fg + fr, sb = bb + bg + br;
@@ -344,7 +387,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
         }
       }
     }
-    report->shadow_pixels = shadows;
+    report->shadow_pixels += shadows;
   }
 
   // Clean-up, within the bounding box of what was found (grown by the morphology's reach):

@@ -11,8 +11,8 @@
 //   lighting          a global gain (the median ratio of block means, frame to background)
 //                     compensates uniform changes; background blocks adapt slowly (rate per
 //                     frame) so that gradual changes are absorbed, never where the person is
-//   shadows           foreground pixels darker than the background by a bounded ratio with the
-//                     same chromaticity are cast shadow, not person (kMog2: its own shadow label)
+//   shadows           darker than the background by a bounded ratio, with its colour and (kWht)
+//                     its texture: cast shadow, not person (kMog2, kKnn: their own shadow label)
 //   clean-up          open, close, fill holes below a size (a hole between an arm and the body
 //                     is real and stays), keep the largest blob; a per-frame report says whether
 //                     the person is missing, cut by the image border, or merged with something
@@ -35,9 +35,11 @@ std::string_view MethodName(Method m);
 bool ParseMethod(std::string_view name, Method* out);
 
 struct WhtOptions {
-  // Mean absolute change of a block's 16 coefficients, per channel, in grey levels (the
-  // transform is scaled by 1/4 so that the DC coefficient is the block mean times 4).
-  double block_threshold = 9.0;
+  // Per channel, the summed absolute change of the block's 16 coefficients (Wht4x4, the DC one
+  // weighted by dc_weight) divided by 4, in grey levels: a uniform change of d grey levels
+  // scores dc_weight x d. Sensor noise of sigma 2 alone scores about 6; 16-20 scored best on
+  // bench/segmentation (docs/ACCURACY.md), 9 let noise through, 26 lost dark limbs.
+  double block_threshold = 16.0;
   // Weight of the DC coefficient (the block's mean brightness) against the 15 AC ones: below 1,
   // texture and edges count more than brightness, which lighting changes most.
   double dc_weight = 0.5;
@@ -48,10 +50,14 @@ struct WhtOptions {
 
 struct ShadowOptions {
   bool enabled = true;
-  // A foreground pixel whose brightness is this fraction of the background's ...
+  // Darker than the background by a ratio in [min_ratio, max_ratio] ...
   double min_ratio = 0.35;
   double max_ratio = 0.92;
-  // ... and whose chromaticity (BGR / sum) differs by at most this much is shadow.
+  // ... kWht: a block whose three channels darken by ratios within max_ratio_spread of each
+  // other and whose texture (AC coefficients) is the background's scaled by them is shadow;
+  double max_ratio_spread = 0.08;
+  // kNaive, and kWht at a shadow's edge: a pixel whose chromaticity (BGR / sum) differs by at
+  // most this much is shadow.
   double max_chroma_change = 0.035;
 };
 
@@ -114,8 +120,10 @@ class Segmenter {
   // background yet, another size or type (naming the frame).
   Status Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameReport* report);
 
+ public:
+  struct State;  // the model and the buffers (segmenter.cc)
+
  private:
-  struct State;
   SegmentOptions options_;
   std::unique_ptr<State> state_;
 };
