@@ -460,13 +460,13 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
       const long median = recent[recent.size() / 2];
       report->merged = static_cast<double>(report->area) > co.merge_factor * static_cast<double>(median);
     }
-    if (!report->merged) {
-      if (s.areas.size() < 15) {
-        s.areas.push_back(report->area);
-      } else {
-        s.areas[s.area_next] = report->area;
-        s.area_next = (s.area_next + 1) % s.areas.size();
-      }
+    // Every area joins the ring, merged or not: a lasting change (the person came closer)
+    // becomes the new normal within a few frames instead of "merged" for ever.
+    if (s.areas.size() < 15) {
+      s.areas.push_back(report->area);
+    } else {
+      s.areas[s.area_next] = report->area;
+      s.area_next = (s.area_next + 1) % s.areas.size();
     }
   }
 
