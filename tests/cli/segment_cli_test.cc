@@ -2,6 +2,7 @@
 // clean ones, every method, the preview and the report; then bad inputs, each named, exit 1.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -69,6 +70,21 @@ TEST(SegmentCli, RgbVideoWithAShadowToMasksForEveryMethod) {
     ASSERT_TRUE(cap.isOpened()) << name;
     EXPECT_EQ(static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT)), 20) << name;
   }
+  // A truncated video: what decodes is segmented, and the user is told where decoding stopped.
+  {
+    std::ifstream in(view / "video.avi", std::ios::binary);
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    const std::string bytes = buffer.str();
+    std::ofstream(dir / "cut.avi", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  const auto cut = test::RunCli("segment --input " + (dir / "cut.avi").string() + " --background " + (view / "background.png").string() +
+                                " --out " + (dir / "cut").string());
+  ASSERT_EQ(cut.exit_code, 0) << cut.output;
+  EXPECT_NE(cut.output.find("cut.avi': decoding stopped at frame"), std::string::npos) << cut.output;
+  EXPECT_NE(cut.output.find("of the 20 its container announces"), std::string::npos) << cut.output;
+  EXPECT_LT(test::CountFiles(dir / "cut"), 20u);
+  EXPECT_GT(test::CountFiles(dir / "cut"), 3u);
   // Start, step and a crop.
   const auto part = test::RunCli("segment -q --input " + (view / "frames").string() + " --background " +
                                  (view / "background.png").string() + " --start 4 --step 3 --roi 10,0,140,120 --out " +
