@@ -1,5 +1,7 @@
 #include <cstdio>
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include "commands.h"
 #include "interrupt.h"
 
@@ -26,6 +28,9 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : geomocap::cli::kExitUsage;
   }
   if (!runner) return geomocap::cli::kExitUsage;
+  // Every failure reaches the user as our own message naming the file or the frame; OpenCV's
+  // warnings about the same failures would only repeat them less clearly.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   geomocap::cli::InstallInterruptHandlers();
   return runner();
 }

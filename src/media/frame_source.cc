@@ -61,7 +61,9 @@ class VideoSource : public FrameSource {
     info_.name = input;
     info_.kind = camera ? "camera" : "video";
     if (camera) {
-      capture_.open(std::stoi(input));
+      // Video4Linux directly: letting OpenCV try every backend probes GStreamer and USB
+      // libraries that leak on failure (LeakSanitizer saw libusb's device list).
+      capture_.open(std::stoi(input), cv::CAP_V4L2);
     } else {
       capture_.open(input, cv::CAP_FFMPEG);
     }
