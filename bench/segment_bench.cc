@@ -49,16 +49,20 @@ Clip MakeClip(cv::Size size) {
   return c;
 }
 
+// The next frame, rewinding (untimed) at the end of the clip.
+void ReadLooping(benchmark::State& state, cv::VideoCapture* cap, cv::Mat* f) {
+  if (cap->read(*f)) return;
+  state.PauseTiming();
+  cap->set(cv::CAP_PROP_POS_FRAMES, 0);
+  state.ResumeTiming();
+  if (!cap->read(*f)) state.SkipWithError("decode failed");
+}
+
 void Decode(benchmark::State& state, const Clip* clip) {
   cv::VideoCapture cap(clip->video.string(), cv::CAP_FFMPEG);
   cv::Mat f;
   for (auto _ : state) {
-    if (!cap.read(f)) {
-      state.PauseTiming();
-      cap.set(cv::CAP_PROP_POS_FRAMES, 0);
-      state.ResumeTiming();
-      if (!cap.read(f)) state.SkipWithError("decode failed");
-    }
+    ReadLooping(state, &cap, &f);
     benchmark::DoNotOptimize(f.data);
   }
 }
@@ -86,12 +90,7 @@ void VideoToMasks(benchmark::State& state, const Clip* clip) {
   segment::FrameReport r;
   int k = 0;
   for (auto _ : state) {
-    if (!cap.read(f)) {
-      state.PauseTiming();
-      cap.set(cv::CAP_PROP_POS_FRAMES, 0);
-      state.ResumeTiming();
-      if (!cap.read(f)) state.SkipWithError("decode failed");
-    }
+    ReadLooping(state, &cap, &f);
     if (!seg.Apply(f, k++, &mask, &r).ok()) state.SkipWithError("segment failed");
     benchmark::DoNotOptimize(mask.data);
   }

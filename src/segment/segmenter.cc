@@ -106,6 +106,7 @@ struct Segmenter::State {
   cv::Mat raw, tmp, labels, stats, centroids, holes, hole_labels, hole_stats, hole_centroids;
   cv::Mat open_kernel, close_kernel;
   std::vector<long> areas;         // recent blob areas (ring)
+  std::vector<long> recent;        // their copy for the median
   size_t area_next = 0;
   int blocks_x = 0, blocks_y = 0;
   int adapt_countdown = 0;
@@ -455,9 +456,9 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
                     best == 0;
   if (!report->missing) {
     if (s.areas.size() >= 5) {
-      std::vector<long> recent = s.areas;
-      std::nth_element(recent.begin(), recent.begin() + static_cast<long>(recent.size() / 2), recent.end());
-      const long median = recent[recent.size() / 2];
+      s.recent.assign(s.areas.begin(), s.areas.end());  // reused: no allocation per frame
+      std::nth_element(s.recent.begin(), s.recent.begin() + static_cast<long>(s.recent.size() / 2), s.recent.end());
+      const long median = s.recent[s.recent.size() / 2];
       report->merged = static_cast<double>(report->area) > co.merge_factor * static_cast<double>(median);
     }
     // Every area joins the ring, merged or not: a lasting change (the person came closer)
