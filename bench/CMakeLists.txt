@@ -47,9 +47,9 @@ if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.track_smoke COMMAND track_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
 endif()
 
-# Segmentation (WHT, naive, MOG2, KNN) and the whole video -> masks path against MJPG decoding.
+# Segmentation (WHT, naive, MOG2, KNN) and the whole video -> masks path against MJPG and H.264 decoding.
 add_executable(segment_bench segment_bench.cc)
-target_link_libraries(segment_bench PRIVATE geomocap_bench_common geomocap::segment geomocap::synth opencv_videoio
+target_link_libraries(segment_bench PRIVATE geomocap_bench_common geomocap::segment geomocap::media geomocap::synth opencv_videoio
   geomocap_warnings)
 if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.segment_smoke COMMAND segment_bench --benchmark_filter=320x240 --benchmark_min_time=0.001

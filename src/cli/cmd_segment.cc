@@ -37,6 +37,8 @@ struct SegmentArgs {
   std::string roi;
   bool no_shadows = false;
   double threshold = segment::WhtOptions{}.block_threshold;
+  double adapt_rate = segment::SegmentOptions{}.adapt_rate;
+  double learning_rate = segment::SegmentOptions{}.model_learning_rate;
   bool quiet = false;
 };
 
@@ -77,12 +79,15 @@ int RunSegment(const SegmentArgs& args) {
   options.background_frames = args.background_frames;
   options.shadow.enabled = !args.no_shadows;
   options.wht.block_threshold = args.threshold;
+  options.adapt_rate = args.adapt_rate;
+  options.model_learning_rate = args.learning_rate;
   segment::Segmenter segmenter(options);
   if (Status s = segmenter.Validate(); !s.ok()) return Fail(s);
   media::FrameSourceOptions so;
   so.start = args.start;
   so.end = args.end;
   so.step = args.step;
+  so.prefetch = 2;  // decode the next frames while this one is segmented and written
   if (Status s = ParseRoi(args.roi, &so.roi); !s.ok()) return Fail(s);
   auto opened = media::FrameSource::Open(args.input, so);
   if (!opened.ok()) return Fail(opened.status());
@@ -220,6 +225,9 @@ void AddSegmentCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--threshold", args->threshold, "wht: block change threshold, grey levels")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--adapt-rate", args->adapt_rate, "wht, naive: background adaptation per frame where no one is (0: static)")
+      ->capture_default_str();
+  cmd->add_option("--learning-rate", args->learning_rate, "mog2, knn: model learning rate per frame")->capture_default_str();
   cmd->add_flag("--no-shadow-suppression", args->no_shadows, "Keep cast shadows as person");
   cmd->add_option("--preview", args->preview, "A side-by-side video: the frame with the outline, and the mask");
   cmd->add_option("--report", args->report,

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -26,31 +29,31 @@ bool AllDigits(const std::string& s) {
   return !s.empty() && s.size() <= 3 && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
 }
 
-// Crops, converts grey to BGR and checks the size against the first frame.
-Status Finish(const cv::Mat& decoded, const FrameSourceOptions& o, const std::string& where, cv::Size* size, cv::Mat* out) {
-  cv::Mat bgr;
-  if (decoded.channels() == 1) {
-    cv::cvtColor(decoded, bgr, cv::COLOR_GRAY2BGR);
-  } else if (decoded.channels() == 4) {
-    cv::cvtColor(decoded, bgr, cv::COLOR_BGRA2BGR);
-  } else {
-    bgr = decoded;
+// In place: converts grey / BGRA / 16-bit to BGR 8-bit, crops, and checks the size against the
+// first frame. A decoded BGR frame without a crop passes untouched (no copy).
+Status Finish(const FrameSourceOptions& o, const std::string& where, cv::Size* size, cv::Mat* frame, cv::Mat* scratch) {
+  if (frame->channels() == 1 || frame->channels() == 4) {
+    cv::cvtColor(*frame, *scratch, frame->channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
+    std::swap(*frame, *scratch);
   }
-  if (bgr.depth() != CV_8U) bgr.convertTo(bgr, CV_8U, bgr.depth() == CV_16U ? 1.0 / 257 : 1.0);
+  if (frame->depth() != CV_8U) {
+    frame->convertTo(*scratch, CV_8U, frame->depth() == CV_16U ? 1.0 / 257 : 1.0);
+    std::swap(*frame, *scratch);
+  }
   if (!o.roi.empty()) {
-    if ((o.roi & cv::Rect(0, 0, bgr.cols, bgr.rows)) != o.roi) {
+    if ((o.roi & cv::Rect(0, 0, frame->cols, frame->rows)) != o.roi) {
       return InvalidArgumentError(where + ": the crop " + std::to_string(o.roi.x) + "," + std::to_string(o.roi.y) + "," +
                                   std::to_string(o.roi.width) + "," + std::to_string(o.roi.height) + " is outside the " +
-                                  std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " frame");
+                                  std::to_string(frame->cols) + "x" + std::to_string(frame->rows) + " frame");
     }
-    bgr = bgr(o.roi);
+    (*frame)(o.roi).copyTo(*scratch);
+    std::swap(*frame, *scratch);
   }
-  if (size->area() == 0) *size = bgr.size();
-  if (bgr.size() != *size) {
-    return DataError(where + ": size " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " differs from the first frame's " +
-                     std::to_string(size->width) + "x" + std::to_string(size->height));
+  if (size->area() == 0) *size = frame->size();
+  if (frame->size() != *size) {
+    return DataError(where + ": size " + std::to_string(frame->cols) + "x" + std::to_string(frame->rows) +
+                     " differs from the first frame's " + std::to_string(size->width) + "x" + std::to_string(size->height));
   }
-  bgr.copyTo(*out);
   return Status::Ok();
 }
 
@@ -74,34 +77,38 @@ class VideoSource : public FrameSource {
     info_.fps = capture_.get(cv::CAP_PROP_FPS);
     info_.frame_count = camera ? -1 : static_cast<long>(capture_.get(cv::CAP_PROP_FRAME_COUNT));
     // Read the first frame now: a file that opens but decodes nothing is an error here.
-    cv::Mat first;
-    if (!capture_.read(first) || first.empty()) {
+    if (!capture_.read(pending_) || pending_.empty()) {
       return DataError(camera ? "camera " + input + ": no frame" : "video '" + input + "': no frame could be decoded");
     }
-    pending_ = first;
     next_ = 0;
-    GEOMOCAP_RETURN_IF_ERROR(Finish(first, options_, Where(0), &info_.size, &scratch_));
+    cv::Mat first = pending_.clone();
+    GEOMOCAP_RETURN_IF_ERROR(Finish(options_, Where(0), &info_.size, &first, &scratch_));
     return Status::Ok();
   }
 
   StatusOr<bool> Next(cv::Mat* bgr, int* index) override {
     for (;;) {
       if (options_.end >= 0 && next_ >= options_.end) return false;
-      cv::Mat frame;
+      // Decoded straight into the caller's buffer: no allocation or copy per frame.
       if (!pending_.empty()) {
-        frame = pending_;
+        std::swap(*bgr, pending_);
         pending_.release();
-      } else if (!capture_.read(frame) || frame.empty()) {
-        if (info_.kind == "video" && info_.frame_count > 0 && next_ < info_.frame_count - 1) {
+      } else if (ended_ || !capture_.read(*bgr) || bgr->empty()) {
+        if (!ended_ && info_.kind == "video" && info_.frame_count > 0 && next_ < info_.frame_count - 1) {
+          // With a variable rate the container's count is its duration times the nominal rate.
           warnings_.push_back("video '" + info_.name + "': decoding stopped at frame " + std::to_string(next_) + " of the " +
-                              std::to_string(info_.frame_count) + " its container announces");
+                              std::to_string(info_.frame_count) + " its container announces" +
+                              (warned_vfr_ ? " (an estimate from its duration at the nominal rate, which a variable frame "
+                                             "rate makes unreliable)"
+                                           : ""));
         }
+        ended_ = true;
         return false;
       }
       const int i = next_++;
       CheckTimestamp(i);
       if (i < options_.start || (i - options_.start) % options_.step != 0) continue;
-      GEOMOCAP_RETURN_IF_ERROR(Finish(frame, options_, Where(i), &info_.size, bgr));
+      GEOMOCAP_RETURN_IF_ERROR(Finish(options_, Where(i), &info_.size, bgr, &scratch_));
       *index = i;
       return true;
     }
@@ -129,6 +136,7 @@ class VideoSource : public FrameSource {
   cv::Mat pending_, scratch_;
   int next_ = 0;
   bool warned_vfr_ = false;
+  bool ended_ = false;  // the end is reported (and warned about) once
 };
 
 class ImageSource : public FrameSource {
@@ -158,13 +166,108 @@ class ImageSource : public FrameSource {
  private:
   Status Decode(size_t i, cv::Mat* out) {
     const std::string path = files_[i].string();
-    const cv::Mat decoded = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (decoded.empty()) return DataError("'" + path + "': not a readable image file");
-    return Finish(decoded, options_, "'" + path + "'", &info_.size, out);
+    *out = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (out->empty()) return DataError("'" + path + "': not a readable image file");
+    return Finish(options_, "'" + path + "'", &info_.size, out, &scratch_);
   }
 
   std::vector<fs::path> files_;
+  cv::Mat scratch_;
   int next_ = 0;
+};
+
+// Decodes on a thread of its own, up to `depth` frames ahead of the caller, so that decoding
+// and the caller's work on the previous frame overlap: on two cores `video -> masks` costs the
+// slower of the two instead of their sum. Frame buffers circulate between the two threads
+// (swapped, never copied), so nothing is allocated per frame once warm; a buffer the caller
+// still shares is not reused.
+class PrefetchSource : public FrameSource {
+ public:
+  PrefetchSource(std::unique_ptr<FrameSource> inner, int depth) : inner_(std::move(inner)), ring_(static_cast<size_t>(depth)) {
+    info_ = inner_->info();
+    options_ = FrameSourceOptions{};
+    thread_ = std::thread([this] { Produce(); });
+  }
+  ~PrefetchSource() override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+
+  StatusOr<bool> Next(cv::Mat* bgr, int* index) override {
+    std::unique_lock<std::mutex> lock(mu_);
+    changed_.wait(lock, [&] { return count_ > 0; });
+    Slot& slot = ring_[head_];
+    for (std::string& w : slot.warnings) warnings_.push_back(std::move(w));
+    slot.warnings.clear();
+    if (slot.size.area() > 0) info_.size = slot.size;
+    StatusOr<bool> result = slot.result;
+    if (result.ok() && *result) {
+      // The caller's previous buffer goes back into the ring for a later frame, unless the
+      // caller kept a reference to it.
+      if (bgr->u != nullptr && bgr->u->refcount > 1) bgr->release();
+      std::swap(*bgr, slot.frame);
+      *index = slot.index;
+    }
+    if (!result.ok() || *result) {
+      head_ = (head_ + 1) % ring_.size();
+      --count_;
+      lock.unlock();
+      changed_.notify_all();
+    }
+    // The end (or an error) stays in its slot: every later call returns it again.
+    return result;
+  }
+
+ private:
+  struct Slot {
+    cv::Mat frame;
+    int index = -1;
+    StatusOr<bool> result = false;
+    std::vector<std::string> warnings;
+    cv::Size size;
+  };
+
+  void Produce() {
+    cv::Mat work;
+    size_t warnings_seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        changed_.wait(lock, [&] { return stop_ || count_ < ring_.size(); });
+        if (stop_) return;
+      }
+      int index = -1;
+      StatusOr<bool> result = false;
+      try {
+        result = inner_->Next(&work, &index);
+      } catch (const cv::Exception& e) {
+        result = DataError("input '" + info_.name + "': decoding failed: " + e.what());
+      }
+      std::lock_guard<std::mutex> lock(mu_);
+      Slot& slot = ring_[(head_ + count_) % ring_.size()];
+      std::swap(slot.frame, work);
+      slot.index = index;
+      slot.result = result;
+      slot.size = inner_->info().size;
+      const std::vector<std::string>& w = inner_->warnings();
+      for (; warnings_seen < w.size(); ++warnings_seen) slot.warnings.push_back(w[warnings_seen]);
+      ++count_;
+      changed_.notify_all();
+      if (!result.ok() || !*result) return;  // the end: nothing more to decode
+    }
+  }
+
+  std::unique_ptr<FrameSource> inner_;
+  std::vector<Slot> ring_;
+  size_t head_ = 0, count_ = 0;  // guarded by mu_
+  bool stop_ = false;
+  std::mutex mu_;
+  std::condition_variable changed_;
+  std::thread thread_;
 };
 
 }  // namespace
@@ -178,10 +281,12 @@ bool FrameSourceOptions::IsValid(std::string* error) const {
   if (end >= 0 && end <= start) return fail("end must be after start");
   if (step < 1) return fail("step must be >= 1");
   if (!roi.empty() && (roi.x < 0 || roi.y < 0)) return fail("the crop must start inside the frame");
+  if (prefetch < 0 || prefetch > 64) return fail("prefetch must be in [0, 64] frames");
   return true;
 }
 
-StatusOr<std::unique_ptr<FrameSource>> FrameSource::Open(const std::string& input, const FrameSourceOptions& options) {
+namespace {
+StatusOr<std::unique_ptr<FrameSource>> OpenDirect(const std::string& input, const FrameSourceOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError("input '" + input + "': " + why);
   if (AllDigits(input) && !fs::exists(input)) {
@@ -202,6 +307,14 @@ StatusOr<std::unique_ptr<FrameSource>> FrameSource::Open(const std::string& inpu
   auto source = std::make_unique<ImageSource>();
   GEOMOCAP_RETURN_IF_ERROR(source->Init(input, options));
   return std::unique_ptr<FrameSource>(std::move(source));
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<FrameSource>> FrameSource::Open(const std::string& input, const FrameSourceOptions& options) {
+  GEOMOCAP_ASSIGN_OR_RETURN(std::unique_ptr<FrameSource> source, OpenDirect(input, options));
+  if (options.prefetch == 0) return source;
+  return std::unique_ptr<FrameSource>(std::make_unique<PrefetchSource>(std::move(source), options.prefetch));
 }
 
 }  // namespace geomocap::media

@@ -2,15 +2,26 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
+
+#include "mask_ops.h"
 
 namespace geomocap::segment {
 namespace {
 
 constexpr int kBlock = 4;
 constexpr int kAdaptEvery = 4;
+
+// The per-pixel loops below are written for the vectoriser; on x86-64 they are also built for
+// AVX2 (8 floats a step instead of SSE2's 4) and the loader picks the version the CPU runs.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define GEOMOCAP_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define GEOMOCAP_VECTOR_CLONES
+#endif
 
 // One 4-point Hadamard butterfly in natural order: (a+b+c+d, a-b+c-d, a+b-c-d, a-b-c+d).
 inline void Butterfly(float a, float b, float c, float d, float* o0, float* o1, float* o2, float* o3) {
@@ -39,11 +50,6 @@ inline void BlockWht3(const uint8_t* top_left, size_t step, float* out) {
   }
 }
 
-cv::Mat Disc(int radius) {
-  // Square elements: OpenCV runs them as separable row and column passes, several times faster
-  // than a disc, and at radii of 1-2 pixels the shapes hardly differ.
-  return radius > 0 ? cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius + 1, 2 * radius + 1)) : cv::Mat();
-}
 
 }  // namespace
 
@@ -76,6 +82,7 @@ bool SegmentOptions::IsValid(std::string* error) const {
   if (!(adapt_rate >= 0 && adapt_rate <= 1)) return fail("adapt_rate must be in [0, 1]");
   if (!(naive_threshold > 0 && naive_threshold < 255)) return fail("naive_threshold must be in (0, 255)");
   if (!(model_learning_rate >= 0 && model_learning_rate <= 1)) return fail("model_learning_rate must be in [0, 1]");
+  if (!(plate_noise_sigma >= 0 && plate_noise_sigma <= 50)) return fail("plate_noise_sigma must be in [0, 50]");
   if (!(wht.block_threshold > 0 && std::isfinite(wht.block_threshold))) return fail("wht.block_threshold must be positive");
   if (!(wht.dc_weight >= 0 && wht.dc_weight <= 4)) return fail("wht.dc_weight must be in [0, 4]");
   if (!(wht.pixel_threshold > 0 && wht.pixel_threshold < 255)) return fail("wht.pixel_threshold must be in (0, 255)");
@@ -95,16 +102,19 @@ bool SegmentOptions::IsValid(std::string* error) const {
 struct Segmenter::State {
   cv::Size size;
   bool ready = false;
-  cv::Mat background8;             // CV_8UC3
-  cv::Mat background;              // CV_32FC3, adapted
-  std::vector<float> bg_coeff;     // per block: 3 channels x 16 coefficients
-  std::vector<float> frame_coeff;
+  cv::Mat plate;                   // CV_8UC3, as set (kMog2, kKnn: the gain's reference)
+  cv::Mat background8;             // CV_8UC3, the model the tests read (a quarter of the bytes)
+  cv::Mat background;              // CV_32FC3, where the slow adaptation accumulates
+  std::vector<float> vert;         // kWht: one block row's vertical butterflies, 4 rows of n
   std::vector<uint8_t> block_fg;   // per block
   std::vector<uint8_t> block_shadow;  // per block: darkened background (kWht)
+  std::vector<uint8_t> near_shadow;   // per block: a shadow block within one block
+  std::vector<uint8_t> any_fg, all_fg;  // per block: over its 3x3 neighbourhood
   std::vector<float> ratios;       // gain estimation
   cv::Ptr<cv::BackgroundSubtractor> model;  // kMog2, kKnn
-  cv::Mat raw, tmp, labels, stats, centroids, holes, hole_labels, hole_stats, hole_centroids;
-  cv::Mat open_kernel, close_kernel;
+  cv::Mat raw, near, normalised;
+  detail::RunLabeller labeller;
+  std::vector<uint8_t> morph_scratch;
   std::vector<long> areas;         // recent blob areas (ring)
   std::vector<long> recent;        // their copy for the median
   size_t area_next = 0;
@@ -113,22 +123,49 @@ struct Segmenter::State {
 };
 
 namespace {
-bool NearShadowBlock(const Segmenter::State& s, int bx, int by) {
-  for (int dy = -1; dy <= 1; ++dy) {
-    for (int dx = -1; dx <= 1; ++dx) {
-      const int nx = bx + dx, ny = by + dy;
-      if (nx < 0 || ny < 0 || nx >= s.blocks_x || ny >= s.blocks_y) continue;
-      if (s.block_shadow[static_cast<size_t>(ny) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(nx)]) return true;
+
+size_t BlockIndex(const Segmenter::State& s, int bx, int by) {
+  return static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx);
+}
+
+// The lighting gain, frame over `reference`, as the median ratio of sums over the first row of
+// every other block of every fourth block row: the median of those 1 / 8 of the blocks is the
+// same (the person covers well under half of them), and 1 / 16 of the rows is read from memory
+// (the frame is not in the cache yet: reading, not adding, is what costs here).
+double MedianGain(const cv::Mat& bgr, const cv::Mat& reference8, std::vector<float>* ratios) {
+  ratios->clear();
+  for (int y = 0; y + kBlock <= bgr.rows; y += 4 * kBlock) {
+    const uint8_t* f = bgr.ptr<uint8_t>(y);
+    const uint8_t* b = reference8.ptr<uint8_t>(y);
+    for (int x = 0; x + kBlock <= bgr.cols; x += 2 * kBlock) {
+      int sf = 0, sb = 0;  // integer sums: exact, no float dependency chain
+      for (int i = x * 3; i < (x + kBlock) * 3; ++i) sf += f[i], sb += b[i];
+      if (sb > 8) ratios->push_back(static_cast<float>(sf) / static_cast<float>(sb));
     }
   }
-  return false;
+  if (ratios->empty()) return 1;
+  const auto mid = ratios->begin() + static_cast<long>(ratios->size() / 2);
+  std::nth_element(ratios->begin(), mid, ratios->end());
+  return std::clamp(static_cast<double>(*mid), 0.5, 2.0);
 }
+
+// Max over channels of |frame - gain x background| > t, for the pixels [x0, x1) of row y.
+void PixelTest(const cv::Mat& bgr, const cv::Mat& background8, float gain, float t, int y, int x0, int x1, cv::Mat* raw) {
+  const uint8_t* f = bgr.ptr<uint8_t>(y);
+  const uint8_t* g = background8.ptr<uint8_t>(y);
+  uint8_t* out = raw->ptr<uint8_t>(y);
+  for (int x = x0; x < x1; ++x) {
+    float d = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+      d = std::max(d, std::abs(static_cast<float>(f[x * 3 + ch]) - gain * static_cast<float>(g[x * 3 + ch])));
+    }
+    out[x] = d > t ? 255 : 0;
+  }
+}
+
 }  // namespace
 
-Segmenter::Segmenter(const SegmentOptions& options) : options_(options), state_(std::make_unique<State>()) {
-  state_->open_kernel = Disc(options.cleanup.open_radius_px);
-  state_->close_kernel = Disc(options.cleanup.close_radius_px);
-}
+Segmenter::Segmenter(const SegmentOptions& options) : options_(options), state_(std::make_unique<State>()) {}
 Segmenter::~Segmenter() = default;
 Segmenter::Segmenter(Segmenter&&) noexcept = default;
 Segmenter& Segmenter::operator=(Segmenter&&) noexcept = default;
@@ -142,40 +179,55 @@ Status Segmenter::Validate() const {
 bool Segmenter::has_background() const { return state_->ready; }
 const cv::Mat& Segmenter::background() const { return state_->background8; }
 
-Status Segmenter::SetBackground(const cv::Mat& plate) {
-  if (plate.empty() || plate.type() != CV_8UC3) return InvalidArgumentError("background: expected a colour (8-bit, 3 channels) image");
-  State& s = *state_;
+namespace {
+cv::Ptr<cv::BackgroundSubtractor> MakeModel(Method m) {
+  if (m == Method::kMog2) return cv::createBackgroundSubtractorMOG2(500, 16, true);
+  if (m == Method::kKnn) return cv::createBackgroundSubtractorKNN(500, 400, true);
+  return {};
+}
+}  // namespace
+
+namespace {
+void ResetState(const cv::Mat& plate, Method method, Segmenter::State* state) {
+  Segmenter::State& s = *state;
   s.size = plate.size();
   plate.copyTo(s.background8);
   plate.convertTo(s.background, CV_32FC3);
+  plate.copyTo(s.plate);
   s.blocks_x = s.size.width / kBlock;
   s.blocks_y = s.size.height / kBlock;
   const size_t blocks = static_cast<size_t>(s.blocks_x) * static_cast<size_t>(s.blocks_y);
-  s.bg_coeff.assign(blocks * 48, 0.f);
-  s.frame_coeff.assign(blocks * 48, 0.f);
   s.block_fg.assign(blocks, 0);
   s.block_shadow.assign(blocks, 0);
-  for (int by = 0; by < s.blocks_y; ++by) {
-    for (int bx = 0; bx < s.blocks_x; ++bx) {
-      const uint8_t* p = s.background8.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3;
-      BlockWht3(p, s.background8.step[0],
-                s.bg_coeff.data() + (static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx)) * 48);
-    }
-  }
+  s.near_shadow.assign(blocks, 0);
+  s.vert.assign(static_cast<size_t>(s.blocks_x) * kBlock * 3 * 4, 0.f);
   s.areas.clear();
   s.area_next = 0;
-  if (options_.method == Method::kMog2) {
-    s.model = cv::createBackgroundSubtractorMOG2(500, 16, true);
-  } else if (options_.method == Method::kKnn) {
-    s.model = cv::createBackgroundSubtractorKNN(500, 400, true);
-  }
-  if (s.model) {
-    cv::Mat ignored;
-    for (int k = 0; k < 10; ++k) s.model->apply(plate, ignored, k == 0 ? 1.0 : 0.1);
-  }
+  s.adapt_countdown = 0;
+  s.model = MakeModel(method);
   s.ready = true;
+}
+}  // namespace
+
+Status Segmenter::SetBackground(const cv::Mat& plate) {
+  if (plate.empty() || plate.type() != CV_8UC3) return InvalidArgumentError("background: expected a colour (8-bit, 3 channels) image");
+  State& s = *state_;
+  ResetState(plate, options_.method, &s);
+  if (s.model) {
+    // One image is a sample without spread: a mixture trained on it alone takes every flicker
+    // of sensor noise for a person. Copies with the nominal sensor noise teach it the spread.
+    cv::RNG rng(0x5e9);
+    cv::Mat noise(plate.size(), CV_16SC3), noisy;
+    cv::Mat ignored;
+    for (int k = 0; k < 20; ++k) {
+      rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(options_.plate_noise_sigma));
+      cv::add(plate, noise, noisy, cv::noArray(), CV_8UC3);
+      s.model->apply(k == 0 ? plate : noisy, ignored, k == 0 ? 1.0 : 0.1);
+    }
+  }
   return Status::Ok();
 }
+
 
 Status Segmenter::LearnBackground(const std::vector<cv::Mat>& frames) {
   if (frames.empty()) return InvalidArgumentError("background: no frame to learn from");
@@ -197,13 +249,179 @@ Status Segmenter::LearnBackground(const std::vector<cv::Mat>& frames) {
       out[x] = values[mid];
     }
   }
-  GEOMOCAP_RETURN_IF_ERROR(SetBackground(median));
+  ResetState(median, options_.method, state_.get());
+  // The mixtures learn from the frames themselves, sensor noise and all.
   if (state_->model) {
     cv::Mat ignored;
-    for (const cv::Mat& f : frames) state_->model->apply(f, ignored);
+    for (size_t i = 0; i < frames.size(); ++i) state_->model->apply(frames[i], ignored, i == 0 ? 1.0 : 1.0 / static_cast<double>(i + 1));
   }
   return Status::Ok();
 }
+
+namespace {
+
+// The vertical half of the 4x4 transform of the difference frame - gain x background, over n
+// values of four rows (separate arrays: the vectoriser must know they do not overlap).
+GEOMOCAP_VECTOR_CLONES void VerticalButterflies(const uint8_t* __restrict f0, const uint8_t* __restrict f1,
+                                                const uint8_t* __restrict f2, const uint8_t* __restrict f3,
+                                                const uint8_t* __restrict b0, const uint8_t* __restrict b1,
+                                                const uint8_t* __restrict b2, const uint8_t* __restrict b3, float gain, size_t n,
+                                                float* __restrict v0, float* __restrict v1, float* __restrict v2,
+                                                float* __restrict v3) {
+  for (size_t i = 0; i < n; ++i) {
+    const float d0 = static_cast<float>(f0[i]) - gain * static_cast<float>(b0[i]);
+    const float d1 = static_cast<float>(f1[i]) - gain * static_cast<float>(b1[i]);
+    const float d2 = static_cast<float>(f2[i]) - gain * static_cast<float>(b2[i]);
+    const float d3 = static_cast<float>(f3[i]) - gain * static_cast<float>(b3[i]);
+    const float s01 = d0 + d1, t01 = d0 - d1, s23 = d2 + d3, t23 = d2 - d3;
+    v0[i] = s01 + s23;
+    v1[i] = t01 + t23;
+    v2[i] = s01 - s23;
+    v3[i] = t01 - t23;
+  }
+}
+
+// Four floats as one SIMD value (GCC and Clang vector extensions: SSE / AVX / NEON registers,
+// or plain scalar code where there are none).
+using F4 = float __attribute__((vector_size(16)));
+inline F4 Load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline F4 Abs4(F4 v) { return v < 0 ? -v : v; }
+
+// kWht: each block's change score, the weighted sum of the magnitudes of its coefficients'
+// change, unscaled (16 x 3 x the per-channel score of WhtBlockScores). The transform is linear,
+// WHT(f) - g WHT(b) = WHT(f - g b), so it runs once on the difference: per block row, the
+// vertical butterflies over whole rows (vectorised), then each block's horizontal butterflies.
+template <class Sink>
+void ForEachBlockScore(const cv::Mat& bgr, const cv::Mat& background, float gain, float dc_weight, std::vector<float>* vert,
+                       Sink&& sink) {
+  const int blocks_x = bgr.cols / kBlock, blocks_y = bgr.rows / kBlock;
+  const size_t n = static_cast<size_t>(blocks_x) * kBlock * 3;
+  vert->resize(4 * n + 1);  // + 1: the last block's last 4-lane load reaches one value past
+  float* v0 = vert->data();
+  float* v1 = v0 + n;
+  float* v2 = v1 + n;
+  float* v3 = v2 + n;
+  for (int by = 0; by < blocks_y; ++by) {
+    const int y = by * kBlock;
+    VerticalButterflies(bgr.ptr<uint8_t>(y), bgr.ptr<uint8_t>(y + 1), bgr.ptr<uint8_t>(y + 2), bgr.ptr<uint8_t>(y + 3),
+                        background.ptr<uint8_t>(y), background.ptr<uint8_t>(y + 1), background.ptr<uint8_t>(y + 2),
+                        background.ptr<uint8_t>(y + 3), gain, n, v0, v1, v2, v3);
+    for (int bx = 0; bx < blocks_x; ++bx) {
+      // A block's 4 pixels of a row are 4 vectors of (B, G, R, next pixel's B): the butterflies
+      // run on all channels at once and the fourth lane is left out of the sum.
+      F4 acc = {0, 0, 0, 0};
+      for (int k = 0; k < 4; ++k) {
+        const float* v = (k == 0 ? v0 : k == 1 ? v1 : k == 2 ? v2 : v3) + bx * kBlock * 3;
+        const F4 a = Load4(v), b = Load4(v + 3), c = Load4(v + 6), d = Load4(v + 9);
+        const F4 s0 = a + b, s1 = a - b, s2 = c + d, s3 = c - d;
+        acc += (k == 0 ? dc_weight : 1.f) * Abs4(s0 + s2) + Abs4(s1 + s3) + Abs4(s0 - s2) + Abs4(s1 - s3);
+      }
+      const float score = acc[0] + acc[1] + acc[2];
+      sink(bx, by, score);
+    }
+  }
+}
+
+// Per block, whether any / all of its 3x3 neighbourhood (clipped at the grid's edge) is
+// foreground: separable, a row pass then a column pass.
+void BlockNeighbourhoods(const std::vector<uint8_t>& fg, int bw, int bh, std::vector<uint8_t>* any, std::vector<uint8_t>* all) {
+  const size_t n = fg.size(), w = static_cast<size_t>(bw);
+  any->resize(2 * n);  // the second half holds the row pass
+  all->resize(2 * n);
+  uint8_t *row_any = any->data() + n, *row_all = all->data() + n;
+  for (size_t y = 0; y < static_cast<size_t>(bh); ++y) {
+    const uint8_t* f = fg.data() + y * w;
+    for (size_t x = 0; x < w; ++x) {
+      const uint8_t l = x > 0 ? f[x - 1] : f[x], r = x + 1 < w ? f[x + 1] : f[x];
+      row_any[y * w + x] = f[x] | l | r;
+      row_all[y * w + x] = f[x] & l & r;
+    }
+  }
+  for (size_t y = 0; y < static_cast<size_t>(bh); ++y) {
+    const size_t up = y > 0 ? y - 1 : y, down = y + 1 < static_cast<size_t>(bh) ? y + 1 : y;
+    for (size_t x = 0; x < w; ++x) {
+      (*any)[y * w + x] = row_any[up * w + x] | row_any[y * w + x] | row_any[down * w + x];
+      (*all)[y * w + x] = row_all[up * w + x] & row_all[y * w + x] & row_all[down * w + x];
+    }
+  }
+}
+
+// kWht, a foreground block: a cast shadow darkens the floor by one ratio per channel and keeps
+// its texture, so the block is the background's block scaled. Clothing that is merely darker
+// than the floor changes the texture: this test, not a pixel's colour, tells them apart.
+bool ShadowBlock(const cv::Mat& bgr, const Segmenter::State& s, int bx, int by, float gain, float threshold,
+                 const ShadowOptions& so) {
+  float c[48], g[48];
+  BlockWht3(bgr.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3, bgr.step[0], c);
+  BlockWht3(s.background8.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3, s.background8.step[0], g);
+  float ratio[3];
+  for (int ch = 0; ch < 3; ++ch) {
+    const float bdc = gain * g[ch * 16];
+    ratio[ch] = bdc > 16.f ? c[ch * 16] / bdc : 0.f;
+    if (ratio[ch] < static_cast<float>(so.min_ratio) || ratio[ch] > static_cast<float>(so.max_ratio)) return false;
+  }
+  if (std::max({ratio[0], ratio[1], ratio[2]}) - std::min({ratio[0], ratio[1], ratio[2]}) > static_cast<float>(so.max_ratio_spread)) {
+    return false;
+  }
+  float residual = 0;
+  for (int ch = 0; ch < 3; ++ch) {
+    for (int k = 1; k < 16; ++k) residual += std::abs(c[ch * 16 + k] - ratio[ch] * gain * g[ch * 16 + k]);
+  }
+  return residual <= threshold;
+}
+
+// Cast shadow at pixel level: darker than the background by a bounded ratio, same chromaticity.
+// Clears the shadow pixels of row y in [x0, x1) and returns how many.
+long ShadowPixels(const cv::Mat& bgr, const cv::Mat& background8, float gain, const ShadowOptions& so, int y, int x0, int x1,
+                  cv::Mat* raw) {
+  const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
+  const float chroma = static_cast<float>(so.max_chroma_change);
+  const uint8_t* f = bgr.ptr<uint8_t>(y);
+  const uint8_t* g = background8.ptr<uint8_t>(y);
+  uint8_t* m = raw->ptr<uint8_t>(y);
+  long shadows = 0;
+  for (int x = x0; x < x1; ++x) {
+    if (!m[x]) continue;
+    const float fb = f[x * 3], fg = f[x * 3 + 1], fr = f[x * 3 + 2];
+    const float bb = gain * static_cast<float>(g[x * 3]), bg = gain * static_cast<float>(g[x * 3 + 1]);
+    const float br = gain * static_cast<float>(g[x * 3 + 2]);
+    const float sf = fb + fg + fr, sb = bb + bg + br;
+    if (sb < 30.f || sf < 3.f) continue;
+    const float ratio = sf / sb;
+    if (ratio < lo || ratio > hi) continue;
+    const float d = std::max({std::abs(fb / sf - bb / sb), std::abs(fg / sf - bg / sb), std::abs(fr / sf - br / sb)});
+    if (d <= chroma) {
+      m[x] = 0;
+      ++shadows;
+    }
+  }
+  return shadows;
+}
+
+// One row of the background following the frame at `rate`, except where `near` is set. The
+// model stays in [0, 255] (a convex mix of frames), so + 0.5 and a truncation round it.
+GEOMOCAP_VECTOR_CLONES void AdaptRow(const uint8_t* __restrict f, const uint8_t* __restrict near, float rate, int w,
+                                     float* __restrict g, uint8_t* __restrict g8) {
+  for (int x = 0; x < w; ++x) {
+    const float r = near[x] ? 0.f : rate;  // branch-free, so that it vectorises
+    for (int ch = 0; ch < 3; ++ch) {
+      float& v = g[x * 3 + ch];
+      v += r * (static_cast<float>(f[x * 3 + ch]) - v);
+      g8[x * 3 + ch] = static_cast<uint8_t>(v + 0.5f);
+    }
+  }
+}
+
+void ClearMat(cv::Mat* m) {
+  // Mat::setTo allocates on every call; rows of a Mat are contiguous.
+  for (int y = 0; y < m->rows; ++y) std::memset(m->ptr<uint8_t>(y), 0, static_cast<size_t>(m->cols) * m->elemSize());
+}
+
+}  // namespace
 
 Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameReport* report) {
   State& s = *state_;
@@ -219,241 +437,142 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
   raw.create(s.size, CV_8UC1);
   const int w = s.size.width, h = s.size.height;
   const bool own_model = options_.method == Method::kWht || options_.method == Method::kNaive;
+  const ShadowOptions& so = options_.shadow;
   double gain = 1;
 
   if (options_.method == Method::kWht) {
-    const size_t blocks = s.block_fg.size();
-    // Frame coefficients, and the lighting gain as the median ratio of block DCs.
-    s.ratios.clear();
-    for (int by = 0; by < s.blocks_y; ++by) {
-      for (int bx = 0; bx < s.blocks_x; ++bx) {
-        const size_t b = static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx);
-        float* c = s.frame_coeff.data() + b * 48;
-        BlockWht3(bgr.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3, bgr.step[0], c);
-        const float dc_f = c[0] + c[16] + c[32];
-        const float* g = s.bg_coeff.data() + b * 48;
-        const float dc_b = g[0] + g[16] + g[32];
-        if (options_.compensate_gain && dc_b > 8.f) s.ratios.push_back(dc_f / dc_b);
-      }
-    }
-    if (options_.compensate_gain && !s.ratios.empty()) {
-      const auto mid = s.ratios.begin() + static_cast<long>(s.ratios.size() / 2);
-      std::nth_element(s.ratios.begin(), mid, s.ratios.end());
-      gain = std::clamp(static_cast<double>(*mid), 0.5, 2.0);
-    }
+    if (options_.compensate_gain) gain = MedianGain(bgr, s.background8, &s.ratios);
     const float gf = static_cast<float>(gain);
-    const float dc_w = static_cast<float>(options_.wht.dc_weight);
     // Coefficients are unscaled (4 x Wht4x4): 16 x the threshold on the summed score.
     const float threshold = static_cast<float>(options_.wht.block_threshold * 3.0 * 16.0);
+    ForEachBlockScore(bgr, s.background8, gf, static_cast<float>(options_.wht.dc_weight), &s.vert,
+                      [&](int bx, int by, float score) { s.block_fg[BlockIndex(s, bx, by)] = score > threshold ? 1 : 0; });
     std::fill(s.block_shadow.begin(), s.block_shadow.end(), uint8_t{0});
-    for (size_t b = 0; b < blocks; ++b) {
-      const float* c = s.frame_coeff.data() + b * 48;
-      const float* g = s.bg_coeff.data() + b * 48;
-      float score = 0;
-      for (int ch = 0; ch < 3; ++ch) {
-        const float* cc = c + ch * 16;
-        const float* gg = g + ch * 16;
-        score += dc_w * std::abs(cc[0] - gf * gg[0]);
-        for (int k = 1; k < 16; ++k) score += std::abs(cc[k] - gf * gg[k]);
-      }
-      s.block_fg[b] = score > threshold ? 1 : 0;
-      if (s.block_fg[b] && options_.shadow.enabled) {
-        // A cast shadow darkens the floor by one ratio per channel and keeps its texture: the
-        // block is the background's block scaled. Clothing that is merely darker than the
-        // floor changes the texture, so this test, not a pixel's colour, tells them apart.
-        float ratio[3];
-        bool dark = true;
-        for (int ch = 0; ch < 3 && dark; ++ch) {
-          const float bdc = gf * g[ch * 16];
-          ratio[ch] = bdc > 16.f ? c[ch * 16] / bdc : 0.f;
-          dark = ratio[ch] >= static_cast<float>(options_.shadow.min_ratio) && ratio[ch] <= static_cast<float>(options_.shadow.max_ratio);
-        }
-        if (dark && std::max({ratio[0], ratio[1], ratio[2]}) - std::min({ratio[0], ratio[1], ratio[2]}) <=
-                        static_cast<float>(options_.shadow.max_ratio_spread)) {
-          float residual = 0;
-          for (int ch = 0; ch < 3; ++ch) {
-            for (int k = 1; k < 16; ++k) residual += std::abs(c[ch * 16 + k] - ratio[ch] * gf * g[ch * 16 + k]);
-          }
-          if (residual <= threshold) {
-            s.block_fg[b] = 0;
-            s.block_shadow[b] = 1;
-            report->shadow_pixels += kBlock * kBlock;
+    std::fill(s.near_shadow.begin(), s.near_shadow.end(), uint8_t{0});
+    if (so.enabled) {
+      for (int by = 0; by < s.blocks_y; ++by) {
+        for (int bx = 0; bx < s.blocks_x; ++bx) {
+          const size_t b = BlockIndex(s, bx, by);
+          if (!s.block_fg[b] || !ShadowBlock(bgr, s, bx, by, gf, threshold, so)) continue;
+          s.block_fg[b] = 0;
+          s.block_shadow[b] = 1;
+          report->shadow_pixels += kBlock * kBlock;
+          for (int ny = std::max(0, by - 1); ny <= std::min(s.blocks_y - 1, by + 1); ++ny) {
+            for (int nx = std::max(0, bx - 1); nx <= std::min(s.blocks_x - 1, bx + 1); ++nx) s.near_shadow[BlockIndex(s, nx, ny)] = 1;
           }
         }
       }
     }
     // Pixels: inside foreground blocks person, inside background blocks background, and on
-    // the border (a block with a neighbour of the other kind) decided one by one.
+    // the border (a block whose 3x3 neighbourhood holds both kinds) decided one by one.
+    BlockNeighbourhoods(s.block_fg, s.blocks_x, s.blocks_y, &s.any_fg, &s.all_fg);
     const float pixel_t = static_cast<float>(options_.wht.pixel_threshold);
-    raw.setTo(0);
     for (int by = 0; by < s.blocks_y; ++by) {
-      for (int bx = 0; bx < s.blocks_x; ++bx) {
-        const uint8_t fg = s.block_fg[static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx)];
-        bool border = false;
-        for (int dy = -1; dy <= 1 && !border; ++dy) {
-          for (int dx = -1; dx <= 1 && !border; ++dx) {
-            const int nx = bx + dx, ny = by + dy;
-            if (nx < 0 || ny < 0 || nx >= s.blocks_x || ny >= s.blocks_y) continue;
-            border = s.block_fg[static_cast<size_t>(ny) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(nx)] != fg;
-          }
+      const uint8_t* fg = s.block_fg.data() + BlockIndex(s, 0, by);
+      for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
+        uint8_t* out = raw.ptr<uint8_t>(y);
+        for (int bx = 0; bx < s.blocks_x; ++bx) {
+          const uint32_t v = fg[bx] ? 0xffffffffu : 0u;  // the block's 4 pixels in one store
+          std::memcpy(out + bx * kBlock, &v, sizeof v);
         }
+      }
+      const uint8_t* any = s.any_fg.data() + BlockIndex(s, 0, by);
+      const uint8_t* all = s.all_fg.data() + BlockIndex(s, 0, by);
+      for (int bx = 0; bx < s.blocks_x; ++bx) {
+        if (any[bx] == all[bx]) continue;
         for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
-          uint8_t* out = raw.ptr<uint8_t>(y) + bx * kBlock;
-          if (!border) {
-            if (fg) std::fill(out, out + kBlock, uint8_t{255});
-            continue;
-          }
-          const uint8_t* f = bgr.ptr<uint8_t>(y) + bx * kBlock * 3;
-          const float* g = s.background.ptr<float>(y) + bx * kBlock * 3;
-          for (int x = 0; x < kBlock; ++x) {
-            float d = 0;
-            for (int ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(static_cast<float>(f[x * 3 + ch]) - gf * g[x * 3 + ch]));
-            out[x] = d > pixel_t ? 255 : 0;
-          }
+          PixelTest(bgr, s.background8, gf, pixel_t, y, bx * kBlock, bx * kBlock + kBlock, &raw);
         }
       }
     }
     // Columns and rows beyond the last whole block: pixel by pixel.
     for (int y = 0; y < h; ++y) {
       const int x0 = y < s.blocks_y * kBlock ? s.blocks_x * kBlock : 0;
-      const uint8_t* f = bgr.ptr<uint8_t>(y);
-      const float* g = s.background.ptr<float>(y);
-      uint8_t* out = raw.ptr<uint8_t>(y);
-      for (int x = x0; x < w; ++x) {
-        float d = 0;
-        for (int ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(static_cast<float>(f[x * 3 + ch]) - gf * g[x * 3 + ch]));
-        out[x] = d > pixel_t ? 255 : 0;
+      PixelTest(bgr, s.background8, gf, pixel_t, y, x0, w, &raw);
+    }
+    // The pixels of blocks next to a shadow block (the blocks themselves were decided by their
+    // texture above), where the shadow's edge is.
+    if (so.enabled) {
+      for (int by = 0; by < s.blocks_y; ++by) {
+        for (int bx = 0; bx < s.blocks_x; ++bx) {
+          if (!s.near_shadow[BlockIndex(s, bx, by)]) continue;
+          for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
+            report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, bx * kBlock, bx * kBlock + kBlock, &raw);
+          }
+        }
       }
     }
   } else if (options_.method == Method::kNaive) {
     // Gain from the mean brightness ratio of the whole frame (the naive method's only help).
     if (options_.compensate_gain) {
-      const cv::Scalar mf = cv::mean(bgr), mb = cv::mean(s.background);
+      const cv::Scalar mf = cv::mean(bgr), mb = cv::mean(s.background8);
       const double sf = mf[0] + mf[1] + mf[2], sb = mb[0] + mb[1] + mb[2];
       if (sb > 1) gain = std::clamp(sf / sb, 0.5, 2.0);
     }
-    const float gf = static_cast<float>(gain), t = static_cast<float>(options_.naive_threshold);
+    const float gf = static_cast<float>(gain);
     for (int y = 0; y < h; ++y) {
-      const uint8_t* f = bgr.ptr<uint8_t>(y);
-      const float* g = s.background.ptr<float>(y);
-      uint8_t* out = raw.ptr<uint8_t>(y);
-      for (int x = 0; x < w; ++x) {
-        float d = 0;
-        for (int ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(static_cast<float>(f[x * 3 + ch]) - gf * g[x * 3 + ch]));
-        out[x] = d > t ? 255 : 0;
-      }
+      PixelTest(bgr, s.background8, gf, static_cast<float>(options_.naive_threshold), y, 0, w, &raw);
+      if (so.enabled) report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, 0, w, &raw);
     }
   } else {
+    // The mixtures adapt too slowly for a lighting drift (their rate must stay low, or they
+    // absorb a person who stands still): they see the frame brought back to the plate's
+    // brightness by the same median block gain as kWht.
+    const cv::Mat* input = &bgr;
+    if (options_.compensate_gain) {
+      gain = MedianGain(bgr, s.plate, &s.ratios);
+      bgr.convertTo(s.normalised, CV_8UC3, 1.0 / gain);
+      input = &s.normalised;
+    }
     // A fixed, slow rate: the automatic one (1 / frames seen) is fast right after training and
     // absorbs a person who moves slowly.
-    s.model->apply(bgr, raw, options_.model_learning_rate);
+    s.model->apply(*input, raw, options_.model_learning_rate);
     // MOG2 and KNN mark shadows 127: background when suppressing, person otherwise.
     long shadows = 0;
     for (int y = 0; y < h; ++y) {
       uint8_t* m = raw.ptr<uint8_t>(y);
       for (int x = 0; x < w; ++x) {
-        if (m[x] == 127) ++shadows;
-        m[x] = m[x] == 255 || (m[x] == 127 && !options_.shadow.enabled) ? 255 : 0;
+        shadows += m[x] == 127 ? 1 : 0;
+        m[x] = m[x] == 255 || (m[x] == 127 && !so.enabled) ? 255 : 0;
       }
     }
-    if (options_.shadow.enabled) report->shadow_pixels = shadows;
+    if (so.enabled) report->shadow_pixels = shadows;
   }
   report->gain = gain;
-
-  // kNaive: every foreground pixel; kWht: the pixels of border blocks next to a shadow block
-  // (the blocks themselves were decided by their texture above), where the shadow's edge is.
-  if (own_model && options_.shadow.enabled) {
-    // Cast shadow: darker by a bounded ratio, same chromaticity.
-    const ShadowOptions& so = options_.shadow;
-    const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
-    const float chroma = static_cast<float>(so.max_chroma_change), gf = static_cast<float>(gain);
-    long shadows = 0;
-    for (int y = 0; y < h; ++y) {
-      const uint8_t* f = bgr.ptr<uint8_t>(y);
-      const float* g = s.background.ptr<float>(y);
-      uint8_t* m = raw.ptr<uint8_t>(y);
-      for (int x = 0; x < w; ++x) {
-        if (!m[x]) continue;
-        if (options_.method == Method::kWht && !NearShadowBlock(s, x / kBlock, y / kBlock)) continue;
-        const float fb = f[x * 3], fg = f[x * 3 + 1], fr = f[x * 3 + 2];
-        const float bb = gf * g[x * 3], bg = gf * g[x * 3 + 1], br = gf * g[x * 3 + 2];
-        const float sf = fb + fg + fr, sb = bb + bg + br;
-        if (sb < 30.f || sf < 3.f) continue;
-        const float ratio = sf / sb;
-        if (ratio < lo || ratio > hi) continue;
-        const float d = std::max({std::abs(fb / sf - bb / sb), std::abs(fg / sf - bg / sb), std::abs(fr / sf - br / sb)});
-        if (d <= chroma) {
-          m[x] = 0;
-          ++shadows;
-        }
-      }
-    }
-    report->shadow_pixels += shadows;
-  }
 
   // Clean-up, within the bounding box of what was found (grown by the morphology's reach):
   // outside it everything is background, and a person fills a fraction of the frame.
   const CleanupOptions& co = options_.cleanup;
   mask->create(s.size, CV_8UC1);
-  mask->setTo(0);
+  ClearMat(mask);
   const int reach = co.open_radius_px + co.close_radius_px + 1;
   const cv::Rect found = cv::boundingRect(raw);
   const cv::Rect work = cv::Rect(found.x - reach, found.y - reach, found.width + 2 * reach, found.height + 2 * reach) &
                         cv::Rect(0, 0, w, h);
-  int best = 0;
-  cv::Rect box;
+  detail::BlobStats blob;
   if (!found.empty()) {
     cv::Mat r = raw(work);
-    if (!s.open_kernel.empty()) cv::morphologyEx(r, r, cv::MORPH_OPEN, s.open_kernel);
-    if (!s.close_kernel.empty()) cv::morphologyEx(r, r, cv::MORPH_CLOSE, s.close_kernel);
-    const int n = cv::connectedComponentsWithStats(r, s.labels, s.stats, s.centroids, 8, CV_32S);
-    long best_area = 0;
-    for (int l = 1; l < n; ++l) {
-      const long a = s.stats.at<int>(l, cv::CC_STAT_AREA);
-      if (a > best_area) best_area = a, best = l;
-    }
-    if (best > 0) {
-      report->dropped_blobs = n - 2;
-      const int bx0 = s.stats.at<int>(best, cv::CC_STAT_LEFT), by0 = s.stats.at<int>(best, cv::CC_STAT_TOP);
-      const int bw = s.stats.at<int>(best, cv::CC_STAT_WIDTH), bh = s.stats.at<int>(best, cv::CC_STAT_HEIGHT);
-      if (co.keep_largest) {
-        for (int y = by0; y < by0 + bh; ++y) {
-          const int* lab = s.labels.ptr<int>(y);
-          uint8_t* m = mask->ptr<uint8_t>(work.y + y) + work.x;
-          for (int x = bx0; x < bx0 + bw; ++x) m[x] = lab[x] == best ? 255 : 0;
-        }
-      } else {
-        report->dropped_blobs = 0;
-        r.copyTo((*mask)(work));
-      }
-      box = cv::Rect(work.x + bx0, work.y + by0, bw, bh);
-    }
+    detail::ErodeRect(r, co.open_radius_px, &s.morph_scratch);  // open: specks go
+    detail::DilateRect(r, co.open_radius_px, &s.morph_scratch);
+    detail::DilateRect(r, co.close_radius_px, &s.morph_scratch);  // close: cracks shut
+    detail::ErodeRect(r, co.close_radius_px, &s.morph_scratch);
+    blob = s.labeller.LargestBlob(r, co.keep_largest);
+    r.copyTo((*mask)(work));
   }
-  if (best > 0) {
-    // Holes: background components inside the box (grown by one) that do not reach its frame.
+  cv::Rect box;
+  if (blob.area > 0) {
+    box = blob.box + work.tl();
+    report->dropped_blobs = co.keep_largest ? blob.components - 1 : 0;
+    // Holes: background regions inside the box (grown by one) that do not reach its frame.
     const cv::Rect grown = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(0, 0, w, h);
-    cv::bitwise_not((*mask)(grown), s.holes);
-    const int nh = cv::connectedComponentsWithStats(s.holes, s.hole_labels, s.hole_stats, s.hole_centroids, 4, CV_32S);
-    const double max_hole = co.max_hole_fraction * static_cast<double>(box.area());
-    for (int l = 1; l < nh; ++l) {
-      const int lx = s.hole_stats.at<int>(l, cv::CC_STAT_LEFT), ly = s.hole_stats.at<int>(l, cv::CC_STAT_TOP);
-      const int lw = s.hole_stats.at<int>(l, cv::CC_STAT_WIDTH), lh = s.hole_stats.at<int>(l, cv::CC_STAT_HEIGHT);
-      const bool touches = lx == 0 || ly == 0 || lx + lw == grown.width || ly + lh == grown.height;
-      if (touches || s.hole_stats.at<int>(l, cv::CC_STAT_AREA) > max_hole) continue;
-      for (int y = ly; y < ly + lh; ++y) {
-        const int* lab = s.hole_labels.ptr<int>(y);
-        uint8_t* m = mask->ptr<uint8_t>(grown.y + y) + grown.x;
-        for (int x = lx; x < lx + lw; ++x) {
-          if (lab[x] == l) m[x] = 255;
-        }
-      }
-    }
-    report->area = cv::countNonZero((*mask)(work));
+    cv::Mat inside = (*mask)(grown);
+    const long filled = s.labeller.FillHoles(inside, static_cast<long>(co.max_hole_fraction * static_cast<double>(box.area())));
+    report->area = co.keep_largest ? blob.area + filled : cv::countNonZero((*mask)(work));
     report->box = box;
     report->cut_by_border = box.x == 0 || box.y == 0 || box.x + box.width == w || box.y + box.height == h;
   }
-  report->missing = report->area < static_cast<long>(co.min_area_fraction * static_cast<double>(w) * static_cast<double>(h)) ||
-                    best == 0;
+  report->missing = blob.area == 0 ||
+                    report->area < static_cast<long>(co.min_area_fraction * static_cast<double>(w) * static_cast<double>(h));
   if (!report->missing) {
     if (s.areas.size() >= 5) {
       s.recent.assign(s.areas.begin(), s.areas.end());  // reused: no allocation per frame
@@ -471,46 +590,36 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     }
   }
 
-  // Slow adaptation where there is no person: background blocks away from the silhouette (the
-  // mask dilated by one block) follow the frame.
-  // Every kAdaptEvery-th frame at kAdaptEvery times the rate: the same time constant for a
-  // quarter of the work.
+  // Slow adaptation where there is no person: pixels away from the silhouette (the mask
+  // dilated by one block) follow the frame. Every kAdaptEvery-th frame at kAdaptEvery times the
+  // rate: the same time constant for a quarter of the work.
   if (own_model && options_.adapt_rate > 0 && ++s.adapt_countdown >= kAdaptEvery) {
     s.adapt_countdown = 0;
     const float a = static_cast<float>(std::min(1.0, options_.adapt_rate * kAdaptEvery));
-    cv::dilate(*mask, s.tmp, cv::Mat(), cv::Point(-1, -1), kBlock);
-    for (int y = 0; y < h; ++y) {
-      const uint8_t* f = bgr.ptr<uint8_t>(y);
-      const uint8_t* m = s.tmp.ptr<uint8_t>(y);
-      float* g = s.background.ptr<float>(y);
-      uint8_t* g8 = s.background8.ptr<uint8_t>(y);
-      for (int x = 0; x < w; ++x) {
-        if (m[x]) continue;
-        for (int ch = 0; ch < 3; ++ch) {
-          float& v = g[x * 3 + ch];
-          v += a * (static_cast<float>(f[x * 3 + ch]) - v);
-          g8[x * 3 + ch] = cv::saturate_cast<uint8_t>(v);
-        }
-      }
+    s.near.create(s.size, CV_8UC1);
+    ClearMat(&s.near);
+    if (blob.area > 0) {
+      const cv::Rect around = cv::Rect(work.x - kBlock, work.y - kBlock, work.width + 2 * kBlock, work.height + 2 * kBlock) &
+                              cv::Rect(0, 0, w, h);
+      (*mask)(around).copyTo(s.near(around));
+      cv::Mat roi = s.near(around);
+      detail::DilateRect(roi, kBlock, &s.morph_scratch);
     }
-    if (options_.method == Method::kWht) {
-      for (int by = 0; by < s.blocks_y; ++by) {
-        for (int bx = 0; bx < s.blocks_x; ++bx) {
-          // Untouched when any pixel of the block is near the person.
-          bool near = false;
-          for (int y = by * kBlock; y < by * kBlock + kBlock && !near; ++y) {
-            const uint8_t* m = s.tmp.ptr<uint8_t>(y) + bx * kBlock;
-            near = m[0] || m[1] || m[2] || m[3];
-          }
-          if (near) continue;
-          const size_t b = static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx);
-          float* g = s.bg_coeff.data() + b * 48;
-          const float* c = s.frame_coeff.data() + b * 48;
-          for (int k = 0; k < 48; ++k) g[k] += a * (c[k] - g[k]);
-        }
-      }
+    for (int y = 0; y < h; ++y) {
+      AdaptRow(bgr.ptr<uint8_t>(y), s.near.ptr<uint8_t>(y), a, w, s.background.ptr<float>(y), s.background8.ptr<uint8_t>(y));
     }
   }
+  return Status::Ok();
+}
+
+Status WhtBlockScores(const cv::Mat& bgr, const cv::Mat& background, double gain, double dc_weight, cv::Mat* scores) {
+  if (bgr.type() != CV_8UC3 || background.type() != CV_8UC3 || bgr.size() != background.size()) {
+    return InvalidArgumentError("WhtBlockScores: expected two colour images of one size");
+  }
+  scores->create(bgr.rows / kBlock, bgr.cols / kBlock, CV_32FC1);
+  std::vector<float> vert;
+  ForEachBlockScore(bgr, background, static_cast<float>(gain), static_cast<float>(dc_weight), &vert,
+                    [&](int bx, int by, float score) { scores->at<float>(by, bx) = score / (3.f * 16.f); });
   return Status::Ok();
 }
 

@@ -38,6 +38,51 @@ TEST(Wht4x4, EqualsTheMatrixProduct) {
   for (size_t k = 1; k < 16; ++k) EXPECT_FLOAT_EQ(out[k], 0);
 }
 
+// The segmenter's decision variable, computed its fast way (the transform of the difference,
+// vectorised rows), equals the definition: per block and channel, coefficients of frame and
+// background each through Wht4x4, gain applied, DC weighted.
+TEST(WhtBlockScores, EqualTheDefinitionBlockByBlock) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> u(0, 255);
+  cv::Mat frame(22, 30, CV_8UC3), background(22, 30, CV_8UC3);  // not a multiple of 4: edges are left out
+  for (int y = 0; y < frame.rows; ++y) {
+    for (int x = 0; x < frame.cols * 3; ++x) {
+      background.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(u(rng));
+      frame.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(u(rng) / 2 + 64);
+    }
+  }
+  const double gain = 1.13, dc_weight = 0.5;
+  cv::Mat scores;
+  ASSERT_TRUE(WhtBlockScores(frame, background, gain, dc_weight, &scores).ok());
+  ASSERT_EQ(scores.rows, 5);
+  ASSERT_EQ(scores.cols, 7);
+  for (int by = 0; by < scores.rows; ++by) {
+    for (int bx = 0; bx < scores.cols; ++bx) {
+      double want = 0;
+      for (int ch = 0; ch < 3; ++ch) {
+        std::array<float, 16> f, b, cf, cb;
+        for (int r = 0; r < 4; ++r) {
+          for (int c = 0; c < 4; ++c) {
+            f[static_cast<size_t>(r * 4 + c)] = frame.at<cv::Vec3b>(by * 4 + r, bx * 4 + c)[ch];
+            b[static_cast<size_t>(r * 4 + c)] = background.at<cv::Vec3b>(by * 4 + r, bx * 4 + c)[ch];
+          }
+        }
+        Wht4x4(f, &cf);
+        Wht4x4(b, &cb);
+        for (size_t k = 0; k < 16; ++k) {
+          want += (k == 0 ? dc_weight : 1.0) * std::abs(static_cast<double>(cf[k]) - gain * static_cast<double>(cb[k])) / 4;
+        }
+      }
+      EXPECT_NEAR(scores.at<float>(by, bx), want / 3, 1e-3 * want + 1e-3) << "block " << bx << "," << by;
+    }
+  }
+  // A uniform change of d grey levels scores dc_weight x d (the threshold's documented unit).
+  cv::Mat flat(8, 8, CV_8UC3, cv::Scalar::all(100)), lit(8, 8, CV_8UC3, cv::Scalar::all(120));
+  ASSERT_TRUE(WhtBlockScores(lit, flat, 1.0, dc_weight, &scores).ok());
+  EXPECT_NEAR(scores.at<float>(0, 0), dc_weight * 20, 1e-4);
+  EXPECT_FALSE(WhtBlockScores(lit, cv::Mat(8, 4, CV_8UC3), 1.0, dc_weight, &scores).ok());
+}
+
 // A textured room with sensor noise, and a textured square "person" moving across it.
 struct Scene {
   cv::Mat room;

@@ -8,7 +8,8 @@
 // Nothing is truncated silently: a video that decodes no frame is an error; a video whose
 // decoding stops before the count its container announces ends with a warning naming the frame;
 // timestamps that stray from the nominal rate (variable frame rate) give a warning. Grey images
-// are returned as BGR; every frame must have the first one's size.
+// are returned as BGR; every frame must have the first one's size. Next() may decode into the
+// buffer `bgr` already holds: clone a frame to keep it past the next call.
 #pragma once
 
 #include <filesystem>
@@ -27,6 +28,9 @@ struct FrameSourceOptions {
   int end = -1;         // one past the last frame index; -1 = to the end
   int step = 1;         // every step-th frame from start
   cv::Rect roi;         // crop every frame to this rectangle; empty = the whole frame
+  // Frames decoded ahead on a thread of the source's own, overlapping decoding with the
+  // caller's work; 0 = decode on the caller's thread.
+  int prefetch = 0;
 
   bool IsValid(std::string* error) const;
 };

@@ -9,8 +9,9 @@
 //                     outline is not a 4x4 staircase. kNaive: per-pixel difference (the thesis's
 //                     "navigation" sequence). kMog2, kKnn: OpenCV's adaptive mixtures.
 //   lighting          a global gain (the median ratio of block means, frame to background)
-//                     compensates uniform changes; background blocks adapt slowly (rate per
-//                     frame) so that gradual changes are absorbed, never where the person is
+//                     compensates uniform changes (kMog2, kKnn see the frame divided by it);
+//                     background pixels adapt slowly (rate per frame) so that gradual changes
+//                     are absorbed, never where the person is
 //   shadows           darker than the background by a bounded ratio, with its colour and (kWht)
 //                     its texture: cast shadow, not person (kMog2, kKnn: their own shadow label)
 //   clean-up          open, close, fill holes below a size (a hole between an arm and the body
@@ -77,9 +78,15 @@ struct SegmentOptions {
   Method method = Method::kWht;
   int background_frames = 25;     // frames whose median is the background when no plate is given
   double adapt_rate = 0.02;       // per frame, background pixels only (kWht, kNaive); 0 = static
-  bool compensate_gain = true;    // global lighting gain (kWht, kNaive)
+  bool compensate_gain = true;    // global lighting gain
   double naive_threshold = 30.0;  // kNaive: grey levels, largest channel difference
-  double model_learning_rate = 0.002;  // kMog2, kKnn: per frame after training (1 / history 500)
+  // kMog2, kKnn: per frame after training (1 / history 2000). Both call a mode background once
+  // it holds 10 % of the weight, so at 0.002 a person who stays put dissolved within about 50
+  // frames (bench/segmentation: IoU 0.37 on the wheelchair); lighting drift is the gain's job.
+  double model_learning_rate = 0.0005;
+  // kMog2, kKnn trained on a plate: the sensor noise (grey levels) of the copies they learn
+  // from, as one noise-free image has no spread to learn.
+  double plate_noise_sigma = 2.5;
   WhtOptions wht;
   ShadowOptions shadow;
   CleanupOptions cleanup;
@@ -95,7 +102,7 @@ struct FrameReport {
   bool cut_by_border = false;     // the blob touches the image border
   bool merged = false;            // the blob grew past merge_factor x the recent median area
   long dropped_blobs = 0;         // other blobs removed by keep_largest
-  double gain = 1;                // lighting gain measured (kWht, kNaive)
+  double gain = 1;                // lighting gain measured
   long shadow_pixels = 0;         // foreground pixels relabelled as shadow
 };
 
@@ -132,6 +139,12 @@ class Segmenter {
 // out[0] is 4 x the block mean: out = H in H^T / 4 with H the natural-order Hadamard matrix
 // [[1,1,1,1],[1,-1,1,-1],[1,1,-1,-1],[1,-1,-1,1]]. Exposed for tests.
 void Wht4x4(const std::array<float, 16>& in, std::array<float, 16>* out);
+
+// kWht's decision variable for every whole 4x4 block (CV_32FC1, rows x cols = image / 4): per
+// channel, the sum over the 16 coefficients of |Wht4x4(frame) - gain x Wht4x4(background)|
+// (the DC one weighted by dc_weight) divided by 4, averaged over the three channels: the score
+// WhtOptions::block_threshold is compared with. Exposed for tests and tuning.
+Status WhtBlockScores(const cv::Mat& bgr, const cv::Mat& background, double gain, double dc_weight, cv::Mat* scores);
 
 // Intersection over union of two masks (non-zero = person); 1 when both are empty.
 double MaskIoU(const cv::Mat& a, const cv::Mat& b);

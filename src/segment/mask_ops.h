@@ -1,0 +1,56 @@
+// Binary mask operations for the segmenter's clean-up, written for masks of 0 / 255 and for
+// reuse across frames: once the buffers have grown to a frame's needs nothing is allocated.
+//
+//   ErodeRect / DilateRect   square structuring element, as separable row and column passes
+//                            that the compiler vectorises (OpenCV's general morphology allocates
+//                            its filter engine per call)
+//   RunLabeller              connected components over runs of equal pixels: union-find on the
+//                            runs, not the pixels, so the cost follows the outline (a silhouette
+//                            row holds a handful of runs), not the area
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace geomocap::segment::detail {
+
+// In place on `mask` (CV_8UC1, any ROI): min / max over the (2r+1)^2 square; pixels outside the
+// ROI do not take part (as OpenCV's default border for morphology). `scratch` is reused.
+void ErodeRect(cv::Mat& mask, int radius, std::vector<uint8_t>* scratch);
+void DilateRect(cv::Mat& mask, int radius, std::vector<uint8_t>* scratch);
+
+struct Run {
+  int y = 0, x0 = 0, x1 = 0;  // pixels [x0, x1) of row y
+  int parent = 0;             // union-find over runs
+};
+
+struct BlobStats {
+  long area = 0;
+  cv::Rect box;
+  int components = 0;  // of the labelled kind, in the whole image
+};
+
+class RunLabeller {
+ public:
+  // The largest 8-connected component of non-zero pixels of `mask` (CV_8UC1, any ROI). With
+  // `keep_only` the other components are cleared. Returns its area and box (in the ROI's
+  // coordinates), area 0 when the mask is empty.
+  BlobStats LargestBlob(cv::Mat& mask, bool keep_only);
+  // Fills the 4-connected zero regions of `mask` that do not touch the ROI's border and whose
+  // area is at most `max_area` (holes in a silhouette). Returns the pixels filled.
+  long FillHoles(cv::Mat& mask, long max_area);
+
+ private:
+  // Runs of pixels that are non-zero (`value` true) or zero, row by row; connectivity 8 or 4.
+  void Label(const cv::Mat& mask, bool value, int connectivity);
+  int Find(int r);
+
+  std::vector<Run> runs_;
+  std::vector<int> row_start_;  // index of each row's first run, plus one past the end
+  std::vector<long> area_;      // per root run
+  std::vector<uint8_t> flag_;   // per root run
+};
+
+}  // namespace geomocap::segment::detail
