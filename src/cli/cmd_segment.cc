@@ -38,6 +38,8 @@ struct SegmentArgs {
   bool no_shadows = false;
   double threshold = segment::WhtOptions{}.block_threshold;
   double adapt_rate = segment::SegmentOptions{}.adapt_rate;
+  int open_radius = segment::CleanupOptions{}.open_radius_px;
+  int close_radius = segment::CleanupOptions{}.close_radius_px;
   double learning_rate = segment::SegmentOptions{}.model_learning_rate;
   bool quiet = false;
 };
@@ -80,6 +82,8 @@ int RunSegment(const SegmentArgs& args) {
   options.shadow.enabled = !args.no_shadows;
   options.wht.block_threshold = args.threshold;
   options.adapt_rate = args.adapt_rate;
+  options.cleanup.open_radius_px = args.open_radius;
+  options.cleanup.close_radius_px = args.close_radius;
   options.model_learning_rate = args.learning_rate;
   segment::Segmenter segmenter(options);
   if (Status s = segmenter.Validate(); !s.ok()) return Fail(s);
@@ -226,6 +230,10 @@ void AddSegmentCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--adapt-rate", args->adapt_rate, "wht, naive: background adaptation per frame where no one is (0: static)")
+      ->capture_default_str();
+  cmd->add_option("--open-radius", args->open_radius, "Clean-up: opening radius in pixels (removes specks; 0: off)")
+      ->capture_default_str();
+  cmd->add_option("--close-radius", args->close_radius, "Clean-up: closing radius in pixels (bridges cracks; 0: off)")
       ->capture_default_str();
   cmd->add_option("--learning-rate", args->learning_rate, "mog2, knn: model learning rate per frame")->capture_default_str();
   cmd->add_flag("--no-shadow-suppression", args->no_shadows, "Keep cast shadows as person");

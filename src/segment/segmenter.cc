@@ -377,7 +377,7 @@ bool ShadowBlock(const cv::Mat& bgr, const Segmenter::State& s, int bx, int by, 
 // Cast shadow at pixel level: darker than the background by a bounded ratio, same chromaticity.
 // Clears the shadow pixels of row y in [x0, x1) and returns how many.
 long ShadowPixels(const cv::Mat& bgr, const cv::Mat& background8, float gain, const ShadowOptions& so, int y, int x0, int x1,
-                  cv::Mat* raw) {
+                  cv::Mat* raw, cv::Mat* shadowed) {
   const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
   const float chroma = static_cast<float>(so.max_chroma_change);
   const uint8_t* f = bgr.ptr<uint8_t>(y);
@@ -396,21 +396,25 @@ long ShadowPixels(const cv::Mat& bgr, const cv::Mat& background8, float gain, co
     const float d = std::max({std::abs(fb / sf - bb / sb), std::abs(fg / sf - bg / sb), std::abs(fr / sf - br / sb)});
     if (d <= chroma) {
       m[x] = 0;
+      if (shadowed) shadowed->ptr<uint8_t>(y)[x] = 255;
       ++shadows;
     }
   }
   return shadows;
 }
 
-// One row of the background following the frame at `rate`, except where `near` is set. The
-// model stays in [0, 255] (a convex mix of frames), so + 0.5 and a truncation round it.
-GEOMOCAP_VECTOR_CLONES void AdaptRow(const uint8_t* __restrict f, const uint8_t* __restrict near, float rate, int w,
-                                     float* __restrict g, uint8_t* __restrict g8) {
+// One row of the background following the frame divided by the lighting gain at `rate`, except
+// where `near` is set. The model keeps the brightness it started with and the gain carries the
+// global drift: a model adapted to the drift everywhere except where the person stood would
+// disagree with the gain there (stale pixels flagged as person). Values are clamped to
+// [0, 255], so + 0.5 and a truncation round them.
+GEOMOCAP_VECTOR_CLONES void AdaptRow(const uint8_t* __restrict f, const uint8_t* __restrict near, float rate, float inv_gain,
+                                     int w, float* __restrict g, uint8_t* __restrict g8) {
   for (int x = 0; x < w; ++x) {
     const float r = near[x] ? 0.f : rate;  // branch-free, so that it vectorises
     for (int ch = 0; ch < 3; ++ch) {
       float& v = g[x * 3 + ch];
-      v += r * (static_cast<float>(f[x * 3 + ch]) - v);
+      v += r * (std::min(255.f, static_cast<float>(f[x * 3 + ch]) * inv_gain) - v);
       g8[x * 3 + ch] = static_cast<uint8_t>(v + 0.5f);
     }
   }
@@ -439,6 +443,17 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
   const bool own_model = options_.method == Method::kWht || options_.method == Method::kNaive;
   const ShadowOptions& so = options_.shadow;
   double gain = 1;
+  // Slow adaptation runs every kAdaptEvery-th frame at kAdaptEvery times the rate: the same time
+  // constant for a quarter of the work. Cast shadows are marked on those frames: they are not
+  // the person, but a model that learnt the shadow would take the lit floor for a person later.
+  const bool adapt_now = own_model && options_.adapt_rate > 0 && ++s.adapt_countdown >= kAdaptEvery;
+  cv::Mat* shadowed = nullptr;
+  if (adapt_now) {
+    s.adapt_countdown = 0;
+    s.near.create(s.size, CV_8UC1);
+    ClearMat(&s.near);
+    shadowed = &s.near;
+  }
 
   if (options_.method == Method::kWht) {
     if (options_.compensate_gain) gain = MedianGain(bgr, s.background8, &s.ratios);
@@ -457,6 +472,9 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
           s.block_fg[b] = 0;
           s.block_shadow[b] = 1;
           report->shadow_pixels += kBlock * kBlock;
+          if (shadowed) {
+            for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) std::memset(shadowed->ptr<uint8_t>(y) + bx * kBlock, 255, kBlock);
+          }
           for (int ny = std::max(0, by - 1); ny <= std::min(s.blocks_y - 1, by + 1); ++ny) {
             for (int nx = std::max(0, bx - 1); nx <= std::min(s.blocks_x - 1, bx + 1); ++nx) s.near_shadow[BlockIndex(s, nx, ny)] = 1;
           }
@@ -497,7 +515,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
         for (int bx = 0; bx < s.blocks_x; ++bx) {
           if (!s.near_shadow[BlockIndex(s, bx, by)]) continue;
           for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
-            report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, bx * kBlock, bx * kBlock + kBlock, &raw);
+            report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, bx * kBlock, bx * kBlock + kBlock, &raw, shadowed);
           }
         }
       }
@@ -512,7 +530,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     const float gf = static_cast<float>(gain);
     for (int y = 0; y < h; ++y) {
       PixelTest(bgr, s.background8, gf, static_cast<float>(options_.naive_threshold), y, 0, w, &raw);
-      if (so.enabled) report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, 0, w, &raw);
+      if (so.enabled) report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, 0, w, &raw, shadowed);
     }
   } else {
     // The mixtures adapt too slowly for a lighting drift (their rate must stay low, or they
@@ -590,23 +608,21 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     }
   }
 
-  // Slow adaptation where there is no person: pixels away from the silhouette (the mask
-  // dilated by one block) follow the frame. Every kAdaptEvery-th frame at kAdaptEvery times the
-  // rate: the same time constant for a quarter of the work.
-  if (own_model && options_.adapt_rate > 0 && ++s.adapt_countdown >= kAdaptEvery) {
-    s.adapt_countdown = 0;
+  // Slow adaptation where there is no person: pixels away from the silhouette and its cast
+  // shadow (both dilated by one block) follow the frame.
+  if (adapt_now) {
     const float a = static_cast<float>(std::min(1.0, options_.adapt_rate * kAdaptEvery));
-    s.near.create(s.size, CV_8UC1);
-    ClearMat(&s.near);
     if (blob.area > 0) {
-      const cv::Rect around = cv::Rect(work.x - kBlock, work.y - kBlock, work.width + 2 * kBlock, work.height + 2 * kBlock) &
-                              cv::Rect(0, 0, w, h);
-      (*mask)(around).copyTo(s.near(around));
-      cv::Mat roi = s.near(around);
-      detail::DilateRect(roi, kBlock, &s.morph_scratch);
+      for (int y = work.y; y < work.y + work.height; ++y) {
+        const uint8_t* m = mask->ptr<uint8_t>(y);
+        uint8_t* n = s.near.ptr<uint8_t>(y);
+        for (int x = work.x; x < work.x + work.width; ++x) n[x] |= m[x];
+      }
     }
+    detail::DilateRect(s.near, kBlock, &s.morph_scratch);
     for (int y = 0; y < h; ++y) {
-      AdaptRow(bgr.ptr<uint8_t>(y), s.near.ptr<uint8_t>(y), a, w, s.background.ptr<float>(y), s.background8.ptr<uint8_t>(y));
+      AdaptRow(bgr.ptr<uint8_t>(y), s.near.ptr<uint8_t>(y), a, static_cast<float>(1.0 / gain), w, s.background.ptr<float>(y),
+               s.background8.ptr<uint8_t>(y));
     }
   }
   return Status::Ok();

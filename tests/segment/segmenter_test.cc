@@ -162,9 +162,8 @@ TEST(Segmenter, GradualLightingDriftIsAbsorbed) {
     ASSERT_TRUE(seg.Apply(f, i, &mask, &r).ok());
     false_pixels += cv::countNonZero(mask);
     if (i == 149) {
-      // The adapted background has followed most of the 25 %; the gain covers the lag.
-      EXPECT_GT(r.gain, 1.0);
-      EXPECT_LT(r.gain, 1.12);
+      // The gain carries the global change; the model keeps the room's own brightness.
+      EXPECT_NEAR(r.gain, 1.25, 0.03);
     }
   }
   EXPECT_LT(false_pixels, 150L * 160 * 120 / 1000);
@@ -173,6 +172,32 @@ TEST(Segmenter, GradualLightingDriftIsAbsorbed) {
   FrameReport r;
   ASSERT_TRUE(seg.Apply(scene.Frame(cv::Rect(50, 30, 37, 50), 1.25, &truth), 150, &mask, &r).ok());
   EXPECT_GT(MaskIoU(mask, truth), 0.9);
+}
+
+// Where a person and their cast shadow stood for a long time the model could not adapt; when
+// they leave, that ground must not be taken for a person (no ghost), even after the light has
+// changed meanwhile and even though the shadow itself was background.
+TEST(Segmenter, NoGhostWhereAPersonAndTheirShadowStoodWhileTheLightChanged) {
+  for (Method m : {Method::kWht, Method::kNaive}) {
+    Scene scene;
+    SegmentOptions o;
+    o.method = m;
+    o.cleanup.keep_largest = false;  // a ghost must not hide behind the person's larger blob
+    Segmenter seg(o);
+    ASSERT_TRUE(seg.LearnBackground(EmptyFrames(&scene, 10)).ok());
+    const cv::Rect stay(60, 30, 30, 45), away(10, 10, 20, 30);
+    cv::Mat truth, mask;
+    FrameReport r;
+    int i = 0;
+    for (; i < 150; ++i) {  // 15 % darker over the stay, a shadow under the person throughout
+      ASSERT_TRUE(seg.Apply(scene.Frame(stay, 1.0 - 0.15 * i / 150.0, &truth, /*shadow=*/0.6), i, &mask, &r).ok());
+    }
+    ASSERT_TRUE(seg.Apply(scene.Frame(away, 0.85, &truth), i, &mask, &r).ok());
+    const cv::Rect ground = cv::Rect(stay.x - 20, stay.y, stay.width + 40, stay.height + 10);
+    EXPECT_LT(cv::countNonZero(mask(ground)), ground.area() / 100)
+        << MethodName(m) << ": a ghost of " << cv::countNonZero(mask(ground)) << " pixels where the person stood";
+    EXPECT_GT(MaskIoU(mask, truth), 0.85) << MethodName(m);
+  }
 }
 
 TEST(Segmenter, CastShadowIsSuppressed) {

@@ -64,7 +64,10 @@ struct ShadowOptions {
 
 struct CleanupOptions {
   int open_radius_px = 1;         // removes specks up to about 2 px wide; 0 = off
-  int close_radius_px = 2;        // bridges cracks up to about 4 px wide; 0 = off
+  // Bridges cracks up to about 2 px wide; 0 = off. 2 (cracks to 4 px) joined a hand raised
+  // beside the head to it across a 3 px gap (bench/segmentation wave: track error 4.8 % against
+  // 1.0 %).
+  int close_radius_px = 1;
   // Holes smaller than this fraction of the blob's bounding-box area are filled; larger ones
   // (between an arm and the body) stay.
   double max_hole_fraction = 0.004;
