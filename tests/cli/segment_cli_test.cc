@@ -116,6 +116,8 @@ TEST(SegmentCli, BadInputsAreNamed) {
        "small.png': size 10x10 differs from the input's 50x40"},
       {"crop outside", "--input " + (dir / "frames" / "f_0.png").string() + " --roi 30,0,40,10", "outside the 50x40 frame"},
       {"no camera", "--input 97", "camera 97"},
+      {"closing too wide", "--input " + (dir / "frames" / "f_0.png").string() + " --close-radius 30", "cleanup radii must be in [0, 20]"},
+      {"negative rate", "--input " + (dir / "frames" / "f_0.png").string() + " --adapt-rate -1", "adapt_rate must be in [0, 1]"},
   };
   for (const auto& run : runs) {
     const auto r = test::RunCli("segment -q " + run.args + " --out " + (dir / "out").string());
