@@ -1,6 +1,7 @@
 # Modules, left to right in the direction data flows; none depends on a module to its right.
 add_subdirectory(core)
 add_subdirectory(rig)
+add_subdirectory(ik)
 add_subdirectory(io)
 add_subdirectory(label)
 add_subdirectory(media)
