@@ -55,3 +55,11 @@ if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.segment_smoke COMMAND segment_bench --benchmark_filter=320x240 --benchmark_min_time=0.001
                    --benchmark_repetitions=1)
 endif()
+
+# Inverse kinematics: the planar two-link solver and the 2D body model against forward kinematics.
+add_executable(ik_bench ik_bench.cc)
+target_link_libraries(ik_bench PRIVATE geomocap_bench_common geomocap::ik geomocap_warnings)
+target_compile_definitions(ik_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.ik_smoke COMMAND ik_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
+endif()

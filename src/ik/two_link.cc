@@ -70,7 +70,8 @@ void TwoLinkForward(const TwoLinkChain& chain, const Eigen::Vector2d& anchor, do
 }
 
 TwoLinkResult SolveTwoLink(const TwoLinkChain& chain, const Eigen::Vector2d& anchor, double reference_angle,
-                           const Eigen::Vector2d& target, const std::optional<TwoLinkPose>& previous) {
+                           const Eigen::Vector2d& target, const std::optional<TwoLinkPose>& previous,
+                           const std::optional<Eigen::Vector2d>& prefer_middle) {
   TwoLinkResult out;
   if (!chain.IsValid() || !anchor.allFinite() || !target.allFinite() || !std::isfinite(reference_angle)) {
     out.exact = false;
@@ -98,8 +99,14 @@ TwoLinkResult SolveTwoLink(const TwoLinkChain& chain, const Eigen::Vector2d& anc
     // Exact solutions tie on error: the nearest to the previous frame, else the smaller bend.
     const bool tie = exact_solution && std::abs(c.error - best.error) <= tolerance;
     if (tie) {
-      const bool nearer = previous ? Change(c.pose, *previous) < Change(best.pose, *previous)
-                                   : std::abs(c.pose.bend) < std::abs(best.pose.bend);
+      bool nearer = false;
+      if (previous) {
+        nearer = Change(c.pose, *previous) < Change(best.pose, *previous);
+      } else if (prefer_middle) {
+        nearer = c.middle.dot(*prefer_middle) > best.middle.dot(*prefer_middle);
+      } else {
+        nearer = std::abs(c.pose.bend) < std::abs(best.pose.bend);
+      }
       if (nearer) best = c;
     } else if (c.error < best.error) {
       best = c;

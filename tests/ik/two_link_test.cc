@@ -93,6 +93,12 @@ TEST(TwoLink, KeepsTheSolutionWithinTheLimitsThenTheNearestToThePreviousFrame) {
   const TwoLinkResult near_neg = SolveTwoLink(free, {0, 0}, 0, target, m.pose);
   EXPECT_NEAR(near_pos.pose.bend, r.pose.bend, 1e-9);
   EXPECT_NEAR(near_neg.pose.bend, m.pose.bend, 1e-9);
+  // Without a previous frame, a preferred side for the middle joint (an elbow down).
+  for (double dir : {-1.0, 1.0}) {
+    const TwoLinkResult pref = SolveTwoLink(free, {0, 0}, 0, {0.3, 0.1}, std::nullopt, Eigen::Vector2d(0, dir));
+    ASSERT_TRUE(pref.exact);
+    EXPECT_GT(pref.middle.y() * dir, 0.1 * dir * dir) << "middle joint on the preferred side " << dir;
+  }
 }
 
 TEST(TwoLink, LimitsThatExcludeBothSolutionsGiveTheBestAllowedPose) {

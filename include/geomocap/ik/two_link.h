@@ -57,12 +57,14 @@ void TwoLinkForward(const TwoLinkChain& chain, const Eigen::Vector2d& anchor, do
 // The chain's pose that brings its tip to `target` from `anchor`, the reference direction at
 // world angle `reference_angle`. Of the two exact solutions, those within the limits; of
 // those, the one nearest `previous` when given (the smaller joint-angle change), else the one
-// with the smaller bend. When neither exact solution is within the limits, or the target is
+// whose middle joint lies further along `prefer_middle` when given (an elbow down, a knee
+// outward), else the one with the smaller bend. When neither exact solution is within the limits, or the target is
 // out of reach (too far: the limb points straight at it; too near: it folds), the pose within
 // the limits whose tip comes nearest the target, with `exact` false. Never allocates; a
 // `chain` that is not valid gives the rest pose with `exact` false.
 TwoLinkResult SolveTwoLink(const TwoLinkChain& chain, const Eigen::Vector2d& anchor, double reference_angle,
-                           const Eigen::Vector2d& target, const std::optional<TwoLinkPose>& previous = std::nullopt);
+                           const Eigen::Vector2d& target, const std::optional<TwoLinkPose>& previous = std::nullopt,
+                           const std::optional<Eigen::Vector2d>& prefer_middle = std::nullopt);
 
 // `a` wrapped into [-pi, pi].
 double WrapAngle(double a);
