@@ -15,6 +15,8 @@
 #include "geomocap/eval/track_csv.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/pipeline/pose2d.h"
+#include "geomocap/rig/rig_json.h"
 #include "geomocap/segment/segmenter.h"
 
 namespace geomocap::cli {
@@ -25,6 +27,7 @@ struct EvalArgs {
   std::string track;
   std::string candidates;
   std::string masks;
+  std::string pose2d;  // "track" or "truth": the 2D body model's input
   std::string labels = "all";
   std::string out;
   std::string format = "md";  // md or json
@@ -89,7 +92,43 @@ Status ParseLabels(const std::string& text, std::array<bool, eval::kNumLabels>* 
   return Status::Ok();
 }
 
+// The 2D animation model on the view's masks against truth.json's joints, in % of the height.
+int RunPose2dEval(const EvalArgs& args) {
+  namespace fs = std::filesystem;
+  const fs::path rigs(DefaultRigsDir());
+  auto body = pipeline::LoadPlanarBody(rigs / "vitruvian.json", rigs / "maps" / "vitruvian.json", rigs / "limits" / "planar_2d.json");
+  if (!body.ok()) return Fail(body.status());
+  auto profile = pipeline::FindProfile("biped_standing", DefaultProfilesDir());
+  if (!profile.ok()) return Fail(profile.status());
+  auto map = rig::LoadBoneMapJson(rigs / "maps" / "vitruvian.json");
+  if (!map.ok()) return Fail(map.status());
+  pipeline::Pose2dOptions options;
+  options.track.tracker.profile = *profile;
+  options.body = *body;
+  const auto input = args.pose2d == "truth" ? pipeline::Pose2dInput::kTruthTips : pipeline::Pose2dInput::kTracked;
+  auto r = pipeline::EvaluatePose2d(args.truth, options, input, *map);
+  if (!r.ok()) return Fail(r.status());
+  std::string text = "## 2D body model, view " + args.truth + ", input: " +
+                     (input == pipeline::Pose2dInput::kTruthTips ? "true extremities" : "tracked extremities") + "\n\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%ld frames, standing height %.1f px; %ld limb-frames held, %ld outside their ranges.\n\n",
+                r->frames, r->height_px, r->limbs_held, r->limit_violations);
+  text += line;
+  text += "| joints | samples | median error (% of height) | 90th percentile (% of height) |\n| --- | ---: | ---: | ---: |\n";
+  for (const pipeline::Pose2dJointError& row : r->rows) {
+    std::snprintf(line, sizeof line, "| %s | %ld | %.2f | %.2f |\n", row.joint.c_str(), row.samples, row.median_pct, row.p90_pct);
+    text += line;
+  }
+  if (!args.out.empty()) {
+    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
+  } else {
+    std::fputs(text.c_str(), stdout);
+  }
+  return kExitOk;
+}
+
 int RunEval(const EvalArgs& args) {
+  if (!args.pose2d.empty()) return RunPose2dEval(args);
   if (!args.masks.empty()) return RunMaskEval(args);
   eval::EvalOptions options;
   if (Status s = ParseLabels(args.labels, &options.scored); !s.ok()) return Fail(s);
@@ -134,6 +173,13 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
       cmd->add_option("--candidates", args->candidates, "Candidate CSV from `geomocap features`");
   CLI::Option* masks = cmd->add_option("--masks", args->masks,
                                        "Segmented masks (folder or glob) to score against the view's perfect ones: IoU, boundary F");
+  CLI::Option* pose2d = cmd->add_option("--pose2d", args->pose2d,
+                                        "Score the 2D body model (thesis 4.2.2) on the view's masks against its 2D joints, its "
+                                        "extremities from the tracker (track) or the truth (truth)")
+                            ->check(CLI::IsMember({"track", "truth"}));
+  pose2d->excludes(track);
+  pose2d->excludes(candidates);
+  pose2d->excludes(masks);
   track->excludes(candidates);
   candidates->excludes(track);
   masks->excludes(track);
@@ -152,8 +198,8 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   // Exactly one input: CLI11 enforces "not both"; "not neither" is checked here so that the
   // message names both options.
   cmd->callback([args, runner] {
-    if (args->track.empty() + args->candidates.empty() + args->masks.empty() != 2) {
-      throw CLI::ValidationError("eval", "give exactly one of --track FILE, --candidates FILE or --masks DIR");
+    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() != 3) {
+      throw CLI::ValidationError("eval", "give exactly one of --track FILE, --candidates FILE, --masks DIR or --pose2d track|truth");
     }
     *runner = [args] { return RunEval(*args); };
   });

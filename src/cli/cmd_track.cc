@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
@@ -13,8 +14,10 @@
 #include "commands.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
+#include "geomocap/ik/planar_body.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/media/video.h"
+#include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/track_eval.h"
 #include "interrupt.h"
 #include "mask_run.h"
@@ -25,12 +28,12 @@
 
 namespace geomocap::cli {
 
-std::string DefaultProfilesDir() {
-  if (const char* env = std::getenv("GEOMOCAP_RIGS_DIR"); env != nullptr && *env != '\0') {
-    return (std::filesystem::path(env) / "profiles").string();
-  }
-  return (std::filesystem::path(GEOMOCAP_SOURCE_RIGS_DIR) / "profiles").string();
+std::string DefaultRigsDir() {
+  if (const char* env = std::getenv("GEOMOCAP_RIGS_DIR"); env != nullptr && *env != '\0') return env;
+  return GEOMOCAP_SOURCE_RIGS_DIR;
 }
+
+std::string DefaultProfilesDir() { return (std::filesystem::path(DefaultRigsDir()) / "profiles").string(); }
 
 namespace {
 
@@ -50,6 +53,10 @@ struct TrackArgs {
   bool no_swap_repair = false;
   bool smooth = false;
   double fps = 30;
+  std::string pose2d;  // the 2D animation model's joints (thesis 4.2.2)
+  std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
+  std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
+  std::string planar_limits = (fs::path(DefaultRigsDir()) / "limits" / "planar_2d.json").string();
   bool quiet = false;
 };
 
@@ -167,6 +174,22 @@ int RunTrackFromFiles(const TrackArgs& args, const label::TrackerOptions& option
   return kExitOk;
 }
 
+// Thesis Fig. 4.7: the fitted 2D body, bones in white over the overlay, held limbs grey.
+void DrawBody(const ik::PlanarBodyPose& pose, cv::Mat* image) {
+  auto pt = [](const Eigen::Vector2d& p) { return cv::Point(cvRound(p.x()), cvRound(p.y())); };
+  const cv::Scalar bone(255, 255, 255), held(150, 150, 150);
+  cv::line(*image, pt(pose.hips), pt(pose.neck), bone, 2, cv::LINE_AA);
+  cv::line(*image, pt(pose.neck), pt(pose.head_top), bone, 2, cv::LINE_AA);
+  for (int k = 0; k < ik::kNumLimbs; ++k) {
+    const ik::PlanarLimbState& l = pose.limbs[static_cast<size_t>(k)];
+    const cv::Point root = pt(k < 2 ? pose.neck : pose.hips);
+    cv::line(*image, root, pt(l.anchor), bone, 2, cv::LINE_AA);
+    cv::line(*image, pt(l.anchor), pt(l.middle), l.held ? held : bone, 2, cv::LINE_AA);
+    cv::line(*image, pt(l.middle), pt(l.tip), l.held ? held : bone, 2, cv::LINE_AA);
+    cv::circle(*image, pt(l.middle), 3, l.held ? held : bone, -1, cv::LINE_AA);
+  }
+}
+
 int RunTrack(const TrackArgs& args) {
   auto profile = pipeline::FindProfile(args.profile, args.profiles_dir);
   if (!profile.ok()) return Fail(profile.status());
@@ -181,6 +204,16 @@ int RunTrack(const TrackArgs& args) {
   if (!args.candidates.empty()) return RunTrackFromFiles(args, options.tracker);
   pipeline::TrackLabeller labeller(options);
   if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
+  std::optional<ik::PlanarBodyFitter> fitter;
+  AtomicFile pose_csv;
+  if (!args.pose2d.empty()) {
+    auto body = pipeline::LoadPlanarBody(args.rig, args.rig_map, args.planar_limits);
+    if (!body.ok()) return Fail(body.status());
+    fitter.emplace(*body);
+    if (Status s = pose_csv.Open(args.pose2d); !s.ok()) return Fail(s);
+    pose_csv.Write(std::string(pipeline::kPose2dCsvHeader) + "\n");
+  }
+  ik::PlanarBodyPose body_pose;
 
   const bool overlay_video = !args.overlay.empty() && IsVideoPath(args.overlay);
   MaskRun run;
@@ -208,8 +241,25 @@ int RunTrack(const TrackArgs& args) {
     text.clear();
     label::AppendTrackRows(frame, &text);
     run.csv.Write(text);
+    bool fitted = false;
+    if (fitter && labeller.observation().has_silhouette) {
+      ik::PlanarFrame input;
+      input.measures = labeller.observation().measures;
+      for (int k = 0; k < label::kNumClasses; ++k) {
+        const label::TrackedLabel& l = frame.labels[static_cast<size_t>(k)];
+        if (l.state != label::LabelState::kNone) input.points[static_cast<size_t>(k)] = Eigen::Vector2d(l.position.x, l.position.y);
+      }
+      if (Status s = fitter->Fit(input, static_cast<int>(i), &body_pose); !s.ok()) {
+        return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
+      }
+      fitted = true;
+      text.clear();
+      pipeline::AppendPose2dRows(static_cast<int>(i), body_pose, &text);
+      pose_csv.Write(text);
+    }
     if (!args.overlay.empty()) {
       DrawOverlay(labeller, frame, &picture);
+      if (fitted) DrawBody(body_pose, &picture);
       if (overlay_video) {
         if (!video.is_open()) {
           media::VideoWriterOptions vo;
@@ -226,6 +276,9 @@ int RunTrack(const TrackArgs& args) {
     progress.Update(static_cast<long>(i + 1));
   }
   if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
+  if (fitter) {
+    if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
+  }
   if (video.is_open()) {
     if (Status s = video.Close(); !s.ok()) return Fail(s);
   }
@@ -266,6 +319,12 @@ void AddTrackCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--fps", args->fps, "Frame rate (the One Euro filter and the overlay video)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_option("--pose2d", args->pose2d,
+                  "Also fit the 2D body model (thesis 4.2.2) and write its joints: frame,joint,x,y,held")
+      ->excludes(candidates);
+  cmd->add_option("--rig", args->rig, "With --pose2d: the rig whose proportions the body takes")->capture_default_str();
+  cmd->add_option("--rig-map", args->rig_map, "With --pose2d: the rig's bone map")->capture_default_str();
+  cmd->add_option("--planar-limits", args->planar_limits, "With --pose2d: the limbs' planar ranges")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress or summary on stderr");
   cmd->callback([args, runner, masks, candidates] {
     if (masks->count() == 0 && candidates->count() == 0) throw CLI::RequiredError("--masks or --candidates");

@@ -20,8 +20,9 @@ void AddLabelCommand(CLI::App& app, Runner* runner);
 void AddTrackCommand(CLI::App& app, Runner* runner);
 void AddSegmentCommand(CLI::App& app, Runner* runner);
 
-// Where the tracking profiles live: $GEOMOCAP_RIGS_DIR/profiles when set, else the source
-// tree's rigs/profiles (compiled in) until an installed layout exists.
+// Where rig data lives: $GEOMOCAP_RIGS_DIR when set, else the source tree's rigs/ (compiled in)
+// until an installed layout exists; the tracking profiles are in its profiles/.
+std::string DefaultRigsDir();
 std::string DefaultProfilesDir();
 
 // Exit codes shared by every command.

@@ -33,7 +33,7 @@ bool ReadInt(const json& j, int* value) {
   return true;
 }
 
-Status ParseFrame(const json& j, const std::string& where, TruthFrame* frame) {
+Status ParseFrame(const json& j, const std::string& where, size_t num_joints, TruthFrame* frame) {
   if (!j.is_object()) return DataError(where + ": expected an object");
   const auto f = j.find("frame");
   if (f == j.end() || !ReadInt(*f, &frame->frame) || frame->frame < 0) {
@@ -54,6 +54,17 @@ Status ParseFrame(const json& j, const std::string& where, TruthFrame* frame) {
     if (v == visible->end()) return DataError(where + ".visible." + label + ": missing");
     if (!v->is_boolean()) return DataError(where + ".visible." + label + ": expected true or false");
     frame->visible[static_cast<size_t>(k)] = v->get<bool>();
+  }
+  if (const auto joints = j.find("joints_2d"); joints != j.end() && num_joints > 0) {
+    if (!joints->is_array() || joints->size() != num_joints) {
+      return DataError(where + ".joints_2d: expected " + std::to_string(num_joints) + " [x, y] points, one per joint name");
+    }
+    frame->joints_2d.resize(num_joints);
+    for (size_t i = 0; i < num_joints; ++i) {
+      if (!ReadPoint((*joints)[i], &frame->joints_2d[i])) {
+        return DataError(where + ".joints_2d[" + std::to_string(i) + "]: expected [x, y]");
+      }
+    }
   }
   return Status::Ok();
 }
@@ -92,6 +103,13 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
                        "\" (the order fixes the region bits)");
     }
   }
+  if (const auto names = doc.find("joint_names"); names != doc.end()) {
+    if (!names->is_array()) return DataError(name + ": joint_names: expected an array of strings");
+    for (size_t i = 0; i < names->size(); ++i) {
+      if (!(*names)[i].is_string()) return DataError(name + ": joint_names[" + std::to_string(i) + "]: expected a string");
+      truth.joint_names.push_back((*names)[i].get<std::string>());
+    }
+  }
   const auto frames = doc.find("frames");
   if (frames == doc.end() || !frames->is_array()) return DataError(name + ": frames: expected an array");
   if (frames->empty()) return DataError(name + ": frames: empty, nothing to evaluate");
@@ -99,7 +117,7 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
   for (size_t i = 0; i < frames->size(); ++i) {
     const std::string where = name + ": frames[" + std::to_string(i) + "]";
     TruthFrame frame;
-    GEOMOCAP_RETURN_IF_ERROR(ParseFrame((*frames)[i], where, &frame));
+    GEOMOCAP_RETURN_IF_ERROR(ParseFrame((*frames)[i], where, truth.joint_names.size(), &frame));
     if (!truth.frames.empty() && frame.frame <= truth.frames.back().frame) {
       return DataError(where + ".frame: " + std::to_string(frame.frame) + " does not follow frame " +
                        std::to_string(truth.frames.back().frame) + ": frames must increase");

@@ -53,6 +53,49 @@ TEST(TrackCli, SampleMasksToTrackWithStatesAndOverlay) {
   fs::remove_all(out);
 }
 
+// The 2D body model beside the track: 15 joints per frame, within the image, drawn on the
+// overlay; a bad limits file is named and leaves nothing.
+TEST(TrackCli, Pose2dJointsBesideTheTrack) {
+  const fs::path out = test::MakeTempDir("track-cli-pose2d");
+  const auto r = test::RunCli("track -q --masks " + SampleMasks().string() + " --out " + (out / "track.csv").string() +
+                              " --pose2d " + (out / "pose.csv").string() + " --overlay " + (out / "overlay").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "pose.csv");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "frame,joint,x,y,held");
+  long rows = 0, elbows = 0;
+  const cv::Mat mask = cv::imread((SampleMasks() / "mask_000.png").string(), cv::IMREAD_GRAYSCALE);
+  while (std::getline(in, line)) {
+    ++rows;
+    std::stringstream fields(line);
+    std::string frame, joint, x, y, held;
+    std::getline(fields, frame, ',');
+    std::getline(fields, joint, ',');
+    std::getline(fields, x, ',');
+    std::getline(fields, y, ',');
+    std::getline(fields, held, ',');
+    elbows += joint == "left_elbow" ? 1 : 0;
+    EXPECT_GT(std::stod(x), -0.25 * mask.cols) << line;
+    EXPECT_LT(std::stod(x), 1.25 * mask.cols) << line;
+    EXPECT_GT(std::stod(y), -0.25 * mask.rows) << line;
+    EXPECT_LT(std::stod(y), 1.25 * mask.rows) << line;
+  }
+  EXPECT_EQ(rows, 48 * 15);
+  EXPECT_EQ(elbows, 48);
+  EXPECT_EQ(test::CountFiles(out / "overlay"), 48u);
+
+  const fs::path bad = out / "limits.json";
+  std::ofstream(bad) << R"({"version": 1, "cog_height": 0.55, "limbs": {}})";
+  fs::create_directories(out / "empty");
+  const auto b = test::RunCli("track -q --masks " + SampleMasks().string() + " --out " + (out / "empty" / "t.csv").string() +
+                              " --pose2d " + (out / "empty" / "p.csv").string() + " --planar-limits " + bad.string());
+  EXPECT_EQ(b.exit_code, 1) << b.output;
+  EXPECT_NE(b.output.find("limits.json'.limbs.left_arm: missing"), std::string::npos) << b.output;
+  EXPECT_EQ(test::CountFiles(out / "empty"), 0u);
+  fs::remove_all(out);
+}
+
 TEST(TrackCli, OverlayVideoAndProfileFile) {
   const fs::path out = test::MakeTempDir("track-cli-video");
   const std::string profile = (test::SourceDir() / "rigs" / "profiles" / "wheelchair.json").string();

@@ -51,21 +51,25 @@ struct TruthFrame {
   int frame = -1;                              // 0-based index, names regions_NNNNN.png
   std::array<ImagePoint, kNumLabels> tips{};   // image pixels of each extremity's end, always given
   std::array<bool, kNumLabels> visible{};      // GROUND_TRUTH.md's visibility rule
+  std::vector<ImagePoint> joints_2d;           // per GroundTruth::joint_names; empty when the file has none
 };
 
-// What the metric needs from truth.json. Joints and silhouette areas are not read here.
+// What the metric and the 2D pose evaluation need from truth.json (silhouette areas and 3D
+// joints are not read here).
 struct GroundTruth {
   std::string view;             // "front", "side", or "" when the file has no "view"
   int image_width = 0;          // pixels; every region mask must have this size
   int image_height = 0;
   double frame_rate_hz = 0;     // 0 when the file has none
+  std::vector<std::string> joint_names;  // the skeleton's joints, order of joints_2d; may be empty
   std::vector<TruthFrame> frames;  // strictly increasing `frame`, at least one
 };
 
 // Parses truth.json text. Strict: "version" must be 1, "image_size" [w, h] positive integers,
 // "labels" exactly kLabelNames in that order (it fixes the region bits), every frame an object
 // with an integer "frame" (strictly increasing, >= 0), "tips" holding [x, y] finite numbers
-// and "visible" holding a boolean for every label. Errors name `name` and the field:
+// and "visible" holding a boolean for every label; "joint_names" (strings) and each frame's
+// "joints_2d" ([x, y], one per name) are optional. Errors name `name` and the field:
 // "truth.json: frames[12].tips.left_hand: expected [x, y]".
 StatusOr<GroundTruth> ParseTruthJson(const std::string& text, const std::string& name);
 
