@@ -3,14 +3,20 @@
 //   two_link          SolveTwoLink of one limb, random reachable and unreachable targets
 //   planar_body       PlanarBodyFitter::Fit: the 2D model of thesis 4.2.2, four limbs (target:
 //                     under 20 microseconds per frame)
+//   solver_3d         ik::Solver::Solve on the vitruvian rig (1.75 m) toward hips, head top,
+//                     hand tips and toes of a smooth motion, warm-started from the previous
+//                     frame (target: under 2 ms per frame)
 //
 //   build/bench/ik_bench [--benchmark_repetitions=N]
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <vector>
 
 #include "bench_report.h"
 #include "geomocap/ik/planar_body.h"
+#include "geomocap/ik/solver.h"
+#include "geomocap/rig/kinematics.h"
 
 namespace geomocap::bench {
 namespace {
@@ -18,6 +24,8 @@ namespace {
 constexpr int kFrames = 256;
 
 struct Data {
+  rig::RigDefinition rig;  // scaled to 1.75 m
+  std::vector<std::vector<ik::Target>> targets_3d;  // per frame of a smooth motion
   ik::PlanarBody body;
   std::vector<ik::PlanarFrame> frames;
   std::vector<Eigen::Vector2d> targets;
@@ -32,6 +40,29 @@ Data MakeData() {
   auto body = ik::PlanarBodyFromRig(*rig, *map, *limits);
   if (!body.ok()) return d;
   d.body = *body;
+  // 3D: the rig at 1.75 m swinging its arms and legs through a slow cycle.
+  d.rig = *rig;
+  for (rig::Joint& j : d.rig.skeleton.joints) j.rest_offset *= 1.75;
+  const rig::Skeleton& s = d.rig.skeleton;
+  const char* names[] = {"hips", "head_top", "left_hand_tip", "right_hand_tip", "left_toe", "right_toe"};
+  std::vector<Eigen::Isometry3d> world(s.joints.size());
+  for (int i = 0; i < 60; ++i) {
+    rig::Pose p = rig::RestPose(s);
+    p.root_translation = Eigen::Vector3d(0.01 * i, 0.93, 0);
+    const double a = 0.6 * std::sin(i * 0.1);
+    p.local_rotations[static_cast<size_t>(s.FindJoint("left_shoulder"))] = rig::EulerToQuaternion({0, -0.5 + 0.3 * a, 0.4 * a}, rig::RotationOrder::kZYX);
+    p.local_rotations[static_cast<size_t>(s.FindJoint("right_shoulder"))] = rig::EulerToQuaternion({0, 0.5 + 0.3 * a, -0.4 * a}, rig::RotationOrder::kZYX);
+    p.local_rotations[static_cast<size_t>(s.FindJoint("left_elbow"))] = rig::EulerToQuaternion({0, -0.8 - 0.4 * a, 0}, rig::RotationOrder::kZYX);
+    p.local_rotations[static_cast<size_t>(s.FindJoint("left_hip"))] = rig::EulerToQuaternion({-0.5 * a, 0, 0}, rig::RotationOrder::kZXY);
+    p.local_rotations[static_cast<size_t>(s.FindJoint("left_knee"))] = rig::EulerToQuaternion({0.4 + 0.3 * a, 0, 0}, rig::RotationOrder::kZXY);
+    if (!rig::ComputeWorldTransforms(s, p, world)) return Data{};
+    std::vector<ik::Target> t;
+    for (const char* n : names) {
+      const int j = s.FindJoint(n);
+      t.push_back({j, false, world[static_cast<size_t>(j)].translation(), 1.0});
+    }
+    d.targets_3d.push_back(t);
+  }
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int i = 0; i < kFrames; ++i) {
@@ -81,6 +112,21 @@ void PlanarBody(benchmark::State& state, const Data* d) {
   }
 }
 
+void Solver3d(benchmark::State& state, const Data* d) {
+  ik::Solver solver(d->rig.skeleton, d->rig.limits, ik::Solver::Options{});
+  rig::Pose pose = rig::RestPose(d->rig.skeleton);
+  pose.root_translation = Eigen::Vector3d(0, 0.93, 0);
+  ik::Solver::Summary summary;
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& targets = d->targets_3d[i++ % d->targets_3d.size()];
+    if (!solver.Solve(targets, &pose, &summary).ok()) state.SkipWithError("solve failed");
+    benchmark::DoNotOptimize(pose.root_translation);
+  }
+  state.counters["residual_mm"] = 1000 * summary.residual;
+  state.counters["iterations"] = summary.iterations;
+}
+
 }  // namespace
 }  // namespace geomocap::bench
 
@@ -94,13 +140,14 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("baseline_fk", BaselineFk, &d);
   benchmark::RegisterBenchmark("two_link", TwoLink, &d);
   benchmark::RegisterBenchmark("planar_body", PlanarBody, &d);
+  benchmark::RegisterBenchmark("solver_3d", Solver3d, &d);
   const Medians m = RunAll(argc, argv);
   if (m.empty()) return 0;
   const auto base = m.find("baseline_fk");
   if (base == m.end()) return 0;
   std::printf("\nMedian of repetitions; ratio = stage / forward kinematics of the four limbs (same run)\n");
   std::printf("%-14s %12s %10s\n", "stage", "us/call", "ratio");
-  for (const char* which : {"baseline_fk", "two_link", "planar_body"}) {
+  for (const char* which : {"baseline_fk", "two_link", "planar_body", "solver_3d"}) {
     const auto it = m.find(which);
     if (it == m.end()) continue;
     std::printf("%-14s %12.3f %9.2fx\n", which, it->second / 1e3, it->second / base->second);

@@ -1,7 +1,7 @@
 # Inverse kinematics (thesis 4.2): the planar two-link solver of eq. 4.2-4.6 with joint ranges,
-# and the 2D animation model of 4.2.2 on a rig's proportions. The 3D solver (Ceres, private)
-# joins it here.
+# the 2D animation model of 4.2.2 on a rig's proportions, and the 3D solver on a rig with Ceres
+# (private: nothing of Ceres in the headers).
 geomocap_module(ik
-  SOURCES two_link.cc planar_body.cc
+  SOURCES two_link.cc planar_body.cc solver.cc
   PUBLIC_DEPS geomocap::core geomocap::rig
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Ceres::ceres)

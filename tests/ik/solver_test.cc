@@ -1,0 +1,152 @@
+// The 3D solver: Euler angles back from quaternions in every order, a known pose of the
+// vitruvian rig (1.75 m) recovered from its own joints and from its extremities alone, limits
+// held, and bad targets named.
+#include "geomocap/ik/solver.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "geomocap/rig/kinematics.h"
+#include "support/test_paths.h"
+
+namespace geomocap::ik {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+rig::RigDefinition Vitruvian(double height_m) {
+  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
+  EXPECT_TRUE(rig.ok()) << rig.status().message();
+  for (rig::Joint& j : rig->skeleton.joints) {
+    j.rest_offset *= height_m;
+    if (j.end_site) *j.end_site *= height_m;
+  }
+  return *rig;
+}
+
+// Random angles inside each joint's limits (shrunk by `spread` toward the middle).
+rig::Pose RandomPose(const rig::RigDefinition& rig, std::mt19937& rng, double spread) {
+  rig::Pose pose = rig::RestPose(rig.skeleton);
+  std::uniform_real_distribution<double> u(0, 1);
+  pose.root_translation = Eigen::Vector3d(0.2 * u(rng), 0.9 + 0.1 * u(rng), -0.1 * u(rng));
+  for (size_t j = 0; j < rig.skeleton.joints.size(); ++j) {
+    Eigen::Vector3d e;
+    for (int k = 0; k < 3; ++k) {
+      const double lo = rig.limits[j].min_deg[k], hi = rig.limits[j].max_deg[k], mid = (lo + hi) / 2;
+      e[k] = (mid + (u(rng) - 0.5) * spread * (hi - lo)) * kPi / 180;
+    }
+    if (j == 0) e = Eigen::Vector3d(0, (u(rng) - 0.5) * 1.0, 0);
+    pose.local_rotations[j] = rig::EulerToQuaternion(e, rig.skeleton.joints[j].rotation_order);
+  }
+  return pose;
+}
+
+std::vector<Eigen::Vector3d> Positions(const rig::Skeleton& s, const rig::Pose& p) {
+  std::vector<Eigen::Isometry3d> world(s.joints.size());
+  EXPECT_TRUE(rig::ComputeWorldTransforms(s, p, world));
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& w : world) out.push_back(w.translation());
+  return out;
+}
+
+void ExpectWithinLimits(const rig::RigDefinition& rig, const rig::Pose& pose, const Solver::Summary& summary) {
+  ASSERT_EQ(summary.angles_rad.size(), rig.skeleton.joints.size());
+  for (size_t j = 1; j < rig.skeleton.joints.size(); ++j) {
+    const Eigen::Vector3d& e = summary.angles_rad[j];
+    // The angles are the pose's rotation...
+    EXPECT_TRUE(rig::EulerToQuaternion(e, rig.skeleton.joints[j].rotation_order).isApprox(pose.local_rotations[j], 1e-9));
+    // ... and within the limits.
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(e[k], rig.limits[j].min_deg[k] * kPi / 180 - 1e-6) << rig.skeleton.joints[j].name << " axis " << k;
+      EXPECT_LE(e[k], rig.limits[j].max_deg[k] * kPi / 180 + 1e-6) << rig.skeleton.joints[j].name << " axis " << k;
+    }
+  }
+}
+
+TEST(QuaternionToEuler, InvertsEulerToQuaternionInEveryOrder) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1.4, 1.4);
+  for (rig::RotationOrder order : {rig::RotationOrder::kXYZ, rig::RotationOrder::kXZY, rig::RotationOrder::kYXZ,
+                                   rig::RotationOrder::kYZX, rig::RotationOrder::kZXY, rig::RotationOrder::kZYX}) {
+    for (int t = 0; t < 200; ++t) {
+      const Eigen::Vector3d e(u(rng), u(rng), u(rng));
+      const Eigen::Vector3d back = QuaternionToEuler(rig::EulerToQuaternion(e, order), order, e);
+      EXPECT_LT((back - e).norm(), 1e-7) << rig::RotationOrderName(order);
+    }
+  }
+}
+
+TEST(Solver, RecoversAKnownPoseFromItsJointsWithinOneCentimetre) {
+  const rig::RigDefinition rig = Vitruvian(1.75);
+  std::mt19937 rng(42);
+  Solver solver(rig.skeleton, rig.limits, Solver::Options{});
+  ASSERT_TRUE(solver.Validate().ok());
+  for (int trial = 0; trial < 10; ++trial) {
+    const rig::Pose truth = RandomPose(rig, rng, 0.6);
+    const std::vector<Eigen::Vector3d> want = Positions(rig.skeleton, truth);
+    std::vector<Target> targets;
+    for (int j = 0; j < rig.skeleton.num_joints(); ++j) targets.push_back({j, false, want[static_cast<size_t>(j)], 1.0});
+    rig::Pose pose = rig::RestPose(rig.skeleton);
+    pose.root_translation = Eigen::Vector3d(0, 0.93, 0);
+    Solver::Summary summary;
+    ASSERT_TRUE(solver.Solve(targets, &pose, &summary).ok());
+    const std::vector<Eigen::Vector3d> got = Positions(rig.skeleton, pose);
+    double worst = 0;
+    for (size_t j = 0; j < got.size(); ++j) worst = std::max(worst, (got[j] - want[j]).norm());
+    EXPECT_LT(worst, 0.01) << "trial " << trial << ": " << summary.message;
+    ExpectWithinLimits(rig, pose, summary);
+  }
+}
+
+TEST(Solver, ExtremitiesAloneAreReachedWithinTheLimitsWarmStarted) {
+  const rig::RigDefinition rig = Vitruvian(1.75);
+  const rig::Skeleton& s = rig.skeleton;
+  std::mt19937 rng(7);
+  Solver solver(s, rig.limits, Solver::Options{});
+  rig::Pose pose = rig::RestPose(s);
+  pose.root_translation = Eigen::Vector3d(0, 0.93, 0);
+  const char* names[] = {"hips", "head_top", "left_hand_tip", "right_hand_tip", "left_toe", "right_toe"};
+  // A motion from one random pose to another, as consecutive video frames are: each solve
+  // starts from the previous frame's answer.
+  const rig::Pose from = RandomPose(rig, rng, 0.4), to = RandomPose(rig, rng, 0.4);
+  for (int frame = 0; frame < 10; ++frame) {
+    const double t = frame / 9.0;
+    rig::Pose truth = from;
+    truth.root_translation = (1 - t) * from.root_translation + t * to.root_translation;
+    for (size_t j = 0; j < truth.local_rotations.size(); ++j) truth.local_rotations[j] = from.local_rotations[j].slerp(t, to.local_rotations[j]);
+    const std::vector<Eigen::Vector3d> want = Positions(s, truth);
+    std::vector<Target> targets;
+    for (const char* n : names) {
+      const int j = s.FindJoint(n);
+      ASSERT_GE(j, 0) << n;
+      targets.push_back({j, false, want[static_cast<size_t>(j)], 1.0});
+    }
+    Solver::Summary summary;
+    ASSERT_TRUE(solver.Solve(targets, &pose, &summary).ok());  // warm: the previous frame's pose
+    EXPECT_LT(summary.residual, 0.01) << "frame " << frame << ": " << summary.message;
+    ExpectWithinLimits(rig, pose, summary);
+  }
+}
+
+TEST(Solver, BadTargetsAndOptionsAreNamed) {
+  const rig::RigDefinition rig = Vitruvian(1.0);
+  Solver solver(rig.skeleton, rig.limits, Solver::Options{});
+  rig::Pose pose = rig::RestPose(rig.skeleton);
+  Solver::Summary summary;
+  std::vector<Target> bad = {{99, false, Eigen::Vector3d::Zero(), 1.0}};
+  Status st = solver.Solve(bad, &pose, &summary);
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(st.message().find("joint 99"), std::string::npos) << st.message();
+  bad = {{0, true, Eigen::Vector3d::Zero(), 1.0}};
+  EXPECT_NE(solver.Solve(bad, &pose, &summary).message().find("no End Site"), std::string::npos);
+  bad = {{1, false, Eigen::Vector3d(std::nan(""), 0, 0), 1.0}};
+  EXPECT_NE(solver.Solve(bad, &pose, &summary).message().find("finite"), std::string::npos);
+  Solver::Options o;
+  o.max_iterations = 0;
+  EXPECT_NE(Solver(rig.skeleton, rig.limits, o).Validate().message().find("max_iterations"), std::string::npos);
+  EXPECT_FALSE(Solver(rig.skeleton, {}, Solver::Options{}).Validate().ok());
+}
+
+}  // namespace
+}  // namespace geomocap::ik
