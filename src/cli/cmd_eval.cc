@@ -16,6 +16,7 @@
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/pipeline/pose2d.h"
+#include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
 #include "geomocap/segment/segmenter.h"
 
@@ -28,6 +29,8 @@ struct EvalArgs {
   std::string candidates;
   std::string masks;
   std::string pose2d;  // "track" or "truth": the 2D body model's input
+  std::string track3d;  // the side view beside --truth (the front view): two-view 3D points
+  double height_m = 1.75;
   std::string labels = "all";
   std::string out;
   std::string format = "md";  // md or json
@@ -127,7 +130,41 @@ int RunPose2dEval(const EvalArgs& args) {
   return kExitOk;
 }
 
+// Two-view 3D points (thesis 4.1) against the truth's 3D extremity joints, cm.
+int RunTrack3dEval(const EvalArgs& args) {
+  namespace fs = std::filesystem;
+  const fs::path rigs(DefaultRigsDir());
+  auto profile = pipeline::FindProfile("biped_standing", DefaultProfilesDir());
+  if (!profile.ok()) return Fail(profile.status());
+  auto map = rig::LoadBoneMapJson(rigs / "maps" / "vitruvian.json");
+  if (!map.ok()) return Fail(map.status());
+  pipeline::Track3dOptions options;
+  options.front.tracker.profile = *profile;
+  options.side.tracker.profile = *profile;
+  auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, *map, args.height_m);
+  if (!r.ok()) return Fail(r.status());
+  std::string text = "## Two-view 3D points, " + args.truth + " + " + args.track3d + "\n\n";
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%ld frames, subject %.2f m; points from both views %ld, from one %ld, held %ld; %ld key frames. Each frame "
+                "aligned by its mean offset (the views are uncalibrated).\n\n",
+                r->frames, args.height_m, r->both, r->one_view, r->held, r->key_frames);
+  text += line;
+  text += "| label | samples | median error (cm) | 90th percentile (cm) |\n| --- | ---: | ---: | ---: |\n";
+  for (const pipeline::Track3dLabelError& row : r->rows) {
+    std::snprintf(line, sizeof line, "| %s | %ld | %.1f | %.1f |\n", row.label.c_str(), row.samples, row.median_cm, row.p90_cm);
+    text += line;
+  }
+  if (!args.out.empty()) {
+    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
+  } else {
+    std::fputs(text.c_str(), stdout);
+  }
+  return kExitOk;
+}
+
 int RunEval(const EvalArgs& args) {
+  if (!args.track3d.empty()) return RunTrack3dEval(args);
   if (!args.pose2d.empty()) return RunPose2dEval(args);
   if (!args.masks.empty()) return RunMaskEval(args);
   eval::EvalOptions options;
@@ -177,6 +214,14 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
                                         "Score the 2D body model (thesis 4.2.2) on the view's masks against its 2D joints, its "
                                         "extremities from the tracker (track) or the truth (truth)")
                             ->check(CLI::IsMember({"track", "truth"}));
+  CLI::Option* track3d = cmd->add_option("--track3d", args->track3d,
+                                         "The side view beside --truth (the front view): score the two-view 3D points (thesis 4.1) "
+                                         "against the truth's 3D joints");
+  cmd->add_option("--height", args->height_m, "With --track3d: the subject's height in metres")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  track3d->excludes(track);
+  track3d->excludes(pose2d);
   pose2d->excludes(track);
   pose2d->excludes(candidates);
   pose2d->excludes(masks);
@@ -198,8 +243,9 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   // Exactly one input: CLI11 enforces "not both"; "not neither" is checked here so that the
   // message names both options.
   cmd->callback([args, runner] {
-    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() != 3) {
-      throw CLI::ValidationError("eval", "give exactly one of --track FILE, --candidates FILE, --masks DIR or --pose2d track|truth");
+    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() + args->track3d.empty() != 4) {
+      throw CLI::ValidationError(
+          "eval", "give exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth or --track3d SIDE_VIEW");
     }
     *runner = [args] { return RunEval(*args); };
   });

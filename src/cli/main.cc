@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddBatchCommand(app, &runner);
   geomocap::cli::AddLabelCommand(app, &runner);
   geomocap::cli::AddTrackCommand(app, &runner);
+  geomocap::cli::AddTrack3dCommand(app, &runner);
   geomocap::cli::AddSegmentCommand(app, &runner);
   try {
     app.parse(argc, argv);

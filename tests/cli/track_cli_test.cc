@@ -96,6 +96,39 @@ TEST(TrackCli, Pose2dJointsBesideTheTrack) {
   fs::remove_all(out);
 }
 
+// Two views to 3D points: rows with the documented columns; views of different lengths are an
+// error that names both and writes nothing.
+TEST(TrackCli, Track3dFromTwoViews) {
+  const fs::path out = test::MakeTempDir("track3d-cli");
+  // The sample figure as both views: not a real side view, but a synchronised pair.
+  const auto r = test::RunCli("track3d -q --front " + SampleMasks().string() + " --side " + SampleMasks().string() + " --out " +
+                              (out / "p.csv").string() + " --height 1.8");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "p.csv");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "frame,label,x,y,z,source");
+  long rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    EXPECT_TRUE(line.ends_with(",both") || line.ends_with(",front") || line.ends_with(",side") || line.ends_with(",held")) << line;
+  }
+  EXPECT_GE(rows, 48 * 4);
+  fs::create_directories(out / "short");
+  for (int i = 0; i < 10; ++i) {
+    const std::string name = "mask_00" + std::to_string(i) + ".png";
+    fs::copy_file(SampleMasks() / name, out / "short" / name);
+  }
+  fs::create_directories(out / "empty");
+  const auto bad = test::RunCli("track3d -q --front " + SampleMasks().string() + " --side " + (out / "short").string() + " --out " +
+                                (out / "empty" / "p.csv").string());
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("48 front masks"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("10 side masks"), std::string::npos) << bad.output;
+  EXPECT_EQ(test::CountFiles(out / "empty"), 0u);
+  fs::remove_all(out);
+}
+
 TEST(TrackCli, OverlayVideoAndProfileFile) {
   const fs::path out = test::MakeTempDir("track-cli-video");
   const std::string profile = (test::SourceDir() / "rigs" / "profiles" / "wheelchair.json").string();

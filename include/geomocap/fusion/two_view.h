@@ -1,0 +1,96 @@
+// Two orthogonal, uncalibrated views fused into 3D crucial points, and their 3D tracking
+// (thesis 4.1). Plain data in, plain data out: no images.
+//
+//   normalisation  per view and frame, y = (silhouette bottom - y) / silhouette height (0 at the
+//                  soles, 1 at the head top) and x = (x - silhouette centre) / height: the views'
+//                  scales differ, their vertical axis is shared (orthographic assumption)
+//   matching       a point of the front view and one of the side view at the same normalised
+//                  height (within y_tolerance) are one 3D point: X from the front, depth Z from
+//                  the side, Y their mean. Same labels match first; a remaining pair with
+//                  different labels takes the label of the view with the higher reliability
+//                  coefficient (RC, eq. 4.1)
+//   one view only  depth (or X) from the middle of the other view's silhouette section at that
+//                  height, flagged
+//   tracking       Tracker3d: the optimal assignment (Hungarian, exhaustive for five labels)
+//                  of each frame's points to the previous frame's labelled points, a maximum
+//                  jump, a hold of the last position for points lost in both views, and key
+//                  frames (every point seen in both views with RC 10) that reset the labels
+//
+// World axes (DESIGN.md): X toward the front image's right (the subject's left), Y up, Z toward
+// the front camera; units are the subject's height (multiply by metres for a clip). The side
+// camera is on +X, the subject's left, so its image right is -Z.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "geomocap/core/candidates.h"
+#include "geomocap/core/status.h"
+
+namespace geomocap::fusion {
+
+inline constexpr int kNumLabels = 5;  // head, left hand, right hand, left foot, right foot
+
+struct ViewPoint {
+  int label = -1;      // 0..4
+  ImagePoint position;  // image pixels, y down
+};
+
+struct ViewFrame {
+  bool has_silhouette = false;
+  float top_y = 0, bottom_y = 0;  // the silhouette's first and last rows
+  float centre_x = 0;             // its horizontal reference (the centre of gravity's x)
+  double reliability = 10;        // RC of this view's labelling in this frame (eq. 4.1, 5..10)
+  std::vector<ViewPoint> points;
+  // Per image row from top_y: the silhouette's leftmost and rightmost x on that row (for the
+  // one-view depth). Empty: the one-view depth is the silhouette centre.
+  std::vector<std::array<float, 2>> sections;
+};
+
+struct FusionOptions {
+  double y_tolerance = 0.06;  // normalised heights: two views' points closer than this match
+  bool IsValid() const { return y_tolerance > 0 && y_tolerance < 1; }
+};
+
+enum class Source { kBothViews, kFrontOnly, kSideOnly, kHeld };
+
+struct Point3d {
+  int label = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // subject heights, DESIGN.md axes
+  Source source = Source::kBothViews;
+  bool relabelled = false;  // the label came from the other view's (reliability) or the tracker
+};
+
+// One frame's fusion. At most one point per label; labels seen in neither view are absent.
+std::vector<Point3d> FuseViews(const ViewFrame& front, const ViewFrame& side, const FusionOptions& options = {});
+
+struct Tracker3dOptions {
+  double max_jump = 0.15;  // subject heights per frame: a farther match is no match
+  int hold_frames = 5;     // a lost point keeps its last position this long (thesis 4.1.3)
+  bool IsValid() const { return max_jump > 0 && hold_frames >= 0; }
+};
+
+struct TrackedFrame3d {
+  std::array<std::optional<Point3d>, kNumLabels> points;  // by label
+  bool key_frame = false;
+};
+
+class Tracker3d {
+ public:
+  explicit Tracker3d(const Tracker3dOptions& options = {}) : options_(options) {}
+  // `fused` from FuseViews; `key_frame` when every point came from both views at RC 10.
+  void Step(const std::vector<Point3d>& fused, bool key_frame, TrackedFrame3d* out);
+
+ private:
+  Tracker3dOptions options_;
+  std::array<std::optional<Eigen::Vector3d>, kNumLabels> last_;
+  std::array<int, kNumLabels> age_{};  // frames since last seen
+};
+
+// Whether a frame is a key frame for the tracker: every label in both views, both RC 10.
+bool IsKeyFrame(const ViewFrame& front, const ViewFrame& side, const std::vector<Point3d>& fused);
+
+}  // namespace geomocap::fusion

@@ -1,0 +1,164 @@
+#include "geomocap/pipeline/track3d.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "geomocap/eval/ground_truth.h"
+#include "geomocap/media/image_sequence.h"
+
+namespace geomocap::pipeline {
+
+fusion::ViewFrame ToViewFrame(const TrackLabeller& labeller, const label::TrackedFrame& frame) {
+  fusion::ViewFrame v;
+  const label::BayesObservation& obs = labeller.observation();
+  v.has_silhouette = obs.has_silhouette && obs.measures.height > 0;
+  if (!v.has_silhouette) return v;
+  v.bottom_y = obs.measures.bottom_y;
+  v.top_y = obs.measures.bottom_y - obs.measures.height + 1;
+  v.centre_x = obs.measures.centre_of_gravity.x;
+  int placed = 0;
+  for (int k = 0; k < label::kNumClasses; ++k) {
+    const label::TrackedLabel& l = frame.labels[static_cast<size_t>(k)];
+    if (l.state == label::LabelState::kNone) continue;
+    v.points.push_back({k, l.position});
+    placed += l.state == label::LabelState::kInferred ? 0 : 1;
+  }
+  v.reliability = 5 + placed;
+  // Per row of the silhouette, its leftmost and rightmost pixel: the one-view depth.
+  const cv::Mat& sil = labeller.silhouette();
+  const int top = static_cast<int>(v.top_y), bottom = static_cast<int>(v.bottom_y);
+  v.sections.reserve(static_cast<size_t>(std::max(0, bottom - top + 1)));
+  for (int y = top; y <= bottom; ++y) {
+    std::array<float, 2> s = {1.f, 0.f};  // empty: right < left
+    if (y >= 0 && y < sil.rows) {
+      const uint8_t* row = sil.ptr<uint8_t>(y);
+      int x0 = -1, x1 = -1;
+      for (int x = 0; x < sil.cols; ++x) {
+        if (!row[x]) continue;
+        if (x0 < 0) x0 = x;
+        x1 = x;
+      }
+      if (x0 >= 0) s = {static_cast<float>(x0), static_cast<float>(x1)};
+    }
+    v.sections.push_back(s);
+  }
+  return v;
+}
+
+Track3dRunner::Track3dRunner(const Track3dOptions& options)
+    : options_(options), front_(options.front), side_(options.side), tracker_(options.tracker) {}
+
+Status Track3dRunner::Validate() const {
+  GEOMOCAP_RETURN_IF_ERROR(front_.Validate().WithContext("front view: "));
+  GEOMOCAP_RETURN_IF_ERROR(side_.Validate().WithContext("side view: "));
+  if (!options_.fusion.IsValid()) return InvalidArgumentError("fusion: y_tolerance must be in (0, 1)");
+  if (!options_.tracker.IsValid()) return InvalidArgumentError("3D tracking: max_jump must be positive, hold_frames >= 0");
+  return Status::Ok();
+}
+
+Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, int frame, fusion::TrackedFrame3d* out) {
+  GEOMOCAP_RETURN_IF_ERROR(front_.Run(front_mask, frame, &front_labels_).WithContext("front view: "));
+  GEOMOCAP_RETURN_IF_ERROR(side_.Run(side_mask, frame, &side_labels_).WithContext("side view: "));
+  const fusion::ViewFrame f = ToViewFrame(front_, front_labels_), s = ToViewFrame(side_, side_labels_);
+  const std::vector<fusion::Point3d> fused = fusion::FuseViews(f, s, options_.fusion);
+  tracker_.Step(fused, fusion::IsKeyFrame(f, s, fused), out);
+  return Status::Ok();
+}
+
+void AppendPoints3dRows(int frame, const fusion::TrackedFrame3d& points, double height_m, std::string* csv) {
+  static const char* const kNames[fusion::kNumLabels] = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
+  static const char* const kSources[] = {"both", "front", "side", "held"};
+  const double scale = height_m > 0 ? height_m : 1.0;
+  char line[160];
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    const auto& p = points.points[static_cast<size_t>(k)];
+    if (!p) continue;
+    std::snprintf(line, sizeof line, "%d,%s,%.4f,%.4f,%.4f,%s\n", frame, kNames[k], scale * p->position.x(), scale * p->position.y(),
+                  scale * p->position.z(), kSources[static_cast<int>(p->source)]);
+    csv->append(line);
+  }
+}
+
+StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_view, const std::filesystem::path& side_view,
+                                            const Track3dOptions& options, const rig::BoneMap& truth_map, double height_m) {
+  if (!(height_m > 0)) return InvalidArgumentError("the subject's height must be positive");
+  GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(front_view));
+  if (truth.joint_names.empty()) return DataError("'" + (front_view / "truth.json").string() + "': no joint_names to compare with");
+  // truth.json has the 3D joints beside the 2D ones; the reader keeps the 2D, so read the 3D here.
+  std::ifstream in(front_view / "truth.json");
+  const nlohmann::json doc = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !doc.contains("frames")) return DataError("'" + (front_view / "truth.json").string() + "': not valid JSON");
+  using R = rig::BoneRole;
+  const R roles[fusion::kNumLabels] = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
+  int index[fusion::kNumLabels];
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    index[k] = -1;
+    for (const rig::BonePoint& p : truth_map.roles[static_cast<size_t>(roles[k])]) {
+      const auto it = std::find(truth.joint_names.begin(), truth.joint_names.end(), p.joint);
+      if (!p.end_site && it != truth.joint_names.end()) {
+        index[k] = static_cast<int>(it - truth.joint_names.begin());
+        break;
+      }
+    }
+    if (index[k] < 0) return NotFoundError("bone map '" + truth_map.name + "': no " + rig::BoneRoleName(roles[k]) + " among the truth's joints");
+  }
+  GEOMOCAP_ASSIGN_OR_RETURN(auto front_files, media::ListImageFiles((front_view / "masks").string()));
+  GEOMOCAP_ASSIGN_OR_RETURN(auto side_files, media::ListImageFiles((side_view / "masks").string()));
+  media::MaskSequence front(std::move(front_files)), side(std::move(side_files));
+  if (front.size() != side.size()) return DataError("the views differ in length: " + std::to_string(front.size()) + " and " + std::to_string(side.size()) + " masks");
+  Track3dRunner runner(options);
+  GEOMOCAP_RETURN_IF_ERROR(runner.Validate());
+  Track3dEvalResult result;
+  std::vector<double> errors[fusion::kNumLabels];
+  cv::Mat fm, sm;
+  fusion::TrackedFrame3d points;
+  const nlohmann::json& frames = doc["frames"];
+  for (size_t i = 0; i < front.size() && i < frames.size(); ++i) {
+    GEOMOCAP_RETURN_IF_ERROR(front.Read(i, &fm));
+    GEOMOCAP_RETURN_IF_ERROR(side.Read(i, &sm));
+    GEOMOCAP_RETURN_IF_ERROR(runner.Run(fm, sm, static_cast<int>(i), &points));
+    ++result.frames;
+    result.key_frames += points.key_frame ? 1 : 0;
+    const nlohmann::json& j3 = frames[i].value("joints_3d", nlohmann::json::array());
+    if (!j3.is_array() || j3.size() != truth.joint_names.size()) continue;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    int n = 0;
+    Eigen::Vector3d truth_at[fusion::kNumLabels];
+    for (int k = 0; k < fusion::kNumLabels; ++k) {
+      const nlohmann::json& t = j3[static_cast<size_t>(index[k])];
+      truth_at[k] = Eigen::Vector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
+      const auto& p = points.points[static_cast<size_t>(k)];
+      if (!p) continue;
+      offset += height_m * p->position - truth_at[k];
+      ++n;
+      result.both += p->source == fusion::Source::kBothViews ? 1 : 0;
+      result.one_view += p->source == fusion::Source::kFrontOnly || p->source == fusion::Source::kSideOnly ? 1 : 0;
+      result.held += p->source == fusion::Source::kHeld ? 1 : 0;
+    }
+    if (n == 0) continue;
+    offset /= n;
+    for (int k = 0; k < fusion::kNumLabels; ++k) {
+      const auto& p = points.points[static_cast<size_t>(k)];
+      if (p) errors[k].push_back(100 * (height_m * p->position - offset - truth_at[k]).norm());
+    }
+  }
+  static const char* const kNames[fusion::kNumLabels] = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    Track3dLabelError row;
+    row.label = kNames[k];
+    std::vector<double>& e = errors[k];
+    row.samples = static_cast<long>(e.size());
+    if (!e.empty()) {
+      std::sort(e.begin(), e.end());
+      row.median_cm = e[e.size() / 2];
+      row.p90_cm = e[static_cast<size_t>(0.9 * static_cast<double>(e.size() - 1) + 0.5)];
+    }
+    result.rows.push_back(row);
+  }
+  return result;
+}
+
+}  // namespace geomocap::pipeline

@@ -1,0 +1,49 @@
+// Two-view 3D points (thesis 4.1) end to end on a rendered sequence with both views: every
+// extremity found in 3D, errors against the truth's 3D joints at the measured figures
+// (docs/ACCURACY.md) plus margin, and views of different lengths refused.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "geomocap/pipeline/track3d.h"
+#include "geomocap/synth/sequence.h"
+#include "support/test_paths.h"
+
+namespace geomocap::pipeline {
+namespace {
+
+TEST(Track3dAccuracy, JumpingJacksFromTwoViews) {
+  const auto dir = test::MakeTempDir("track3d_accuracy");
+  synth::SequenceOptions so;
+  so.motion = "jumping_jacks";
+  so.views = synth::ViewSet::kBoth;
+  so.camera.image_size = cv::Size(320, 240);
+  so.max_frames = 60;
+  ASSERT_TRUE(synth::RenderSequence(so, dir / "jj").ok());
+  auto profile = FindProfile("biped_standing", test::SourceDir() / "rigs" / "profiles");
+  ASSERT_TRUE(profile.ok());
+  Track3dOptions o;
+  o.front.tracker.profile = *profile;
+  o.side.tracker.profile = *profile;
+  const auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
+  ASSERT_TRUE(map.ok());
+  auto r = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, *map, 1.75);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->frames, 60);
+  ASSERT_EQ(r->rows.size(), 5u);
+  for (const Track3dLabelError& row : r->rows) {
+    std::printf("%-11s median %.1f cm, 90th percentile %.1f cm over %ld frames\n", row.label.c_str(), row.median_cm, row.p90_cm, row.samples);
+    EXPECT_GE(row.samples, 55) << row.label;
+    EXPECT_LT(row.median_cm, 13.0) << row.label;  // measured 5-10 cm on the 120-frame benchmark
+  }
+  EXPECT_GT(r->both, 100);
+  // Views of different lengths are refused, naming both counts.
+  std::filesystem::remove(dir / "jj" / "side" / "masks" / "mask_00059.png");
+  auto bad = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, *map, 1.75);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("60 and 59"), std::string::npos) << bad.status().message();
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geomocap::pipeline
