@@ -1,31 +1,11 @@
 // Per-frame work reuses buffers: once warm, Extractor::Run and SkeletonAnalyzer::Run allocate
 // nothing.
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "geomocap/features/extractor.h"
 #include "geomocap/features/skeleton.h"
 #include "geomocap/synth/stick_figure.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// Counting replacements of the global allocation functions for this test binary.
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/counting_allocator.h"
 
 namespace geomocap::features {
 namespace {
@@ -51,16 +31,14 @@ void ExpectNoAllocationOnceWarm(ExtractionOptions options) {
   Extractor extractor(options);
   Candidates c;
   for (const cv::Mat& m : frames) ASSERT_TRUE(extractor.Run(m, &c).ok());  // warm-up
-  g_allocations = 0;
-  g_counting = true;
+  test::StartCountingAllocations();
   for (int pass = 0; pass < 2; ++pass) {
     for (const cv::Mat& m : frames) {
       const Status s = extractor.Run(m, &c);
       if (!s.ok()) break;
     }
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test::StopCountingAllocations(), 0);
 }
 
 TEST(ExtractorAllocations, SlicesPathAllocatesNothingOnceWarm) { ExpectNoAllocationOnceWarm({}); }
@@ -91,8 +69,7 @@ TEST(SkeletonAllocations, AnalyzerAllocatesNothingOnceWarm) {
   SkeletonResult result;
   IntraFeatures features;
   for (size_t i = 0; i < frames.size(); ++i) analyzer.Run(candidates[i], static_cast<int>(i), &result, &features);
-  g_allocations = 0;
-  g_counting = true;
+  test::StartCountingAllocations();
   long points = 0;
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t i = 0; i < frames.size(); ++i) {
@@ -100,8 +77,7 @@ TEST(SkeletonAllocations, AnalyzerAllocatesNothingOnceWarm) {
       points += features.size();
     }
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test::StopCountingAllocations(), 0);
   EXPECT_GT(points, 4L * static_cast<long>(frames.size()));  // the analysis really ran
 }
 

@@ -1,31 +1,11 @@
 // Per-frame work reuses buffers: once warm, Segmenter::Apply allocates nothing with the
 // thesis's methods (kWht, kNaive), shadow suppression and clean-up included.
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "geomocap/segment/segmenter.h"
 #include "geomocap/synth/appearance.h"
 #include "geomocap/synth/stick_figure.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// Counting replacements of the global allocation functions for this test binary.
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "support/counting_allocator.h"
 
 namespace geomocap::segment {
 namespace {
@@ -71,8 +51,7 @@ void ExpectNoAllocationOnceWarm(Method method) {
   for (int pass = 0; pass < 4; ++pass) {
     for (const cv::Mat& f : scene.frames) ASSERT_TRUE(segmenter.Apply(f, frame++, &mask, &report).ok());
   }
-  g_allocations = 0;
-  g_counting = true;
+  test::StartCountingAllocations();
   long found = 0;
   for (int pass = 0; pass < 2; ++pass) {
     for (const cv::Mat& f : scene.frames) {
@@ -80,8 +59,7 @@ void ExpectNoAllocationOnceWarm(Method method) {
       found += report.area;
     }
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0) << MethodName(method);
+  EXPECT_EQ(test::StopCountingAllocations(), 0) << MethodName(method);
   EXPECT_GT(found, 0);  // the frames held a person: the whole path ran
 }
 
