@@ -43,6 +43,30 @@ int Fail(const Status& status) {
   return kExitFailure;
 }
 
+// The report to --out (atomically) or standard output.
+int Emit(const EvalArgs& args, const std::string& text) {
+  if (!args.out.empty()) {
+    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
+    return kExitOk;
+  }
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  if (std::fflush(stdout) != 0) return Fail(IoError("cannot write to standard output"));
+  return kExitOk;
+}
+
+// What the pose evaluations run with: the standing profile and the vitruvian bone map (the
+// benchmark views are rendered from the vitruvian rig).
+struct PoseEvalDefaults {
+  label::TrackingProfile profile;
+  rig::BoneMap map;
+};
+StatusOr<PoseEvalDefaults> LoadPoseEvalDefaults() {
+  PoseEvalDefaults d;
+  GEOMOCAP_ASSIGN_OR_RETURN(d.profile, pipeline::FindProfile("biped_standing", DefaultProfilesDir()));
+  GEOMOCAP_ASSIGN_OR_RETURN(d.map, rig::LoadBoneMapJson(std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json"));
+  return d;
+}
+
 // Segmentation quality: every mask of `args.masks` against the view's perfect segmentation
 // (clean/ when the view has noise models, else masks/), matched by file name.
 int RunMaskEval(const EvalArgs& args) {
@@ -73,13 +97,7 @@ int RunMaskEval(const EvalArgs& args) {
   std::snprintf(line, sizeof line, "| masks | frames | mean IoU | min IoU | mean boundary F (%.3g px) |\n| --- | ---: | ---: | ---: | ---: |\n"
                 "| %s | %ld | %.3f | %.3f | %.3f |\n", args.tolerance_px, args.masks.c_str(), n, iou_sum / static_cast<double>(n), iou_min,
                 bf_sum / static_cast<double>(n));
-  const std::string text = line;
-  if (args.out.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    return kExitOk;
-  }
-  if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
-  return kExitOk;
+  return Emit(args, line);
 }
 
 // "all" or a comma-separated list of label names: the labels to score.
@@ -101,15 +119,13 @@ int RunPose2dEval(const EvalArgs& args) {
   const fs::path rigs(DefaultRigsDir());
   auto body = pipeline::LoadPlanarBody(rigs / "vitruvian.json", rigs / "maps" / "vitruvian.json", rigs / "limits" / "planar_2d.json");
   if (!body.ok()) return Fail(body.status());
-  auto profile = pipeline::FindProfile("biped_standing", DefaultProfilesDir());
-  if (!profile.ok()) return Fail(profile.status());
-  auto map = rig::LoadBoneMapJson(rigs / "maps" / "vitruvian.json");
-  if (!map.ok()) return Fail(map.status());
+  auto defaults = LoadPoseEvalDefaults();
+  if (!defaults.ok()) return Fail(defaults.status());
   pipeline::Pose2dOptions options;
-  options.track.tracker.profile = *profile;
+  options.track.tracker.profile = defaults->profile;
   options.body = *body;
   const auto input = args.pose2d == "truth" ? pipeline::Pose2dInput::kTruthTips : pipeline::Pose2dInput::kTracked;
-  auto r = pipeline::EvaluatePose2d(args.truth, options, input, *map);
+  auto r = pipeline::EvaluatePose2d(args.truth, options, input, defaults->map);
   if (!r.ok()) return Fail(r.status());
   std::string text = "## 2D body model, view " + args.truth + ", input: " +
                      (input == pipeline::Pose2dInput::kTruthTips ? "true extremities" : "tracked extremities") + "\n\n";
@@ -122,26 +138,17 @@ int RunPose2dEval(const EvalArgs& args) {
     std::snprintf(line, sizeof line, "| %s | %ld | %.2f | %.2f |\n", row.joint.c_str(), row.samples, row.median_pct, row.p90_pct);
     text += line;
   }
-  if (!args.out.empty()) {
-    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
-  } else {
-    std::fputs(text.c_str(), stdout);
-  }
-  return kExitOk;
+  return Emit(args, text);
 }
 
 // Two-view 3D points (thesis 4.1) against the truth's 3D extremity joints, cm.
 int RunTrack3dEval(const EvalArgs& args) {
-  namespace fs = std::filesystem;
-  const fs::path rigs(DefaultRigsDir());
-  auto profile = pipeline::FindProfile("biped_standing", DefaultProfilesDir());
-  if (!profile.ok()) return Fail(profile.status());
-  auto map = rig::LoadBoneMapJson(rigs / "maps" / "vitruvian.json");
-  if (!map.ok()) return Fail(map.status());
+  auto defaults = LoadPoseEvalDefaults();
+  if (!defaults.ok()) return Fail(defaults.status());
   pipeline::Track3dOptions options;
-  options.front.tracker.profile = *profile;
-  options.side.tracker.profile = *profile;
-  auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, *map, args.height_m);
+  options.front.tracker.profile = defaults->profile;
+  options.side.tracker.profile = defaults->profile;
+  auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, defaults->map, args.height_m);
   if (!r.ok()) return Fail(r.status());
   std::string text = "## Two-view 3D points, " + args.truth + " + " + args.track3d + "\n\n";
   char line[256];
@@ -155,12 +162,7 @@ int RunTrack3dEval(const EvalArgs& args) {
     std::snprintf(line, sizeof line, "| %s | %ld | %.1f | %.1f |\n", row.label.c_str(), row.samples, row.median_cm, row.p90_cm);
     text += line;
   }
-  if (!args.out.empty()) {
-    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
-  } else {
-    std::fputs(text.c_str(), stdout);
-  }
-  return kExitOk;
+  return Emit(args, text);
 }
 
 int RunEval(const EvalArgs& args) {
@@ -186,12 +188,7 @@ int RunEval(const EvalArgs& args) {
     if (!report.ok()) return Fail(report.status());
     text = args.format == "json" ? eval::FormatJson(*report) : eval::FormatMarkdown(*report);
   }
-  if (args.out.empty()) {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    if (std::fflush(stdout) != 0) return Fail(IoError("cannot write to standard output"));
-  } else {
-    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
-  }
+  if (const int code = Emit(args, text); code != kExitOk) return code;
   if (!args.quiet) {
     for (const std::string& w : warnings) std::fprintf(stderr, "eval: warning: %s\n", w.c_str());
   }
