@@ -243,13 +243,7 @@ int RunTrack(const TrackArgs& args) {
     run.csv.Write(text);
     bool fitted = false;
     if (fitter && labeller.observation().has_silhouette) {
-      ik::PlanarFrame input;
-      input.measures = labeller.observation().measures;
-      for (int k = 0; k < label::kNumClasses; ++k) {
-        const label::TrackedLabel& l = frame.labels[static_cast<size_t>(k)];
-        if (l.state != label::LabelState::kNone) input.points[static_cast<size_t>(k)] = Eigen::Vector2d(l.position.x, l.position.y);
-      }
-      if (Status s = fitter->Fit(input, static_cast<int>(i), &body_pose); !s.ok()) {
+      if (Status s = fitter->Fit(pipeline::ToPlanarFrame(labeller.observation(), frame), static_cast<int>(i), &body_pose); !s.ok()) {
         return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
       }
       fitted = true;

@@ -66,6 +66,21 @@ Status ParseFrame(const json& j, const std::string& where, size_t num_joints, Tr
       }
     }
   }
+  if (const auto joints = j.find("joints_3d"); joints != j.end() && num_joints > 0) {
+    if (!joints->is_array() || joints->size() != num_joints) {
+      return DataError(where + ".joints_3d: expected " + std::to_string(num_joints) + " [x, y, z] points, one per joint name");
+    }
+    frame->joints_3d.resize(num_joints);
+    for (size_t i = 0; i < num_joints; ++i) {
+      const json& p = (*joints)[i];
+      bool ok = p.is_array() && p.size() == 3;
+      for (size_t k = 0; ok && k < 3; ++k) {
+        ok = p[k].is_number() && std::isfinite(p[k].get<double>());
+        if (ok) frame->joints_3d[i][k] = p[k].get<double>();
+      }
+      if (!ok) return DataError(where + ".joints_3d[" + std::to_string(i) + "]: expected [x, y, z], finite numbers");
+    }
+  }
   return Status::Ok();
 }
 

@@ -31,6 +31,16 @@ StatusOr<ik::PlanarBody> LoadPlanarBody(const std::filesystem::path& rig_path, c
   return ik::PlanarBodyFromRig(rig, map, limits);
 }
 
+ik::PlanarFrame ToPlanarFrame(const label::BayesObservation& observation, const label::TrackedFrame& labels) {
+  ik::PlanarFrame input;
+  input.measures = observation.measures;
+  for (int k = 0; k < label::kNumClasses; ++k) {
+    const label::TrackedLabel& l = labels.labels[static_cast<size_t>(k)];
+    if (l.state != label::LabelState::kNone) input.points[static_cast<size_t>(k)] = Eigen::Vector2d(l.position.x, l.position.y);
+  }
+  return input;
+}
+
 Pose2dRunner::Pose2dRunner(const Pose2dOptions& options) : labeller_(options.track), fitter_(options.body, options.height_frames) {}
 
 StatusOr<bool> Pose2dRunner::Run(const cv::Mat& mask, int frame, const std::array<std::optional<Eigen::Vector2d>, 5>* points,
@@ -38,16 +48,8 @@ StatusOr<bool> Pose2dRunner::Run(const cv::Mat& mask, int frame, const std::arra
   GEOMOCAP_RETURN_IF_ERROR(labeller_.Run(mask, frame, &labels_));
   const label::BayesObservation& obs = labeller_.observation();
   if (!obs.has_silhouette) return false;
-  ik::PlanarFrame input;
-  input.measures = obs.measures;
-  if (points != nullptr) {
-    input.points = *points;
-  } else {
-    for (int k = 0; k < label::kNumClasses; ++k) {
-      const label::TrackedLabel& l = labels_.labels[static_cast<size_t>(k)];
-      if (l.state != label::LabelState::kNone) input.points[static_cast<size_t>(k)] = Eigen::Vector2d(l.position.x, l.position.y);
-    }
-  }
+  ik::PlanarFrame input = ToPlanarFrame(obs, labels_);
+  if (points != nullptr) input.points = *points;
   GEOMOCAP_RETURN_IF_ERROR(fitter_.Fit(input, frame, pose));
   return true;
 }

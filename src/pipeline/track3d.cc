@@ -2,9 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
-
-#include <nlohmann/json.hpp>
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
@@ -69,14 +66,14 @@ Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, i
 }
 
 void AppendPoints3dRows(int frame, const fusion::TrackedFrame3d& points, double height_m, std::string* csv) {
-  static const char* const kNames[fusion::kNumLabels] = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
+  static_assert(fusion::kNumLabels == eval::kNumLabels);
   static const char* const kSources[] = {"both", "front", "side", "held"};
   const double scale = height_m > 0 ? height_m : 1.0;
   char line[160];
   for (int k = 0; k < fusion::kNumLabels; ++k) {
     const auto& p = points.points[static_cast<size_t>(k)];
     if (!p) continue;
-    std::snprintf(line, sizeof line, "%d,%s,%.4f,%.4f,%.4f,%s\n", frame, kNames[k], scale * p->position.x(), scale * p->position.y(),
+    std::snprintf(line, sizeof line, "%d,%s,%.4f,%.4f,%.4f,%s\n", frame, eval::kLabelNames[static_cast<size_t>(k)].data(), scale * p->position.x(), scale * p->position.y(),
                   scale * p->position.z(), kSources[static_cast<int>(p->source)]);
     csv->append(line);
   }
@@ -87,10 +84,6 @@ StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_v
   if (!(height_m > 0)) return InvalidArgumentError("the subject's height must be positive");
   GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(front_view));
   if (truth.joint_names.empty()) return DataError("'" + (front_view / "truth.json").string() + "': no joint_names to compare with");
-  // truth.json has the 3D joints beside the 2D ones; the reader keeps the 2D, so read the 3D here.
-  std::ifstream in(front_view / "truth.json");
-  const nlohmann::json doc = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded() || !doc.contains("frames")) return DataError("'" + (front_view / "truth.json").string() + "': not valid JSON");
   using R = rig::BoneRole;
   const R roles[fusion::kNumLabels] = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
   int index[fusion::kNumLabels];
@@ -115,21 +108,20 @@ StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_v
   std::vector<double> errors[fusion::kNumLabels];
   cv::Mat fm, sm;
   fusion::TrackedFrame3d points;
-  const nlohmann::json& frames = doc["frames"];
-  for (size_t i = 0; i < front.size() && i < frames.size(); ++i) {
+  for (size_t i = 0; i < front.size() && i < truth.frames.size(); ++i) {
     GEOMOCAP_RETURN_IF_ERROR(front.Read(i, &fm));
     GEOMOCAP_RETURN_IF_ERROR(side.Read(i, &sm));
     GEOMOCAP_RETURN_IF_ERROR(runner.Run(fm, sm, static_cast<int>(i), &points));
     ++result.frames;
     result.key_frames += points.key_frame ? 1 : 0;
-    const nlohmann::json& j3 = frames[i].value("joints_3d", nlohmann::json::array());
-    if (!j3.is_array() || j3.size() != truth.joint_names.size()) continue;
+    const std::vector<std::array<double, 3>>& j3 = truth.frames[i].joints_3d;
+    if (j3.size() != truth.joint_names.size()) continue;
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
     int n = 0;
     Eigen::Vector3d truth_at[fusion::kNumLabels];
     for (int k = 0; k < fusion::kNumLabels; ++k) {
-      const nlohmann::json& t = j3[static_cast<size_t>(index[k])];
-      truth_at[k] = Eigen::Vector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
+      const std::array<double, 3>& t = j3[static_cast<size_t>(index[k])];
+      truth_at[k] = Eigen::Vector3d(t[0], t[1], t[2]);
       const auto& p = points.points[static_cast<size_t>(k)];
       if (!p) continue;
       offset += height_m * p->position - truth_at[k];
@@ -145,10 +137,9 @@ StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_v
       if (p) errors[k].push_back(100 * (height_m * p->position - offset - truth_at[k]).norm());
     }
   }
-  static const char* const kNames[fusion::kNumLabels] = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
   for (int k = 0; k < fusion::kNumLabels; ++k) {
     Track3dLabelError row;
-    row.label = kNames[k];
+    row.label = eval::kLabelNames[static_cast<size_t>(k)];
     std::vector<double>& e = errors[k];
     row.samples = static_cast<long>(e.size());
     if (!e.empty()) {

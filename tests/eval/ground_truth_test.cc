@@ -41,6 +41,12 @@ TEST(GroundTruth, ParsesTheDocumentedLayout) {
   EXPECT_TRUE(truth->frames[1].visible[kLeftHand]);
   EXPECT_FLOAT_EQ(truth->frames[1].tips[kHead].x, 1.25f);
   EXPECT_FLOAT_EQ(truth->frames[1].tips[kHead].y, 2.5f);
+  // The skeleton's joints, 2D and 3D, one per name.
+  ASSERT_EQ(truth->joint_names, std::vector<std::string>{"hips"});
+  ASSERT_EQ(truth->frames[1].joints_2d.size(), 1u);
+  EXPECT_FLOAT_EQ(truth->frames[1].joints_2d[0].x, 20.0f);
+  ASSERT_EQ(truth->frames[1].joints_3d.size(), 1u);
+  EXPECT_DOUBLE_EQ(truth->frames[1].joints_3d[0][1], 0.95);
 }
 
 TEST(GroundTruth, OptionalFieldsMayBeAbsentAndFramesMaySkip) {
@@ -92,6 +98,11 @@ TEST(GroundTruth, EveryErrorNamesTheFileAndTheField) {
        "frames[1].visible.head: expected true or false"},
       {"visible missing", [](json* j) { (*j)["frames"][2]["visible"].erase("left_foot"); },
        "frames[2].visible.left_foot: missing"},
+      {"joint name", [](json* j) { (*j)["joint_names"] = {3}; }, "joint_names[0]: expected a string"},
+      {"joints 2d count", [](json* j) { (*j)["frames"][1]["joints_2d"] = {{1.0, 2.0}, {3.0, 4.0}}; },
+       "frames[1].joints_2d: expected 1 [x, y] points"},
+      {"joints 3d shape", [](json* j) { (*j)["frames"][2]["joints_3d"] = {{1.0, 2.0}}; },
+       "frames[2].joints_3d[0]: expected [x, y, z]"},
   };
   for (const BadTruth& c : cases) {
     json j = test::TruthJson({test::StandardTruth(0), test::StandardTruth(1), test::StandardTruth(2)});

@@ -52,10 +52,11 @@ struct TruthFrame {
   std::array<ImagePoint, kNumLabels> tips{};   // image pixels of each extremity's end, always given
   std::array<bool, kNumLabels> visible{};      // GROUND_TRUTH.md's visibility rule
   std::vector<ImagePoint> joints_2d;           // per GroundTruth::joint_names; empty when the file has none
+  std::vector<std::array<double, 3>> joints_3d;  // the same joints in the world, metres; empty when none
 };
 
-// What the metric and the 2D pose evaluation need from truth.json (silhouette areas and 3D
-// joints are not read here).
+// What the metric and the pose evaluations need from truth.json (silhouette areas are not read
+// here).
 struct GroundTruth {
   std::string view;             // "front", "side", or "" when the file has no "view"
   int image_width = 0;          // pixels; every region mask must have this size
@@ -69,7 +70,7 @@ struct GroundTruth {
 // "labels" exactly kLabelNames in that order (it fixes the region bits), every frame an object
 // with an integer "frame" (strictly increasing, >= 0), "tips" holding [x, y] finite numbers
 // and "visible" holding a boolean for every label; "joint_names" (strings) and each frame's
-// "joints_2d" ([x, y], one per name) are optional. Errors name `name` and the field:
+// "joints_2d" ([x, y]) and "joints_3d" ([x, y, z]), one per name, are optional. Errors name `name` and the field:
 // "truth.json: frames[12].tips.left_hand: expected [x, y]".
 StatusOr<GroundTruth> ParseTruthJson(const std::string& text, const std::string& name);
 

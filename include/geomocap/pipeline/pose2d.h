@@ -28,6 +28,9 @@ struct Pose2dOptions {
 StatusOr<ik::PlanarBody> LoadPlanarBody(const std::filesystem::path& rig_path, const std::filesystem::path& map_path,
                                         const std::filesystem::path& limits_path);
 
+// The body model's input from the tracker: the silhouette measures and every placed label.
+ik::PlanarFrame ToPlanarFrame(const label::BayesObservation& observation, const label::TrackedFrame& labels);
+
 // One frame at a time, in order.
 class Pose2dRunner {
  public:
