@@ -148,7 +148,7 @@ int RunTrack3dEval(const EvalArgs& args) {
   pipeline::Track3dOptions options;
   options.front.tracker.profile = defaults->profile;
   options.side.tracker.profile = defaults->profile;
-  auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, defaults->map, args.height_m);
+  auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, args.height_m);
   if (!r.ok()) return Fail(r.status());
   std::string text = "## Two-view 3D points, " + args.truth + " + " + args.track3d + "\n\n";
   char line[256];

@@ -33,7 +33,40 @@ bool ReadInt(const json& j, int* value) {
   return true;
 }
 
-Status ParseFrame(const json& j, const std::string& where, size_t num_joints, TruthFrame* frame) {
+// j[key]: `count` [x, y, z] finite numbers, when present and count > 0.
+Status ReadPoints3(const json& j, const char* key, const char* per, size_t count, const std::string& where,
+                   std::vector<std::array<double, 3>>* out) {
+  const auto points = j.find(key);
+  if (points == j.end() || count == 0) return Status::Ok();
+  if (!points->is_array() || points->size() != count) {
+    return DataError(where + "." + key + ": expected " + std::to_string(count) + " [x, y, z] points, one per " + per);
+  }
+  out->resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    const json& p = (*points)[i];
+    bool ok = p.is_array() && p.size() == 3;
+    for (size_t k = 0; ok && k < 3; ++k) {
+      ok = p[k].is_number() && std::isfinite(p[k].get<double>());
+      if (ok) (*out)[i][k] = p[k].get<double>();
+    }
+    if (!ok) return DataError(where + "." + key + "[" + std::to_string(i) + "]: expected [x, y, z], finite numbers");
+  }
+  return Status::Ok();
+}
+
+// The strings of doc[key], when present.
+Status ReadNames(const json& doc, const char* key, const std::string& name, std::vector<std::string>* out) {
+  const auto names = doc.find(key);
+  if (names == doc.end()) return Status::Ok();
+  if (!names->is_array()) return DataError(name + ": " + key + ": expected an array of strings");
+  for (size_t i = 0; i < names->size(); ++i) {
+    if (!(*names)[i].is_string()) return DataError(name + ": " + key + "[" + std::to_string(i) + "]: expected a string");
+    out->push_back((*names)[i].get<std::string>());
+  }
+  return Status::Ok();
+}
+
+Status ParseFrame(const json& j, const std::string& where, size_t num_joints, size_t num_roles, TruthFrame* frame) {
   if (!j.is_object()) return DataError(where + ": expected an object");
   const auto f = j.find("frame");
   if (f == j.end() || !ReadInt(*f, &frame->frame) || frame->frame < 0) {
@@ -66,21 +99,8 @@ Status ParseFrame(const json& j, const std::string& where, size_t num_joints, Tr
       }
     }
   }
-  if (const auto joints = j.find("joints_3d"); joints != j.end() && num_joints > 0) {
-    if (!joints->is_array() || joints->size() != num_joints) {
-      return DataError(where + ".joints_3d: expected " + std::to_string(num_joints) + " [x, y, z] points, one per joint name");
-    }
-    frame->joints_3d.resize(num_joints);
-    for (size_t i = 0; i < num_joints; ++i) {
-      const json& p = (*joints)[i];
-      bool ok = p.is_array() && p.size() == 3;
-      for (size_t k = 0; ok && k < 3; ++k) {
-        ok = p[k].is_number() && std::isfinite(p[k].get<double>());
-        if (ok) frame->joints_3d[i][k] = p[k].get<double>();
-      }
-      if (!ok) return DataError(where + ".joints_3d[" + std::to_string(i) + "]: expected [x, y, z], finite numbers");
-    }
-  }
+  GEOMOCAP_RETURN_IF_ERROR(ReadPoints3(j, "joints_3d", "joint name", num_joints, where, &frame->joints_3d));
+  GEOMOCAP_RETURN_IF_ERROR(ReadPoints3(j, "roles_3d", "role name", num_roles, where, &frame->roles_3d));
   return Status::Ok();
 }
 
@@ -118,13 +138,8 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
                        "\" (the order fixes the region bits)");
     }
   }
-  if (const auto names = doc.find("joint_names"); names != doc.end()) {
-    if (!names->is_array()) return DataError(name + ": joint_names: expected an array of strings");
-    for (size_t i = 0; i < names->size(); ++i) {
-      if (!(*names)[i].is_string()) return DataError(name + ": joint_names[" + std::to_string(i) + "]: expected a string");
-      truth.joint_names.push_back((*names)[i].get<std::string>());
-    }
-  }
+  GEOMOCAP_RETURN_IF_ERROR(ReadNames(doc, "joint_names", name, &truth.joint_names));
+  GEOMOCAP_RETURN_IF_ERROR(ReadNames(doc, "role_names", name, &truth.role_names));
   const auto frames = doc.find("frames");
   if (frames == doc.end() || !frames->is_array()) return DataError(name + ": frames: expected an array");
   if (frames->empty()) return DataError(name + ": frames: empty, nothing to evaluate");
@@ -132,7 +147,7 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
   for (size_t i = 0; i < frames->size(); ++i) {
     const std::string where = name + ": frames[" + std::to_string(i) + "]";
     TruthFrame frame;
-    GEOMOCAP_RETURN_IF_ERROR(ParseFrame((*frames)[i], where, truth.joint_names.size(), &frame));
+    GEOMOCAP_RETURN_IF_ERROR(ParseFrame((*frames)[i], where, truth.joint_names.size(), truth.role_names.size(), &frame));
     if (!truth.frames.empty() && frame.frame <= truth.frames.back().frame) {
       return DataError(where + ".frame: " + std::to_string(frame.frame) + " does not follow frame " +
                        std::to_string(truth.frames.back().frame) + ": frames must increase");

@@ -12,9 +12,13 @@ struct Normalised {
   double u, v;  // (x - centre) / height, (bottom - y) / height
 };
 
+double NormalisingHeight(const ViewFrame& view) {
+  return view.height_px > 0 ? static_cast<double>(view.height_px) : static_cast<double>(view.bottom_y) - static_cast<double>(view.top_y);
+}
+
 std::vector<Normalised> Normalise(const ViewFrame& view) {
   std::vector<Normalised> out;
-  const double h = static_cast<double>(view.bottom_y) - static_cast<double>(view.top_y);
+  const double h = NormalisingHeight(view);
   if (!view.has_silhouette || !(h > 0)) return out;
   for (const ViewPoint& p : view.points) {
     if (p.label < 0 || p.label >= kNumLabels || !std::isfinite(p.position.x) || !std::isfinite(p.position.y)) continue;
@@ -27,7 +31,7 @@ std::vector<Normalised> Normalise(const ViewFrame& view) {
 // The middle of `view`'s silhouette section at normalised height v, normalised like x; 0 (the
 // silhouette centre) without sections or outside them.
 double SectionMiddle(const ViewFrame& view, double v) {
-  const double h = static_cast<double>(view.bottom_y) - static_cast<double>(view.top_y);
+  const double h = NormalisingHeight(view);
   if (view.sections.empty() || !(h > 0)) return 0;
   const double row = static_cast<double>(view.bottom_y) - v * h;
   const long i = std::lround(row - static_cast<double>(view.top_y));
@@ -89,6 +93,17 @@ std::vector<Point3d> FuseViews(const ViewFrame& front, const ViewFrame& side, co
     out.push_back({s[j].label, World(SectionMiddle(front, s[j].v), s[j].u, s[j].v), Source::kSideOnly, false});
   }
   return out;
+}
+
+std::optional<Eigen::Vector3d> FuseCentre(const ViewFrame& front, const ViewFrame& side) {
+  auto height = [](const ViewFrame& v) -> std::optional<double> {
+    const double h = NormalisingHeight(v);
+    if (!v.has_silhouette || !(h > 0)) return std::nullopt;
+    return (static_cast<double>(v.bottom_y) - static_cast<double>(v.centre_y)) / h;
+  };
+  const std::optional<double> f = height(front), s = height(side);
+  if (!f) return std::nullopt;
+  return Eigen::Vector3d(0, s ? (*f + *s) / 2 : *f, 0);
 }
 
 bool IsKeyFrame(const ViewFrame& front, const ViewFrame& side, const std::vector<Point3d>& fused) {

@@ -54,19 +54,20 @@ class TargetCost : public ceres::CostFunction {
     for (size_t m = 0; m < targets_.size(); ++m) {
       const Target& t = targets_[m];
       const size_t tj = static_cast<size_t>(t.joint);
-      Eigen::Vector3d p = pos_[tj];
-      if (t.end_site) p += rot_[tj] * *s.joints[tj].end_site;
-      const double w = std::sqrt(t.weight);
-      for (int k = 0; k < 3; ++k) residuals[3 * m + static_cast<size_t>(k)] = w * (p[k] - t.position[k]);
+      Eigen::Vector3d local = t.local_point;
+      if (t.end_site) local += *s.joints[tj].end_site;
+      const Eigen::Vector3d p = pos_[tj] + rot_[tj] * local;
+      const Eigen::Vector3d w = (t.weight * t.axis_weights).cwiseSqrt();
+      for (int k = 0; k < 3; ++k) residuals[3 * m + static_cast<size_t>(k)] = w[k] * (p[k] - t.position[k]);
       if (jacobians == nullptr || jacobians[0] == nullptr) continue;
       double* row[3] = {jacobians[0] + (3 * m) * static_cast<size_t>(np), jacobians[0] + (3 * m + 1) * static_cast<size_t>(np),
                         jacobians[0] + (3 * m + 2) * static_cast<size_t>(np)};
-      for (int k = 0; k < 3; ++k) row[k][k] = w;  // root translation
+      for (int k = 0; k < 3; ++k) row[k][k] = w[k];  // root translation
       for (int j = t.joint; j >= 0; j = s.joints[static_cast<size_t>(j)].parent) {
         for (int k = 0; k < 3; ++k) {
           const Eigen::Vector3d d = axes_[static_cast<size_t>(3 * j + k)].cross(p - pos_[static_cast<size_t>(j)]);
           const size_t col = static_cast<size_t>(3 + 3 * j + k);
-          row[0][col] = w * d.x(), row[1][col] = w * d.y(), row[2][col] = w * d.z();
+          row[0][col] = w[0] * d.x(), row[1][col] = w[1] * d.y(), row[2][col] = w[2] * d.z();
         }
       }
     }
@@ -135,6 +136,27 @@ Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, rig::RotationOrde
   return best;
 }
 
+bool WithinLimits(const Eigen::Quaterniond& q, rig::RotationOrder order, const rig::JointLimits& limits, double tolerance_deg) {
+  const Eigen::Vector3d e = QuaternionToEuler(q, order);
+  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  const int* ax = axes[static_cast<int>(order)];
+  // The other triple of the same rotation, by listed order (a0 + pi, pi - a1, a2 + pi).
+  Eigen::Vector3d other = e;
+  other[ax[0]] += kPi, other[ax[1]] = kPi - e[ax[1]], other[ax[2]] += kPi;
+  for (const Eigen::Vector3d& c : {e, other}) {
+    bool inside = true;
+    for (int k = 0; k < 3 && inside; ++k) {
+      const double lo = (limits.min_deg[k] - tolerance_deg) * kPi / 180, hi = (limits.max_deg[k] + tolerance_deg) * kPi / 180;
+      // The copy of the angle nearest the range's middle.
+      const double mid = (lo + hi) / 2;
+      const double v = c[k] + 2 * kPi * std::round((mid - c[k]) / (2 * kPi));
+      inside = v >= lo && v <= hi;
+    }
+    if (inside) return true;
+  }
+  return false;
+}
+
 bool Solver::Options::IsValid(std::string* error) const {
   auto fail = [&](const char* why) {
     if (error) *error = why;
@@ -188,8 +210,11 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
     if (t.end_site && !s.joints[static_cast<size_t>(t.joint)].end_site) {
       return InvalidArgumentError(where + ": joint '" + s.joints[static_cast<size_t>(t.joint)].name + "' has no End Site");
     }
-    if (!t.position.allFinite() || !(t.weight > 0) || !std::isfinite(t.weight)) {
-      return InvalidArgumentError(where + ": position and weight must be finite, the weight positive");
+    if (!t.position.allFinite() || !t.local_point.allFinite() || !(t.weight > 0) || !std::isfinite(t.weight)) {
+      return InvalidArgumentError(where + ": position, local point and weight must be finite, the weight positive");
+    }
+    if (!t.axis_weights.allFinite() || (t.axis_weights.array() < 0).any()) {
+      return InvalidArgumentError(where + ": axis weights must be finite and >= 0");
     }
   }
   // The warm start as parameters; joint angles clamped into their limits first.
@@ -285,7 +310,7 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
   double sum = 0;
   if (!targets.empty()) {
     std::vector<Target> unit(targets.begin(), targets.end());
-    for (Target& t : unit) t.weight = 1;
+    for (Target& t : unit) t.weight = 1, t.axis_weights = t.axis_weights.cwiseMin(1.0).cwiseSign();  // free axes stay free
     const TargetCost unweighted(&s, std::move(unit));
     std::vector<double> r(3 * targets.size());
     const double* params[] = {q.data()};

@@ -16,6 +16,7 @@ fusion::ViewFrame ToViewFrame(const TrackLabeller& labeller, const label::Tracke
   v.bottom_y = obs.measures.bottom_y;
   v.top_y = obs.measures.bottom_y - obs.measures.height + 1;
   v.centre_x = obs.measures.centre_of_gravity.x;
+  v.centre_y = obs.measures.centre_of_gravity.y;
   int placed = 0;
   for (int k = 0; k < label::kNumClasses; ++k) {
     const label::TrackedLabel& l = frame.labels[static_cast<size_t>(k)];
@@ -53,15 +54,39 @@ Status Track3dRunner::Validate() const {
   GEOMOCAP_RETURN_IF_ERROR(side_.Validate().WithContext("side view: "));
   if (!options_.fusion.IsValid()) return InvalidArgumentError("fusion: y_tolerance must be in (0, 1)");
   if (!options_.tracker.IsValid()) return InvalidArgumentError("3D tracking: max_jump must be positive, hold_frames >= 0");
+  if (options_.standing_frames < 0) return InvalidArgumentError("3D tracking: standing_frames must be >= 0");
   return Status::Ok();
 }
 
+namespace {
+
+// The view's standing height: the median of its first `frames` silhouette heights, updated
+// while they come in, then fixed.
+void FixHeight(int frames, Track3dRunner::StandingHeight* standing, fusion::ViewFrame* view) {
+  if (frames <= 0 || !view->has_silhouette) return;
+  if (static_cast<int>(standing->seen.size()) < frames) {
+    standing->seen.push_back(view->bottom_y - view->top_y);
+    std::vector<float> sorted = standing->seen;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    standing->px = sorted[sorted.size() / 2];
+  }
+  view->height_px = standing->px;
+}
+
+}  // namespace
+
 Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, int frame, fusion::TrackedFrame3d* out) {
   GEOMOCAP_RETURN_IF_ERROR(front_.Run(front_mask, frame, &front_labels_).WithContext("front view: "));
-  GEOMOCAP_RETURN_IF_ERROR(side_.Run(side_mask, frame, &side_labels_).WithContext("side view: "));
-  const fusion::ViewFrame f = ToViewFrame(front_, front_labels_), s = ToViewFrame(side_, side_labels_);
+  fusion::ViewFrame f = ToViewFrame(front_, front_labels_), s;
+  if (!side_mask.empty()) {
+    GEOMOCAP_RETURN_IF_ERROR(side_.Run(side_mask, frame, &side_labels_).WithContext("side view: "));
+    s = ToViewFrame(side_, side_labels_);
+  }
+  FixHeight(options_.standing_frames, &front_height_, &f);
+  FixHeight(options_.standing_frames, &side_height_, &s);
   const std::vector<fusion::Point3d> fused = fusion::FuseViews(f, s, options_.fusion);
   tracker_.Step(fused, fusion::IsKeyFrame(f, s, fused), out);
+  out->centre = fusion::FuseCentre(f, s);
   return Status::Ok();
 }
 
@@ -79,25 +104,25 @@ void AppendPoints3dRows(int frame, const fusion::TrackedFrame3d& points, double 
   }
 }
 
+StatusOr<std::vector<int>> TruthRoleIndices(const eval::GroundTruth& truth, std::span<const rig::BoneRole> roles,
+                                            const std::filesystem::path& view_dir) {
+  std::vector<int> index;
+  for (const rig::BoneRole role : roles) {
+    const auto it = std::find(truth.role_names.begin(), truth.role_names.end(), rig::BoneRoleName(role));
+    if (it == truth.role_names.end()) {
+      return DataError("'" + (view_dir / "truth.json").string() + "': role_names lacks '" + rig::BoneRoleName(role) +
+                       "' (a sequence rendered before roles_3d existed: render it again)");
+    }
+    index.push_back(static_cast<int>(it - truth.role_names.begin()));
+  }
+  return index;
+}
+
 StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_view, const std::filesystem::path& side_view,
-                                            const Track3dOptions& options, const rig::BoneMap& truth_map, double height_m) {
+                                            const Track3dOptions& options, double height_m) {
   if (!(height_m > 0)) return InvalidArgumentError("the subject's height must be positive");
   GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(front_view));
-  if (truth.joint_names.empty()) return DataError("'" + (front_view / "truth.json").string() + "': no joint_names to compare with");
-  using R = rig::BoneRole;
-  const R roles[fusion::kNumLabels] = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
-  int index[fusion::kNumLabels];
-  for (int k = 0; k < fusion::kNumLabels; ++k) {
-    index[k] = -1;
-    for (const rig::BonePoint& p : truth_map.roles[static_cast<size_t>(roles[k])]) {
-      const auto it = std::find(truth.joint_names.begin(), truth.joint_names.end(), p.joint);
-      if (!p.end_site && it != truth.joint_names.end()) {
-        index[k] = static_cast<int>(it - truth.joint_names.begin());
-        break;
-      }
-    }
-    if (index[k] < 0) return NotFoundError("bone map '" + truth_map.name + "': no " + rig::BoneRoleName(roles[k]) + " among the truth's joints");
-  }
+  GEOMOCAP_ASSIGN_OR_RETURN(const std::vector<int> index, TruthRoleIndices(truth, kExtremityRoles, front_view));
   GEOMOCAP_ASSIGN_OR_RETURN(auto front_files, media::ListImageFiles((front_view / "masks").string()));
   GEOMOCAP_ASSIGN_OR_RETURN(auto side_files, media::ListImageFiles((side_view / "masks").string()));
   media::MaskSequence front(std::move(front_files)), side(std::move(side_files));
@@ -114,13 +139,13 @@ StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_v
     GEOMOCAP_RETURN_IF_ERROR(runner.Run(fm, sm, static_cast<int>(i), &points));
     ++result.frames;
     result.key_frames += points.key_frame ? 1 : 0;
-    const std::vector<std::array<double, 3>>& j3 = truth.frames[i].joints_3d;
-    if (j3.size() != truth.joint_names.size()) continue;
+    const std::vector<std::array<double, 3>>& j3 = truth.frames[i].roles_3d;
+    if (j3.size() != truth.role_names.size()) continue;
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();
     int n = 0;
     Eigen::Vector3d truth_at[fusion::kNumLabels];
     for (int k = 0; k < fusion::kNumLabels; ++k) {
-      const std::array<double, 3>& t = j3[static_cast<size_t>(index[k])];
+      const std::array<double, 3>& t = j3[static_cast<size_t>(index[static_cast<size_t>(k)])];
       truth_at[k] = Eigen::Vector3d(t[0], t[1], t[2]);
       const auto& p = points.points[static_cast<size_t>(k)];
       if (!p) continue;

@@ -299,8 +299,11 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
         j2.push_back(Point2(px));
         j3.push_back(Point3(p));
       }
+      json r3 = json::array();
+      for (const Eigen::Vector3d& p : subject.roles) r3.push_back(Point3(p));
       f["joints_2d"] = std::move(j2);
       f["joints_3d"] = std::move(j3);
+      f["roles_3d"] = std::move(r3);
       view.frames.push_back(std::move(f));
       ++done;
       if (progress && !progress(done, total))
@@ -310,6 +313,8 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
 
   json joint_names = json::array();
   for (const rig::Joint& j : motion.clip.skeleton.joints) joint_names.push_back(j.name);
+  json role_names = json::array();
+  for (int r = 0; r < rig::kNumBoneRoles; ++r) role_names.push_back(rig::BoneRoleName(static_cast<rig::BoneRole>(r)));
   json labels = json::array();
   for (int l = 0; l < kNumLabels; ++l) labels.push_back(LabelName(static_cast<Label>(l)));
   json cameras = json::array();
@@ -321,6 +326,7 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
     t["frame_rate_hz"] = options.frame_rate_hz;
     t["labels"] = labels;
     t["joint_names"] = joint_names;
+    t["role_names"] = role_names;
     GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view.dir / "truth.json", TruthText(t, view.frames)));
     const Camera first = CameraAt(view.rig, 0, n), last = CameraAt(view.rig, n - 1, n);
     json c;

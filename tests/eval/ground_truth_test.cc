@@ -47,6 +47,10 @@ TEST(GroundTruth, ParsesTheDocumentedLayout) {
   EXPECT_FLOAT_EQ(truth->frames[1].joints_2d[0].x, 20.0f);
   ASSERT_EQ(truth->frames[1].joints_3d.size(), 1u);
   EXPECT_DOUBLE_EQ(truth->frames[1].joints_3d[0][1], 0.95);
+  // The body's role points, one per role name.
+  ASSERT_EQ(truth->role_names, (std::vector<std::string>{"hips", "head_top"}));
+  ASSERT_EQ(truth->frames[1].roles_3d.size(), 2u);
+  EXPECT_DOUBLE_EQ(truth->frames[1].roles_3d[1][1], 1.75);
 }
 
 TEST(GroundTruth, OptionalFieldsMayBeAbsentAndFramesMaySkip) {
@@ -103,6 +107,9 @@ TEST(GroundTruth, EveryErrorNamesTheFileAndTheField) {
        "frames[1].joints_2d: expected 1 [x, y] points"},
       {"joints 3d shape", [](json* j) { (*j)["frames"][2]["joints_3d"] = {{1.0, 2.0}}; },
        "frames[2].joints_3d[0]: expected [x, y, z]"},
+      {"roles 3d count", [](json* j) { (*j)["frames"][1]["roles_3d"] = {{1.0, 2.0, 3.0}}; },
+       "frames[1].roles_3d: expected 2 [x, y, z] points, one per role name"},
+      {"role names type", [](json* j) { (*j)["role_names"] = {"hips", 3}; }, "role_names[1]: expected a string"},
   };
   for (const BadTruth& c : cases) {
     json j = test::TruthJson({test::StandardTruth(0), test::StandardTruth(1), test::StandardTruth(2)});

@@ -86,6 +86,7 @@ inline nlohmann::json TruthJson(const std::vector<TruthFrame>& frames) {
   j["frame_rate_hz"] = 30.0;
   j["labels"] = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
   j["joint_names"] = {"hips"};
+  j["role_names"] = {"hips", "head_top"};
   j["frames"] = nlohmann::json::array();
   for (const TruthFrame& f : frames) {
     nlohmann::json jf;
@@ -98,6 +99,7 @@ inline nlohmann::json TruthJson(const std::vector<TruthFrame>& frames) {
     }
     jf["joints_2d"] = {{20.0, 15.0}};
     jf["joints_3d"] = {{0.0, 0.95, 0.01}};
+    jf["roles_3d"] = {{0.0, 0.93, 0.0}, {0.01, 1.75, 0.02}};
     j["frames"].push_back(jf);
   }
   return j;

@@ -45,6 +45,32 @@ TEST(FuseViews, TriangulatesViewsOfDifferentScales) {
   }
 }
 
+TEST(FuseViews, AFixedStandingHeightKeepsTheScaleWhenTheSilhouetteGrows) {
+  // Arms raised above the head: the silhouette is 20 % taller than the standing height. With
+  // the standing height as the scale, every point keeps its true coordinates; with the
+  // frame's own height, all shrink by 1 / 1.2.
+  const Camera f{200, 160, 230}, s{150, 90, 200};
+  ViewFrame front = View(kBody, f, false), side = View(kBody, s, true);
+  front.top_y = static_cast<float>(f.bottom_y - 1.2 * f.scale), side.top_y = static_cast<float>(s.bottom_y - 1.2 * s.scale);
+  const std::vector<Point3d> per_frame = FuseViews(front, side);
+  front.height_px = static_cast<float>(f.scale), side.height_px = static_cast<float>(s.scale);
+  const std::vector<Point3d> fixed = FuseViews(front, side);
+  ASSERT_EQ(fixed.size(), 5u);
+  ASSERT_EQ(per_frame.size(), 5u);
+  for (size_t i = 0; i < 5; ++i) {
+    const Eigen::Vector3d& truth = kBody[static_cast<size_t>(fixed[i].label)].second;
+    EXPECT_LT((fixed[i].position - truth).norm(), 1e-5);
+    EXPECT_LT((per_frame[i].position - truth / 1.2).norm(), 1e-5);
+  }
+  // The centre of gravity: X = Z = 0, its height the views' mean.
+  front.centre_y = static_cast<float>(f.bottom_y - 0.55 * f.scale), side.centre_y = static_cast<float>(s.bottom_y - 0.57 * s.scale);
+  const auto centre = FuseCentre(front, side);
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_LT((*centre - Eigen::Vector3d(0, 0.56, 0)).norm(), 1e-5);
+  EXPECT_NEAR(FuseCentre(front, ViewFrame{})->y(), 0.55, 1e-5);  // one camera
+  EXPECT_FALSE(FuseCentre(ViewFrame{}, side).has_value());
+}
+
 TEST(FuseViews, OneViewDepthComesFromTheOtherViewsSection) {
   // The right hand in front of the chest: seen from the front only. The side silhouette's
   // section at its height spans image x 80..120 (centre 90): depth -(100 - 90) / 150.

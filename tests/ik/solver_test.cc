@@ -129,6 +129,66 @@ TEST(Solver, ExtremitiesAloneAreReachedWithinTheLimitsWarmStarted) {
   }
 }
 
+TEST(Solver, FreeAxesAndLocalPointsAsOneCameraSeesThem) {
+  // One frontal camera: the targets' depth is unknown (axis weight 0) and left to the priors;
+  // the image-plane coordinates are still met. A point above the hips stands for the centre of
+  // gravity.
+  const rig::RigDefinition rig = Vitruvian(1.75);
+  const rig::Skeleton& s = rig.skeleton;
+  std::mt19937 rng(11);
+  const rig::Pose truth = RandomPose(rig, rng, 0.3);
+  std::vector<Eigen::Isometry3d> world(s.joints.size());
+  ASSERT_TRUE(rig::ComputeWorldTransforms(s, truth, world));
+  std::vector<Target> targets;
+  for (const char* n : {"head_top", "left_hand_tip", "right_hand_tip", "left_toe", "right_toe"}) {
+    const int j = s.FindJoint(n);
+    Target t{j, false, world[static_cast<size_t>(j)].translation() + Eigen::Vector3d(0, 0, 5.0), 1.0};  // a wrong depth
+    t.axis_weights = Eigen::Vector3d(1, 1, 0);
+    targets.push_back(t);
+  }
+  Target centre{0, false, world[0] * Eigen::Vector3d(0, 0.035, 0), 0.5};
+  centre.local_point = Eigen::Vector3d(0, 0.035, 0);
+  targets.push_back(centre);
+  Solver solver(s, rig.limits, Solver::Options{});
+  rig::Pose pose = rig::RestPose(s);
+  pose.root_translation = truth.root_translation;
+  Solver::Summary summary;
+  ASSERT_TRUE(solver.Solve(targets, &pose, &summary).ok());
+  ExpectWithinLimits(rig, pose, summary);
+  std::vector<Eigen::Isometry3d> got(s.joints.size());
+  ASSERT_TRUE(rig::ComputeWorldTransforms(s, pose, got));
+  for (const Target& t : targets) {
+    const Eigen::Vector3d p = got[static_cast<size_t>(t.joint)] * t.local_point;
+    EXPECT_LT((p - t.position).head<2>().norm(), 0.01) << s.joints[static_cast<size_t>(t.joint)].name;
+    // The wrong depth was not followed: the body stays near its warm start's depth.
+    EXPECT_LT(std::abs(p.z() - truth.root_translation.z()), 1.0) << s.joints[static_cast<size_t>(t.joint)].name;
+  }
+  EXPECT_LT(summary.residual, 0.01);  // counted on the weighted axes only
+  Target negative = targets[0];
+  negative.axis_weights = Eigen::Vector3d(1, -1, 0);
+  const std::vector<Target> bad = {negative};
+  EXPECT_NE(solver.Solve(bad, &pose, &summary).message().find("axis weights"), std::string::npos);
+}
+
+TEST(WithinLimits, EitherEulerTripleInsideTheRangeCounts) {
+  rig::JointLimits knee;
+  knee.min_deg = Eigen::Vector3d(0, 0, 0), knee.max_deg = Eigen::Vector3d(135, 0, 0);
+  const rig::RotationOrder zxy = rig::RotationOrder::kZXY;
+  EXPECT_TRUE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(1.2, 0, 0), zxy), zxy, knee));
+  EXPECT_FALSE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(-0.2, 0, 0), zxy), zxy, knee));  // hyperextended
+  EXPECT_FALSE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(0.5, 0.3, 0), zxy), zxy, knee));  // twisted
+  // A shoulder raised past 90 degrees has a second triple (x + 180, 180 - y, z + 180) that
+  // a decomposition may return; the rotation is inside when either is.
+  rig::JointLimits shoulder;
+  shoulder.min_deg = Eigen::Vector3d(-100, -105, -95), shoulder.max_deg = Eigen::Vector3d(100, 30, 180);
+  const rig::RotationOrder zyx = rig::RotationOrder::kZYX;
+  for (double raise : {0.5, 1.5, 2.5, 3.0}) {
+    const Eigen::Quaterniond q = rig::EulerToQuaternion(Eigen::Vector3d(0.2, -0.4, raise), zyx);
+    EXPECT_TRUE(WithinLimits(q, zyx, shoulder)) << raise;
+  }
+  EXPECT_FALSE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(0, 0, -2.0), zyx), zyx, shoulder));
+}
+
 TEST(Solver, BadTargetsAndOptionsAreNamed) {
   const rig::RigDefinition rig = Vitruvian(1.0);
   Solver solver(rig.skeleton, rig.limits, Solver::Options{});

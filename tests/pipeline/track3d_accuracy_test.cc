@@ -25,9 +25,7 @@ TEST(Track3dAccuracy, JumpingJacksFromTwoViews) {
   Track3dOptions o;
   o.front.tracker.profile = *profile;
   o.side.tracker.profile = *profile;
-  const auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
-  ASSERT_TRUE(map.ok());
-  auto r = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, *map, 1.75);
+  auto r = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, 1.75);
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->frames, 60);
   ASSERT_EQ(r->rows.size(), 5u);
@@ -39,7 +37,7 @@ TEST(Track3dAccuracy, JumpingJacksFromTwoViews) {
   EXPECT_GT(r->both, 100);
   // Views of different lengths are refused, naming both counts.
   std::filesystem::remove(dir / "jj" / "side" / "masks" / "mask_00059.png");
-  auto bad = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, *map, 1.75);
+  auto bad = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, 1.75);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("60 and 59"), std::string::npos) << bad.status().message();
   std::filesystem::remove_all(dir);

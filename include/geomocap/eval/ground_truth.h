@@ -53,6 +53,9 @@ struct TruthFrame {
   std::array<bool, kNumLabels> visible{};      // GROUND_TRUTH.md's visibility rule
   std::vector<ImagePoint> joints_2d;           // per GroundTruth::joint_names; empty when the file has none
   std::vector<std::array<double, 3>> joints_3d;  // the same joints in the world, metres; empty when none
+  // Per GroundTruth::role_names: the body's role points (hips, ..., head top, hand tips, toe
+  // tips; the renderer's body, whatever the skeleton), world, metres; empty when none.
+  std::vector<std::array<double, 3>> roles_3d;
 };
 
 // What the metric and the pose evaluations need from truth.json (silhouette areas are not read
@@ -63,6 +66,7 @@ struct GroundTruth {
   int image_height = 0;
   double frame_rate_hz = 0;     // 0 when the file has none
   std::vector<std::string> joint_names;  // the skeleton's joints, order of joints_2d; may be empty
+  std::vector<std::string> role_names;   // "hips", ..., "right_toe" (rig/rig_json.h roles); may be empty
   std::vector<TruthFrame> frames;  // strictly increasing `frame`, at least one
 };
 
@@ -70,7 +74,8 @@ struct GroundTruth {
 // "labels" exactly kLabelNames in that order (it fixes the region bits), every frame an object
 // with an integer "frame" (strictly increasing, >= 0), "tips" holding [x, y] finite numbers
 // and "visible" holding a boolean for every label; "joint_names" (strings) and each frame's
-// "joints_2d" ([x, y]) and "joints_3d" ([x, y, z]), one per name, are optional. Errors name `name` and the field:
+// "joints_2d" ([x, y]) and "joints_3d" ([x, y, z]), one per name, are optional, and so are "role_names" with each frame's
+// "roles_3d". Errors name `name` and the field:
 // "truth.json: frames[12].tips.left_hand: expected [x, y]".
 StatusOr<GroundTruth> ParseTruthJson(const std::string& text, const std::string& name);
 

@@ -43,6 +43,11 @@ struct ViewFrame {
   bool has_silhouette = false;
   float top_y = 0, bottom_y = 0;  // the silhouette's first and last rows
   float centre_x = 0;             // its horizontal reference (the centre of gravity's x)
+  float centre_y = 0;             // the centre of gravity's y (image rows)
+  // The height normalising this view's coordinates, px; 0: this frame's silhouette height
+  // (bottom_y - top_y, the thesis's choice). A standing height fixed for the clip keeps the
+  // scale when raised arms or a crouch change the silhouette's height.
+  float height_px = 0;
   double reliability = 10;        // RC of this view's labelling in this frame (eq. 4.1, 5..10)
   std::vector<ViewPoint> points;
   // Per image row from top_y: the silhouette's leftmost and rightmost x on that row (for the
@@ -76,6 +81,9 @@ struct Tracker3dOptions {
 struct TrackedFrame3d {
   std::array<std::optional<Point3d>, kNumLabels> points;  // by label
   bool key_frame = false;
+  // The silhouettes' centre of gravity (X = Z = 0 by the normalisation; Y their mean height),
+  // absent without a front silhouette. Set by FuseCentre's callers, not by Tracker3d.
+  std::optional<Eigen::Vector3d> centre;
 };
 
 class Tracker3d {
@@ -89,6 +97,10 @@ class Tracker3d {
   std::array<std::optional<Eigen::Vector3d>, kNumLabels> last_;
   std::array<int, kNumLabels> age_{};  // frames since last seen
 };
+
+// The centre of gravity of the views in fused coordinates: (0, height, 0), the height the mean of
+// the views that have a silhouette; nullopt when the front view has none.
+std::optional<Eigen::Vector3d> FuseCentre(const ViewFrame& front, const ViewFrame& side);
 
 // Whether a frame is a key frame for the tracker: every label in both views, both RC 10.
 bool IsKeyFrame(const ViewFrame& front, const ViewFrame& side, const std::vector<Point3d>& fused);

@@ -30,6 +30,12 @@ struct Target {
   bool end_site = false;  // the joint's End Site instead of its origin
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, the skeleton's units
   double weight = 1;      // > 0; e.g. the labeller's confidence
+  // A further point in the joint's frame added to it (skeleton units): e.g. the body's centre
+  // of gravity a little above the hips.
+  Eigen::Vector3d local_point = Eigen::Vector3d::Zero();
+  // Per world axis, >= 0, multiplying `weight`: (1, 1, 0) leaves the depth of a point seen by
+  // one frontal camera free, to the priors.
+  Eigen::Vector3d axis_weights = Eigen::Vector3d::Ones();
 };
 
 class Solver {
@@ -74,6 +80,11 @@ class Solver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Whether `q` (a joint's local rotation in `order`) lies within `limits` up to `tolerance_deg`:
+// true when either of its two Euler triples, each angle unwrapped into the range, is inside.
+// Independent of the solver's parameters, so it checks what an exporter will write.
+bool WithinLimits(const Eigen::Quaterniond& q, rig::RotationOrder order, const rig::JointLimits& limits, double tolerance_deg = 1e-3);
 
 // The Euler angles (by axis, radians) of `q` in `order`: the inverse of rig::EulerToQuaternion,
 // the solution nearest `near` (either of the two triples, each angle unwrapped toward `near`).

@@ -3,6 +3,8 @@
 // fused (fusion/two_view.h) and tracked in 3D. Used by `geomocap track3d`.
 #pragma once
 
+#include <array>
+#include <span>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -10,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "geomocap/eval/ground_truth.h"
 #include "geomocap/fusion/two_view.h"
 #include "geomocap/pipeline/track_eval.h"
 #include "geomocap/rig/rig_json.h"
@@ -20,6 +23,11 @@ struct Track3dOptions {
   TrackLabelOptions front, side;  // per view (the side view may use another profile)
   fusion::FusionOptions fusion;
   fusion::Tracker3dOptions tracker;
+  // Each view's coordinates are divided by its standing height: the median silhouette height
+  // of its first `standing_frames` frames (of those seen so far before then). 0: by each
+  // frame's own silhouette height, as thesis 4.1 words it, which shrinks the whole body when
+  // the arms go up.
+  int standing_frames = 10;
 };
 
 // A view's labels and silhouette as fusion input. The reliability stands in for eq. 4.1 with
@@ -31,7 +39,9 @@ class Track3dRunner {
  public:
   explicit Track3dRunner(const Track3dOptions& options);
   Status Validate() const;
-  // One frame of each view (CV_8UC1, non-zero = person).
+  // One frame of each view (CV_8UC1, non-zero = person). An empty `side_mask` on every frame:
+  // one camera, the depth of every point 0 (the silhouette's centre plane) and left to the
+  // body model.
   Status Run(const cv::Mat& front_mask, const cv::Mat& side_mask, int frame, fusion::TrackedFrame3d* out);
   const TrackLabeller& front() const { return front_; }
   const TrackLabeller& side() const { return side_; }
@@ -41,6 +51,15 @@ class Track3dRunner {
   TrackLabeller front_, side_;
   fusion::Tracker3d tracker_;
   label::TrackedFrame front_labels_, side_labels_;
+
+ public:
+  struct StandingHeight {
+    std::vector<float> seen;  // the first standing_frames silhouette heights, px
+    float px = 0;             // their median
+  };
+
+ private:
+  StandingHeight front_height_, side_height_;
 };
 
 // "frame,label,x,y,z,source": source is both, front, side or held; coordinates in subject
@@ -61,11 +80,21 @@ struct Track3dEvalResult {
   long both = 0, one_view = 0, held = 0, key_frames = 0;  // point counts by source
 };
 
+// The roles the five labels end at, in label order: head top, hand tips, toe tips.
+inline constexpr std::array<rig::BoneRole, fusion::kNumLabels> kExtremityRoles = {
+    rig::BoneRole::kHeadTop, rig::BoneRole::kLeftHandTip, rig::BoneRole::kRightHandTip, rig::BoneRole::kLeftToe,
+    rig::BoneRole::kRightToe};
+
+// Indices of `roles` in truth.json's role_names; DataError naming the file and the first role
+// missing.
+StatusOr<std::vector<int>> TruthRoleIndices(const eval::GroundTruth& truth, std::span<const rig::BoneRole> roles,
+                                            const std::filesystem::path& view_dir);
+
 // Runs the two views' masks/ through the fusion and compares each point with truth.json's 3D
-// joint of its extremity (head top, hand tips, toes: through `truth_map`), in cm for a subject
-// of `height_m`. The fusion is uncalibrated, so each frame is aligned by the translation that
+// end of its extremity (roles_3d: head top, hand tips, toe tips), in cm for a subject of
+// `height_m`. The fusion is uncalibrated, so each frame is aligned by the translation that
 // best fits its points (their mean offset) before the errors are taken.
 StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_view, const std::filesystem::path& side_view,
-                                            const Track3dOptions& options, const rig::BoneMap& truth_map, double height_m);
+                                            const Track3dOptions& options, double height_m);
 
 }  // namespace geomocap::pipeline
