@@ -16,6 +16,7 @@
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/pipeline/pose2d.h"
+#include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
 #include "geomocap/segment/segmenter.h"
@@ -30,6 +31,9 @@ struct EvalArgs {
   std::string masks;
   std::string pose2d;  // "track" or "truth": the 2D body model's input
   std::string track3d;  // the side view beside --truth (the front view): two-view 3D points
+  std::string pose3d;   // "track" or "truth": the rig posed in 3D (with --track3d: two views)
+  int proportion_frames = pipeline::Pose3dOptions{}.proportion_frames;
+  int standing_frames = pipeline::Track3dOptions{}.standing_frames;
   double height_m = 1.75;
   std::string labels = "all";
   std::string out;
@@ -148,6 +152,7 @@ int RunTrack3dEval(const EvalArgs& args) {
   pipeline::Track3dOptions options;
   options.front.tracker.profile = defaults->profile;
   options.side.tracker.profile = defaults->profile;
+  options.standing_frames = args.standing_frames;
   auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, args.height_m);
   if (!r.ok()) return Fail(r.status());
   std::string text = "## Two-view 3D points, " + args.truth + " + " + args.track3d + "\n\n";
@@ -165,7 +170,44 @@ int RunTrack3dEval(const EvalArgs& args) {
   return Emit(args, text);
 }
 
+// The vitruvian rig posed from the 3D points (or the true extremities) against the body's true
+// role points: cm, flexion degrees, limits.
+int RunPose3dEval(const EvalArgs& args) {
+  namespace fs = std::filesystem;
+  const fs::path rigs(DefaultRigsDir());
+  auto rig = rig::LoadRigJson(rigs / "vitruvian.json");
+  if (!rig.ok()) return Fail(rig.status());
+  auto defaults = LoadPoseEvalDefaults();
+  if (!defaults.ok()) return Fail(defaults.status());
+  pipeline::Pose3dEvalOptions options;
+  options.track.front.tracker.profile = defaults->profile;
+  options.track.side.tracker.profile = defaults->profile;
+  options.track.standing_frames = args.standing_frames;
+  options.pose.height_m = args.height_m;
+  options.pose.proportion_frames = args.proportion_frames;
+  options.input = args.pose3d == "truth" ? pipeline::Pose3dInput::kTruthTips : pipeline::Pose3dInput::kTracked;
+  auto r = pipeline::EvaluatePose3d(args.truth, args.track3d, *rig, defaults->map, options);
+  if (!r.ok()) return Fail(r.status());
+  std::string text = "## 3D pose of the vitruvian rig, " + args.truth + (args.track3d.empty() ? " (one camera)" : " + " + args.track3d) +
+                     ", input: " + (args.pose3d == "truth" ? "true extremities" : "tracked extremities") + "\n\n";
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "%ld frames, subject %.2f m; proportions arms %.3f, legs %.3f, trunk %.3f; %ld frames with a joint outside its "
+                "limits; IK %.2f ms per frame (median). Distances after aligning each frame by its mean offset.\n\n",
+                r->frames, args.height_m, r->proportions.arms, r->proportions.legs, r->proportions.trunk, r->frames_outside_limits,
+                r->solve_ms_median);
+  text += line;
+  text += "| compared | samples | median | 90th percentile |\n| --- | ---: | ---: | ---: |\n";
+  for (const pipeline::Pose3dEvalRow& row : r->rows) {
+    std::snprintf(line, sizeof line, "| %s | %ld | %.1f %s | %.1f %s |\n", row.what.c_str(), row.samples, row.median, row.unit.c_str(), row.p90,
+                  row.unit.c_str());
+    text += line;
+  }
+  return Emit(args, text);
+}
+
 int RunEval(const EvalArgs& args) {
+  if (!args.pose3d.empty()) return RunPose3dEval(args);
   if (!args.track3d.empty()) return RunTrack3dEval(args);
   if (!args.pose2d.empty()) return RunPose2dEval(args);
   if (!args.masks.empty()) return RunMaskEval(args);
@@ -214,11 +256,29 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   CLI::Option* track3d = cmd->add_option("--track3d", args->track3d,
                                          "The side view beside --truth (the front view): score the two-view 3D points (thesis 4.1) "
                                          "against the truth's 3D joints");
-  cmd->add_option("--height", args->height_m, "With --track3d: the subject's height in metres")
-      ->check(CLI::PositiveNumber)
+  CLI::Option* pose3d = cmd->add_option("--pose3d", args->pose3d,
+                                        "Score the vitruvian rig posed in 3D by inverse kinematics against the body's true joints "
+                                        "(cm, elbow and knee flexion, limits), from our 3D points (track) or the true extremities "
+                                        "(truth); with --track3d SIDE_VIEW from two views, without it from the front view alone")
+                            ->check(CLI::IsMember({"track", "truth"}));
+  cmd->add_option("--height", args->height_m, "With --track3d or --pose3d: the subject's height in metres")
+      ->check(CLI::Range(0.5, 2.5))
+      ->capture_default_str();
+  cmd->add_option("--proportion-frames", args->proportion_frames,
+                  "With --pose3d: the first frames the limb proportions are fitted on (0: the rig's own)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--standing-frames", args->standing_frames,
+                  "With --track3d or --pose3d: views scaled by the median silhouette height of their first N frames (0: "
+                  "each frame's own height)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   track3d->excludes(track);
   track3d->excludes(pose2d);
+  pose3d->excludes(track);
+  pose3d->excludes(pose2d);
+  pose3d->excludes(candidates);
+  pose3d->excludes(masks);
   pose2d->excludes(track);
   pose2d->excludes(candidates);
   pose2d->excludes(masks);
@@ -240,9 +300,12 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   // Exactly one input: CLI11 enforces "not both"; "not neither" is checked here so that the
   // message names both options.
   cmd->callback([args, runner] {
-    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() + args->track3d.empty() != 4) {
-      throw CLI::ValidationError(
-          "eval", "give exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth or --track3d SIDE_VIEW");
+    // --pose3d with --track3d is one input (two views).
+    const bool side_only = !args->track3d.empty() && args->pose3d.empty();
+    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() + !side_only + args->pose3d.empty() != 5) {
+      throw CLI::ValidationError("eval",
+                                 "give exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth, "
+                                 "--track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]");
     }
     *runner = [args] { return RunEval(*args); };
   });

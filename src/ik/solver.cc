@@ -82,31 +82,38 @@ class TargetCost : public ceres::CostFunction {
   mutable std::vector<Eigen::Vector3d> pos_, axes_;
 };
 
-// The priors, linear, with their constant Jacobian.
+// The priors, linear, with their constant Jacobian: per parameter, smooth * (q - previous)^2 +
+// rest * q^2 is one square, (smooth + rest) * (q - m)^2 with m = smooth * previous / (smooth +
+// rest), up to a constant. One residual per parameter keeps the dense Jacobian small (its
+// normal equations are most of an iteration's cost).
 class PriorCost : public ceres::CostFunction {
  public:
-  PriorCost(std::vector<double> previous, double smooth, double rest)
-      : previous_(std::move(previous)), smooth_(smooth), rest_(rest), n_(static_cast<int>(previous_.size())) {
-    set_num_residuals(n_ + n_ - 6);
+  // `smooth`, `rest`: weights per parameter (squared); the root's six take no rest weight.
+  PriorCost(const std::vector<double>& previous, double smooth, const std::vector<double>& rest) : n_(static_cast<int>(previous.size())) {
+    set_num_residuals(n_);
     mutable_parameter_block_sizes()->push_back(n_);
+    scale_.resize(previous.size());
+    centre_.resize(previous.size());
+    for (size_t i = 0; i < previous.size(); ++i) {
+      const double w = smooth + rest[i];
+      scale_[i] = std::sqrt(w);
+      centre_[i] = w > 0 ? smooth * previous[i] / w : 0.0;
+    }
   }
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const double* q = params[0];
-    for (int i = 0; i < n_; ++i) residuals[i] = smooth_ * (q[i] - previous_[static_cast<size_t>(i)]);
-    for (int i = 6; i < n_; ++i) residuals[n_ + i - 6] = rest_ * q[i];
+    for (int i = 0; i < n_; ++i) residuals[i] = scale_[static_cast<size_t>(i)] * (q[i] - centre_[static_cast<size_t>(i)]);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
       double* jac = jacobians[0];
-      std::fill(jac, jac + static_cast<size_t>(num_residuals()) * static_cast<size_t>(n_), 0.0);
-      for (int i = 0; i < n_; ++i) jac[static_cast<size_t>(i) * static_cast<size_t>(n_) + static_cast<size_t>(i)] = smooth_;
-      for (int i = 6; i < n_; ++i) jac[static_cast<size_t>(n_ + i - 6) * static_cast<size_t>(n_) + static_cast<size_t>(i)] = rest_;
+      std::fill(jac, jac + static_cast<size_t>(n_) * static_cast<size_t>(n_), 0.0);
+      for (int i = 0; i < n_; ++i) jac[static_cast<size_t>(i) * static_cast<size_t>(n_) + static_cast<size_t>(i)] = scale_[static_cast<size_t>(i)];
     }
     return true;
   }
 
  private:
-  std::vector<double> previous_;
-  double smooth_, rest_;
   int n_;
+  std::vector<double> scale_, centre_;
 };
 
 }  // namespace
@@ -143,16 +150,29 @@ bool WithinLimits(const Eigen::Quaterniond& q, rig::RotationOrder order, const r
   // The other triple of the same rotation, by listed order (a0 + pi, pi - a1, a2 + pi).
   Eigen::Vector3d other = e;
   other[ax[0]] += kPi, other[ax[1]] = kPi - e[ax[1]], other[ax[2]] += kPi;
-  for (const Eigen::Vector3d& c : {e, other}) {
-    bool inside = true;
-    for (int k = 0; k < 3 && inside; ++k) {
+  auto inside = [&](const Eigen::Vector3d& c) {
+    for (int k = 0; k < 3; ++k) {
       const double lo = (limits.min_deg[k] - tolerance_deg) * kPi / 180, hi = (limits.max_deg[k] + tolerance_deg) * kPi / 180;
       // The copy of the angle nearest the range's middle.
-      const double mid = (lo + hi) / 2;
-      const double v = c[k] + 2 * kPi * std::round((mid - c[k]) / (2 * kPi));
-      inside = v >= lo && v <= hi;
+      const double v = c[k] + 2 * kPi * std::round(((lo + hi) / 2 - c[k]) / (2 * kPi));
+      if (v < lo || v > hi) return false;
     }
-    if (inside) return true;
+    return true;
+  };
+  if (inside(e) || inside(other)) return true;
+  // Near gimbal lock (the middle angle at +-90 degrees) the first and third angles trade off
+  // and the decomposition returns one arbitrary split: try the others, keeping those that are
+  // still the same rotation within 0.1 degree.
+  if (std::abs(std::cos(e[ax[1]])) < 0.02) {
+    const Eigen::Quaterniond target = q.normalized();
+    for (double sign : {1.0, -1.0}) {
+      for (int step = -360; step <= 360; ++step) {
+        Eigen::Vector3d c = e;
+        const double t = step * kPi / 360;
+        c[ax[0]] += t, c[ax[2]] += sign * t;
+        if (inside(c) && rig::EulerToQuaternion(c, order).angularDistance(target) <= 0.1 * kPi / 180) return true;
+      }
+    }
   }
   return false;
 }
@@ -167,6 +187,9 @@ bool Solver::Options::IsValid(std::string* error) const {
   if (!(rest_weight >= 0 && std::isfinite(rest_weight))) return fail("rest_weight must be >= 0");
   if (!(function_tolerance > 0 && function_tolerance < 1)) return fail("function_tolerance must be in (0, 1)");
   if (!(restart_residual > 0) || !std::isfinite(restart_residual)) return fail("restart_residual must be positive");
+  for (double s : stiffness) {
+    if (!(s >= 0 && std::isfinite(s))) return fail("stiffness must be finite and >= 0");
+  }
   return true;
 }
 
@@ -175,6 +198,9 @@ struct Solver::Impl {
   std::vector<rig::JointLimits> limits;
   Options options;
   std::vector<double> q, previous;
+  // The last solve's output, to recognise it as the next warm start.
+  std::vector<Eigen::Quaterniond> last_out;
+  Eigen::Vector3d last_root = Eigen::Vector3d::Zero();
 };
 
 Solver::Solver(const rig::Skeleton& skeleton, std::vector<rig::JointLimits> limits, const Options& options)
@@ -191,6 +217,10 @@ Status Solver::Validate() const {
   std::string why;
   if (!impl_->options.IsValid(&why)) return InvalidArgumentError("IK options: " + why);
   GEOMOCAP_RETURN_IF_ERROR(impl_->skeleton.Validate());
+  if (!impl_->options.stiffness.empty() && impl_->options.stiffness.size() != impl_->skeleton.joints.size()) {
+    return InvalidArgumentError("IK: " + std::to_string(impl_->options.stiffness.size()) + " stiffness values for " +
+                                std::to_string(impl_->skeleton.joints.size()) + " joints");
+  }
   if (impl_->limits.size() != impl_->skeleton.joints.size()) {
     return InvalidArgumentError("IK: " + std::to_string(impl_->limits.size()) + " joint limits for " +
                                 std::to_string(impl_->skeleton.joints.size()) + " joints");
@@ -219,9 +249,16 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
   }
   // The warm start as parameters; joint angles clamped into their limits first.
   std::vector<double>& q = impl_->q;
-  q.assign(static_cast<size_t>(NumParams(s)), 0.0);
-  for (int k = 0; k < 3; ++k) q[static_cast<size_t>(k)] = pose->root_translation[k];
-  for (int j = 0; j < n; ++j) {
+  // The pose this solver returned last: warm start from its exact parameters. Decomposing the
+  // quaternions again may pick the other Euler triple, clamped somewhere else by the limits.
+  const bool same = impl_->last_out.size() == pose->local_rotations.size() && impl_->last_root == pose->root_translation &&
+                    std::equal(impl_->last_out.begin(), impl_->last_out.end(), pose->local_rotations.begin(),
+                               [](const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.coeffs() == b.coeffs(); });
+  if (!same) {
+    q.assign(static_cast<size_t>(NumParams(s)), 0.0);
+    for (int k = 0; k < 3; ++k) q[static_cast<size_t>(k)] = pose->root_translation[k];
+  }
+  for (int j = 0; j < n && !same; ++j) {
     const rig::Joint& joint = s.joints[static_cast<size_t>(j)];
     const Eigen::Vector3d e = QuaternionToEuler(pose->local_rotations[static_cast<size_t>(j)], joint.rotation_order);
     for (int k = 0; k < 3; ++k) {
@@ -233,7 +270,7 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
         // A hinge at the end of its range is a straight limb, where moving the joint does not
         // move the tip toward the anchor to first order (a zero gradient): start a little
         // inside. The rest pose's elbows and knees sit there.
-        const double inside = 0.05 * (hi - lo);
+        const double inside = 0.01 * (hi - lo);
         if (hi > lo) v = std::clamp(v, lo + inside, hi - inside);
       }
       q[static_cast<size_t>(3 + 3 * j + k)] = v;
@@ -247,9 +284,12 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
     if (!targets.empty()) {
       problem.AddResidualBlock(new TargetCost(&s, std::vector<Target>(targets.begin(), targets.end())), nullptr, x.data());
     }
-    problem.AddResidualBlock(
-        new PriorCost(impl_->previous, std::sqrt(impl_->options.smooth_weight), std::sqrt(impl_->options.rest_weight)), nullptr,
-        x.data());
+    std::vector<double> rest(q.size(), 0.0);
+    for (int j = 1; j < n; ++j) {
+      const double stiffness = impl_->options.stiffness.empty() ? 1.0 : impl_->options.stiffness[static_cast<size_t>(j)];
+      for (int k = 0; k < 3; ++k) rest[static_cast<size_t>(3 + 3 * j + k)] = impl_->options.rest_weight * stiffness;
+    }
+    problem.AddResidualBlock(new PriorCost(impl_->previous, impl_->options.smooth_weight, rest), nullptr, x.data());
     // Locked axes ([0, 0]: a hinge's other axes, the tips) are constants of the problem, not
     // tight bounds: boxes of zero width slow the bounded trust region to a crawl.
     std::vector<int> locked;
@@ -297,12 +337,14 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
 
   // Back into the pose.
   for (int k = 0; k < 3; ++k) pose->root_translation[k] = q[static_cast<size_t>(k)];
+  impl_->last_root = pose->root_translation;
   summary->angles_rad.resize(static_cast<size_t>(n));
   for (int j = 0; j < n; ++j) {
     const Eigen::Vector3d e(q[static_cast<size_t>(3 + 3 * j)], q[static_cast<size_t>(4 + 3 * j)], q[static_cast<size_t>(5 + 3 * j)]);
     pose->local_rotations[static_cast<size_t>(j)] = rig::EulerToQuaternion(e, s.joints[static_cast<size_t>(j)].rotation_order).normalized();
     summary->angles_rad[static_cast<size_t>(j)] = e;
   }
+  impl_->last_out = pose->local_rotations;
   summary->converged = cs.termination_type == ceres::CONVERGENCE;
   summary->iterations = static_cast<int>(cs.iterations.size());
   summary->message = cs.message;

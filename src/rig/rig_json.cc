@@ -124,9 +124,15 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
         if (limits.min_deg[axis] > limits.max_deg[axis]) return DataError(w + ": min > max");
       }
     }
+    double stiffness = 1;
+    if (const auto st = j.find("stiffness"); st != j.end()) {
+      GEOMOCAP_RETURN_IF_ERROR(ReadNumber(*st, where + ".stiffness", &stiffness));
+      if (stiffness < 0) return DataError(where + ".stiffness: must be >= 0");
+    }
     index[joint.name] = static_cast<int>(k);
     rig.skeleton.joints.push_back(std::move(joint));
     rig.limits.push_back(limits);
+    rig.stiffness.push_back(stiffness);
   }
   const Status valid = rig.skeleton.Validate();
   if (!valid.ok()) return DataError(name + ": " + valid.message());

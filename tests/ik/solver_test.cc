@@ -187,6 +187,14 @@ TEST(WithinLimits, EitherEulerTripleInsideTheRangeCounts) {
     EXPECT_TRUE(WithinLimits(q, zyx, shoulder)) << raise;
   }
   EXPECT_FALSE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(0, 0, -2.0), zyx), zyx, shoulder));
+  // Gimbal lock: a wrist (ZXY) flexed 90 degrees, where Y and Z trade off and a decomposition
+  // may return Z = -90, outside [-60, 60], for a rotation some split keeps inside.
+  rig::JointLimits wrist;
+  wrist.min_deg = Eigen::Vector3d(-90, -30, -60), wrist.max_deg = Eigen::Vector3d(90, 30, 60);
+  const Eigen::Quaterniond locked = rig::EulerToQuaternion(Eigen::Vector3d(kPi / 2, 0.09, -0.17), zxy);
+  EXPECT_TRUE(WithinLimits(locked, zxy, wrist));
+  // Here y + z and z - y both exceed what [-30, 30] and [-60, 60] can add up to.
+  EXPECT_FALSE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(kPi / 2, 0.9, 2.5), zxy), zxy, wrist));
 }
 
 TEST(Solver, BadTargetsAndOptionsAreNamed) {

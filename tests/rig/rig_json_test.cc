@@ -41,6 +41,10 @@ TEST(RigJson, LoadsTheVitruvianRig) {
   EXPECT_EQ(knee.min_deg.x(), 0);
   EXPECT_EQ(knee.max_deg.x(), 135);
   EXPECT_EQ(knee.min_deg.z(), knee.max_deg.z());
+  // Stiffness: 1 unless the file says; the wrists stiffer than the elbows.
+  ASSERT_EQ(rig->stiffness.size(), s.joints.size());
+  EXPECT_EQ(rig->stiffness[static_cast<size_t>(s.FindJoint("left_elbow"))], 1.0);
+  EXPECT_GT(rig->stiffness[static_cast<size_t>(s.FindJoint("left_wrist"))], 1.0);
 }
 
 std::string Rig(const std::string& joints) {
@@ -77,6 +81,8 @@ TEST(RigJson, ErrorsNameTheField) {
   ExpectError(Rig(R"({"name": "a", "parent": null, "offset": [0, 0, 0], "limits_deg": {"x": [10, -10]}})"),
               "limits_deg.x: min > max");
   ExpectError(Rig(R"({"name": "", "parent": null, "offset": [0, 0, 0]})"), "joints[0].name");
+  ExpectError(Rig(R"({"name": "a", "parent": null, "offset": [0, 0, 0], "stiffness": -1})"), "'a'.stiffness: must be >= 0");
+  ExpectError(Rig(R"({"name": "a", "parent": null, "offset": [0, 0, 0], "stiffness": "x"})"), "'a'.stiffness: expected a number");
   EXPECT_EQ(LoadRigJson("/nonexistent/rig.json").status().code(), StatusCode::kNotFound);
 }
 

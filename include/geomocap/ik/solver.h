@@ -50,6 +50,8 @@ class Solver {
     // RMS target miss (skeleton units) above which a second solve starts from the neutral pose
     // (joints mid-range) and the better is kept: a bounded solve can stop in a local minimum.
     double restart_residual = 0.005;
+    // Per joint, a multiplier of rest_weight (RigDefinition::stiffness); empty: 1 for every joint.
+    std::vector<double> stiffness;
     bool IsValid(std::string* error) const;
   };
   struct Summary {

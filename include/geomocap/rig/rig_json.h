@@ -36,6 +36,10 @@ struct RigDefinition {
   int version = 1;                  // the file's "version"
   Skeleton skeleton;                // rest offsets in fractions of body height
   std::vector<JointLimits> limits;  // parallel to skeleton.joints
+  // Parallel to skeleton.joints: how strongly IK holds the joint at its rest angles, relative
+  // to the others (the file's "stiffness", default 1). A wrist stiffer than the elbow keeps the
+  // hand in line with the forearm unless a target needs it bent.
+  std::vector<double> stiffness;
 };
 
 // Reads a rig file. NotFound when the file cannot be opened; DataError naming the file and the
