@@ -1,14 +1,20 @@
 // geomocap track3d: a frontal and a lateral mask sequence (two orthogonal, uncalibrated,
-// synchronised cameras; thesis 4.1) -> 3D crucial points per frame, fused and tracked in 3D.
+// synchronised cameras; thesis 4.1) -> 3D crucial points per frame, fused and tracked in 3D;
+// optionally the vitruvian rig posed on them (3D IK), every joint per frame. Without a lateral
+// view, one camera: the points' depth is 0 and the pose's depth comes from the body model.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "commands.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
+#include "geomocap/rig/rig_json.h"
 #include "interrupt.h"
 #include "mask_run.h"
 
@@ -17,6 +23,10 @@ namespace {
 
 struct Track3dArgs {
   std::string front, side, out;
+  std::string pose3d;  // joints CSV of the posed rig
+  std::string rig = (std::filesystem::path(DefaultRigsDir()) / "vitruvian.json").string();
+  std::string rig_map = (std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
+  int proportion_frames = pipeline::Pose3dOptions{}.proportion_frames;
   std::string front_profile = "biped_standing";
   std::string side_profile = "biped_standing";
   std::string profiles_dir = DefaultProfilesDir();
@@ -46,16 +56,50 @@ int RunTrack3d(const Track3dArgs& args) {
   pipeline::Track3dRunner runner(options);
   if (Status s = runner.Validate(); !s.ok()) return Fail(s);
 
+  // The rig posed on the points, when asked for: its CSV opened before any work, so a bad path
+  // fails at once.
+  std::optional<pipeline::Pose3dRunner> poser;
+  AtomicFile pose_csv;
+  if (!args.pose3d.empty()) {
+    auto rig = rig::LoadRigJson(args.rig);
+    if (!rig.ok()) return Fail(rig.status());
+    auto map = rig::LoadBoneMapJson(args.rig_map);
+    if (!map.ok()) return Fail(map.status());
+    pipeline::Pose3dOptions po;
+    po.height_m = args.height_m > 0 ? args.height_m : po.height_m;
+    po.one_camera = args.side.empty();
+    po.proportion_frames = args.proportion_frames;
+    auto created = pipeline::Pose3dRunner::Create(*rig, *map, po);
+    if (!created.ok()) return Fail(created.status());
+    poser.emplace(std::move(*created));
+    if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
+    pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
+  }
+
   MaskRun run;
   if (Status s = OpenMaskRun(args.front, args.out, "", pipeline::kPoints3dCsvHeader, &run); !s.ok()) return Fail(s);
-  auto side_files = media::ListImageFiles(args.side);
-  if (!side_files.ok()) return Fail(side_files.status());
   media::MaskSequence& front = *run.sequence;
-  media::MaskSequence side(std::move(*side_files));
-  if (front.size() != side.size()) {
-    return Fail(DataError("the views differ in length: " + std::to_string(front.size()) + " front masks ('" + args.front + "'), " +
-                          std::to_string(side.size()) + " side masks ('" + args.side + "'); they must be synchronised"));
+  std::optional<media::MaskSequence> side;
+  if (!args.side.empty()) {
+    auto side_files = media::ListImageFiles(args.side);
+    if (!side_files.ok()) return Fail(side_files.status());
+    side.emplace(std::move(*side_files));
+    if (front.size() != side->size()) {
+      return Fail(DataError("the views differ in length: " + std::to_string(front.size()) + " front masks ('" + args.front + "'), " +
+                            std::to_string(side->size()) + " side masks ('" + args.side + "'); they must be synchronised"));
+    }
   }
+  std::vector<pipeline::PoseFrame> ready;
+  double worst_residual = 0;
+  auto write_poses = [&] {
+    std::string rows;
+    for (const pipeline::PoseFrame& p : ready) {
+      pipeline::AppendJoints3dRows(poser->skeleton(), p, &rows);
+      worst_residual = std::max(worst_residual, p.residual_m);
+    }
+    pose_csv.Write(rows);
+    ready.clear();
+  };
   Progress progress("track3d", static_cast<long>(front.size()), args.quiet);
   cv::Mat fm, sm;
   fusion::TrackedFrame3d points;
@@ -67,9 +111,15 @@ int RunTrack3d(const Track3dArgs& args) {
       return kExitInterrupted;
     }
     if (Status s = front.Read(i, &fm); !s.ok()) return Fail(s);
-    if (Status s = side.Read(i, &sm); !s.ok()) return Fail(s);
-    if (Status s = runner.Run(fm, sm, static_cast<int>(i), &points); !s.ok()) {
-      return Fail(s.WithContext("frame " + std::to_string(i) + " ('" + front.path(i).string() + "', '" + side.path(i).string() + "'): "));
+    if (side) {
+      if (Status s = side->Read(i, &sm); !s.ok()) return Fail(s);
+    }
+    if (Status s = runner.Run(fm, side ? sm : cv::Mat(), static_cast<int>(i), &points); !s.ok()) {
+      return Fail(s.WithContext("frame " + std::to_string(i) + " ('" + front.path(i).string() + (side ? "', '" + side->path(i).string() : "") + "'): "));
+    }
+    if (poser) {
+      if (Status s = poser->Push(static_cast<int>(i), points, &ready); !s.ok()) return Fail(s);
+      write_poses();
     }
     for (const auto& p : points.points) {
       if (!p) continue;
@@ -83,11 +133,21 @@ int RunTrack3d(const Track3dArgs& args) {
     run.csv.Write(text);
     progress.Update(static_cast<long>(i + 1));
   }
+  if (poser) {
+    if (Status s = poser->Finish(&ready); !s.ok()) return Fail(s);
+    write_poses();
+    if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
+  }
   if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(front.size()));
   if (!args.quiet) {
     std::fprintf(stderr, "track3d: %zu frames: %ld points from both views, %ld from one, %ld held; %ld key frames -> %s\n",
                  front.size(), both, one, held, key_frames, args.out.c_str());
+    if (poser) {
+      const pipeline::BodyProportions& p = poser->proportions();
+      std::fprintf(stderr, "track3d: rig posed (%s): proportions arms %.3f, legs %.3f, trunk %.3f; worst target miss %.1f cm -> %s\n",
+                   args.side.empty() ? "one camera" : "two views", p.arms, p.legs, p.trunk, 100 * worst_residual, args.pose3d.c_str());
+    }
   }
   return kExitOk;
 }
@@ -98,13 +158,23 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   auto args = std::make_shared<Track3dArgs>();
   CLI::App* cmd = app.add_subcommand("track3d", "3D crucial points from a frontal and a lateral mask sequence (thesis 4.1)");
   cmd->add_option("--front", args->front, "Masks of the frontal view: a directory, a glob or one file")->required();
-  cmd->add_option("--side", args->side, "Masks of the lateral view (camera on the subject's left), frame for frame")->required();
+  cmd->add_option("--side", args->side,
+                  "Masks of the lateral view (camera on the subject's left), frame for frame; without it, one camera: depth 0");
   cmd->add_option("--out", args->out, "Output CSV: frame,label,x,y,z,source")->required();
+  cmd->add_option("--pose3d", args->pose3d,
+                  "Also pose the rig on the points (3D IK within its joint limits): CSV frame,joint,x,y,z in metres");
+  cmd->add_option("--rig", args->rig, "With --pose3d: the rig file")->capture_default_str();
+  cmd->add_option("--rig-map", args->rig_map, "With --pose3d: the rig's bone map")->capture_default_str();
+  cmd->add_option("--proportion-frames", args->proportion_frames,
+                  "With --pose3d: the first frames the limb proportions are fitted on (0: the rig's own)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   cmd->add_option("--profile", args->front_profile, "Tracking profile of the frontal view")->capture_default_str();
   cmd->add_option("--side-profile", args->side_profile, "Tracking profile of the lateral view")->capture_default_str();
   cmd->add_option("--profiles-dir", args->profiles_dir, "Where profiles <name>.json live")->capture_default_str();
-  cmd->add_option("--height", args->height_m, "The subject's height in metres: coordinates in metres (else in heights)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--height", args->height_m,
+                  "The subject's height in metres: point coordinates in metres (else in heights); the posed rig's height (default 1.75)")
+      ->check(CLI::Range(0.0, 2.5));
   cmd->add_option("--y-tolerance", args->y_tolerance, "Normalised heights within which two views' points match")
       ->check(CLI::Range(0.001, 0.5))
       ->capture_default_str();

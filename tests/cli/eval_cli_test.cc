@@ -143,8 +143,12 @@ TEST_F(EvalCli, BadCommandLinesAreUsageErrors) {
   const std::string out = " --out " + (out_ / "r.md").string();
   const std::pair<std::string, std::string> runs[] = {
       {"eval --track " + track_.string(), "--truth"},
-      {"eval" + truth, "exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth or --track3d SIDE_VIEW"},
+      {"eval" + truth, "exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth, --track3d SIDE_VIEW or "
+                       "--pose3d track|truth [--track3d SIDE_VIEW]"},
       {"eval" + truth + " --pose2d sideways", "--pose2d"},
+      {"eval" + truth + " --pose3d sideways", "--pose3d"},
+      {"eval" + truth + " --pose3d track --pose2d track", "excludes"},
+      {"eval" + truth + " --pose3d track --height 9", "--height"},
       {"eval" + truth + " --pose2d track --track " + track_.string(), "excludes"},
       {"eval" + truth + " --track " + track_.string() + " --candidates " + track_.string(), "excludes"},
       {"eval" + truth + " --track " + track_.string() + " --tolerance -1", "--tolerance"},

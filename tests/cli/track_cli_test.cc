@@ -114,6 +114,27 @@ TEST(TrackCli, Track3dFromTwoViews) {
     EXPECT_TRUE(line.ends_with(",both") || line.ends_with(",front") || line.ends_with(",side") || line.ends_with(",held")) << line;
   }
   EXPECT_GE(rows, 48 * 4);
+  // The rig posed on the points: every joint of every frame, from two views and from one.
+  for (const std::string& side : {" --side " + SampleMasks().string(), std::string()}) {
+    const auto posed = test::RunCli("track3d -q --front " + SampleMasks().string() + side + " --out " + (out / "p2.csv").string() +
+                                    " --pose3d " + (out / "j.csv").string());
+    ASSERT_EQ(posed.exit_code, 0) << posed.output;
+    std::ifstream joints(out / "j.csv");
+    std::getline(joints, header);
+    EXPECT_EQ(header, "frame,joint,x,y,z");
+    long joint_rows = 0;
+    std::string last;
+    while (std::getline(joints, line)) ++joint_rows, last = line;
+    EXPECT_EQ(joint_rows, 48 * 22) << side;  // 48 frames x the vitruvian rig's 22 joints
+    EXPECT_TRUE(last.starts_with("47,right_toe,")) << last;
+  }
+  // A rig that does not load: named, nothing written.
+  fs::create_directories(out / "none");
+  const auto no_rig = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "none" / "p.csv").string() +
+                                   " --pose3d " + (out / "none" / "j.csv").string() + " --rig " + (out / "missing.json").string());
+  EXPECT_EQ(no_rig.exit_code, 1) << no_rig.output;
+  EXPECT_NE(no_rig.output.find("missing.json"), std::string::npos) << no_rig.output;
+  EXPECT_EQ(test::CountFiles(out / "none"), 0u);
   fs::create_directories(out / "short");
   for (int i = 0; i < 10; ++i) {
     const std::string name = "mask_00" + std::to_string(i) + ".png";

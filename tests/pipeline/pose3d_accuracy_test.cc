@@ -63,13 +63,21 @@ TEST_F(Pose3dAccuracy, TrueExtremitiesFromTwoViews) {
   EXPECT_EQ(r->frames, 60);
   EXPECT_EQ(r->frames_outside_limits, 0);
   ASSERT_EQ(r->rows.size(), 6u);
-  EXPECT_LT(r->rows[0].median, 3.0);  // the targets: measured 1.4 cm on the 120-frame benchmark
-  EXPECT_LT(r->rows[1].median, 3.0);  // wrists and ankles: 1.4
-  EXPECT_LT(r->rows[2].median, 4.0);  // elbows and knees: 1.8
-  EXPECT_LT(r->rows[5].median, 8.0);  // knee flexion, degrees: 3.7
-  // The sequence is the rig itself: its proportions come back near 1.
-  EXPECT_NEAR(r->proportions.arms, 1.0, 0.05);
-  EXPECT_NEAR(r->proportions.legs, 1.0, 0.07);
+  EXPECT_LT(r->rows[0].median, 1.5);  // the targets: measured 0.3 cm on the 120-frame benchmark
+  EXPECT_LT(r->rows[1].median, 2.0);  // wrists and ankles: 0.5
+  EXPECT_LT(r->rows[2].median, 3.0);  // elbows and knees: 0.9
+  EXPECT_LT(r->rows[4].median, 4.0);  // elbow flexion, degrees: 1.2
+  EXPECT_LT(r->rows[5].median, 9.0);  // knee flexion: 5.4
+  // The sequence is the rig itself: fitted, its proportions come back near 1.
+  Pose3dEvalOptions fit = Options(Pose3dInput::kTruthTips);
+  fit.pose.proportion_frames = 30;
+  auto fitted = EvaluatePose3d(*dir_ / "jj" / "front", *dir_ / "jj" / "side", Rig(), Map(), fit);
+  ASSERT_TRUE(fitted.ok()) << fitted.status().message();
+  Print("truth, proportions fitted", *fitted);
+  EXPECT_NEAR(fitted->proportions.arms, 1.0, 0.03);
+  EXPECT_NEAR(fitted->proportions.legs, 1.0, 0.07);
+  EXPECT_EQ(fitted->frames, 60);
+  EXPECT_EQ(fitted->frames_outside_limits, 0);
 }
 
 TEST_F(Pose3dAccuracy, TrackedPointsFromTwoViewsAndOneCamera) {
@@ -77,8 +85,8 @@ TEST_F(Pose3dAccuracy, TrackedPointsFromTwoViewsAndOneCamera) {
   ASSERT_TRUE(two.ok()) << two.status().message();
   Print("tracked", *two);
   EXPECT_EQ(two->frames_outside_limits, 0);
-  EXPECT_LT(two->rows[0].median, 10.0);  // measured 6.6 cm
-  EXPECT_LT(two->rows[2].median, 8.0);   // measured 4.3 cm
+  EXPECT_LT(two->rows[0].median, 9.0);   // measured 5.4 cm
+  EXPECT_LT(two->rows[2].median, 10.0);  // measured 7.0 cm
   auto one = EvaluatePose3d(*dir_ / "jj" / "front", "", Rig(), Map(), Options(Pose3dInput::kTracked));
   ASSERT_TRUE(one.ok()) << one.status().message();
   Print("one camera", *one);
@@ -102,7 +110,9 @@ TEST(Pose3dRunner, BadOptionsAndMapsAreNamed) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("left_elbow"), std::string::npos) << r.status().message();
   // A short clip (fewer frames than the proportion window) still comes out whole on Finish.
-  auto runner = Pose3dRunner::Create(*rig, *map, Pose3dOptions{});
+  Pose3dOptions fit;
+  fit.proportion_frames = 30;
+  auto runner = Pose3dRunner::Create(*rig, *map, fit);
   ASSERT_TRUE(runner.ok());
   fusion::TrackedFrame3d points;
   points.centre = Eigen::Vector3d(0, 0.55, 0);

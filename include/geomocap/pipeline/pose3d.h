@@ -56,7 +56,11 @@ struct Pose3dOptions {
   double centre_weight = 0.3;
   double centre_height = 0.55;      // where the silhouette's centre of gravity sits, fraction of height
   bool one_camera = false;          // no side view: every target's depth is free
-  int proportion_frames = 30;       // 0: the rig's own proportions
+  // The first frames the limb proportions are fitted on; 0: the rig's own. Off by default, as
+  // measured (docs/ACCURACY.md): the fit moves elbows and knees closer on most sequences but
+  // costs flexion accuracy, which near a straight limb changes by degrees for a length off by
+  // half a percent, more than the fit's own error.
+  int proportion_frames = 0;
   double proportion_range = 0.15;
   bool IsValid(std::string* error) const;
 };
@@ -84,7 +88,7 @@ class Pose3dRunner {
 
   // One frame's points (Tracker3d's output, with its centre). Appends to `ready` the poses now
   // solved: none while the first proportion_frames are buffered, then all of those at once,
-  // then one per call.
+  // then one per call (with proportion_frames 0, one per call from the start).
   Status Push(int frame, const fusion::TrackedFrame3d& points, std::vector<PoseFrame>* ready);
   // Solves whatever is still buffered (a clip shorter than proportion_frames).
   Status Finish(std::vector<PoseFrame>* ready);
