@@ -33,7 +33,7 @@ struct EvalArgs {
   std::string track3d;  // the side view beside --truth (the front view): two-view 3D points
   std::string pose3d;   // "track" or "truth": the rig posed in 3D (with --track3d: two views)
   int proportion_frames = pipeline::Pose3dOptions{}.proportion_frames;
-  int standing_frames = pipeline::Track3dOptions{}.standing_frames;
+  std::string view_scale = "head";
   double height_m = 1.75;
   std::string labels = "all";
   std::string out;
@@ -152,7 +152,7 @@ int RunTrack3dEval(const EvalArgs& args) {
   pipeline::Track3dOptions options;
   options.front.tracker.profile = defaults->profile;
   options.side.tracker.profile = defaults->profile;
-  options.standing_frames = args.standing_frames;
+  pipeline::ParseViewScale(args.view_scale, &options.scale);
   auto r = pipeline::EvaluateTrack3d(args.truth, args.track3d, options, args.height_m);
   if (!r.ok()) return Fail(r.status());
   std::string text = "## Two-view 3D points, " + args.truth + " + " + args.track3d + "\n\n";
@@ -182,7 +182,7 @@ int RunPose3dEval(const EvalArgs& args) {
   pipeline::Pose3dEvalOptions options;
   options.track.front.tracker.profile = defaults->profile;
   options.track.side.tracker.profile = defaults->profile;
-  options.track.standing_frames = args.standing_frames;
+  pipeline::ParseViewScale(args.view_scale, &options.track.scale);
   options.pose.height_m = args.height_m;
   options.pose.proportion_frames = args.proportion_frames;
   options.input = args.pose3d == "truth" ? pipeline::Pose3dInput::kTruthTips : pipeline::Pose3dInput::kTracked;
@@ -268,10 +268,10 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
                   "With --pose3d: the first frames the limb proportions are fitted on (0: the rig's own)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
-  cmd->add_option("--standing-frames", args->standing_frames,
-                  "With --track3d or --pose3d: views scaled by the median silhouette height of their first N frames (0: "
-                  "each frame's own height)")
-      ->check(CLI::Range(0, 100000))
+  cmd->add_option("--view-scale", args->view_scale,
+                  "With --track3d or --pose3d: what each view is normalised by: head (the head point's height), standing "
+                  "(the first 10 frames' silhouette height) or silhouette (each frame's)")
+      ->check(CLI::IsMember({"head", "standing", "silhouette"}))
       ->capture_default_str();
   track3d->excludes(track);
   track3d->excludes(pose2d);

@@ -34,6 +34,7 @@ struct Track3dArgs {
   double y_tolerance = fusion::FusionOptions{}.y_tolerance;
   double max_jump = fusion::Tracker3dOptions{}.max_jump;
   int hold = fusion::Tracker3dOptions{}.hold_frames;
+  std::string view_scale = "head";
   bool quiet = false;
 };
 
@@ -53,6 +54,7 @@ int RunTrack3d(const Track3dArgs& args) {
   options.fusion.y_tolerance = args.y_tolerance;
   options.tracker.max_jump = args.max_jump;
   options.tracker.hold_frames = args.hold;
+  pipeline::ParseViewScale(args.view_scale, &options.scale);
   pipeline::Track3dRunner runner(options);
   if (Status s = runner.Validate(); !s.ok()) return Fail(s);
 
@@ -183,6 +185,11 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
       ->capture_default_str();
   cmd->add_option("--hold", args->hold, "3D tracking: frames a point lost in both views keeps its last position")
       ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->add_option("--view-scale", args->view_scale,
+                  "What each view is normalised by: head (the head point's height above the soles), standing (the first 10 "
+                  "frames' silhouette height) or silhouette (each frame's own, as thesis 4.1)")
+      ->check(CLI::IsMember({"head", "standing", "silhouette"}))
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress or summary on stderr");
   cmd->callback([args, runner] { *runner = [args] { return RunTrack3d(*args); }; });

@@ -8,6 +8,13 @@
 
 namespace geomocap::pipeline {
 
+bool ParseViewScale(const std::string& name, Track3dOptions::Scale* scale) {
+  if (name == "silhouette") return *scale = Track3dOptions::Scale::kSilhouette, true;
+  if (name == "standing") return *scale = Track3dOptions::Scale::kStanding, true;
+  if (name == "head") return *scale = Track3dOptions::Scale::kHead, true;
+  return false;
+}
+
 fusion::ViewFrame ToViewFrame(const TrackLabeller& labeller, const label::TrackedFrame& frame) {
   fusion::ViewFrame v;
   const label::BayesObservation& obs = labeller.observation();
@@ -60,17 +67,32 @@ Status Track3dRunner::Validate() const {
 
 namespace {
 
-// The view's standing height: the median of its first `frames` silhouette heights, updated
-// while they come in, then fixed.
-void FixHeight(int frames, Track3dRunner::StandingHeight* standing, fusion::ViewFrame* view) {
-  if (frames <= 0 || !view->has_silhouette) return;
-  if (static_cast<int>(standing->seen.size()) < frames) {
-    standing->seen.push_back(view->bottom_y - view->top_y);
-    std::vector<float> sorted = standing->seen;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-    standing->px = sorted[sorted.size() / 2];
+// The height the view is normalised by (Track3dOptions::Scale).
+void SetScale(const Track3dOptions& options, const label::TrackedFrame& labels, Track3dRunner::StandingHeight* state,
+              fusion::ViewFrame* view) {
+  if (!view->has_silhouette) return;
+  switch (options.scale) {
+    case Track3dOptions::Scale::kSilhouette:
+      return;
+    case Track3dOptions::Scale::kStanding:
+      if (options.standing_frames <= 0) return;
+      if (static_cast<int>(state->seen.size()) < options.standing_frames) {
+        state->seen.push_back(view->bottom_y - view->top_y);
+        std::vector<float> sorted = state->seen;
+        std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+        state->px = sorted[sorted.size() / 2];
+      }
+      break;
+    case Track3dOptions::Scale::kHead: {
+      const label::TrackedLabel& head = labels.labels[0];
+      const bool placed = head.state != label::LabelState::kNone && head.state != label::LabelState::kInferred;
+      const float h = view->bottom_y - head.position.y;
+      if (placed && h > 0.5f * (view->bottom_y - view->top_y)) state->px = h;  // a head below mid-height is no head
+      if (state->px <= 0) state->px = view->bottom_y - view->top_y;
+      break;
+    }
   }
-  view->height_px = standing->px;
+  view->height_px = state->px;
 }
 
 }  // namespace
@@ -82,8 +104,8 @@ Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, i
     GEOMOCAP_RETURN_IF_ERROR(side_.Run(side_mask, frame, &side_labels_).WithContext("side view: "));
     s = ToViewFrame(side_, side_labels_);
   }
-  FixHeight(options_.standing_frames, &front_height_, &f);
-  FixHeight(options_.standing_frames, &side_height_, &s);
+  SetScale(options_, front_labels_, &front_height_, &f);
+  if (!side_mask.empty()) SetScale(options_, side_labels_, &side_height_, &s);
   const std::vector<fusion::Point3d> fused = fusion::FuseViews(f, s, options_.fusion);
   tracker_.Step(fused, fusion::IsKeyFrame(f, s, fused), out);
   out->centre = fusion::FuseCentre(f, s);

@@ -193,6 +193,8 @@ TEST(WithinLimits, EitherEulerTripleInsideTheRangeCounts) {
   wrist.min_deg = Eigen::Vector3d(-90, -30, -60), wrist.max_deg = Eigen::Vector3d(90, 30, 60);
   const Eigen::Quaterniond locked = rig::EulerToQuaternion(Eigen::Vector3d(kPi / 2, 0.09, -0.17), zxy);
   EXPECT_TRUE(WithinLimits(locked, zxy, wrist));
+  // ... also where only the split with both angles at their bounds is inside.
+  EXPECT_TRUE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(kPi / 2, kPi / 6, kPi / 3), zxy), zxy, wrist));
   // Here y + z and z - y both exceed what [-30, 30] and [-60, 60] can add up to.
   EXPECT_FALSE(WithinLimits(rig::EulerToQuaternion(Eigen::Vector3d(kPi / 2, 0.9, 2.5), zxy), zxy, wrist));
 }

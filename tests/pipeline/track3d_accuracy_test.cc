@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/synth/sequence.h"
@@ -35,6 +36,34 @@ TEST(Track3dAccuracy, JumpingJacksFromTwoViews) {
     EXPECT_LT(row.median_cm, 13.0) << row.label;  // measured 5-10 cm on the 120-frame benchmark
   }
   EXPECT_GT(r->both, 100);
+  // Normalised by the head point's height, the head sits at height 1 whenever it is seen, arms
+  // raised or not (by each frame's silhouette height it sinks below 1 when the hands go up).
+  double lowest_by[2] = {2, 2};
+  for (const auto scale : {Track3dOptions::Scale::kHead, Track3dOptions::Scale::kSilhouette}) {
+    Track3dOptions so = o;
+    so.scale = scale;
+    Track3dRunner runner(so);
+    ASSERT_TRUE(runner.Validate().ok());
+    double lowest = 2;
+    fusion::TrackedFrame3d points;
+    for (int i = 0; i < 60; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "mask_%05d.png", i);
+      const cv::Mat f = cv::imread((dir / "jj" / "front" / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
+      const cv::Mat s = cv::imread((dir / "jj" / "side" / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(f.empty() || s.empty()) << name;
+      ASSERT_TRUE(runner.Run(f, s, i, &points).ok());
+      if (points.points[0] && points.points[0]->source == fusion::Source::kBothViews) lowest = std::min(lowest, points.points[0]->position.y());
+    }
+    lowest_by[scale == Track3dOptions::Scale::kHead ? 0 : 1] = lowest;
+  }
+  std::printf("lowest head height: %.3f by the head, %.3f by the silhouette\n", lowest_by[0], lowest_by[1]);
+  EXPECT_GT(lowest_by[0], 0.995);
+  EXPECT_LT(lowest_by[1], lowest_by[0] - 0.005);
+  Track3dOptions::Scale parsed;
+  EXPECT_TRUE(ParseViewScale("standing", &parsed));
+  EXPECT_EQ(parsed, Track3dOptions::Scale::kStanding);
+  EXPECT_FALSE(ParseViewScale("Head", &parsed));
   // Views of different lengths are refused, naming both counts.
   std::filesystem::remove(dir / "jj" / "side" / "masks" / "mask_00059.png");
   auto bad = EvaluateTrack3d(dir / "jj" / "front", dir / "jj" / "side", o, 1.75);

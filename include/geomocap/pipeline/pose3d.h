@@ -39,9 +39,10 @@ namespace geomocap::pipeline {
 
 struct Pose3dOptions {
   double height_m = 1.75;  // the subject: the rig's unit and the clip's scale, metres
-  // Tracked points miss the rig by centimetres whatever the pose, so a solve polishes a
-  // residual that will not shrink: 20 iterations and a restart only for a miss of 5 cm (a
-  // limb folded the wrong way) cost 3-7 ms a frame for the accuracy of 100 (measured).
+  // Tracked points miss the rig by centimetres whatever the pose, so a solve would polish a
+  // residual that will not shrink: 20 iterations, and a restart from the neutral pose only for
+  // a miss of 5 cm (a limb folded the wrong way). Measured on the two-view benchmarks: the
+  // same errors as 100 iterations at a third of the time.
   ik::Solver::Options solver = [] {
     ik::Solver::Options o;
     o.max_iterations = 20;

@@ -23,12 +23,22 @@ struct Track3dOptions {
   TrackLabelOptions front, side;  // per view (the side view may use another profile)
   fusion::FusionOptions fusion;
   fusion::Tracker3dOptions tracker;
-  // Each view's coordinates are divided by its standing height: the median silhouette height
-  // of its first `standing_frames` frames (of those seen so far before then). 0: by each
-  // frame's own silhouette height, as thesis 4.1 words it, which shrinks the whole body when
-  // the arms go up.
+  // What each view's coordinates are divided by (thesis 4.1 leaves the views uncalibrated):
+  //   kSilhouette  each frame's silhouette height, as the thesis words it; raised arms make
+  //                the silhouette taller and so shrink the whole body
+  //   kStanding    the median silhouette height of the first `standing_frames` frames: right
+  //                while the subject stays at one distance, wrong when they walk toward the
+  //                camera or it zooms
+  //   kHead        the head point's height above the silhouette's bottom, this frame (the last
+  //                such height while the head is not placed on a candidate, the silhouette's
+  //                before any): neither raised arms nor a change of distance fool it
+  enum class Scale { kSilhouette, kStanding, kHead };
+  Scale scale = Scale::kHead;  // measured against the other two: docs/ACCURACY.md
   int standing_frames = 10;
 };
+
+// "silhouette", "standing", "head" (for options parsers); false for anything else.
+bool ParseViewScale(const std::string& name, Track3dOptions::Scale* scale);
 
 // A view's labels and silhouette as fusion input. The reliability stands in for eq. 4.1 with
 // the Bayesian tracker, which has no skeleton: 5 + the labels placed on a candidate this frame
@@ -54,8 +64,8 @@ class Track3dRunner {
 
  public:
   struct StandingHeight {
-    std::vector<float> seen;  // the first standing_frames silhouette heights, px
-    float px = 0;             // their median
+    std::vector<float> seen;  // kStanding: the first standing_frames silhouette heights, px
+    float px = 0;             // their median, or kHead's last head height
   };
 
  private:
