@@ -26,6 +26,7 @@ struct Track3dArgs {
   std::string pose3d;  // joints CSV of the posed rig
   std::string rig = (std::filesystem::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
+  std::string limits;  // a joint-limit table swapped into the rig
   int proportion_frames = pipeline::Pose3dOptions{}.proportion_frames;
   std::string front_profile = "biped_standing";
   std::string side_profile = "biped_standing";
@@ -65,6 +66,9 @@ int RunTrack3d(const Track3dArgs& args) {
   if (!args.pose3d.empty()) {
     auto rig = rig::LoadRigJson(args.rig);
     if (!rig.ok()) return Fail(rig.status());
+    if (!args.limits.empty()) {
+      if (Status s = rig::ApplyLimitsJsonFile(args.limits, &*rig); !s.ok()) return Fail(s);
+    }
     auto map = rig::LoadBoneMapJson(args.rig_map);
     if (!map.ok()) return Fail(map.status());
     pipeline::Pose3dOptions po;
@@ -167,6 +171,8 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
                   "Also pose the rig on the points (3D IK within its joint limits): CSV frame,joint,x,y,z in metres");
   cmd->add_option("--rig", args->rig, "With --pose3d: the rig file")->capture_default_str();
   cmd->add_option("--rig-map", args->rig_map, "With --pose3d: the rig's bone map")->capture_default_str();
+  cmd->add_option("--limits", args->limits,
+                  "With --pose3d: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
   cmd->add_option("--proportion-frames", args->proportion_frames,
                   "With --pose3d: the first frames the limb proportions are fitted on (0: the rig's own)")
       ->check(CLI::Range(0, 100000))

@@ -52,6 +52,26 @@ Status ReadVector3(const json& v, const std::string& where, Eigen::Vector3d* out
   return Status::Ok();
 }
 
+// {x, y, z: [min, max]} degrees; an absent axis keeps its value in `limits`.
+Status ReadLimits(const json& l, const std::string& where, JointLimits* limits) {
+  if (!l.is_object()) return DataError(where + ": expected an object {x, y, z}");
+  for (const auto& [key, value] : l.items()) {
+    if (key != "x" && key != "y" && key != "z") return DataError(where + "." + key + ": unknown axis (x, y or z)");
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    const char* key = axis == 0 ? "x" : axis == 1 ? "y" : "z";
+    const auto a = l.find(key);
+    if (a == l.end()) continue;
+    const std::string w = where + "." + key;
+    if (!a->is_array() || a->size() != 2) return DataError(w + ": expected [min, max]");
+    GEOMOCAP_RETURN_IF_ERROR(ReadNumber((*a)[0], w + "[0]", &limits->min_deg[axis]));
+    GEOMOCAP_RETURN_IF_ERROR(ReadNumber((*a)[1], w + "[1]", &limits->max_deg[axis]));
+    if (limits->min_deg[axis] > limits->max_deg[axis]) return DataError(w + ": min > max");
+    if (limits->min_deg[axis] < -360 || limits->max_deg[axis] > 360) return DataError(w + ": outside [-360, 360] degrees");
+  }
+  return Status::Ok();
+}
+
 bool ParseOrder(const std::string& s, RotationOrder* order) {
   for (RotationOrder o : {RotationOrder::kXYZ, RotationOrder::kXZY, RotationOrder::kYXZ, RotationOrder::kYZX,
                           RotationOrder::kZXY, RotationOrder::kZYX}) {
@@ -111,19 +131,7 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
       joint.end_site = end;
     }
     JointLimits limits;
-    if (const auto l = j.find("limits_deg"); l != j.end()) {
-      if (!l->is_object()) return DataError(where + ".limits_deg: expected an object {x, y, z}");
-      for (int axis = 0; axis < 3; ++axis) {
-        const char* key = axis == 0 ? "x" : axis == 1 ? "y" : "z";
-        const auto a = l->find(key);
-        if (a == l->end()) continue;
-        const std::string w = where + ".limits_deg." + key;
-        if (!a->is_array() || a->size() != 2) return DataError(w + ": expected [min, max]");
-        GEOMOCAP_RETURN_IF_ERROR(ReadNumber((*a)[0], w + "[0]", &limits.min_deg[axis]));
-        GEOMOCAP_RETURN_IF_ERROR(ReadNumber((*a)[1], w + "[1]", &limits.max_deg[axis]));
-        if (limits.min_deg[axis] > limits.max_deg[axis]) return DataError(w + ": min > max");
-      }
-    }
+    if (const auto l = j.find("limits_deg"); l != j.end()) GEOMOCAP_RETURN_IF_ERROR(ReadLimits(*l, where + ".limits_deg", &limits));
     double stiffness = 1;
     if (const auto st = j.find("stiffness"); st != j.end()) {
       GEOMOCAP_RETURN_IF_ERROR(ReadNumber(*st, where + ".stiffness", &stiffness));
@@ -259,6 +267,28 @@ StatusOr<ResolvedBoneMap> ResolveBoneMap(const BoneMap& map, const Skeleton& ske
     if (!found) return NotFoundError(where + ": the skeleton has no joint " + tried);
   }
   return out;
+}
+
+Status ApplyLimitsJson(std::string_view text, const std::string& name, RigDefinition* rig) {
+  GEOMOCAP_ASSIGN_OR_RETURN(const json doc, Parse(text, name));
+  int version = 0;
+  GEOMOCAP_RETURN_IF_ERROR(ReadVersion(doc, name, &version));
+  const auto joints = doc.find("joints");
+  if (joints == doc.end() || !joints->is_object()) return DataError(name + ": joints: expected an object {joint name: {x, y, z}}");
+  // Validate everything before changing anything: a bad table leaves the rig as it was.
+  std::vector<JointLimits> limits = rig->limits;
+  for (const auto& [joint, value] : joints->items()) {
+    const int j = rig->skeleton.FindJoint(joint);
+    if (j < 0) return DataError(name + ": joints." + joint + ": no such joint in rig '" + rig->name + "'");
+    GEOMOCAP_RETURN_IF_ERROR(ReadLimits(value, name + ": joints." + joint, &limits[static_cast<size_t>(j)]));
+  }
+  rig->limits = std::move(limits);
+  return Status::Ok();
+}
+
+Status ApplyLimitsJsonFile(const std::filesystem::path& path, RigDefinition* rig) {
+  GEOMOCAP_ASSIGN_OR_RETURN(const std::string text, ReadText(path));
+  return ApplyLimitsJson(text, path.filename().string(), rig);
 }
 
 }  // namespace geomocap::rig

@@ -135,6 +135,16 @@ TEST(TrackCli, Track3dFromTwoViews) {
   EXPECT_EQ(no_rig.exit_code, 1) << no_rig.output;
   EXPECT_NE(no_rig.output.find("missing.json"), std::string::npos) << no_rig.output;
   EXPECT_EQ(test::CountFiles(out / "none"), 0u);
+  // A swapped-in limit table naming a joint the rig lacks: named, nothing written.
+  {
+    std::ofstream table(out / "limits.json");
+    table << R"({"version": 1, "joints": {"left_elbw": {"y": [-120, 0]}}})";
+  }
+  const auto bad_limits = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "none" / "p.csv").string() +
+                                       " --pose3d " + (out / "none" / "j.csv").string() + " --limits " + (out / "limits.json").string());
+  EXPECT_EQ(bad_limits.exit_code, 1) << bad_limits.output;
+  EXPECT_NE(bad_limits.output.find("joints.left_elbw: no such joint"), std::string::npos) << bad_limits.output;
+  EXPECT_EQ(test::CountFiles(out / "none"), 0u);
   fs::create_directories(out / "short");
   for (int i = 0; i < 10; ++i) {
     const std::string name = "mask_00" + std::to_string(i) + ".png";

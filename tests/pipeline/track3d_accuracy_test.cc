@@ -40,9 +40,9 @@ TEST(Track3dAccuracy, JumpingJacksFromTwoViews) {
   // raised or not (by each frame's silhouette height it sinks below 1 when the hands go up).
   double lowest_by[2] = {2, 2};
   for (const auto scale : {Track3dOptions::Scale::kHead, Track3dOptions::Scale::kSilhouette}) {
-    Track3dOptions so = o;
-    so.scale = scale;
-    Track3dRunner runner(so);
+    Track3dOptions scaled = o;
+    scaled.scale = scale;
+    Track3dRunner runner(scaled);
     ASSERT_TRUE(runner.Validate().ok());
     double lowest = 2;
     fusion::TrackedFrame3d points;

@@ -143,4 +143,35 @@ TEST(BoneMapJson, ShippedMapsResolveOnTheRealSkeletons) {
 }
 
 }  // namespace
+TEST(LimitsJson, SwapsTheNamedJointsAndNamesEveryError) {
+  auto rig = LoadRigJson(Rigs() / "vitruvian.json");
+  ASSERT_TRUE(rig.ok());
+  const int elbow = rig->skeleton.FindJoint("left_elbow"), knee = rig->skeleton.FindJoint("left_knee");
+  const JointLimits knee_before = rig->limits[static_cast<size_t>(knee)];
+  ASSERT_TRUE(ApplyLimitsJson(R"({"version": 1, "joints": {"left_elbow": {"y": [-120, 0]}}})", "t.json", &*rig).ok());
+  EXPECT_EQ(rig->limits[static_cast<size_t>(elbow)].min_deg.y(), -120);
+  EXPECT_EQ(rig->limits[static_cast<size_t>(elbow)].max_deg.y(), 0);
+  EXPECT_EQ(rig->limits[static_cast<size_t>(elbow)].min_deg.x(), -100);  // an axis not listed stays
+  EXPECT_EQ(rig->limits[static_cast<size_t>(knee)].max_deg, knee_before.max_deg);  // a joint not listed stays
+  const std::pair<std::string, std::string> bad[] = {
+      {"{", "not valid JSON"},
+      {R"({"joints": {}})", "version"},
+      {R"({"version": 1})", "joints: expected an object"},
+      {R"({"version": 1, "joints": {"left_elbw": {"y": [0, 1]}}})", "joints.left_elbw: no such joint in rig 'vitruvian'"},
+      {R"({"version": 1, "joints": {"left_elbow": {"w": [0, 1]}}})", "joints.left_elbow.w: unknown axis"},
+      {R"({"version": 1, "joints": {"left_elbow": {"y": [10, -10]}}})", "joints.left_elbow.y: min > max"},
+      {R"({"version": 1, "joints": {"left_elbow": {"y": [0, 720]}}})", "joints.left_elbow.y: outside [-360, 360]"},
+      {R"({"version": 1, "joints": {"left_knee": {"x": [0, 90]}, "left_elbow": {"y": "wide"}}})", "joints.left_elbow.y: expected [min, max]"},
+  };
+  for (const auto& [text, fragment] : bad) {
+    const std::vector<JointLimits> before = rig->limits;
+    const Status st = ApplyLimitsJson(text, "t.json", &*rig);
+    ASSERT_FALSE(st.ok()) << text;
+    EXPECT_NE(st.message().find("t.json"), std::string::npos) << st.message();
+    EXPECT_NE(st.message().find(fragment), std::string::npos) << st.message();
+    for (size_t j = 0; j < before.size(); ++j) EXPECT_EQ(rig->limits[j].max_deg, before[j].max_deg) << text;  // unchanged
+  }
+  EXPECT_EQ(ApplyLimitsJsonFile("/nonexistent/limits.json", &*rig).code(), StatusCode::kNotFound);
+}
+
 }  // namespace geomocap::rig

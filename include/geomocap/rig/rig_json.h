@@ -50,6 +50,13 @@ StatusOr<RigDefinition> LoadRigJson(const std::filesystem::path& path);
 // The same from text in memory; `name` stands for the file in messages.
 StatusOr<RigDefinition> ParseRigJson(std::string_view text, const std::string& name);
 
+// A joint-limit table swapped into a rig (rigs/limits/*.json other than the thesis's own
+// table): {"version": 1, "joints": {"<joint>": {"x": [min, max], ...}}}, degrees; listed axes
+// replace the rig's, the rest stay. DataError naming the file, the joint and the field (an
+// unknown joint or axis, min > max, beyond +-360); on error the rig is left unchanged.
+Status ApplyLimitsJson(std::string_view text, const std::string& name, RigDefinition* rig);
+Status ApplyLimitsJsonFile(const std::filesystem::path& path, RigDefinition* rig);
+
 // Skeleton roles, the joints every human rig has in some form. Hand tips, the head top and toe
 // tips are often End Sites rather than joints (BonePoint::end_site).
 enum class BoneRole {
