@@ -1,2 +1,2 @@
-# Format adapters (BVH, glTF, assimp) arrive with the export work; this is the only place
-# tinygltf and assimp will be linked.
+# Format adapters: the only place tinygltf and assimp are linked (glTF and assimp arrive next).
+add_subdirectory(bvh)

@@ -118,33 +118,9 @@ class PriorCost : public ceres::CostFunction {
 
 }  // namespace
 
-Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, rig::RotationOrder order, const Eigen::Vector3d& near) {
-  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  const int* ax = axes[static_cast<int>(order)];
-  const Eigen::Vector3d e = q.normalized().toRotationMatrix().eulerAngles(ax[0], ax[1], ax[2]);
-  // Listed-order angles (e) -> by axis; both solutions of a Tait-Bryan triple.
-  Eigen::Vector3d best = Eigen::Vector3d::Zero();
-  double best_distance = 1e300;
-  const Eigen::Vector3d candidates[2] = {e, Eigen::Vector3d(e[0] + kPi, kPi - e[1], e[2] + kPi)};
-  for (const Eigen::Vector3d& c : candidates) {
-    Eigen::Vector3d by_axis;
-    for (int k = 0; k < 3; ++k) by_axis[ax[k]] = c[k];
-    if (!rig::EulerToQuaternion(by_axis, order).isApprox(q.normalized(), 1e-9) &&
-        !rig::EulerToQuaternion(by_axis, order).coeffs().isApprox(-q.normalized().coeffs(), 1e-9)) {
-      continue;  // not this order's identity for these axes
-    }
-    double d = 0;
-    for (int k = 0; k < 3; ++k) {
-      by_axis[k] += 2 * kPi * std::round((near[k] - by_axis[k]) / (2 * kPi));  // unwrap toward `near`
-      d += (by_axis[k] - near[k]) * (by_axis[k] - near[k]);
-    }
-    if (d < best_distance) best_distance = d, best = by_axis;
-  }
-  return best;
-}
 
 bool WithinLimits(const Eigen::Quaterniond& q, rig::RotationOrder order, const rig::JointLimits& limits, double tolerance_deg) {
-  const Eigen::Vector3d e = QuaternionToEuler(q, order);
+  const Eigen::Vector3d e = rig::QuaternionToEuler(q, order);
   const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   const int* ax = axes[static_cast<int>(order)];
   // The other triple of the same rotation, by listed order (a0 + pi, pi - a1, a2 + pi).
@@ -264,7 +240,7 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
   // bench/ik_bench when straight limbs start at their bounds).
   for (int j = 0; j < n; ++j) {
     const rig::Joint& joint = s.joints[static_cast<size_t>(j)];
-    const Eigen::Vector3d e = QuaternionToEuler(pose->local_rotations[static_cast<size_t>(j)], joint.rotation_order);
+    const Eigen::Vector3d e = rig::QuaternionToEuler(pose->local_rotations[static_cast<size_t>(j)], joint.rotation_order);
     for (int k = 0; k < 3; ++k) {
       double v = e[k];
       if (j > 0) {

@@ -1,5 +1,7 @@
 #include "geomocap/rig/skeleton.h"
 
+#include <cmath>
+#include <numbers>
 #include <unordered_map>
 
 namespace geomocap::rig {
@@ -77,6 +79,42 @@ Status Skeleton::Validate() const {
     }
   }
   return Status::Ok();
+}
+
+Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, RotationOrder order, const Eigen::Vector3d& near) {
+  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  const int* ax = axes[static_cast<int>(order)];
+  const Eigen::Vector3d e = q.normalized().toRotationMatrix().eulerAngles(ax[0], ax[1], ax[2]);
+  // Listed-order angles (e) -> by axis; both solutions of a Tait-Bryan triple.
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  double best_distance = 1e300;
+  const Eigen::Vector3d candidates[2] = {e, Eigen::Vector3d(e[0] + std::numbers::pi, std::numbers::pi - e[1], e[2] + std::numbers::pi)};
+  for (const Eigen::Vector3d& c : candidates) {
+    Eigen::Vector3d by_axis;
+    for (int k = 0; k < 3; ++k) by_axis[ax[k]] = c[k];
+    if (!EulerToQuaternion(by_axis, order).isApprox(q.normalized(), 1e-9) &&
+        !EulerToQuaternion(by_axis, order).coeffs().isApprox(-q.normalized().coeffs(), 1e-9)) {
+      continue;  // not this order's identity for these axes
+    }
+    double d = 0;
+    for (int k = 0; k < 3; ++k) {
+      by_axis[k] += 2 * std::numbers::pi * std::round((near[k] - by_axis[k]) / (2 * std::numbers::pi));  // unwrap toward `near`
+      d += (by_axis[k] - near[k]) * (by_axis[k] - near[k]);
+    }
+    if (d < best_distance) best_distance = d, best = by_axis;
+  }
+  // Gimbal lock: only a0 + a2 or a0 - a2 is fixed; move along that line to the point nearest
+  // `near` (and keep it only if it is still the same rotation).
+  if (std::abs(std::cos(best[ax[1]])) < 1e-3) {
+    const Eigen::Quaterniond target = q.normalized();
+    for (double sign : {1.0, -1.0}) {
+      const double t = ((near[ax[0]] - best[ax[0]]) + sign * (near[ax[2]] - best[ax[2]])) / 2;
+      Eigen::Vector3d c = best;
+      c[ax[0]] += t, c[ax[2]] += sign * t;
+      if (EulerToQuaternion(c, order).angularDistance(target) < 1e-6) return c;
+    }
+  }
+  return best;
 }
 
 }  // namespace geomocap::rig

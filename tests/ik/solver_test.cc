@@ -71,7 +71,7 @@ TEST(QuaternionToEuler, InvertsEulerToQuaternionInEveryOrder) {
                                    rig::RotationOrder::kYZX, rig::RotationOrder::kZXY, rig::RotationOrder::kZYX}) {
     for (int t = 0; t < 200; ++t) {
       const Eigen::Vector3d e(u(rng), u(rng), u(rng));
-      const Eigen::Vector3d back = QuaternionToEuler(rig::EulerToQuaternion(e, order), order, e);
+      const Eigen::Vector3d back = rig::QuaternionToEuler(rig::EulerToQuaternion(e, order), order, e);
       EXPECT_LT((back - e).norm(), 1e-7) << rig::RotationOrderName(order);
     }
   }

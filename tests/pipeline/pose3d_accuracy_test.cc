@@ -65,7 +65,7 @@ TEST_F(Pose3dAccuracy, TrueExtremitiesFromTwoViews) {
   ASSERT_EQ(r->rows.size(), 6u);
   EXPECT_LT(r->rows[0].median, 1.5);  // the targets: measured 0.3 cm on the 120-frame benchmark
   EXPECT_LT(r->rows[1].median, 2.0);  // wrists and ankles: 0.5
-  EXPECT_LT(r->rows[2].median, 3.0);  // elbows and knees: 0.9
+  EXPECT_LT(r->rows[2].median, 1.5);  // elbows and knees: 1.0 (the pose recovered from its own extremities)
   EXPECT_LT(r->rows[4].median, 4.0);  // elbow flexion, degrees: 1.2
   EXPECT_LT(r->rows[5].median, 9.0);  // knee flexion: 5.4
   // The sequence is the rig itself: fitted, its proportions come back near 1.

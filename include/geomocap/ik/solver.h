@@ -88,8 +88,5 @@ class Solver {
 // Independent of the solver's parameters, so it checks what an exporter will write.
 bool WithinLimits(const Eigen::Quaterniond& q, rig::RotationOrder order, const rig::JointLimits& limits, double tolerance_deg = 1e-3);
 
-// The Euler angles (by axis, radians) of `q` in `order`: the inverse of rig::EulerToQuaternion,
-// the solution nearest `near` (either of the two triples, each angle unwrapped toward `near`).
-Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, rig::RotationOrder order, const Eigen::Vector3d& near = Eigen::Vector3d::Zero());
 
 }  // namespace geomocap::ik

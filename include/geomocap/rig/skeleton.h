@@ -32,6 +32,12 @@ const char* RotationOrderName(RotationOrder order);
 // about X, Y and Z, radians), composed in `order` as documented above.
 Eigen::Quaterniond EulerToQuaternion(const Eigen::Vector3d& angles_rad, RotationOrder order);
 
+// The Euler angles (by axis, radians) of `q` in `order`: the inverse of EulerToQuaternion,
+// the solution nearest `near` (either of the two triples, each angle unwrapped toward `near`;
+// at gimbal lock, where the first and last angles trade off, the split nearest `near`), so a
+// sequence decomposed with each frame's `near` the previous answer has no jumps.
+Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, RotationOrder order, const Eigen::Vector3d& near = Eigen::Vector3d::Zero());
+
 struct Joint {
   std::string name;  // unique, non-empty; kept as in the file ("mixamorig:Hips")
   int parent = -1;   // index of the parent joint, < own index; -1 for the root only

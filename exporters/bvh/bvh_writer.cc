@@ -1,0 +1,265 @@
+#include "geomocap/exporters/bvh_writer.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "geomocap/core/atomic_file.h"
+
+namespace geomocap::exporters {
+namespace {
+
+using R = rig::BoneRole;
+
+const TargetPreset kPresets[] = {
+    {"blender", {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1}, BoneNames::kRetarget,
+     "Blender's BVH importer (File > Import > Motion Capture) defaults to Forward -Z, Up Y and scale 1: it turns the "
+     "file's Y up into Blender's Z up, the subject stands upright facing the front view (-Y), at real height in metres"},
+    {"unity", {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1}, BoneNames::kRetarget,
+     "Unity is Y up, +Z forward, metres; its BVH importers (there is none built in) keep the file's axes, so the "
+     "subject faces +Z, the default camera's view direction reversed"},
+    {"unreal", {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(), 100}, BoneNames::kRetarget,
+     "Unreal is Z up and centimetres; its skeletal assets face +Y (the mannequin does), so the file is Z up, facing +Y, "
+     "in centimetres"},
+    {"mixamo", {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 100}, BoneNames::kRetarget,
+     "Mixamo's rigs are Y up, facing +Z, in centimetres, with the bone names of kRetarget (their own without the "
+     "'mixamorig:' prefix, which BVH cannot spell)"},
+    {"three", {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1}, BoneNames::kRetarget,
+     "three.js (BVHLoader) keeps the file's axes and units: Y up, metres, the subject facing +Z, toward the default "
+     "camera"},
+};
+
+const char* RetargetName(R role) {
+  switch (role) {
+    case R::kHips: return "Hips";
+    case R::kSpine: return "Spine";
+    case R::kChest: return "Spine1";
+    case R::kNeck: return "Neck";
+    case R::kHead: return "Head";
+    case R::kHeadTop: return "HeadTop_End";
+    case R::kLeftShoulder: return "LeftArm";
+    case R::kLeftElbow: return "LeftForeArm";
+    case R::kLeftWrist: return "LeftHand";
+    case R::kLeftHandTip: return "LeftHandTip_End";
+    case R::kRightShoulder: return "RightArm";
+    case R::kRightElbow: return "RightForeArm";
+    case R::kRightWrist: return "RightHand";
+    case R::kRightHandTip: return "RightHandTip_End";
+    case R::kLeftHip: return "LeftUpLeg";
+    case R::kLeftKnee: return "LeftLeg";
+    case R::kLeftAnkle: return "LeftFoot";
+    case R::kLeftToe: return "LeftToeBase";
+    case R::kRightHip: return "RightUpLeg";
+    case R::kRightKnee: return "RightLeg";
+    case R::kRightAnkle: return "RightFoot";
+    case R::kRightToe: return "RightToeBase";
+  }
+  return "Joint";
+}
+
+// Only [A-Za-z0-9_-]: ':' '.' '[' and spaces break BVH readers and retargeters.
+std::string Sanitise(const std::string& name) {
+  std::string out = name.empty() ? "Joint" : name;
+  for (char& c : out) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    if (!ok) c = '_';
+  }
+  return out;
+}
+
+// Appends `v` with `decimals` digits after the point, without the locale.
+void AppendNumber(double v, int decimals, std::string* out) {
+  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0;  // no "-0.000000"
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  out->append(buf, r.ptr);
+}
+
+bool ValidAxes(const FileAxes& a) {
+  return std::abs(a.up.norm() - 1) < 1e-9 && std::abs(a.forward.norm() - 1) < 1e-9 && std::abs(a.up.dot(a.forward)) < 1e-9 &&
+         a.units_per_metre > 0 && std::isfinite(a.units_per_metre);
+}
+
+// Ours -> the file's: Y -> up, Z -> forward, X -> up x forward (right-handed both).
+Eigen::Matrix3d AxisRotation(const FileAxes& a) {
+  Eigen::Matrix3d m;
+  m.col(0) = a.up.cross(a.forward);
+  m.col(1) = a.up;
+  m.col(2) = a.forward;
+  return m;
+}
+
+const char* AxisLetter(int axis) { return axis == 0 ? "X" : axis == 1 ? "Y" : "Z"; }
+
+struct Layout {
+  std::vector<std::vector<int>> children;
+  std::vector<bool> written;                      // a JOINT (or the ROOT) of the file
+  std::vector<std::optional<Eigen::Vector3d>> end_site;  // per written joint, ours (metres, our axes)
+  std::vector<std::string> names;
+};
+
+Layout MakeLayout(const rig::Skeleton& s, const BvhExportOptions& options) {
+  const size_t n = s.joints.size();
+  Layout l;
+  l.children.resize(n);
+  for (size_t j = 1; j < n; ++j) l.children[static_cast<size_t>(s.joints[j].parent)].push_back(static_cast<int>(j));
+  l.written.assign(n, true);
+  l.end_site.resize(n);
+  for (size_t j = 0; j < n; ++j) {
+    if (s.joints[j].end_site) l.end_site[j] = s.joints[j].end_site;
+  }
+  // A childless joint that is its parent's only child and has no End Site of its own becomes
+  // its parent's End Site: its rotation moves nothing.
+  for (size_t j = 1; j < n; ++j) {
+    const int p = s.joints[j].parent;
+    if (l.children[j].empty() && !s.joints[j].end_site && l.children[static_cast<size_t>(p)].size() == 1 &&
+        !s.joints[static_cast<size_t>(p)].end_site) {
+      l.written[j] = false;
+      l.end_site[static_cast<size_t>(p)] = s.joints[j].rest_offset;
+    }
+  }
+  // Names: by role when asked and a map resolves, else the joint's own; unique.
+  l.names.resize(n);
+  std::vector<const char*> by_role(n, nullptr);
+  if (options.names == BoneNames::kRetarget && options.map != nullptr) {
+    if (auto resolved = rig::ResolveBoneMap(*options.map, s); resolved.ok()) {
+      for (int r = 0; r < rig::kNumBoneRoles; ++r) {
+        const rig::ResolvedBonePoint& p = (*resolved)[static_cast<size_t>(r)];
+        if (p.joint >= 0 && !p.end_site && by_role[static_cast<size_t>(p.joint)] == nullptr) {
+          by_role[static_cast<size_t>(p.joint)] = RetargetName(static_cast<R>(r));
+        }
+      }
+    }
+  }
+  std::set<std::string> used;
+  for (size_t j = 0; j < n; ++j) {
+    std::string name = by_role[j] ? by_role[j] : Sanitise(s.joints[j].name);
+    const std::string base = name;
+    for (int k = 2; used.count(name); ++k) name = base + "_" + std::to_string(k);
+    used.insert(name);
+    l.names[j] = name;
+  }
+  return l;
+}
+
+}  // namespace
+
+const TargetPreset* FindTargetPreset(const std::string& name) {
+  for (const TargetPreset& p : kPresets) {
+    if (name == p.name) return &p;
+  }
+  return nullptr;
+}
+
+std::string TargetPresetNames() {
+  std::string out;
+  for (const TargetPreset& p : kPresets) out += (out.empty() ? "" : ", ") + std::string(p.name);
+  return out;
+}
+
+bool ParseAxis(const std::string& text, Eigen::Vector3d* axis) {
+  if (text.size() != 2 || (text[0] != '+' && text[0] != '-')) return false;
+  const int k = text[1] == 'X' ? 0 : text[1] == 'Y' ? 1 : text[1] == 'Z' ? 2 : -1;
+  if (k < 0) return false;
+  *axis = (text[0] == '+' ? 1.0 : -1.0) * Eigen::Vector3d::Unit(k);
+  return true;
+}
+
+StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& options) {
+  if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("BVH export: " + s.message());
+  if (clip.poses.empty()) return InvalidArgumentError("BVH export: the clip has no frames");
+  if (!ValidAxes(options.axes)) {
+    return InvalidArgumentError("BVH export: up and forward must be perpendicular unit axes and the unit positive");
+  }
+  if (options.decimals < 1 || options.decimals > 9) return InvalidArgumentError("BVH export: decimals must be in 1..9");
+  const rig::Skeleton& s = clip.skeleton;
+  const size_t n = s.joints.size();
+  const Layout layout = MakeLayout(s, options);
+  const Eigen::Matrix3d rot = AxisRotation(options.axes);
+  const Eigen::Quaterniond qrot(rot);
+  const double unit = options.axes.units_per_metre;
+  const bool all_positions = std::any_of(clip.poses.begin(), clip.poses.end(), [](const rig::Pose& p) { return !p.local_translations.empty(); });
+  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  const int* ax = axes[static_cast<int>(options.order)];
+  const int d = options.decimals;
+
+  std::string out = "HIERARCHY\n";
+  std::string rotations = std::string(AxisLetter(ax[0])) + "rotation " + AxisLetter(ax[1]) + "rotation " + AxisLetter(ax[2]) + "rotation";
+  auto vec = [&](const Eigen::Vector3d& v) {
+    const Eigen::Vector3d f = unit * (rot * v);
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      AppendNumber(f[k], d, &out);
+    }
+  };
+  // Depth-first in the skeleton's order (children listed in index order), as the MOTION
+  // columns must follow the HIERARCHY's.
+  std::vector<int> order;
+  auto write = [&](auto&& self, int j, int depth) -> void {
+    const std::string indent(static_cast<size_t>(depth), '\t');
+    const size_t u = static_cast<size_t>(j);
+    out += indent + (j == 0 ? "ROOT " : "JOINT ") + layout.names[u] + "\n" + indent + "{\n" + indent + "\tOFFSET";
+    vec(s.joints[u].rest_offset);
+    out += "\n" + indent + "\tCHANNELS " + (j == 0 || all_positions ? "6 Xposition Yposition Zposition " : "3 ") + rotations + "\n";
+    order.push_back(j);
+    for (int c : layout.children[u]) {
+      if (layout.written[static_cast<size_t>(c)]) self(self, c, depth + 1);
+    }
+    if (layout.end_site[u]) {
+      out += indent + "\tEnd Site\n" + indent + "\t{\n" + indent + "\t\tOFFSET";
+      vec(*layout.end_site[u]);
+      out += "\n" + indent + "\t}\n";
+    }
+    out += indent + "}\n";
+  };
+  write(write, 0, 0);
+
+  const int frames = clip.num_frames() + (options.tpose_first_frame ? 1 : 0);
+  out += "MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ";
+  AppendNumber(clip.frame_time_s, 8, &out);
+  out += '\n';
+  std::vector<Eigen::Vector3d> previous(n, Eigen::Vector3d::Zero());
+  const double to_deg = 180 / std::numbers::pi;
+  auto line = [&](const rig::Pose& pose, bool rest) {
+    bool first = true;
+    auto number = [&](double v) {
+      if (!first) out += ' ';
+      first = false;
+      AppendNumber(v, d, &out);
+    };
+    for (int j : order) {
+      const size_t u = static_cast<size_t>(j);
+      if (j == 0 || all_positions) {
+        Eigen::Vector3d t = j == 0 ? pose.root_translation
+                                   : (pose.local_translations.empty() ? s.joints[u].rest_offset : pose.local_translations[u]);
+        if (rest) t = s.joints[u].rest_offset;
+        const Eigen::Vector3d f = unit * (rot * t);
+        for (int k = 0; k < 3; ++k) number(f[k]);
+      }
+      Eigen::Vector3d e = Eigen::Vector3d::Zero();
+      if (!rest) {
+        const Eigen::Quaterniond q = qrot * pose.local_rotations[u] * qrot.conjugate();
+        e = rig::QuaternionToEuler(q, options.order, previous[u]);
+        previous[u] = e;
+      }
+      for (int k = 0; k < 3; ++k) number(e[ax[k]] * to_deg);
+    }
+    out += '\n';
+  };
+  if (options.tpose_first_frame) line(clip.poses.front(), true);
+  for (const rig::Pose& pose : clip.poses) line(pose, false);
+  return out;
+}
+
+Status WriteBvh(const std::filesystem::path& path, const rig::Clip& clip, const BvhExportOptions& options) {
+  GEOMOCAP_ASSIGN_OR_RETURN(const std::string text, FormatBvh(clip, options));
+  return WriteFileAtomically(path, text).WithContext("BVH export: ");
+}
+
+}  // namespace geomocap::exporters

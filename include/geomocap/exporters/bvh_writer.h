@@ -1,0 +1,85 @@
+// BVH export of a clip (issue "Exporters"): what mocap tools, Blender, MotionBuilder and
+// retargeters read.
+//
+//   HIERARCHY  ROOT and JOINTs with OFFSETs along the bones; a leaf joint that is its parent's
+//              only child (a head top, a fingertip, a toe tip) becomes the parent's End Site, as
+//              do End Sites read from a BVH; 6 channels on the root (positions, then rotations),
+//              3 rotations elsewhere (6 everywhere when the clip animates per-joint
+//              translations), one rotation order for the whole file
+//   MOTION     "Frames:" equal to the number of lines, "Frame Time:", Euler angles in degrees
+//              decomposed in the file's order with continuity (each frame's angles the triple
+//              nearest the previous frame's, unwrapped: no 180-degree flips), fixed precision,
+//              numbers formatted without the locale (std::to_chars)
+//   rest pose  every rotation 0 is the skeleton's rest pose (a T-pose for the vitruvian rig);
+//              the root OFFSET is its rest position (the hip height); optionally frame 0 is
+//              that pose, for characterisation tools
+//   target     a preset fixes the file's up axis, the direction the subject faces, the unit
+//              and the bone names, so that a tool's DEFAULT importer shows the subject upright,
+//              facing the viewer, at real height (docs/EXPORT.md says what each importer does)
+//
+// The clip is in DESIGN.md's frame: metres, Y up, the subject facing +Z (rig/skeleton.h). The
+// axis change is a rotation R of the whole clip: offsets and the root's path become R x, every
+// local rotation R q R^-1, so joint frames stay aligned with the file's axes and world
+// positions are R times ours, scaled by the unit.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "geomocap/core/status.h"
+#include "geomocap/rig/pose.h"
+#include "geomocap/rig/rig_json.h"
+
+namespace geomocap::exporters {
+
+// Where the subject stands in the file: its up axis, the direction it faces, and the unit.
+struct FileAxes {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d forward = Eigen::Vector3d::UnitZ();
+  double units_per_metre = 1;  // 100: centimetres
+};
+
+enum class BoneNames {
+  kRig,       // the skeleton's own names (characters outside [A-Za-z0-9_-] become '_')
+  kRetarget,  // by role: Hips, Spine, Spine1, Neck, Head, LeftArm, LeftForeArm, LeftHand,
+              // LeftUpLeg, LeftLeg, LeftFoot ... (the names Mixamo, Blender's and
+              // MotionBuilder's retargeters recognise); joints without a role keep their own
+};
+
+struct TargetPreset {
+  const char* name;
+  FileAxes axes;
+  BoneNames names;
+  const char* importer;  // what the tool's default importer does with it (for --help and docs)
+};
+
+// blender (the default), unity, unreal, mixamo, three; nullptr for anything else.
+const TargetPreset* FindTargetPreset(const std::string& name);
+// "blender, unity, unreal, mixamo, three".
+std::string TargetPresetNames();
+// "+X", "-Y", ... -> unit vector; false for anything else.
+bool ParseAxis(const std::string& text, Eigen::Vector3d* axis);
+
+struct BvhExportOptions {
+  rig::RotationOrder order = rig::RotationOrder::kZXY;
+  FileAxes axes;
+  BoneNames names = BoneNames::kRetarget;
+  // Roles of the clip's skeleton, for kRetarget (e.g. rigs/maps/vitruvian.json); without one,
+  // the skeleton's own names are kept.
+  const rig::BoneMap* map = nullptr;
+  bool tpose_first_frame = false;  // frame 0 the rest pose, the clip from frame 1
+  int decimals = 6;                // digits after the point, 1..9
+};
+
+// The file's text. InvalidArgument naming the problem: an invalid clip (rig::Clip::Validate:
+// a non-finite value, a duplicate joint name, ...), no frames, bad options (up and forward not
+// perpendicular unit axes, a unit that is not positive, decimals outside 1..9).
+StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& options);
+
+// FormatBvh written atomically to `path` (a temporary file renamed at the end): on any error
+// nothing is left at `path`.
+Status WriteBvh(const std::filesystem::path& path, const rig::Clip& clip, const BvhExportOptions& options);
+
+}  // namespace geomocap::exporters
