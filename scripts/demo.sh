@@ -2,7 +2,8 @@
 # The main job on the bundled sample: installs what it needs, builds, and runs what exists so far
 # on examples/sample_masks/masks (a capsule figure moving through eight poses): the crucial points
 # into out/demo/candidates.csv with a debug image per frame, then the Bayesian tracker into
-# out/demo/track.csv with an overlay video (prior maps, outline, labels).
+# out/demo/track.csv with an overlay video (prior maps, outline, labels), then the vitruvian rig
+# posed on the points by 3D inverse kinematics (one camera) and written as out/demo/clip.bvh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -13,6 +14,10 @@ build/src/cli/geomocap features --masks examples/sample_masks/masks \
   --out out/demo/candidates.csv --debug-dir out/demo/debug "$@"
 build/src/cli/geomocap track --masks examples/sample_masks/masks \
   --out out/demo/track.csv --overlay out/demo/track_overlay.avi --fps 8 "$@"
+build/src/cli/geomocap track3d --front examples/sample_masks/masks \
+  --out out/demo/points3d.csv --pose3d out/demo/joints3d.csv --bvh out/demo/clip.bvh --fps 8 "$@"
 echo
 echo "demo: candidates in out/demo/candidates.csv; debug images (geodesic map, f(p), g(p)) in out/demo/debug/"
 echo "demo: head, hands and feet tracked in out/demo/track.csv; overlay video out/demo/track_overlay.avi"
+echo "demo: the vitruvian rig posed on them (one camera) in out/demo/joints3d.csv and as a BVH clip out/demo/clip.bvh"
+echo "      (Blender: File > Import > Motion Capture (.bvh), default settings)"

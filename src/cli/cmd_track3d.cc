@@ -2,6 +2,7 @@
 // synchronised cameras; thesis 4.1) -> 3D crucial points per frame, fused and tracked in 3D;
 // optionally the vitruvian rig posed on them (3D IK), every joint per frame. Without a lateral
 // view, one camera: the points' depth is 0 and the pose's depth comes from the body model.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "commands.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
@@ -27,6 +29,13 @@ struct Track3dArgs {
   std::string rig = (std::filesystem::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
   std::string limits;  // a joint-limit table swapped into the rig
+  std::string bvh;     // the posed rig as a BVH clip
+  std::string target = "blender";
+  std::string up, forward;  // override the preset's
+  std::string unit;         // "m" or "cm": override the preset's
+  std::string order = "ZXY";
+  double fps = 30;
+  bool tpose = false;
   int proportion_frames = pipeline::Pose3dOptions{}.proportion_frames;
   std::string front_profile = "biped_standing";
   std::string side_profile = "biped_standing";
@@ -44,6 +53,28 @@ int Fail(const Status& s) {
   return kExitFailure;
 }
 
+// The BVH export options from the target preset and its overrides.
+Status BvhOptions(const Track3dArgs& args, exporters::BvhExportOptions* o) {
+  const exporters::TargetPreset* preset = exporters::FindTargetPreset(args.target);
+  if (preset == nullptr) return InvalidArgumentError("--target: unknown preset '" + args.target + "' (" + exporters::TargetPresetNames() + ")");
+  o->axes = preset->axes;
+  o->names = preset->names;
+  if (!args.up.empty() && !exporters::ParseAxis(args.up, &o->axes.up)) return InvalidArgumentError("--up: expected +X, -X, +Y, -Y, +Z or -Z");
+  if (!args.forward.empty() && !exporters::ParseAxis(args.forward, &o->axes.forward)) {
+    return InvalidArgumentError("--forward: expected +X, -X, +Y, -Y, +Z or -Z");
+  }
+  if (std::abs(o->axes.up.dot(o->axes.forward)) > 1e-9) return InvalidArgumentError("--up and --forward must be perpendicular");
+  if (!args.unit.empty()) o->axes.units_per_metre = args.unit == "cm" ? 100 : 1;
+  bool found = false;
+  for (const rig::RotationOrder r : {rig::RotationOrder::kXYZ, rig::RotationOrder::kXZY, rig::RotationOrder::kYXZ, rig::RotationOrder::kYZX,
+                                     rig::RotationOrder::kZXY, rig::RotationOrder::kZYX}) {
+    if (args.order == rig::RotationOrderName(r)) o->order = r, found = true;
+  }
+  if (!found) return InvalidArgumentError("--order: expected XYZ, XZY, YXZ, YZX, ZXY or ZYX");
+  o->tpose_first_frame = args.tpose;
+  return Status::Ok();
+}
+
 int RunTrack3d(const Track3dArgs& args) {
   pipeline::Track3dOptions options;
   auto fp = pipeline::FindProfile(args.front_profile, args.profiles_dir);
@@ -59,11 +90,22 @@ int RunTrack3d(const Track3dArgs& args) {
   pipeline::Track3dRunner runner(options);
   if (Status s = runner.Validate(); !s.ok()) return Fail(s);
 
+  // The BVH's options, checked before any work.
+  exporters::BvhExportOptions bvh;
+  rig::BoneMap bvh_map;
+  if (!args.bvh.empty()) {
+    if (Status s = BvhOptions(args, &bvh); !s.ok()) return Fail(s);
+    auto map = rig::LoadBoneMapJson(args.rig_map);
+    if (!map.ok()) return Fail(map.status());
+    bvh_map = std::move(*map);
+    bvh.map = &bvh_map;
+  }
   // The rig posed on the points, when asked for: its CSV opened before any work, so a bad path
   // fails at once.
   std::optional<pipeline::Pose3dRunner> poser;
   AtomicFile pose_csv;
-  if (!args.pose3d.empty()) {
+  std::vector<pipeline::PoseFrame> clip_poses;  // kept for the BVH
+  if (!args.pose3d.empty() || !args.bvh.empty()) {
     auto rig = rig::LoadRigJson(args.rig);
     if (!rig.ok()) return Fail(rig.status());
     if (!args.limits.empty()) {
@@ -78,8 +120,10 @@ int RunTrack3d(const Track3dArgs& args) {
     auto created = pipeline::Pose3dRunner::Create(*rig, *map, po);
     if (!created.ok()) return Fail(created.status());
     poser.emplace(std::move(*created));
-    if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
-    pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
+    if (!args.pose3d.empty()) {
+      if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
+      pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
+    }
   }
 
   MaskRun run;
@@ -99,11 +143,12 @@ int RunTrack3d(const Track3dArgs& args) {
   double worst_residual = 0;
   auto write_poses = [&] {
     std::string rows;
-    for (const pipeline::PoseFrame& p : ready) {
-      pipeline::AppendJoints3dRows(poser->skeleton(), p, &rows);
+    for (pipeline::PoseFrame& p : ready) {
+      if (!args.pose3d.empty()) pipeline::AppendJoints3dRows(poser->skeleton(), p, &rows);
       worst_residual = std::max(worst_residual, p.residual_m);
+      if (!args.bvh.empty()) clip_poses.push_back(std::move(p));
     }
-    pose_csv.Write(rows);
+    if (!args.pose3d.empty()) pose_csv.Write(rows);
     ready.clear();
   };
   Progress progress("track3d", static_cast<long>(front.size()), args.quiet);
@@ -142,7 +187,13 @@ int RunTrack3d(const Track3dArgs& args) {
   if (poser) {
     if (Status s = poser->Finish(&ready); !s.ok()) return Fail(s);
     write_poses();
-    if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
+    if (!args.bvh.empty()) {
+      const rig::Clip clip = pipeline::MakeClip(poser->skeleton(), clip_poses, 1.0 / args.fps);
+      if (Status s = exporters::WriteBvh(args.bvh, clip, bvh); !s.ok()) return Fail(s);
+    }
+    if (!args.pose3d.empty()) {
+      if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
+    }
   }
   if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(front.size()));
@@ -152,7 +203,8 @@ int RunTrack3d(const Track3dArgs& args) {
     if (poser) {
       const pipeline::BodyProportions& p = poser->proportions();
       std::fprintf(stderr, "track3d: rig posed (%s): proportions arms %.3f, legs %.3f, trunk %.3f; worst target miss %.1f cm -> %s\n",
-                   args.side.empty() ? "one camera" : "two views", p.arms, p.legs, p.trunk, 100 * worst_residual, args.pose3d.c_str());
+                   args.side.empty() ? "one camera" : "two views", p.arms, p.legs, p.trunk, 100 * worst_residual,
+                   (args.pose3d + (args.pose3d.empty() || args.bvh.empty() ? "" : ", ") + args.bvh).c_str());
     }
   }
   return kExitOk;
@@ -169,7 +221,18 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--out", args->out, "Output CSV: frame,label,x,y,z,source")->required();
   cmd->add_option("--pose3d", args->pose3d,
                   "Also pose the rig on the points (3D IK within its joint limits): CSV frame,joint,x,y,z in metres");
-  cmd->add_option("--rig", args->rig, "With --pose3d: the rig file")->capture_default_str();
+  cmd->add_option("--bvh", args->bvh, "Also write the posed rig as a BVH clip (atomically, at the end)");
+  cmd->add_option("--target", args->target,
+                  "With --bvh: the tool the file is for, which fixes up axis, facing, unit and bone names: " +
+                      exporters::TargetPresetNames() + " (docs/EXPORT.md)")
+      ->capture_default_str();
+  cmd->add_option("--up", args->up, "With --bvh: the file's up axis (+X ... -Z), instead of the preset's");
+  cmd->add_option("--forward", args->forward, "With --bvh: the direction the subject faces in the file, instead of the preset's");
+  cmd->add_option("--unit", args->unit, "With --bvh: m or cm, instead of the preset's")->check(CLI::IsMember({"m", "cm"}));
+  cmd->add_option("--order", args->order, "With --bvh: the rotation order of every joint's channels")->capture_default_str();
+  cmd->add_option("--fps", args->fps, "With --bvh: the frame rate of the masks")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
+  cmd->add_flag("--tpose", args->tpose, "With --bvh: frame 0 is the rest T-pose (for characterisation tools)");
+  cmd->add_option("--rig", args->rig, "With --pose3d or --bvh: the rig file")->capture_default_str();
   cmd->add_option("--rig-map", args->rig_map, "With --pose3d: the rig's bone map")->capture_default_str();
   cmd->add_option("--limits", args->limits,
                   "With --pose3d: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");

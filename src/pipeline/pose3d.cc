@@ -135,7 +135,7 @@ std::vector<ik::Target> Pose3dRunner::Targets(const fusion::TrackedFrame3d& poin
     const std::optional<fusion::Point3d>& p = points.points[static_cast<size_t>(k)];
     if (!p) continue;
     const rig::ResolvedBonePoint& role = roles_[static_cast<size_t>(kExtremityRoles[static_cast<size_t>(k)])];
-    ik::Target t{role.joint, role.end_site, h * p->position, options_.both_views_weight};
+    ik::Target t{role.joint, role.end_site, h * (p->position + points.travel), options_.both_views_weight};
     const double g = options_.guessed_axis_weight;
     switch (p->source) {
       case fusion::Source::kBothViews: break;
@@ -150,7 +150,7 @@ std::vector<ik::Target> Pose3dRunner::Targets(const fusion::TrackedFrame3d& poin
     // The centre of gravity as a point of the hips' frame at centre_height above the floor in
     // the rest pose.
     const double above_root = options_.centre_height * h - skeleton_.joints[0].rest_offset.y();
-    ik::Target c{0, false, h * *points.centre, options_.centre_weight};
+    ik::Target c{0, false, h * (*points.centre + points.travel), options_.centre_weight};
     c.local_point = Eigen::Vector3d(0, above_root, 0);
     if (options_.one_camera) c.axis_weights = depth_free;
     targets.push_back(c);
@@ -206,7 +206,8 @@ Status Pose3dRunner::FitProportions() {
         // A foot's reach counts only while it stands on the floor (flat, as in the rest pose): a
         // pointed foot reaches further than the rest pose's straight leg.
         if (l.group == kLegs && p->position.y() > kGrounded) continue;
-        Eigen::Vector3d d = options_.height_m * p->position - RolePosition(skeleton_, world, roles_[static_cast<size_t>(l.anchor)]);
+        Eigen::Vector3d d = options_.height_m * (p->position + points.travel) -
+                            RolePosition(skeleton_, world, roles_[static_cast<size_t>(l.anchor)]);
         if (options_.one_camera) d.z() = 0;
         const double length = straight(l.anchor, l.tip) * options_.height_m * Scale(proportions_, l.group);
         ratios[l.group].push_back(Scale(proportions_, l.group) * d.norm() / length);

@@ -109,6 +109,22 @@ Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, i
   const std::vector<fusion::Point3d> fused = fusion::FuseViews(f, s, options_.fusion);
   tracker_.Step(fused, fusion::IsKeyFrame(f, s, fused), out);
   out->centre = fusion::FuseCentre(f, s);
+  // Root motion: each view's silhouette displacement since its first frame, in its heights;
+  // X from the front, depth from the side (its image right is -Z), height the views' mean.
+  // A silhouette whose bottom rises has left the floor (a jump); one whose bottom sinks has come
+  // closer to a perspective camera, not gone underground: the height is clamped at 0.
+  auto travel = [](const fusion::ViewFrame& v, std::optional<std::array<float, 2>>* origin, double* across, double* up) {
+    const double h = v.height_px > 0 ? static_cast<double>(v.height_px) : static_cast<double>(v.bottom_y - v.top_y);
+    if (!v.has_silhouette || !(h > 0)) return false;
+    if (!*origin) *origin = std::array<float, 2>{v.centre_x, v.bottom_y};
+    *across = static_cast<double>(v.centre_x - (**origin)[0]) / h;
+    *up = std::max(0.0, static_cast<double>((**origin)[1] - v.bottom_y) / h);
+    return true;
+  };
+  double fx = 0, fy = 0, sx = 0, sy = 0;
+  const bool has_front = travel(f, &front_origin_, &fx, &fy);
+  const bool has_side = !side_mask.empty() && travel(s, &side_origin_, &sx, &sy);
+  out->travel = Eigen::Vector3d(has_front ? fx : 0, has_front && has_side ? (fy + sy) / 2 : has_front ? fy : sy, has_side ? -sx : 0);
   return Status::Ok();
 }
 

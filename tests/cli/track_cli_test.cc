@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 
 #include "cli_runner.h"
 #include "geomocap/eval/track_csv.h"
+#include "geomocap/rig/bvh_reader.h"
 #include "support/test_paths.h"
 
 namespace geomocap {
@@ -157,6 +159,36 @@ TEST(TrackCli, Track3dFromTwoViews) {
   EXPECT_NE(bad.output.find("48 front masks"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("10 side masks"), std::string::npos) << bad.output;
   EXPECT_EQ(test::CountFiles(out / "empty"), 0u);
+  fs::remove_all(out);
+}
+
+// The posed rig as a BVH clip: one frame per mask (plus the T-pose), the preset's unit and up
+// axis (the rest pose's head stands 1.75 m up, in centimetres for unreal, along Z), retarget
+// names; a bad preset is a usage error that names the presets and writes nothing.
+TEST(TrackCli, Track3dWritesABvhClipForEachPreset) {
+  const fs::path out = test::MakeTempDir("track3d-bvh");
+  for (const auto& [preset, up, unit] : {std::tuple{"blender", 1, 1.0}, std::tuple{"unreal", 2, 100.0}}) {
+    const auto r = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "p.csv").string() + " --bvh " +
+                                (out / "c.bvh").string() + " --target " + preset + " --fps 8 --tpose");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    auto clip = rig::ReadBvh(out / "c.bvh");
+    ASSERT_TRUE(clip.ok()) << clip.status().message();
+    EXPECT_EQ(clip->clip.num_frames(), 49) << preset;
+    EXPECT_NEAR(clip->clip.frame_time_s, 0.125, 1e-9);
+    const rig::Skeleton& s = clip->clip.skeleton;
+    EXPECT_EQ(s.joints[0].name, "Hips");
+    ASSERT_GE(s.FindJoint("LeftForeArm"), 0);
+    double top = 0;
+    for (int j = s.FindJoint("Head"); j >= 0; j = s.joints[static_cast<size_t>(j)].parent) top += s.joints[static_cast<size_t>(j)].rest_offset[up];
+    top += (*s.joints[static_cast<size_t>(s.FindJoint("Head"))].end_site)[up];
+    EXPECT_NEAR(top, 1.75 * unit, 1e-3 * unit) << preset;
+  }
+  fs::create_directories(out / "none");
+  const auto bad = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "none" / "p.csv").string() +
+                                " --bvh " + (out / "none" / "c.bvh").string() + " --target maya");
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("blender, unity, unreal, mixamo, three"), std::string::npos) << bad.output;
+  EXPECT_EQ(test::CountFiles(out / "none"), 0u);
   fs::remove_all(out);
 }
 

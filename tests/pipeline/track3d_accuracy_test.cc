@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "geomocap/eval/ground_truth.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/synth/sequence.h"
 #include "support/test_paths.h"
@@ -60,6 +62,38 @@ TEST(Track3dAccuracy, JumpingJacksFromTwoViews) {
   std::printf("lowest head height: %.3f by the head, %.3f by the silhouette\n", lowest_by[0], lowest_by[1]);
   EXPECT_GT(lowest_by[0], 0.995);
   EXPECT_LT(lowest_by[1], lowest_by[0] - 0.005);
+  // Root motion: both silhouettes shifted one pixel per frame to their image's right (the
+  // side camera's right is -Z) travel +X and -Z by a pixel over the views' heights per frame.
+  {
+    Track3dRunner runner(o);
+    fusion::TrackedFrame3d points;
+    double hf = 0;
+    for (int i = 0; i < 30; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "mask_%05d.png", i);
+      cv::Mat f = cv::imread((dir / "jj" / "front" / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
+      cv::Mat s = cv::imread((dir / "jj" / "side" / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
+      const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, i, 0, 1, 0);
+      cv::warpAffine(f, f, shift, f.size(), cv::INTER_NEAREST);
+      cv::warpAffine(s, s, shift, s.size(), cv::INTER_NEAREST);
+      ASSERT_TRUE(runner.Run(f, s, i, &points).ok());
+      if (i == 0) {
+        EXPECT_EQ(points.travel, Eigen::Vector3d::Zero());
+        hf = runner.front().observation().measures.height;
+      }
+    }
+    // 29 px at a height of hf px (the head scale is within a pixel or two of it).
+    EXPECT_NEAR(points.travel.x(), 29.0 / hf, 0.02);
+    EXPECT_LT(points.travel.z(), -0.05);
+    // Jumping jacks hop: the rise is the true toes' lowest point's, within 2 % of the height.
+    auto truth = eval::ReadTruthJson(dir / "jj" / "front");
+    ASSERT_TRUE(truth.ok());
+    auto sole = [&](size_t f) {
+      const auto& roles = truth->frames[f].roles_3d;
+      return std::min(roles[static_cast<size_t>(rig::BoneRole::kLeftToe)][1], roles[static_cast<size_t>(rig::BoneRole::kRightToe)][1]);
+    };
+    EXPECT_NEAR(points.travel.y(), std::max(0.0, (sole(29) - sole(0)) / 1.75), 0.02);
+  }
   Track3dOptions::Scale parsed;
   EXPECT_TRUE(ParseViewScale("standing", &parsed));
   EXPECT_EQ(parsed, Track3dOptions::Scale::kStanding);

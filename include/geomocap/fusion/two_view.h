@@ -84,6 +84,10 @@ struct TrackedFrame3d {
   // The silhouettes' centre of gravity (X = Z = 0 by the normalisation; Y their mean height),
   // absent without a front silhouette. Set by FuseCentre's callers, not by Tracker3d.
   std::optional<Eigen::Vector3d> centre;
+  // How far the silhouettes moved since the first frame, subject heights, DESIGN.md axes (the
+  // points above are relative to each frame's silhouette: this is the root motion). Assumes
+  // static cameras. Set by the callers that know the views over time, not by Tracker3d.
+  Eigen::Vector3d travel = Eigen::Vector3d::Zero();
 };
 
 class Tracker3d {

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include "geomocap/eval/ground_truth.h"
@@ -70,6 +71,8 @@ class Track3dRunner {
 
  private:
   StandingHeight front_height_, side_height_;
+  // The first frame's silhouette reference per view (centre x, bottom y), for the travel.
+  std::optional<std::array<float, 2>> front_origin_, side_origin_;
 };
 
 // "frame,label,x,y,z,source": source is both, front, side or held; coordinates in subject
