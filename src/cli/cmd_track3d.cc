@@ -233,11 +233,11 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--fps", args->fps, "With --bvh: the frame rate of the masks")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
   cmd->add_flag("--tpose", args->tpose, "With --bvh: frame 0 is the rest T-pose (for characterisation tools)");
   cmd->add_option("--rig", args->rig, "With --pose3d or --bvh: the rig file")->capture_default_str();
-  cmd->add_option("--rig-map", args->rig_map, "With --pose3d: the rig's bone map")->capture_default_str();
+  cmd->add_option("--rig-map", args->rig_map, "With --pose3d or --bvh: the rig's bone map (its roles name the BVH's bones)")->capture_default_str();
   cmd->add_option("--limits", args->limits,
-                  "With --pose3d: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
+                  "With --pose3d or --bvh: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
   cmd->add_option("--proportion-frames", args->proportion_frames,
-                  "With --pose3d: the first frames the limb proportions are fitted on (0: the rig's own)")
+                  "With --pose3d or --bvh: the first frames the limb proportions are fitted on (0: the rig's own)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--profile", args->front_profile, "Tracking profile of the frontal view")->capture_default_str();

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <span>
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"

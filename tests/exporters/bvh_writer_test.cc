@@ -180,6 +180,15 @@ TEST(BvhWriter, PresetsAndExplicitAxesStandTheSubjectUpAtRealHeight) {
                            "JOINT LeftHand", "JOINT LeftUpLeg", "JOINT LeftLeg", "JOINT LeftFoot", "JOINT RightFoot"}) {
     EXPECT_NE(text->find(bone), std::string::npos) << bone;
   }
+  auto named_back = rig::ParseBvh(*text, "named.bvh");
+  ASSERT_TRUE(named_back.ok());
+  for (const rig::Joint& j : named_back->clip.skeleton.joints) EXPECT_EQ(j.name.find_first_of(":.[ "), std::string::npos) << j.name;
+  // rigs/maps/geomocap_bvh.json names every role of such a file (so our clips render and
+  // retarget like any other BVH).
+  auto ours = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/geomocap_bvh.json");
+  ASSERT_TRUE(ours.ok()) << ours.status().message();
+  auto resolved = rig::ResolveBoneMap(*ours, named_back->clip.skeleton);
+  EXPECT_TRUE(resolved.ok()) << resolved.status().message();
 }
 
 TEST(BvhWriter, RestPoseIsAllZerosAndTheTPoseFrameComesFirst) {

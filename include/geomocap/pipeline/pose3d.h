@@ -1,7 +1,7 @@
 // 3D crucial points (two views, or one) to a pose of the vitruvian rig every frame, and so to a
 // Clip (thesis 4.2 in 3D; issue "two-view 3D"): the 3D IK of ik/solver.h driven by the tracked
-// extremities and the silhouettes' centre of gravity, with the subject's limb proportions
-// fitted from the first frames and then fixed for the clip.
+// extremities and the silhouettes' centre of gravity, on the rig's proportions or (on request)
+// the subject's limb proportions fitted from the first frames and then fixed for the clip.
 //
 // Targets per frame, in metres (points in subject heights times height_m):
 //   head, hands, feet  the rig's head top, hand tips and toe tips (bone map roles); weight by
@@ -9,6 +9,7 @@
 //                      coordinate at a quarter of that, held by the tracker 0.2
 //   centre of gravity  a point above the hips at centre_height, weight 0.3: without it the
 //                      root may float anywhere the extremities allow
+//   root motion        every target moved by the silhouettes' travel (TrackedFrame3d::travel)
 //   one camera         every target's depth weight is 0: depth comes from the priors (the
 //                      warm start and the rest pose), as the thesis's 2D model has none
 //
