@@ -185,8 +185,7 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
   const Eigen::Quaterniond qrot(rot);
   const double unit = options.axes.units_per_metre;
   const bool all_positions = std::any_of(clip.poses.begin(), clip.poses.end(), [](const rig::Pose& p) { return !p.local_translations.empty(); });
-  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  const int* ax = axes[static_cast<int>(options.order)];
+  const std::array<int, 3> ax = rig::RotationAxes(options.order);
   const int d = options.decimals;
 
   std::string out = "HIERARCHY\n";
@@ -248,7 +247,7 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
         e = rig::QuaternionToEuler(q, options.order, previous[u]);
         previous[u] = e;
       }
-      for (int k = 0; k < 3; ++k) number(e[ax[k]] * to_deg);
+      for (const int a : ax) number(e[a] * to_deg);
     }
     out += '\n';
   };

@@ -33,7 +33,7 @@ struct EvalArgs {
   std::string track3d;  // the side view beside --truth (the front view): two-view 3D points
   std::string pose3d;   // "track" or "truth": the rig posed in 3D (with --track3d: two views)
   int proportion_frames = pipeline::Pose3dOptions{}.proportion_frames;
-  std::string view_scale = "head";
+  std::string view_scale;
   double height_m = 1.75;
   std::string labels = "all";
   std::string out;
@@ -268,11 +268,7 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
                   "With --pose3d: the first frames the limb proportions are fitted on (0: the rig's own)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
-  cmd->add_option("--view-scale", args->view_scale,
-                  "With --track3d or --pose3d: what each view is normalised by: head (the head point's height), standing "
-                  "(the first 10 frames' silhouette height) or silhouette (each frame's)")
-      ->check(CLI::IsMember({"head", "standing", "silhouette"}))
-      ->capture_default_str();
+  AddViewScaleOption(cmd, &args->view_scale);
   track3d->excludes(track);
   track3d->excludes(pose2d);
   pose3d->excludes(track);

@@ -44,7 +44,7 @@ struct Track3dArgs {
   double y_tolerance = fusion::FusionOptions{}.y_tolerance;
   double max_jump = fusion::Tracker3dOptions{}.max_jump;
   int hold = fusion::Tracker3dOptions{}.hold_frames;
-  std::string view_scale = "head";
+  std::string view_scale;
   bool quiet = false;
 };
 
@@ -65,12 +65,7 @@ Status BvhOptions(const Track3dArgs& args, exporters::BvhExportOptions* o) {
   }
   if (std::abs(o->axes.up.dot(o->axes.forward)) > 1e-9) return InvalidArgumentError("--up and --forward must be perpendicular");
   if (!args.unit.empty()) o->axes.units_per_metre = args.unit == "cm" ? 100 : 1;
-  bool found = false;
-  for (const rig::RotationOrder r : {rig::RotationOrder::kXYZ, rig::RotationOrder::kXZY, rig::RotationOrder::kYXZ, rig::RotationOrder::kYZX,
-                                     rig::RotationOrder::kZXY, rig::RotationOrder::kZYX}) {
-    if (args.order == rig::RotationOrderName(r)) o->order = r, found = true;
-  }
-  if (!found) return InvalidArgumentError("--order: expected XYZ, XZY, YXZ, YZX, ZXY or ZYX");
+  if (!rig::ParseRotationOrder(args.order, &o->order)) return InvalidArgumentError("--order: expected XYZ, XZY, YXZ, YZX, ZXY or ZYX");
   o->tpose_first_frame = args.tpose;
   return Status::Ok();
 }
@@ -212,6 +207,15 @@ int RunTrack3d(const Track3dArgs& args) {
 
 }  // namespace
 
+void AddViewScaleOption(CLI::App* cmd, std::string* value) {
+  *value = pipeline::ViewScaleName(pipeline::Track3dOptions{}.scale);
+  cmd->add_option("--view-scale", *value,
+                  "Two views: what each is normalised by: head (the head point's height above the soles), standing (the "
+                  "first 10 frames' silhouette height) or silhouette (each frame's own, as thesis 4.1)")
+      ->check(CLI::IsMember({"head", "standing", "silhouette"}))
+      ->capture_default_str();
+}
+
 void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   auto args = std::make_shared<Track3dArgs>();
   CLI::App* cmd = app.add_subcommand("track3d", "3D crucial points from a frontal and a lateral mask sequence (thesis 4.1)");
@@ -255,11 +259,7 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--hold", args->hold, "3D tracking: frames a point lost in both views keeps its last position")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
-  cmd->add_option("--view-scale", args->view_scale,
-                  "What each view is normalised by: head (the head point's height above the soles), standing (the first 10 "
-                  "frames' silhouette height) or silhouette (each frame's own, as thesis 4.1)")
-      ->check(CLI::IsMember({"head", "standing", "silhouette"}))
-      ->capture_default_str();
+  AddViewScaleOption(cmd, &args->view_scale);
   cmd->add_flag("-q,--quiet", args->quiet, "No progress or summary on stderr");
   cmd->callback([args, runner] { *runner = [args] { return RunTrack3d(*args); }; });
 }

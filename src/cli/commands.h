@@ -26,6 +26,10 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner);
 std::string DefaultRigsDir();
 std::string DefaultProfilesDir();
 
+// --view-scale for the commands that fuse two views (track3d, eval): what each view is
+// normalised by (pipeline::Track3dOptions::Scale), `*value` defaulting to the library's.
+void AddViewScaleOption(CLI::App* cmd, std::string* value);
+
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;    // bad input data, I/O errors

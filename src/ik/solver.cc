@@ -40,12 +40,11 @@ class TargetCost : public ceres::CostFunction {
       pos_[static_cast<size_t>(j)] = joint.parent < 0 ? Eigen::Vector3d(q[0], q[1], q[2])
                                                       : Eigen::Vector3d(pos_[static_cast<size_t>(joint.parent)] + parent * joint.rest_offset);
       // Listed axes in order, each after the ones before it.
-      const int order[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-      const int* ax = order[static_cast<int>(joint.rotation_order)];
+      const std::array<int, 3> ax = rig::RotationAxes(joint.rotation_order);
       Eigen::Quaterniond r = parent;
-      for (int i = 0; i < 3; ++i) {
-        axes_[static_cast<size_t>(3 * j + ax[i])] = r * Eigen::Vector3d::Unit(ax[i]);
-        r = r * Eigen::Quaterniond(Eigen::AngleAxisd(q[3 + 3 * j + ax[i]], Eigen::Vector3d::Unit(ax[i])));
+      for (const int a : ax) {
+        axes_[static_cast<size_t>(3 * j + a)] = r * Eigen::Vector3d::Unit(a);
+        r = r * Eigen::Quaterniond(Eigen::AngleAxisd(q[3 + 3 * j + a], Eigen::Vector3d::Unit(a)));
       }
       rot_[static_cast<size_t>(j)] = r;
     }
@@ -121,8 +120,7 @@ class PriorCost : public ceres::CostFunction {
 
 bool WithinLimits(const Eigen::Quaterniond& q, rig::RotationOrder order, const rig::JointLimits& limits, double tolerance_deg) {
   const Eigen::Vector3d e = rig::QuaternionToEuler(q, order);
-  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  const int* ax = axes[static_cast<int>(order)];
+  const std::array<int, 3> ax = rig::RotationAxes(order);
   // The other triple of the same rotation, by listed order (a0 + pi, pi - a1, a2 + pi).
   Eigen::Vector3d other = e;
   other[ax[0]] += kPi, other[ax[1]] = kPi - e[ax[1]], other[ax[2]] += kPi;
@@ -258,33 +256,32 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
   }
   impl_->previous = q;
 
+  // What both runs share: the rest weights by stiffness, and the locked axes ([0, 0]: a
+  // hinge's other axes, the tips), which are constants of the problem, not tight bounds: boxes
+  // of zero width slow the bounded trust region to a crawl.
+  std::vector<double> rest(q.size(), 0.0);
+  std::vector<int> locked;
+  for (int j = 1; j < n; ++j) {
+    const double stiffness = impl_->options.stiffness.empty() ? 1.0 : impl_->options.stiffness[static_cast<size_t>(j)];
+    const rig::JointLimits& l = impl_->limits[static_cast<size_t>(j)];
+    for (int k = 0; k < 3; ++k) {
+      rest[static_cast<size_t>(3 + 3 * j + k)] = impl_->options.rest_weight * stiffness;
+      if (l.max_deg[k] - l.min_deg[k] < 1e-9) locked.push_back(3 + 3 * j + k);
+    }
+  }
   // One Ceres run from the parameters in `x`; returns the final cost.
   auto run = [&](std::vector<double>& x, ceres::Solver::Summary* cs) {
     ceres::Problem problem;
     if (!targets.empty()) {
       problem.AddResidualBlock(new TargetCost(&s, std::vector<Target>(targets.begin(), targets.end())), nullptr, x.data());
     }
-    std::vector<double> rest(q.size(), 0.0);
-    for (int j = 1; j < n; ++j) {
-      const double stiffness = impl_->options.stiffness.empty() ? 1.0 : impl_->options.stiffness[static_cast<size_t>(j)];
-      for (int k = 0; k < 3; ++k) rest[static_cast<size_t>(3 + 3 * j + k)] = impl_->options.rest_weight * stiffness;
-    }
     problem.AddResidualBlock(new PriorCost(impl_->previous, impl_->options.smooth_weight, rest), nullptr, x.data());
-    // Locked axes ([0, 0]: a hinge's other axes, the tips) are constants of the problem, not
-    // tight bounds: boxes of zero width slow the bounded trust region to a crawl.
-    std::vector<int> locked;
-    for (int j = 1; j < n; ++j) {
-      const rig::JointLimits& l = impl_->limits[static_cast<size_t>(j)];
-      for (int k = 0; k < 3; ++k) {
-        if (l.max_deg[k] - l.min_deg[k] < 1e-9) locked.push_back(3 + 3 * j + k);
-      }
-    }
     if (!locked.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(NumParams(s), locked));
     for (int j = 1; j < n; ++j) {
       const rig::JointLimits& l = impl_->limits[static_cast<size_t>(j)];
       for (int k = 0; k < 3; ++k) {
-        const int idx = 3 + 3 * j + k;
         if (l.max_deg[k] - l.min_deg[k] < 1e-9) continue;
+        const int idx = 3 + 3 * j + k;
         problem.SetParameterLowerBound(x.data(), idx, l.min_deg[k] * kPi / 180);
         problem.SetParameterUpperBound(x.data(), idx, l.max_deg[k] * kPi / 180);
       }

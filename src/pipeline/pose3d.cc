@@ -37,13 +37,11 @@ Group GroupOf(R role) {
 
 double Scale(const BodyProportions& p, Group g) { return g == kArms ? p.arms : g == kLegs ? p.legs : p.trunk; }
 
-// World positions of the rest pose, rig units.
-std::vector<Eigen::Vector3d> RestPositions(const rig::Skeleton& s) {
+// World transforms of the rest pose, rig units.
+std::vector<Eigen::Isometry3d> RestWorld(const rig::Skeleton& s) {
   std::vector<Eigen::Isometry3d> world(s.joints.size());
   rig::ComputeWorldTransforms(s, rig::RestPose(s), world);
-  std::vector<Eigen::Vector3d> out;
-  for (const Eigen::Isometry3d& w : world) out.push_back(w.translation());
-  return out;
+  return world;
 }
 
 Eigen::Vector3d RolePosition(const rig::Skeleton& s, std::span<const Eigen::Isometry3d> world, const rig::ResolvedBonePoint& p) {
@@ -117,10 +115,9 @@ void Pose3dRunner::BuildSkeleton() {
     }
   }
   // The root stands where the scaled legs put it: its rest height moves with the hip joints'.
-  const std::vector<Eigen::Vector3d> rest = RestPositions(base);
-  const int left_hip = roles_[static_cast<size_t>(R::kLeftHip)].joint;
-  const double leg = rest[static_cast<size_t>(left_hip)].y();  // hip joint above the floor
-  const double pelvis = rest[0].y() - leg;                     // root above the hip joints
+  const std::vector<Eigen::Isometry3d> rest = RestWorld(base);
+  const double leg = RolePosition(base, rest, roles_[static_cast<size_t>(R::kLeftHip)]).y();  // hip joint above the floor
+  const double pelvis = rest[0].translation().y() - leg;                                       // root above the hip joints
   skeleton_.joints[0].rest_offset.y() = (leg * proportions_.legs + pelvis * proportions_.trunk) * h;
   ik::Solver::Options so = options_.solver;
   if (so.stiffness.empty()) so.stiffness = rig_.stiffness;
@@ -175,8 +172,7 @@ Status Pose3dRunner::SolveFrame(int frame, const fusion::TrackedFrame3d& points,
 Status Pose3dRunner::FitProportions() {
   // Solve the buffered frames on the rig's proportions; measure each limb's reach.
   const rig::Skeleton& base = rig_.skeleton;
-  std::vector<Eigen::Isometry3d> rest(base.joints.size());
-  rig::ComputeWorldTransforms(base, rig::RestPose(base), rest);
+  const std::vector<Eigen::Isometry3d> rest = RestWorld(base);
   auto at_rest = [&](R role) { return RolePosition(base, rest, roles_[static_cast<size_t>(role)]); };
   // The rig's limbs are straight in the rest pose.
   auto straight = [&](R anchor, R tip) { return (at_rest(tip) - at_rest(anchor)).norm(); };

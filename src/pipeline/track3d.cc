@@ -15,6 +15,15 @@ bool ParseViewScale(const std::string& name, Track3dOptions::Scale* scale) {
   return false;
 }
 
+const char* ViewScaleName(Track3dOptions::Scale scale) {
+  switch (scale) {
+    case Track3dOptions::Scale::kSilhouette: return "silhouette";
+    case Track3dOptions::Scale::kStanding: return "standing";
+    case Track3dOptions::Scale::kHead: return "head";
+  }
+  return "head";
+}
+
 fusion::ViewFrame ToViewFrame(const TrackLabeller& labeller, const label::TrackedFrame& frame) {
   fusion::ViewFrame v;
   const label::BayesObservation& obs = labeller.observation();

@@ -72,17 +72,6 @@ Status ReadLimits(const json& l, const std::string& where, JointLimits* limits) 
   return Status::Ok();
 }
 
-bool ParseOrder(const std::string& s, RotationOrder* order) {
-  for (RotationOrder o : {RotationOrder::kXYZ, RotationOrder::kXZY, RotationOrder::kYXZ, RotationOrder::kYZX,
-                          RotationOrder::kZXY, RotationOrder::kZYX}) {
-    if (s == RotationOrderName(o)) {
-      *order = o;
-      return true;
-    }
-  }
-  return false;
-}
-
 StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
   RigDefinition rig;
   GEOMOCAP_RETURN_IF_ERROR(ReadVersion(doc, name, &rig.version));
@@ -122,7 +111,7 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
     if (off == j.end()) return DataError(where + ".offset: missing");
     GEOMOCAP_RETURN_IF_ERROR(ReadVector3(*off, where + ".offset", &joint.rest_offset));
     if (const auto o = j.find("rotation_order"); o != j.end()) {
-      if (!o->is_string() || !ParseOrder(o->get<std::string>(), &joint.rotation_order))
+      if (!o->is_string() || !ParseRotationOrder(o->get<std::string>(), &joint.rotation_order))
         return DataError(where + ".rotation_order: expected one of XYZ, XZY, YXZ, YZX, ZXY, ZYX");
     }
     if (const auto e = j.find("end_site"); e != j.end()) {

@@ -27,6 +27,22 @@ const char* RotationOrderName(RotationOrder order) {
   return "unknown";
 }
 
+bool ParseRotationOrder(std::string_view name, RotationOrder* order) {
+  for (RotationOrder o : {RotationOrder::kXYZ, RotationOrder::kXZY, RotationOrder::kYXZ, RotationOrder::kYZX,
+                          RotationOrder::kZXY, RotationOrder::kZYX}) {
+    if (name == RotationOrderName(o)) {
+      *order = o;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::array<int, 3> RotationAxes(RotationOrder order) {
+  static constexpr std::array<int, 3> kAxes[6] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  return kAxes[static_cast<int>(order)];
+}
+
 Eigen::Quaterniond EulerToQuaternion(const Eigen::Vector3d& angles_rad, RotationOrder order) {
   const Eigen::Quaterniond x(Eigen::AngleAxisd(angles_rad.x(), Eigen::Vector3d::UnitX()));
   const Eigen::Quaterniond y(Eigen::AngleAxisd(angles_rad.y(), Eigen::Vector3d::UnitY()));
@@ -82,8 +98,7 @@ Status Skeleton::Validate() const {
 }
 
 Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, RotationOrder order, const Eigen::Vector3d& near) {
-  const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  const int* ax = axes[static_cast<int>(order)];
+  const std::array<int, 3> ax = RotationAxes(order);
   const Eigen::Vector3d e = q.normalized().toRotationMatrix().eulerAngles(ax[0], ax[1], ax[2]);
   // Listed-order angles (e) -> by axis; both solutions of a Tait-Bryan triple.
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
@@ -91,7 +106,7 @@ Eigen::Vector3d QuaternionToEuler(const Eigen::Quaterniond& q, RotationOrder ord
   const Eigen::Vector3d candidates[2] = {e, Eigen::Vector3d(e[0] + std::numbers::pi, std::numbers::pi - e[1], e[2] + std::numbers::pi)};
   for (const Eigen::Vector3d& c : candidates) {
     Eigen::Vector3d by_axis;
-    for (int k = 0; k < 3; ++k) by_axis[ax[k]] = c[k];
+    for (size_t k = 0; k < 3; ++k) by_axis[ax[k]] = c[static_cast<int>(k)];
     if (!EulerToQuaternion(by_axis, order).isApprox(q.normalized(), 1e-9) &&
         !EulerToQuaternion(by_axis, order).coeffs().isApprox(-q.normalized().coeffs(), 1e-9)) {
       continue;  // not this order's identity for these axes

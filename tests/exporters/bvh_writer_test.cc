@@ -220,8 +220,7 @@ TEST(BvhWriter, ChannelsStayContinuousThroughGimbalLockInEveryOrder) {
   s.joints.push_back({"arm", 0, Eigen::Vector3d(0.2, 0, 0), rig::RotationOrder::kZXY, Eigen::Vector3d(0.3, 0, 0)});
   for (const rig::RotationOrder order : {rig::RotationOrder::kXYZ, rig::RotationOrder::kXZY, rig::RotationOrder::kYXZ,
                                          rig::RotationOrder::kYZX, rig::RotationOrder::kZXY, rig::RotationOrder::kZYX}) {
-    const int axes[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-    const int* ax = axes[static_cast<int>(order)];
+    const std::array<int, 3> ax = rig::RotationAxes(order);
     rig::Clip clip;
     clip.skeleton = s;
     for (int f = 0; f <= 200; ++f) {

@@ -40,6 +40,7 @@ struct Track3dOptions {
 
 // "silhouette", "standing", "head" (for options parsers); false for anything else.
 bool ParseViewScale(const std::string& name, Track3dOptions::Scale* scale);
+const char* ViewScaleName(Track3dOptions::Scale scale);
 
 // A view's labels and silhouette as fusion input. The reliability stands in for eq. 4.1 with
 // the Bayesian tracker, which has no skeleton: 5 + the labels placed on a candidate this frame

@@ -6,6 +6,8 @@
 // bone maps and per-joint tables.
 #pragma once
 
+#include <array>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <optional>
@@ -27,6 +29,10 @@ enum class RotationOrder { kXYZ, kXZY, kYXZ, kYZX, kZXY, kZYX };
 
 // "XYZ", "ZXY", ...: the listing order.
 const char* RotationOrderName(RotationOrder order);
+// The inverse of RotationOrderName; false (and `order` untouched) for anything else.
+bool ParseRotationOrder(std::string_view name, RotationOrder* order);
+// The axes (0 = X, 1 = Y, 2 = Z) in listing order: {2, 0, 1} for kZXY.
+std::array<int, 3> RotationAxes(RotationOrder order);
 
 // The rotation for Euler angles `angles_rad` indexed by AXIS (x(), y(), z() are the angles
 // about X, Y and Z, radians), composed in `order` as documented above.
