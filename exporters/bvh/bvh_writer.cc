@@ -73,13 +73,18 @@ std::string Sanitise(const std::string& name) {
   return out;
 }
 
-// Appends `v` with `decimals` digits after the point, without the locale.
-void AppendNumber(double v, int decimals, std::string* out) {
-  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0;  // no "-0.000000"
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  out->append(buf, r.ptr);
-}
+// Fixed-point numbers with `decimals` digits after the point, without the locale.
+struct NumberFormat {
+  explicit NumberFormat(int d) : decimals(d), zero(0.5 * std::pow(10.0, -d)) {}
+  int decimals;
+  double zero;  // below this in magnitude a number prints as 0, never "-0.000000"
+  void Append(double v, std::string* out) const {
+    if (std::abs(v) < zero) v = 0;
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+    out->append(buf, r.ptr);
+  }
+};
 
 bool ValidAxes(const FileAxes& a) {
   return std::abs(a.up.norm() - 1) < 1e-9 && std::abs(a.forward.norm() - 1) < 1e-9 && std::abs(a.up.dot(a.forward)) < 1e-9 &&
@@ -94,8 +99,6 @@ Eigen::Matrix3d AxisRotation(const FileAxes& a) {
   m.col(2) = a.forward;
   return m;
 }
-
-const char* AxisLetter(int axis) { return axis == 0 ? "X" : axis == 1 ? "Y" : "Z"; }
 
 struct Layout {
   std::vector<std::vector<int>> children;
@@ -186,15 +189,16 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
   const double unit = options.axes.units_per_metre;
   const bool all_positions = std::any_of(clip.poses.begin(), clip.poses.end(), [](const rig::Pose& p) { return !p.local_translations.empty(); });
   const std::array<int, 3> ax = rig::RotationAxes(options.order);
-  const int d = options.decimals;
+  const NumberFormat number_format(options.decimals);
 
   std::string out = "HIERARCHY\n";
-  std::string rotations = std::string(AxisLetter(ax[0])) + "rotation " + AxisLetter(ax[1]) + "rotation " + AxisLetter(ax[2]) + "rotation";
+  std::string rotations;  // "Zrotation Xrotation Yrotation": the order's name letter by letter
+  for (const char* c = rig::RotationOrderName(options.order); *c != '\0'; ++c) rotations += std::string(rotations.empty() ? "" : " ") + *c + "rotation";
   auto vec = [&](const Eigen::Vector3d& v) {
     const Eigen::Vector3d f = unit * (rot * v);
     for (int k = 0; k < 3; ++k) {
       out += ' ';
-      AppendNumber(f[k], d, &out);
+      number_format.Append(f[k], &out);
     }
   };
   // Depth-first in the skeleton's order (children listed in index order), as the MOTION
@@ -221,7 +225,7 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
 
   const int frames = clip.num_frames() + (options.tpose_first_frame ? 1 : 0);
   out += "MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ";
-  AppendNumber(clip.frame_time_s, 8, &out);
+  NumberFormat(8).Append(clip.frame_time_s, &out);
   out += '\n';
   std::vector<Eigen::Vector3d> previous(n, Eigen::Vector3d::Zero());
   const double to_deg = 180 / std::numbers::pi;
@@ -230,7 +234,7 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
     auto number = [&](double v) {
       if (!first) out += ' ';
       first = false;
-      AppendNumber(v, d, &out);
+      number_format.Append(v, &out);
     };
     for (int j : order) {
       const size_t u = static_cast<size_t>(j);
