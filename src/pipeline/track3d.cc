@@ -8,13 +8,6 @@
 
 namespace geomocap::pipeline {
 
-bool ParseViewScale(const std::string& name, Track3dOptions::Scale* scale) {
-  if (name == "silhouette") return *scale = Track3dOptions::Scale::kSilhouette, true;
-  if (name == "standing") return *scale = Track3dOptions::Scale::kStanding, true;
-  if (name == "head") return *scale = Track3dOptions::Scale::kHead, true;
-  return false;
-}
-
 const char* ViewScaleName(Track3dOptions::Scale scale) {
   switch (scale) {
     case Track3dOptions::Scale::kSilhouette: return "silhouette";
@@ -22,6 +15,13 @@ const char* ViewScaleName(Track3dOptions::Scale scale) {
     case Track3dOptions::Scale::kHead: return "head";
   }
   return "head";
+}
+
+bool ParseViewScale(const std::string& name, Track3dOptions::Scale* scale) {
+  for (const auto s : {Track3dOptions::Scale::kSilhouette, Track3dOptions::Scale::kStanding, Track3dOptions::Scale::kHead}) {
+    if (name == ViewScaleName(s)) return *scale = s, true;
+  }
+  return false;
 }
 
 fusion::ViewFrame ToViewFrame(const TrackLabeller& labeller, const label::TrackedFrame& frame) {
@@ -48,14 +48,12 @@ fusion::ViewFrame ToViewFrame(const TrackLabeller& labeller, const label::Tracke
   for (int y = top; y <= bottom; ++y) {
     std::array<float, 2> s = {1.f, 0.f};  // empty: right < left
     if (y >= 0 && y < sil.rows) {
+      // From each end inward: only the pixels outside the silhouette are visited.
       const uint8_t* row = sil.ptr<uint8_t>(y);
-      int x0 = -1, x1 = -1;
-      for (int x = 0; x < sil.cols; ++x) {
-        if (!row[x]) continue;
-        if (x0 < 0) x0 = x;
-        x1 = x;
-      }
-      if (x0 >= 0) s = {static_cast<float>(x0), static_cast<float>(x1)};
+      int x0 = 0, x1 = sil.cols - 1;
+      while (x0 < sil.cols && !row[x0]) ++x0;
+      while (x1 > x0 && !row[x1]) --x1;
+      if (x0 < sil.cols) s = {static_cast<float>(x0), static_cast<float>(x1)};
     }
     v.sections.push_back(s);
   }
