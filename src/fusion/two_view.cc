@@ -12,10 +12,6 @@ struct Normalised {
   double u, v;  // (x - centre) / height, (bottom - y) / height
 };
 
-double NormalisingHeight(const ViewFrame& view) {
-  return view.height_px > 0 ? static_cast<double>(view.height_px) : static_cast<double>(view.bottom_y) - static_cast<double>(view.top_y);
-}
-
 std::vector<Normalised> Normalise(const ViewFrame& view) {
   std::vector<Normalised> out;
   const double h = NormalisingHeight(view);
@@ -93,6 +89,10 @@ std::vector<Point3d> FuseViews(const ViewFrame& front, const ViewFrame& side, co
     out.push_back({s[j].label, World(SectionMiddle(front, s[j].v), s[j].u, s[j].v), Source::kSideOnly, false});
   }
   return out;
+}
+
+double NormalisingHeight(const ViewFrame& view) {
+  return view.height_px > 0 ? static_cast<double>(view.height_px) : static_cast<double>(view.bottom_y) - static_cast<double>(view.top_y);
 }
 
 std::optional<Eigen::Vector3d> FuseCentre(const ViewFrame& front, const ViewFrame& side) {

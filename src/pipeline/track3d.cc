@@ -121,7 +121,7 @@ Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, i
   // A silhouette whose bottom rises has left the floor (a jump); one whose bottom sinks has come
   // closer to a perspective camera, not gone underground: the height is clamped at 0.
   auto travel = [](const fusion::ViewFrame& v, std::optional<std::array<float, 2>>* origin, double* across, double* up) {
-    const double h = v.height_px > 0 ? static_cast<double>(v.height_px) : static_cast<double>(v.bottom_y - v.top_y);
+    const double h = fusion::NormalisingHeight(v);
     if (!v.has_silhouette || !(h > 0)) return false;
     if (!*origin) *origin = std::array<float, 2>{v.centre_x, v.bottom_y};
     *across = static_cast<double>(v.centre_x - (**origin)[0]) / h;

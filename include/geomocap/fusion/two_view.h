@@ -102,6 +102,9 @@ class Tracker3d {
   std::array<int, kNumLabels> age_{};  // frames since last seen
 };
 
+// The height `view`'s coordinates are divided by, px: height_px, or the silhouette's height.
+double NormalisingHeight(const ViewFrame& view);
+
 // The centre of gravity of the views in fused coordinates: (0, height, 0), the height the mean of
 // the views that have a silhouette; nullopt when the front view has none.
 std::optional<Eigen::Vector3d> FuseCentre(const ViewFrame& front, const ViewFrame& side);
