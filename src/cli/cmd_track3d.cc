@@ -95,10 +95,10 @@ int RunTrack3d(const Track3dArgs& args) {
     bvh_map = std::move(*map);
     bvh.map = &bvh_map;
   }
-  // The rig posed on the points, when asked for: its CSV opened before any work, so a bad path
-  // fails at once.
+  // The rig posed on the points, when asked for: its outputs opened before any work, so a bad
+  // path fails at once.
   std::optional<pipeline::Pose3dRunner> poser;
-  AtomicFile pose_csv;
+  AtomicFile pose_csv, bvh_file;
   std::vector<pipeline::PoseFrame> clip_poses;  // kept for the BVH
   if (!args.pose3d.empty() || !args.bvh.empty()) {
     auto rig = rig::LoadRigJson(args.rig);
@@ -118,6 +118,9 @@ int RunTrack3d(const Track3dArgs& args) {
     if (!args.pose3d.empty()) {
       if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
       pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
+    }
+    if (!args.bvh.empty()) {
+      if (Status s = bvh_file.Open(args.bvh); !s.ok()) return Fail(s);
     }
   }
 
@@ -183,14 +186,21 @@ int RunTrack3d(const Track3dArgs& args) {
     if (Status s = poser->Finish(&ready); !s.ok()) return Fail(s);
     write_poses();
     if (!args.bvh.empty()) {
-      const rig::Clip clip = pipeline::MakeClip(poser->skeleton(), clip_poses, 1.0 / args.fps);
-      if (Status s = exporters::WriteBvh(args.bvh, clip, bvh); !s.ok()) return Fail(s);
-    }
-    if (!args.pose3d.empty()) {
-      if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
+      auto bvh_text = exporters::FormatBvh(pipeline::MakeClip(poser->skeleton(), clip_poses, 1.0 / args.fps), bvh);
+      if (!bvh_text.ok()) return Fail(bvh_text.status());
+      bvh_file.Write(*bvh_text);
     }
   }
-  if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
+  // Every output or none: one whose commit fails (a full disk) takes back those committed.
+  std::vector<AtomicFile*> outputs = {&run.csv};
+  if (!args.pose3d.empty()) outputs.push_back(&pose_csv);
+  if (!args.bvh.empty()) outputs.push_back(&bvh_file);
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    if (Status s = outputs[k]->Commit(); !s.ok()) {
+      for (size_t c = 0; c < k; ++c) std::filesystem::remove(outputs[c]->final_path());
+      return Fail(s);
+    }
+  }
   progress.Finish(static_cast<long>(front.size()));
   if (!args.quiet) {
     std::fprintf(stderr, "track3d: %zu frames: %ld points from both views, %ld from one, %ld held; %ld key frames -> %s\n",

@@ -189,6 +189,13 @@ TEST(TrackCli, Track3dWritesABvhClipForEachPreset) {
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   EXPECT_NE(bad.output.find("blender, unity, unreal, mixamo, three"), std::string::npos) << bad.output;
   EXPECT_EQ(test::CountFiles(out / "none"), 0u);
+  // A BVH path that cannot be written fails before any work, naming it, and the points CSV
+  // is not left alone either.
+  const auto unwritable = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "none" / "p.csv").string() +
+                                       " --bvh " + (out / "missing-dir" / "c.bvh").string());
+  EXPECT_EQ(unwritable.exit_code, 1) << unwritable.output;
+  EXPECT_NE(unwritable.output.find("missing-dir"), std::string::npos) << unwritable.output;
+  EXPECT_EQ(test::CountFiles(out / "none"), 0u);
   fs::remove_all(out);
 }
 
