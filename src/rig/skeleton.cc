@@ -38,11 +38,6 @@ bool ParseRotationOrder(std::string_view name, RotationOrder* order) {
   return false;
 }
 
-std::array<int, 3> RotationAxes(RotationOrder order) {
-  static constexpr std::array<int, 3> kAxes[6] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  return kAxes[static_cast<int>(order)];
-}
-
 Eigen::Quaterniond EulerToQuaternion(const Eigen::Vector3d& angles_rad, RotationOrder order) {
   const Eigen::Quaterniond x(Eigen::AngleAxisd(angles_rad.x(), Eigen::Vector3d::UnitX()));
   const Eigen::Quaterniond y(Eigen::AngleAxisd(angles_rad.y(), Eigen::Vector3d::UnitY()));

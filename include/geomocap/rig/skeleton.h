@@ -31,8 +31,12 @@ enum class RotationOrder { kXYZ, kXZY, kYXZ, kYZX, kZXY, kZYX };
 const char* RotationOrderName(RotationOrder order);
 // The inverse of RotationOrderName; false (and `order` untouched) for anything else.
 bool ParseRotationOrder(std::string_view name, RotationOrder* order);
-// The axes (0 = X, 1 = Y, 2 = Z) in listing order: {2, 0, 1} for kZXY.
-std::array<int, 3> RotationAxes(RotationOrder order);
+// The axes (0 = X, 1 = Y, 2 = Z) in listing order: {2, 0, 1} for kZXY. Inline: forward
+// kinematics' Jacobian asks for it per joint per evaluation.
+constexpr std::array<int, 3> RotationAxes(RotationOrder order) {
+  constexpr std::array<int, 3> kAxes[6] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  return kAxes[static_cast<int>(order)];
+}
 
 // The rotation for Euler angles `angles_rad` indexed by AXIS (x(), y(), z() are the angles
 // about X, Y and Z, radians), composed in `order` as documented above.
