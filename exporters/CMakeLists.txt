@@ -1,2 +1,4 @@
-# Format adapters: the only place tinygltf and assimp are linked (glTF and assimp arrive next).
+# Format adapters: the only place tinygltf and assimp are linked.
+add_subdirectory(common)
 add_subdirectory(bvh)
+add_subdirectory(gltf)

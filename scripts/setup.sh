@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package geomocap needs to build, test and run its demo.
+# Installs every Debian package geomocap needs to build, test and run its demo,
+# and the npm packages of the glTF checks in tests/js.
 # Idempotent: packages already present are skipped, so a second run does nothing.
 # Usage: scripts/setup.sh [--full]   (--full adds the optional heavy checks' tools)
 set -euo pipefail
@@ -11,6 +12,15 @@ packages=(
   ffmpeg
 )
 
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+apt_updated=0
+apt_install() {
+  if [ "$apt_updated" -eq 0 ]; then $SUDO apt-get update -qq; apt_updated=1; fi
+  $SUDO apt-get install -y -qq --no-install-recommends "$@"
+}
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -20,13 +30,27 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages already installed"
-  exit 0
+else
+  echo "setup: installing ${missing[*]}"
+  apt_install "${missing[@]}"
 fi
 
-echo "setup: installing ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The glTF checks by third-party readers (tests/js) run on node. Looked up by
+# command rather than by dpkg: a node from elsewhere (e.g. nodesource) will do.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "setup: installing nodejs npm"
+  apt_install nodejs npm
+fi
+
+# npm ci installs exactly package-lock.json's versions; it runs again only when
+# the lock file is newer than the last install. npm writes node_modules/.package-lock.json
+# once the packages are in place, so an install that was interrupted is redone.
+js_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tests/js"
+if [ -f "$js_dir/node_modules/.package-lock.json" ] \
+   && [ ! "$js_dir/package-lock.json" -nt "$js_dir/node_modules/.package-lock.json" ]; then
+  echo "setup: tests/js npm packages already installed"
+else
+  echo "setup: installing tests/js npm packages (npm ci)"
+  (cd "$js_dir" && npm ci --no-audit --no-fund --loglevel=error)
+fi
 echo "setup: done"

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
-#include <set>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -14,8 +13,6 @@
 
 namespace geomocap::exporters {
 namespace {
-
-using R = rig::BoneRole;
 
 const TargetPreset kPresets[] = {
     {"blender", {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1}, BoneNames::kRetarget,
@@ -34,44 +31,6 @@ const TargetPreset kPresets[] = {
      "three.js (BVHLoader) keeps the file's axes and units: Y up, metres, the subject facing +Z, toward the default "
      "camera"},
 };
-
-const char* RetargetName(R role) {
-  switch (role) {
-    case R::kHips: return "Hips";
-    case R::kSpine: return "Spine";
-    case R::kChest: return "Spine1";
-    case R::kNeck: return "Neck";
-    case R::kHead: return "Head";
-    case R::kHeadTop: return "HeadTop_End";
-    case R::kLeftShoulder: return "LeftArm";
-    case R::kLeftElbow: return "LeftForeArm";
-    case R::kLeftWrist: return "LeftHand";
-    case R::kLeftHandTip: return "LeftHandTip_End";
-    case R::kRightShoulder: return "RightArm";
-    case R::kRightElbow: return "RightForeArm";
-    case R::kRightWrist: return "RightHand";
-    case R::kRightHandTip: return "RightHandTip_End";
-    case R::kLeftHip: return "LeftUpLeg";
-    case R::kLeftKnee: return "LeftLeg";
-    case R::kLeftAnkle: return "LeftFoot";
-    case R::kLeftToe: return "LeftToeBase";
-    case R::kRightHip: return "RightUpLeg";
-    case R::kRightKnee: return "RightLeg";
-    case R::kRightAnkle: return "RightFoot";
-    case R::kRightToe: return "RightToeBase";
-  }
-  return "Joint";
-}
-
-// Only [A-Za-z0-9_-]: ':' '.' '[' and spaces break BVH readers and retargeters.
-std::string Sanitise(const std::string& name) {
-  std::string out = name.empty() ? "Joint" : name;
-  for (char& c : out) {
-    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
-    if (!ok) c = '_';
-  }
-  return out;
-}
 
 // Fixed-point numbers with `decimals` digits after the point, without the locale.
 struct NumberFormat {
@@ -127,27 +86,7 @@ Layout MakeLayout(const rig::Skeleton& s, const BvhExportOptions& options) {
       l.end_site[static_cast<size_t>(p)] = s.joints[j].rest_offset;
     }
   }
-  // Names: by role when asked and a map resolves, else the joint's own; unique.
-  l.names.resize(n);
-  std::vector<const char*> by_role(n, nullptr);
-  if (options.names == BoneNames::kRetarget && options.map != nullptr) {
-    if (auto resolved = rig::ResolveBoneMap(*options.map, s); resolved.ok()) {
-      for (int r = 0; r < rig::kNumBoneRoles; ++r) {
-        const rig::ResolvedBonePoint& p = (*resolved)[static_cast<size_t>(r)];
-        if (p.joint >= 0 && !p.end_site && by_role[static_cast<size_t>(p.joint)] == nullptr) {
-          by_role[static_cast<size_t>(p.joint)] = RetargetName(static_cast<R>(r));
-        }
-      }
-    }
-  }
-  std::set<std::string> used;
-  for (size_t j = 0; j < n; ++j) {
-    std::string name = by_role[j] ? by_role[j] : Sanitise(s.joints[j].name);
-    const std::string base = name;
-    for (int k = 2; used.count(name); ++k) name = base + "_" + std::to_string(k);
-    used.insert(name);
-    l.names[j] = name;
-  }
+  l.names = ExportJointNames(s, options.names, options.map);
   return l;
 }
 

@@ -58,6 +58,20 @@ Status Clip::Validate() const {
   for (size_t k = 0; k < poses.size(); ++k) {
     GEOMOCAP_RETURN_IF_ERROR(ValidatePose(skeleton, poses[k]).WithContext("frame " + std::to_string(k) + ": "));
   }
+  if (!confidence.empty()) {
+    const size_t n = skeleton.joints.size();
+    if (confidence.size() != poses.size() * n) {
+      return InvalidArgumentError("confidence has " + std::to_string(confidence.size()) + " values, not " +
+                                  std::to_string(poses.size()) + " frames x " + std::to_string(n) + " joints");
+    }
+    for (size_t i = 0; i < confidence.size(); ++i) {
+      if (!(confidence[i] >= 0 && confidence[i] <= 1)) {
+        return InvalidArgumentError("frame " + std::to_string(i / n) + ": joint " + std::to_string(i % n) + " '" +
+                                    skeleton.joints[i % n].name + "': confidence " + std::to_string(confidence[i]) +
+                                    " is outside [0, 1]");
+      }
+    }
+  }
   return Status::Ok();
 }
 

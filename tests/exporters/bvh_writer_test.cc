@@ -9,7 +9,6 @@
 #include <fstream>
 #include <map>
 #include <numbers>
-#include <random>
 
 #include <assimp/Importer.hpp>
 #include <assimp/scene.h>
@@ -18,49 +17,16 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
+#include "test_clips.h"
 
 namespace geomocap::exporters {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-rig::RigDefinition Vitruvian() {
-  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
-  EXPECT_TRUE(rig.ok());
-  for (rig::Joint& j : rig->skeleton.joints) j.rest_offset *= 1.75;
-  return *rig;
-}
-rig::BoneMap VitruvianMap() {
-  auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
-  EXPECT_TRUE(map.ok());
-  return *map;
-}
-
-// A smooth random motion within the rig's limits, walking forward.
-rig::Clip Motion(const rig::RigDefinition& rig, int frames, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::vector<Eigen::Vector3d> phase(rig.skeleton.joints.size());
-  for (auto& p : phase) p = Eigen::Vector3d(u(rng), u(rng), u(rng)) * kPi;
-  rig::Clip clip;
-  clip.skeleton = rig.skeleton;
-  clip.frame_time_s = 1.0 / 30;
-  for (int f = 0; f < frames; ++f) {
-    rig::Pose pose = rig::RestPose(rig.skeleton);
-    pose.root_translation = Eigen::Vector3d(0.1 * std::sin(0.1 * f), 0.93, 0.02 * f);
-    for (size_t j = 0; j < rig.skeleton.joints.size(); ++j) {
-      Eigen::Vector3d e;
-      for (int k = 0; k < 3; ++k) {
-        const double lo = rig.limits[j].min_deg[k], hi = rig.limits[j].max_deg[k];
-        e[k] = ((lo + hi) / 2 + 0.45 * (hi - lo) * std::sin(0.07 * f + phase[j][k])) * kPi / 180;
-      }
-      if (j == 0) e = Eigen::Vector3d(0.1 * std::sin(0.05 * f), 0.03 * f, 0);  // the root turns round
-      pose.local_rotations[j] = rig::EulerToQuaternion(e, rig.skeleton.joints[j].rotation_order);
-    }
-    clip.poses.push_back(pose);
-  }
-  return clip;
-}
+using test_clips::Motion;
+using test_clips::Vitruvian;
+using test_clips::VitruvianMap;
 
 // A name as the writer spells it (kRig): [A-Za-z0-9_-], anything else '_'.
 std::string Written(std::string name) {

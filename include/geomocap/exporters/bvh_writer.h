@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "geomocap/core/status.h"
+#include "geomocap/exporters/joint_names.h"
 #include "geomocap/rig/pose.h"
 #include "geomocap/rig/rig_json.h"
 
@@ -39,13 +40,6 @@ struct FileAxes {
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
   Eigen::Vector3d forward = Eigen::Vector3d::UnitZ();
   double units_per_metre = 1;  // 100: centimetres
-};
-
-enum class BoneNames {
-  kRig,       // the skeleton's own names (characters outside [A-Za-z0-9_-] become '_')
-  kRetarget,  // by role: Hips, Spine, Spine1, Neck, Head, LeftArm, LeftForeArm, LeftHand,
-              // LeftUpLeg, LeftLeg, LeftFoot ... (the names Mixamo, Blender's and
-              // MotionBuilder's retargeters recognise); joints without a role keep their own
 };
 
 struct TargetPreset {

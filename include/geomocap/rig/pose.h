@@ -46,14 +46,24 @@ struct Clip {
   Skeleton skeleton;
   double frame_time_s = 1.0 / 30;  // seconds between consecutive poses, > 0
   std::vector<Pose> poses;         // poses[k] is at time k * frame_time_s
+  // Empty, or how much each frame's joint rests on observation, in [0, 1] (1: the points
+  // that place it seen in both views; 0: nothing seen, the pose only held or guessed), frame
+  // by frame, num_joints a frame. Exporters keep it beside the motion (glTF extras, a CSV
+  // sidecar) so that cleanup tools can weight frames.
+  std::vector<float> confidence;
 
   int num_frames() const { return static_cast<int>(poses.size()); }
   double frame_rate_hz() const { return 1.0 / frame_time_s; }
   // Time of the last pose, seconds; 0 for a clip with fewer than two poses.
   double duration_s() const { return poses.size() < 2 ? 0.0 : static_cast<double>(poses.size() - 1) * frame_time_s; }
 
+  float confidence_at(int frame, int joint) const {
+    return confidence[static_cast<size_t>(frame) * skeleton.joints.size() + static_cast<size_t>(joint)];
+  }
+
   // Ok, or InvalidArgument: an invalid skeleton, a frame time that is not finite and positive,
-  // or the first invalid pose ("frame 12: joint 3 'LeftKnee': ...").
+  // the first invalid pose ("frame 12: joint 3 'LeftKnee': ..."), or a confidence table of the
+  // wrong size or with a value outside [0, 1].
   Status Validate() const;
 };
 

@@ -1,0 +1,313 @@
+#include "geomocap/exporters/gltf_reader.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+namespace geomocap::exporters {
+namespace {
+
+struct Trs {
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond r = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d s = Eigen::Vector3d::Ones();
+};
+
+Trs NodeTrs(const tinygltf::Node& node) {
+  Trs trs;
+  if (node.matrix.size() == 16) {
+    Eigen::Matrix4d m;
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 4; ++r) m(r, c) = node.matrix[static_cast<size_t>(4 * c + r)];
+    }
+    trs.t = m.block<3, 1>(0, 3);
+    Eigen::Matrix3d a = m.block<3, 3>(0, 0);
+    for (int k = 0; k < 3; ++k) trs.s[k] = a.col(k).norm();
+    for (int k = 0; k < 3; ++k) a.col(k) /= trs.s[k];
+    trs.r = Eigen::Quaterniond(a).normalized();
+    return trs;
+  }
+  if (node.translation.size() == 3) trs.t = {node.translation[0], node.translation[1], node.translation[2]};
+  if (node.rotation.size() == 4) trs.r = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).normalized();
+  if (node.scale.size() == 3) trs.s = {node.scale[0], node.scale[1], node.scale[2]};
+  return trs;
+}
+
+// An accessor's floats, `width` a element (normalised integers as the spec maps them).
+StatusOr<std::vector<float>> ReadFloats(const tinygltf::Model& model, int index, int width, const std::string& what) {
+  if (index < 0 || index >= static_cast<int>(model.accessors.size())) return DataError(what + ": no accessor " + std::to_string(index));
+  const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
+  if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)) != width) {
+    return DataError(what + ": accessor " + std::to_string(index) + " has the wrong type");
+  }
+  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model.bufferViews.size())) {
+    return DataError(what + ": accessor " + std::to_string(index) + " has no bufferView");
+  }
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(a.bufferView)];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) return DataError(what + ": a bufferView names no buffer");
+  const std::vector<unsigned char>& data = model.buffers[static_cast<size_t>(view.buffer)].data;
+  const int component = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+  if (component <= 0) return DataError(what + ": accessor " + std::to_string(index) + " has an unknown component type");
+  const size_t element = static_cast<size_t>(component) * static_cast<size_t>(width);
+  const size_t stride = view.byteStride > 0 ? view.byteStride : element;
+  const size_t start = view.byteOffset + a.byteOffset;
+  if (a.count > 0 && (start + (a.count - 1) * stride + element > data.size() || start + (a.count - 1) * stride + element > view.byteOffset + view.byteLength)) {
+    return DataError(what + ": accessor " + std::to_string(index) + " runs past its buffer");
+  }
+  std::vector<float> out(a.count * static_cast<size_t>(width));
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = data.data() + start + i * stride;
+    for (int c = 0; c < width; ++c) {
+      const unsigned char* q = p + static_cast<size_t>(c * component);
+      float v = 0;
+      switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
+        case TINYGLTF_COMPONENT_TYPE_BYTE: v = std::max(static_cast<float>(*reinterpret_cast<const int8_t*>(q)) / 127.0f, -1.0f); break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = static_cast<float>(*q) / 255.0f; break;
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+          int16_t s;
+          std::memcpy(&s, q, 2);
+          v = std::max(static_cast<float>(s) / 32767.0f, -1.0f);
+          break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+          uint16_t s;
+          std::memcpy(&s, q, 2);
+          v = static_cast<float>(s) / 65535.0f;
+          break;
+        }
+        default: return DataError(what + ": accessor " + std::to_string(index) + " is not float or normalised integer");
+      }
+      out[i * static_cast<size_t>(width) + static_cast<size_t>(c)] = v;
+    }
+  }
+  return out;
+}
+
+struct Channel {
+  int joint = -1;
+  bool rotation = false;  // else translation
+  std::vector<float> times, values;
+  bool step = false, cubic = false;
+};
+
+// Channel value at `t`: clamped at the ends, LINEAR (slerp for rotations), STEP; CUBICSPLINE
+// read at its keys' values (the tangents ignored, with a warning).
+template <int W>
+Eigen::Matrix<double, W, 1> Value(const Channel& c, size_t key) {
+  const size_t stride = c.cubic ? 3 * W : W;
+  const size_t off = key * stride + (c.cubic ? W : 0);
+  Eigen::Matrix<double, W, 1> v;
+  for (int k = 0; k < W; ++k) v[k] = c.values[off + static_cast<size_t>(k)];
+  return v;
+}
+
+void Sample(const Channel& c, double t, rig::Pose* pose) {
+  const auto it = std::upper_bound(c.times.begin(), c.times.end(), static_cast<float>(t));
+  size_t b = static_cast<size_t>(it - c.times.begin());
+  size_t a = b == 0 ? 0 : b - 1;
+  if (b >= c.times.size()) b = a = c.times.size() - 1;
+  double u = 0;
+  if (b != a && !c.step) u = std::clamp((t - static_cast<double>(c.times[a])) / static_cast<double>(c.times[b] - c.times[a]), 0.0, 1.0);
+  if (b == 0) a = 0;
+  const size_t j = static_cast<size_t>(c.joint);
+  if (c.rotation) {
+    const Eigen::Vector4d qa = Value<4>(c, a), qb = Value<4>(c, b);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(qa[3], qa[0], qa[1], qa[2]).normalized().slerp(u, Eigen::Quaterniond(qb[3], qb[0], qb[1], qb[2]).normalized());
+    pose->local_rotations[j] = q.normalized();
+  } else {
+    const Eigen::Vector3d v = (1 - u) * Value<3>(c, a) + u * Value<3>(c, b);
+    if (j == 0) pose->root_translation = v;
+    else pose->local_translations[j] = v;
+  }
+}
+
+}  // namespace
+
+StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfReadOptions& options) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(file + ": no such file");
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file);
+  if (!ok) return DataError(file + ": not a readable glTF: " + (err.empty() ? warn : err));
+  GltfClip out;
+  const auto nodes = static_cast<int>(model.nodes.size());
+  std::vector<int> parent(static_cast<size_t>(nodes), -1);
+  for (int p = 0; p < nodes; ++p) {
+    for (int c : model.nodes[static_cast<size_t>(p)].children) {
+      if (c < 0 || c >= nodes || parent[static_cast<size_t>(c)] >= 0) return DataError(file + ": node " + std::to_string(p) + " has an invalid or shared child");
+      parent[static_cast<size_t>(c)] = p;
+    }
+  }
+  if (options.animation < 0 || (options.animation >= static_cast<int>(model.animations.size()) && !model.animations.empty())) {
+    return DataError(file + ": no animation " + std::to_string(options.animation) + " (the file has " + std::to_string(model.animations.size()) + ")");
+  }
+  const tinygltf::Animation* animation = model.animations.empty() ? nullptr : &model.animations[static_cast<size_t>(options.animation)];
+
+  // The joints: the first skin's, or the subtree of the first animated node's top ancestor.
+  std::vector<char> is_joint(static_cast<size_t>(nodes), 0);
+  if (!model.skins.empty()) {
+    if (model.skins.size() > 1) out.warnings.push_back("the file has " + std::to_string(model.skins.size()) + " skins; the first is read");
+    for (int j : model.skins[0].joints) {
+      if (j < 0 || j >= nodes) return DataError(file + ": skin 0 names node " + std::to_string(j) + ", which does not exist");
+      is_joint[static_cast<size_t>(j)] = 1;
+    }
+  } else if (animation != nullptr && !animation->channels.empty()) {
+    int top = animation->channels[0].target_node;
+    if (top < 0 || top >= nodes) return DataError(file + ": animation channel 0 targets no node");
+    while (parent[static_cast<size_t>(top)] >= 0) top = parent[static_cast<size_t>(top)];
+    std::function<void(int)> mark = [&](int n) {
+      is_joint[static_cast<size_t>(n)] = 1;
+      for (int c : model.nodes[static_cast<size_t>(n)].children) mark(c);
+    };
+    mark(top);
+  } else {
+    return DataError(file + ": no skin and no animation: nothing to read as a skeleton");
+  }
+  int root = -1;
+  for (int n = 0; n < nodes; ++n) {
+    if (!is_joint[static_cast<size_t>(n)]) continue;
+    int p = parent[static_cast<size_t>(n)];
+    while (p >= 0 && !is_joint[static_cast<size_t>(p)]) p = parent[static_cast<size_t>(p)];
+    if (p < 0) {
+      if (root >= 0) return DataError(file + ": the skin's joints have more than one root (nodes " + std::to_string(root) + " and " + std::to_string(n) + ")");
+      root = n;
+    }
+  }
+  // Non-joint ancestors of the root (an Armature node), folded into the root. Their scale
+  // must be uniform: a skeleton's offsets can take one scale, not a shear.
+  Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
+  double scale = 1;
+  for (int p = parent[static_cast<size_t>(root)]; p >= 0; p = parent[static_cast<size_t>(p)]) {
+    const Trs trs = NodeTrs(model.nodes[static_cast<size_t>(p)]);
+    if ((trs.s.array() - trs.s.x()).abs().maxCoeff() > 1e-6 * std::abs(trs.s.x())) {
+      return DataError(file + ": node '" + model.nodes[static_cast<size_t>(p)].name + "' has a non-uniform scale");
+    }
+    // above = ancestor * above, with the ancestor's scale carried separately.
+    Eigen::Isometry3d a = Eigen::Isometry3d::Identity();
+    a.translate(trs.t);
+    a.rotate(trs.r);
+    above.translation() *= trs.s.x();
+    above = a * above;
+    scale *= trs.s.x();
+  }
+
+  std::vector<int> joint_of(static_cast<size_t>(nodes), -1);
+  rig::Clip& clip = out.clip;
+  std::vector<Eigen::Quaterniond> rest_rotation;
+  std::function<void(int, int)> visit = [&](int n, int parent_joint) {
+    if (!is_joint[static_cast<size_t>(n)]) return;  // a mesh or a helper under a joint
+    const tinygltf::Node& node = model.nodes[static_cast<size_t>(n)];
+    Trs trs = NodeTrs(node);
+    if ((trs.s - Eigen::Vector3d::Ones()).cwiseAbs().maxCoeff() > 1e-4) {
+      out.warnings.push_back("joint '" + node.name + "' has a scale, which is ignored");
+    }
+    rig::Joint joint;
+    joint.name = node.name.empty() ? "node" + std::to_string(n) : node.name;
+    joint.parent = parent_joint;
+    joint.rest_offset = parent_joint < 0 ? Eigen::Vector3d(above * (scale * trs.t)) : Eigen::Vector3d(scale * trs.t);
+    if (parent_joint < 0) trs.r = Eigen::Quaterniond(above.rotation()) * trs.r;
+    joint_of[static_cast<size_t>(n)] = static_cast<int>(clip.skeleton.joints.size());
+    out.joint_nodes.push_back(n);
+    clip.skeleton.joints.push_back(joint);
+    rest_rotation.push_back(trs.r);
+    const int me = joint_of[static_cast<size_t>(n)];
+    for (int c : node.children) visit(c, me);
+  };
+  visit(root, -1);
+  // Duplicate names make a skeleton invalid; a file may have them (glTF does not forbid it).
+  for (size_t j = 0; j < clip.skeleton.joints.size(); ++j) {
+    for (size_t k = 0; k < j; ++k) {
+      if (clip.skeleton.joints[k].name == clip.skeleton.joints[j].name) {
+        clip.skeleton.joints[j].name += "_" + std::to_string(out.joint_nodes[j]);
+        break;
+      }
+    }
+  }
+
+  std::vector<Channel> channels;
+  double end = 0;
+  std::vector<double> steps;
+  if (animation != nullptr) {
+    for (size_t c = 0; c < animation->channels.size(); ++c) {
+      const tinygltf::AnimationChannel& ch = animation->channels[c];
+      if (ch.target_node < 0 || ch.target_node >= nodes) return DataError(file + ": animation channel " + std::to_string(c) + " targets no node");
+      const int joint = joint_of[static_cast<size_t>(ch.target_node)];
+      if (joint < 0 || (ch.target_path != "rotation" && ch.target_path != "translation")) {
+        if (ch.target_path == "scale" || ch.target_path == "weights") continue;  // not a skeleton's motion
+        continue;
+      }
+      if (ch.sampler < 0 || ch.sampler >= static_cast<int>(animation->samplers.size())) {
+        return DataError(file + ": animation channel " + std::to_string(c) + " has no sampler");
+      }
+      const tinygltf::AnimationSampler& s = animation->samplers[static_cast<size_t>(ch.sampler)];
+      Channel channel;
+      channel.joint = joint;
+      channel.rotation = ch.target_path == "rotation";
+      channel.step = s.interpolation == "STEP";
+      channel.cubic = s.interpolation == "CUBICSPLINE";
+      const std::string what = file + ": animation channel " + std::to_string(c);
+      GEOMOCAP_ASSIGN_OR_RETURN(channel.times, ReadFloats(model, s.input, 1, what + " times"));
+      GEOMOCAP_ASSIGN_OR_RETURN(channel.values, ReadFloats(model, s.output, channel.rotation ? 4 : 3, what + " values"));
+      const size_t per_key = static_cast<size_t>((channel.rotation ? 4 : 3) * (channel.cubic ? 3 : 1));
+      if (channel.times.empty() || channel.values.size() != channel.times.size() * per_key) {
+        return DataError(what + ": " + std::to_string(channel.times.size()) + " times for " + std::to_string(channel.values.size() / per_key) + " values");
+      }
+      if (!channel.rotation) {
+        for (float& v : channel.values) v = static_cast<float>(static_cast<double>(v) * scale);
+      }
+      if (channel.cubic) out.warnings.push_back(what + ": CUBICSPLINE read at its keys, tangents ignored");
+      end = std::max(end, static_cast<double>(channel.times.back()));
+      for (size_t k = 1; k < channel.times.size(); ++k) steps.push_back(channel.times[k] - channel.times[k - 1]);
+      channels.push_back(std::move(channel));
+    }
+  }
+  double rate = options.frame_rate_hz;
+  if (rate <= 0) {
+    if (steps.empty()) {
+      rate = 30;
+    } else {
+      std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+      const double step = steps[steps.size() / 2];
+      rate = step > 0 ? 1 / step : 30;
+    }
+  }
+  clip.frame_time_s = 1 / rate;
+  // Frames on the rate's grid up to the last key (float times: within a thousandth of a frame).
+  const int frames = static_cast<int>(std::floor(end * rate + 1e-3)) + 1;
+  const bool moves_joints = std::any_of(channels.begin(), channels.end(), [](const Channel& c) { return !c.rotation && c.joint > 0; });
+  const size_t n = clip.skeleton.joints.size();
+  rig::Pose rest;
+  rest.root_translation = clip.skeleton.joints[0].rest_offset;
+  rest.local_rotations = rest_rotation;
+  if (moves_joints) {
+    rest.local_translations.resize(n);
+    for (size_t j = 0; j < n; ++j) rest.local_translations[j] = clip.skeleton.joints[j].rest_offset;
+  }
+  clip.poses.assign(static_cast<size_t>(frames), rest);
+  for (int f = 0; f < frames; ++f) {
+    rig::Pose& pose = clip.poses[static_cast<size_t>(f)];
+    for (const Channel& c : channels) {
+      Sample(c, f * clip.frame_time_s, &pose);
+      if (c.joint == 0 && !c.rotation) pose.root_translation = above * pose.root_translation;
+      if (c.joint == 0 && c.rotation) pose.local_rotations[0] = Eigen::Quaterniond(above.rotation()) * pose.local_rotations[0];
+    }
+    if (moves_joints) pose.local_translations[0] = pose.root_translation;
+  }
+  if (Status s = clip.Validate(); !s.ok()) return DataError(file + ": " + s.message());
+  return out;
+}
+
+}  // namespace geomocap::exporters

@@ -1,0 +1,372 @@
+#include "geomocap/exporters/gltf_writer.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/key_reduction.h"
+
+namespace geomocap::exporters {
+namespace {
+
+constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+
+// One buffer; every accessor in a bufferView of its own, 4-byte aligned (the largest
+// component here is 4 bytes, and vertex attributes must start on a multiple of their size).
+class BufferBuilder {
+ public:
+  explicit BufferBuilder(tinygltf::Model* model) : model_(model) {}
+
+  int Add(const void* data, size_t bytes, int target) {
+    std::vector<unsigned char>& buffer = model_->buffers[0].data;
+    while (buffer.size() % 4 != 0) buffer.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = buffer.size();
+    view.byteLength = bytes;
+    if (target != 0) view.target = target;
+    const auto* p = static_cast<const unsigned char*>(data);
+    buffer.insert(buffer.end(), p, p + bytes);
+    model_->bufferViews.push_back(view);
+    return static_cast<int>(model_->bufferViews.size()) - 1;
+  }
+
+  // An accessor over `count` elements of `type` (TINYGLTF_TYPE_*) in a new bufferView.
+  template <typename T>
+  int Accessor(const std::vector<T>& values, int component, int type, size_t count, int target = 0,
+               std::vector<double> min = {}, std::vector<double> max = {}) {
+    tinygltf::Accessor a;
+    a.bufferView = Add(values.data(), values.size() * sizeof(T), target);
+    a.componentType = component;
+    a.type = type;
+    a.count = count;
+    a.minValues = std::move(min);
+    a.maxValues = std::move(max);
+    model_->accessors.push_back(a);
+    return static_cast<int>(model_->accessors.size()) - 1;
+  }
+
+ private:
+  tinygltf::Model* model_;
+};
+
+std::vector<double> Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+
+struct Layout {
+  std::vector<std::string> names;
+  std::vector<Eigen::Vector3d> rest_world;  // rest pose: identity rotations
+};
+
+void AddMesh(const rig::Clip& clip, const GltfExportOptions& options, const Layout& layout, BufferBuilder* buffers,
+             tinygltf::Model* model) {
+  const rig::Skeleton& s = clip.skeleton;
+  const BodyMesh body = MakeCapsuleBody(s, options.map, options.mesh);
+  if (body.positions.empty()) return;
+  const size_t n = s.joints.size();
+  const size_t vertices = body.positions.size();
+
+  std::vector<float> positions, normals, weights;
+  positions.reserve(3 * vertices);
+  normals.reserve(3 * vertices);
+  weights.reserve(4 * vertices);
+  for (size_t v = 0; v < vertices; ++v) {
+    positions.insert(positions.end(), body.positions[v].data(), body.positions[v].data() + 3);
+    normals.insert(normals.end(), body.normals[v].data(), body.normals[v].data() + 3);
+    weights.insert(weights.end(), body.weights[v].begin(), body.weights[v].end());
+  }
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  primitive.attributes["POSITION"] =
+      buffers->Accessor(positions, kFloat, TINYGLTF_TYPE_VEC3, vertices, TINYGLTF_TARGET_ARRAY_BUFFER, Vec(body.min), Vec(body.max));
+  primitive.attributes["NORMAL"] = buffers->Accessor(normals, kFloat, TINYGLTF_TYPE_VEC3, vertices, TINYGLTF_TARGET_ARRAY_BUFFER);
+  if (n <= 256) {
+    std::vector<std::uint8_t> joints;
+    joints.reserve(4 * vertices);
+    for (const auto& j : body.joints) {
+      for (std::uint16_t k : j) joints.push_back(static_cast<std::uint8_t>(k));
+    }
+    primitive.attributes["JOINTS_0"] =
+        buffers->Accessor(joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, vertices, TINYGLTF_TARGET_ARRAY_BUFFER);
+  } else {
+    std::vector<std::uint16_t> joints;
+    joints.reserve(4 * vertices);
+    for (const auto& j : body.joints) joints.insert(joints.end(), j.begin(), j.end());
+    primitive.attributes["JOINTS_0"] =
+        buffers->Accessor(joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, vertices, TINYGLTF_TARGET_ARRAY_BUFFER);
+  }
+  primitive.attributes["WEIGHTS_0"] = buffers->Accessor(weights, kFloat, TINYGLTF_TYPE_VEC4, vertices, TINYGLTF_TARGET_ARRAY_BUFFER);
+  if (vertices <= 65535) {
+    std::vector<std::uint16_t> indices(body.indices.begin(), body.indices.end());
+    primitive.indices = buffers->Accessor(indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR,
+                                          indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  } else {
+    primitive.indices = buffers->Accessor(body.indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                                          body.indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  }
+  primitive.material = 0;
+
+  tinygltf::Material material;
+  material.name = "body";
+  material.pbrMetallicRoughness.baseColorFactor = {0.80, 0.62, 0.50, 1.0};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 0.8;
+  model->materials.push_back(material);
+
+  tinygltf::Mesh mesh;
+  mesh.name = "body";
+  mesh.primitives.push_back(primitive);
+  model->meshes.push_back(mesh);
+
+  // The inverse of a rest world matrix that is a pure translation is the opposite
+  // translation: exact, with no matrix inversion rounding.
+  std::vector<float> ibm;
+  ibm.reserve(16 * n);
+  for (size_t j = 0; j < n; ++j) {
+    const Eigen::Vector3d t = -layout.rest_world[j];
+    const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z()), 1};
+    ibm.insert(ibm.end(), m, m + 16);
+  }
+  tinygltf::Skin skin;
+  skin.name = "skeleton";
+  skin.skeleton = 0;
+  for (size_t j = 0; j < n; ++j) skin.joints.push_back(static_cast<int>(j));
+  skin.inverseBindMatrices = buffers->Accessor(ibm, kFloat, TINYGLTF_TYPE_MAT4, n);
+  model->skins.push_back(skin);
+
+  tinygltf::Node node;
+  node.name = "body";
+  node.mesh = 0;
+  node.skin = 0;
+  model->nodes.push_back(node);
+  model->scenes[0].nodes.push_back(static_cast<int>(model->nodes.size()) - 1);
+}
+
+// Per-frame values of one channel, then its keys (all frames, or the reduced set) as a
+// sampler sharing time accessors between channels with the same keys.
+class AnimationBuilder {
+ public:
+  AnimationBuilder(const rig::Clip& clip, BufferBuilder* buffers, tinygltf::Animation* animation)
+      : clip_(clip), buffers_(buffers), animation_(animation) {}
+
+  void Translation(int node, const std::vector<Eigen::Vector3d>& values, double tolerance) {
+    const std::vector<int> keys = ReduceVectorKeys(values, tolerance);
+    std::vector<float> out;
+    out.reserve(3 * keys.size());
+    for (int k : keys) {
+      for (int c = 0; c < 3; ++c) out.push_back(static_cast<float>(values[static_cast<size_t>(k)][c]));
+    }
+    Channel(node, "translation", keys, buffers_->Accessor(out, kFloat, TINYGLTF_TYPE_VEC3, keys.size()));
+  }
+
+  // `values` already sign-continuous.
+  void Rotation(int node, const std::vector<Eigen::Quaterniond>& values, double tolerance_rad) {
+    const std::vector<int> keys = ReduceRotationKeys(values, tolerance_rad);
+    std::vector<float> out;
+    out.reserve(4 * keys.size());
+    for (int k : keys) {
+      // Normalised again in float, so a reader that checks unit length in float sees 1.
+      Eigen::Vector4f q = values[static_cast<size_t>(k)].coeffs().cast<float>();  // x y z w: glTF's order
+      q /= q.norm();
+      out.insert(out.end(), q.data(), q.data() + 4);
+    }
+    Channel(node, "rotation", keys, buffers_->Accessor(out, kFloat, TINYGLTF_TYPE_VEC4, keys.size()));
+  }
+
+  long keys() const { return keys_; }
+  long keys_every_frame() const { return every_frame_; }
+
+ private:
+  void Channel(int node, const char* path, const std::vector<int>& keys, int output) {
+    auto [it, added] = times_.try_emplace(keys, -1);
+    if (added) {
+      std::vector<float> t;
+      t.reserve(keys.size());
+      // Each key's time computed from its frame number, never accumulated: frame k is at
+      // exactly k * frame time (to float precision).
+      for (int k : keys) t.push_back(static_cast<float>(k * clip_.frame_time_s));
+      it->second = buffers_->Accessor(t, kFloat, TINYGLTF_TYPE_SCALAR, t.size(), 0, {t.front()}, {t.back()});
+    }
+    tinygltf::AnimationSampler sampler;
+    sampler.input = it->second;
+    sampler.output = output;
+    sampler.interpolation = "LINEAR";
+    animation_->samplers.push_back(sampler);
+    tinygltf::AnimationChannel channel;
+    channel.sampler = static_cast<int>(animation_->samplers.size()) - 1;
+    channel.target_node = node;
+    channel.target_path = path;
+    animation_->channels.push_back(channel);
+    keys_ += static_cast<long>(keys.size());
+    every_frame_ += clip_.num_frames();
+  }
+
+  const rig::Clip& clip_;
+  BufferBuilder* buffers_;
+  tinygltf::Animation* animation_;
+  std::map<std::vector<int>, int> times_;
+  long keys_ = 0, every_frame_ = 0;
+};
+
+tinygltf::Value ConfidenceExtras(const rig::Clip& clip, const Layout& layout) {
+  tinygltf::Value::Array joints;
+  for (const std::string& name : layout.names) joints.emplace_back(name);
+  tinygltf::Value::Array frames;
+  frames.reserve(clip.poses.size());
+  const int n = clip.skeleton.num_joints();
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    tinygltf::Value::Array row;
+    row.reserve(static_cast<size_t>(n));
+    // Three decimals: the tracker's levels are coarse, and the JSON stays a few bytes a value.
+    for (int j = 0; j < n; ++j) row.emplace_back(std::round(1000.0 * static_cast<double>(clip.confidence_at(f, j))) / 1000.0);
+    frames.emplace_back(std::move(row));
+  }
+  tinygltf::Value::Object confidence;
+  confidence["joints"] = tinygltf::Value(std::move(joints));
+  confidence["frames"] = tinygltf::Value(std::move(frames));
+  confidence["description"] = tinygltf::Value(std::string(
+      "per frame, per joint (in the order of 'joints'), in [0, 1]: 1 seen in both views, 0.5 one view, 0.2 held by the "
+      "tracker, 0 not seen"));
+  tinygltf::Value::Object geomocap;
+  geomocap["confidence"] = tinygltf::Value(std::move(confidence));
+  tinygltf::Value::Object extras;
+  extras["geomocap"] = tinygltf::Value(std::move(geomocap));
+  return tinygltf::Value(std::move(extras));
+}
+
+}  // namespace
+
+StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container,
+                              const std::string& bin_name) {
+  if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("glTF export: " + s.message());
+  if (clip.poses.empty()) return InvalidArgumentError("glTF export: the clip has no frames");
+  if (!(options.rotation_tolerance_deg >= 0) || !(options.translation_tolerance_m >= 0)) {
+    return InvalidArgumentError("glTF export: key reduction tolerances must be 0 or more");
+  }
+  const rig::Skeleton& s = clip.skeleton;
+  const size_t n = s.joints.size();
+  if (n > 65536) return InvalidArgumentError("glTF export: " + std::to_string(n) + " joints, more than 65536");
+  if (container == GltfContainer::kGltf && bin_name.empty()) return InvalidArgumentError("glTF export: a .gltf needs its .bin's name");
+
+  Layout layout;
+  layout.names = ExportJointNames(s, options.names, options.map, true);
+  layout.rest_world.resize(n);
+  for (size_t j = 0; j < n; ++j) {
+    const int p = s.joints[j].parent;
+    layout.rest_world[j] = (p < 0 ? Eigen::Vector3d::Zero() : layout.rest_world[static_cast<size_t>(p)]) + s.joints[j].rest_offset;
+  }
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = std::string("geomocap ") + GEOMOCAP_VERSION;
+  model.buffers.emplace_back();
+  model.scenes.emplace_back();
+  model.scenes[0].name = "capture";
+  model.defaultScene = 0;
+  for (size_t j = 0; j < n; ++j) {
+    tinygltf::Node node;
+    node.name = layout.names[j];
+    const Eigen::Vector3d& t = s.joints[j].rest_offset;
+    if (!t.isZero(0)) node.translation = {t.x(), t.y(), t.z()};
+    model.nodes.push_back(node);
+  }
+  for (size_t j = 1; j < n; ++j) model.nodes[static_cast<size_t>(s.joints[j].parent)].children.push_back(static_cast<int>(j));
+  model.scenes[0].nodes.push_back(0);
+
+  BufferBuilder buffers(&model);
+  if (options.body_mesh) AddMesh(clip, options, layout, &buffers, &model);
+
+  tinygltf::Animation animation;
+  animation.name = options.animation_name.empty() ? "capture" : options.animation_name;
+  AnimationBuilder builder(clip, &buffers, &animation);
+  const double rotation_tolerance = options.rotation_tolerance_deg * std::numbers::pi / 180;
+  std::vector<Eigen::Vector3d> translations(clip.poses.size());
+  for (size_t f = 0; f < clip.poses.size(); ++f) translations[f] = clip.poses[f].root_translation;
+  builder.Translation(0, translations, options.translation_tolerance_m);
+  const bool per_joint = std::any_of(clip.poses.begin(), clip.poses.end(), [](const rig::Pose& p) { return !p.local_translations.empty(); });
+  std::vector<Eigen::Quaterniond> rotations(clip.poses.size());
+  for (size_t j = 0; j < n; ++j) {
+    for (size_t f = 0; f < clip.poses.size(); ++f) {
+      Eigen::Quaterniond q = clip.poses[f].local_rotations[j].normalized();
+      // q and -q are one rotation; a reader interpolating component-wise (as LINEAR on
+      // quaternions is often implemented) needs neighbours in the same hemisphere.
+      if (f > 0 && rotations[f - 1].dot(q) < 0) q.coeffs() = -q.coeffs();
+      rotations[f] = q;
+    }
+    builder.Rotation(static_cast<int>(j), rotations, rotation_tolerance);
+    if (per_joint && j > 0) {
+      for (size_t f = 0; f < clip.poses.size(); ++f) {
+        translations[f] = clip.poses[f].local_translations.empty() ? s.joints[j].rest_offset : clip.poses[f].local_translations[j];
+      }
+      builder.Translation(static_cast<int>(j), translations, options.translation_tolerance_m);
+    }
+  }
+  if (!clip.confidence.empty()) animation.extras = ConfidenceExtras(clip, layout);
+  model.animations.push_back(std::move(animation));
+
+  // The GLB's BIN chunk is padded to 4 bytes; the buffer says the same length.
+  while (model.buffers[0].data.size() % 4 != 0) model.buffers[0].data.push_back(0);
+
+  GltfFile file;
+  file.keys = builder.keys();
+  file.keys_every_frame = builder.keys_every_frame();
+  tinygltf::TinyGLTF writer;
+  std::ostringstream stream;
+  if (container == GltfContainer::kGlb) {
+    if (!writer.WriteGltfSceneToStream(&model, stream, false, true)) return InternalError("glTF export: tinygltf could not serialise the GLB");
+    file.main = stream.str();
+    return file;
+  }
+  // A .gltf refers to its .bin by name; tinygltf's stream writer would embed it as base64, so
+  // the buffer is written empty and its uri and length set here.
+  file.bin.assign(model.buffers[0].data.begin(), model.buffers[0].data.end());
+  model.buffers[0].data.clear();
+  if (!writer.WriteGltfSceneToStream(&model, stream, true, false)) return InternalError("glTF export: tinygltf could not serialise the glTF");
+  nlohmann::json json = nlohmann::json::parse(stream.str(), nullptr, false);
+  if (json.is_discarded() || !json.contains("buffers")) return InternalError("glTF export: tinygltf wrote JSON that does not parse");
+  json["buffers"][0] = {{"byteLength", file.bin.size()}, {"uri", bin_name}};
+  file.main = json.dump(2);
+  return file;
+}
+
+Status WriteGltf(const std::filesystem::path& path, const rig::Clip& clip, const GltfExportOptions& options, GltfFile* written) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".glb" && ext != ".gltf") {
+    return InvalidArgumentError("glTF export: " + path.string() + ": the name must end in .glb or .gltf");
+  }
+  const GltfContainer container = ext == ".glb" ? GltfContainer::kGlb : GltfContainer::kGltf;
+  std::filesystem::path bin_path = path;
+  bin_path.replace_extension(".bin");
+  GEOMOCAP_ASSIGN_OR_RETURN(GltfFile file, FormatGltf(clip, options, container, bin_path.filename().string()));
+  if (container == GltfContainer::kGlb) {
+    GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(path, file.main).WithContext("glTF export: "));
+  } else {
+    // Both files complete before either is renamed into place; the .gltf last, so a .gltf
+    // never names a .bin that is not there.
+    AtomicFile bin, main;
+    GEOMOCAP_RETURN_IF_ERROR(bin.Open(bin_path).WithContext("glTF export: "));
+    GEOMOCAP_RETURN_IF_ERROR(main.Open(path).WithContext("glTF export: "));
+    bin.Write(file.bin);
+    main.Write(file.main);
+    GEOMOCAP_RETURN_IF_ERROR(bin.Commit().WithContext("glTF export: "));
+    if (Status s = main.Commit(); !s.ok()) {
+      std::error_code ignored;
+      std::filesystem::remove(bin_path, ignored);
+      return s.WithContext("glTF export: ");
+    }
+  }
+  if (written != nullptr) *written = std::move(file);
+  return Status::Ok();
+}
+
+}  // namespace geomocap::exporters
