@@ -2,8 +2,17 @@
 # Installs every Debian package geomocap needs to build, test and run its demo,
 # and the npm packages of the glTF checks in tests/js.
 # Idempotent: packages already present are skipped, so a second run does nothing.
-# Usage: scripts/setup.sh [--full]   (--full adds the optional heavy checks' tools)
+# Usage: scripts/setup.sh [--full]   (--full adds the optional heavy checks' tools: Blender, whose
+#        own importers the test suite then checks our BVH and GLB files with)
 set -euo pipefail
+
+full=0
+for arg in "$@"; do
+  case "$arg" in
+    --full) full=1 ;;
+    *) echo "usage: scripts/setup.sh [--full]" >&2; exit 2 ;;
+  esac
+done
 
 packages=(
   build-essential cmake ninja-build pkg-config git
@@ -11,6 +20,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg
 )
+if [ "$full" -eq 1 ]; then packages+=(blender); fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

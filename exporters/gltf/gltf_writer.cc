@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -62,17 +63,38 @@ class BufferBuilder {
 
 std::vector<double> Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
 
+// Nodes 0..n-1 are the joints; then one leaf node per End Site (named "<joint>_End"), so the
+// last bones have a length and a direction in tools that build bones between nodes (Blender's
+// head, finger and toe bones); then the body.
 struct Layout {
-  std::vector<std::string> names;
-  std::vector<Eigen::Vector3d> rest_world;  // rest pose: identity rotations
+  std::vector<std::string> names;           // per joint
+  std::vector<Eigen::Vector3d> rest_world;  // per skeleton node (joints, then End Sites); rest pose: identity rotations
 };
 
-void AddMesh(const rig::Clip& clip, const GltfExportOptions& options, const Layout& layout, BufferBuilder* buffers,
-             tinygltf::Model* model) {
+void AddSkin(const Layout& layout, BufferBuilder* buffers, tinygltf::Model* model) {
+  // The inverse of a rest world matrix that is a pure translation is the opposite
+  // translation: exact, with no matrix inversion rounding.
+  const size_t nodes = layout.rest_world.size();
+  std::vector<float> ibm;
+  ibm.reserve(16 * nodes);
+  for (size_t j = 0; j < nodes; ++j) {
+    const Eigen::Vector3d t = -layout.rest_world[j];
+    const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z()), 1};
+    ibm.insert(ibm.end(), m, m + 16);
+  }
+  tinygltf::Skin skin;
+  skin.name = "skeleton";
+  skin.skeleton = 0;
+  for (size_t j = 0; j < nodes; ++j) skin.joints.push_back(static_cast<int>(j));
+  skin.inverseBindMatrices = buffers->Accessor(ibm, kFloat, TINYGLTF_TYPE_MAT4, nodes);
+  model->skins.push_back(skin);
+}
+
+void AddMesh(const rig::Clip& clip, const GltfExportOptions& options, BufferBuilder* buffers, tinygltf::Model* model) {
   const rig::Skeleton& s = clip.skeleton;
   const BodyMesh body = MakeCapsuleBody(s, options.map, options.mesh);
   if (body.positions.empty()) return;
-  const size_t n = s.joints.size();
+  const size_t n = model->skins[0].joints.size();  // the weights' joints index the skin
   const size_t vertices = body.positions.size();
 
   std::vector<float> positions, normals, weights;
@@ -126,22 +148,6 @@ void AddMesh(const rig::Clip& clip, const GltfExportOptions& options, const Layo
   mesh.name = "body";
   mesh.primitives.push_back(primitive);
   model->meshes.push_back(mesh);
-
-  // The inverse of a rest world matrix that is a pure translation is the opposite
-  // translation: exact, with no matrix inversion rounding.
-  std::vector<float> ibm;
-  ibm.reserve(16 * n);
-  for (size_t j = 0; j < n; ++j) {
-    const Eigen::Vector3d t = -layout.rest_world[j];
-    const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z()), 1};
-    ibm.insert(ibm.end(), m, m + 16);
-  }
-  tinygltf::Skin skin;
-  skin.name = "skeleton";
-  skin.skeleton = 0;
-  for (size_t j = 0; j < n; ++j) skin.joints.push_back(static_cast<int>(j));
-  skin.inverseBindMatrices = buffers->Accessor(ibm, kFloat, TINYGLTF_TYPE_MAT4, n);
-  model->skins.push_back(skin);
 
   tinygltf::Node node;
   node.name = "body";
@@ -264,6 +270,9 @@ StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& op
     const int p = s.joints[j].parent;
     layout.rest_world[j] = (p < 0 ? Eigen::Vector3d::Zero() : layout.rest_world[static_cast<size_t>(p)]) + s.joints[j].rest_offset;
   }
+  for (size_t j = 0; j < n; ++j) {
+    if (s.joints[j].end_site) layout.rest_world.push_back(layout.rest_world[j] + *s.joints[j].end_site);
+  }
 
   tinygltf::Model model;
   model.asset.version = "2.0";
@@ -280,10 +289,25 @@ StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& op
     model.nodes.push_back(node);
   }
   for (size_t j = 1; j < n; ++j) model.nodes[static_cast<size_t>(s.joints[j].parent)].children.push_back(static_cast<int>(j));
+  std::set<std::string> used(layout.names.begin(), layout.names.end());
+  for (size_t j = 0; j < n; ++j) {
+    if (!s.joints[j].end_site) continue;
+    tinygltf::Node node;
+    node.name = layout.names[j] + "_End";
+    for (int k = 2; used.count(node.name); ++k) node.name = layout.names[j] + "_End_" + std::to_string(k);
+    used.insert(node.name);
+    const Eigen::Vector3d& t = *s.joints[j].end_site;
+    node.translation = {t.x(), t.y(), t.z()};
+    model.nodes[j].children.push_back(static_cast<int>(model.nodes.size()));
+    model.nodes.push_back(node);
+  }
   model.scenes[0].nodes.push_back(0);
 
   BufferBuilder buffers(&model);
-  if (options.body_mesh) AddMesh(clip, options, layout, &buffers, &model);
+  // The skin even without a body: tools that build an armature from a skin (Blender) would
+  // otherwise import the joints as empties.
+  AddSkin(layout, &buffers, &model);
+  if (options.body_mesh) AddMesh(clip, options, &buffers, &model);
 
   tinygltf::Animation animation;
   animation.name = options.animation_name.empty() ? "capture" : options.animation_name;

@@ -14,6 +14,8 @@
 #include "geomocap/core/progress.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/exporters/bvh_writer.h"
+#include "geomocap/exporters/confidence_csv.h"
+#include "geomocap/exporters/gltf_writer.h"
 #include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
@@ -30,6 +32,9 @@ struct Track3dArgs {
   std::string rig_map = (std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
   std::string limits;  // a joint-limit table swapped into the rig
   std::string bvh;     // the posed rig as a BVH clip
+  std::string glb;     // ... as a glTF: .glb, or .gltf with a .bin beside it
+  std::string confidence;  // per-joint confidence CSV
+  double reduce_keys_deg = 0;
   std::string target = "blender";
   std::string up, forward;  // override the preset's
   std::string unit;         // "m" or "cm": override the preset's
@@ -85,22 +90,34 @@ int RunTrack3d(const Track3dArgs& args) {
   pipeline::Track3dRunner runner(options);
   if (Status s = runner.Validate(); !s.ok()) return Fail(s);
 
-  // The BVH's options, checked before any work.
+  // The clip's options, checked before any work.
+  const bool clip_out = !args.bvh.empty() || !args.glb.empty() || !args.confidence.empty();
   exporters::BvhExportOptions bvh;
+  exporters::GltfExportOptions gltf;
   rig::BoneMap bvh_map;
-  if (!args.bvh.empty()) {
+  if (clip_out) {
     if (Status s = BvhOptions(args, &bvh); !s.ok()) return Fail(s);
     auto map = rig::LoadBoneMapJson(args.rig_map);
     if (!map.ok()) return Fail(map.status());
     bvh_map = std::move(*map);
-    bvh.map = &bvh_map;
+    bvh.map = gltf.map = &bvh_map;
+    gltf.rotation_tolerance_deg = args.reduce_keys_deg;
+    // A millimetre of root travel is below what the tracked points resolve.
+    gltf.translation_tolerance_m = args.reduce_keys_deg > 0 ? 0.001 : 0;
+  }
+  std::filesystem::path gltf_bin;  // the .bin beside a .gltf
+  if (!args.glb.empty()) {
+    std::string ext = std::filesystem::path(args.glb).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".glb" && ext != ".gltf") return Fail(InvalidArgumentError("--glb " + args.glb + ": the name must end in .glb or .gltf"));
+    if (ext == ".gltf") gltf_bin = std::filesystem::path(args.glb).replace_extension(".bin");
   }
   // The rig posed on the points, when asked for: its outputs opened before any work, so a bad
   // path fails at once.
   std::optional<pipeline::Pose3dRunner> poser;
-  AtomicFile pose_csv, bvh_file;
-  std::vector<pipeline::PoseFrame> clip_poses;  // kept for the BVH
-  if (!args.pose3d.empty() || !args.bvh.empty()) {
+  AtomicFile pose_csv, bvh_file, gltf_file, bin_file, confidence_file;
+  std::vector<pipeline::PoseFrame> clip_poses;  // kept for the clip's files
+  if (!args.pose3d.empty() || clip_out) {
     auto rig = rig::LoadRigJson(args.rig);
     if (!rig.ok()) return Fail(rig.status());
     if (!args.limits.empty()) {
@@ -119,8 +136,9 @@ int RunTrack3d(const Track3dArgs& args) {
       if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
       pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
     }
-    if (!args.bvh.empty()) {
-      if (Status s = bvh_file.Open(args.bvh); !s.ok()) return Fail(s);
+    for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {args.glb, &gltf_file}, {gltf_bin.string(), &bin_file}, {args.confidence, &confidence_file}}) {
+      if (path.empty()) continue;
+      if (Status s = file->Open(path); !s.ok()) return Fail(s);
     }
   }
 
@@ -144,7 +162,7 @@ int RunTrack3d(const Track3dArgs& args) {
     for (pipeline::PoseFrame& p : ready) {
       if (!args.pose3d.empty()) pipeline::AppendJoints3dRows(poser->skeleton(), p, &rows);
       worst_residual = std::max(worst_residual, p.residual_m);
-      if (!args.bvh.empty()) clip_poses.push_back(std::move(p));
+      if (clip_out) clip_poses.push_back(std::move(p));
     }
     if (!args.pose3d.empty()) pose_csv.Write(rows);
     ready.clear();
@@ -185,16 +203,33 @@ int RunTrack3d(const Track3dArgs& args) {
   if (poser) {
     if (Status s = poser->Finish(&ready); !s.ok()) return Fail(s);
     write_poses();
+    const rig::Clip clip = pipeline::MakeClip(poser->skeleton(), clip_poses, 1.0 / args.fps);
     if (!args.bvh.empty()) {
-      auto bvh_text = exporters::FormatBvh(pipeline::MakeClip(poser->skeleton(), clip_poses, 1.0 / args.fps), bvh);
+      auto bvh_text = exporters::FormatBvh(clip, bvh);
       if (!bvh_text.ok()) return Fail(bvh_text.status());
       bvh_file.Write(*bvh_text);
+    }
+    if (!args.glb.empty()) {
+      const bool glb = gltf_bin.empty();
+      auto file = exporters::FormatGltf(clip, gltf, glb ? exporters::GltfContainer::kGlb : exporters::GltfContainer::kGltf,
+                                        gltf_bin.filename().string());
+      if (!file.ok()) return Fail(file.status());
+      gltf_file.Write(file->main);
+      if (!glb) bin_file.Write(file->bin);
+    }
+    if (!args.confidence.empty()) {
+      auto csv = exporters::FormatConfidenceCsv(clip, exporters::ExportJointNames(clip.skeleton, gltf.names, gltf.map, true));
+      if (!csv.ok()) return Fail(csv.status());
+      confidence_file.Write(*csv);
     }
   }
   // Every output or none: one whose commit fails (a full disk) takes back those committed.
   std::vector<AtomicFile*> outputs = {&run.csv};
   if (!args.pose3d.empty()) outputs.push_back(&pose_csv);
-  if (!args.bvh.empty()) outputs.push_back(&bvh_file);
+  // The .bin before its .gltf, so a .gltf never names a .bin that is not there.
+  for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {gltf_bin.string(), &bin_file}, {args.glb, &gltf_file}, {args.confidence, &confidence_file}}) {
+    if (!path.empty()) outputs.push_back(file);
+  }
   for (size_t k = 0; k < outputs.size(); ++k) {
     if (Status s = outputs[k]->Commit(); !s.ok()) {
       for (size_t c = 0; c < k; ++c) std::filesystem::remove(outputs[c]->final_path());
@@ -207,9 +242,12 @@ int RunTrack3d(const Track3dArgs& args) {
                  front.size(), both, one, held, key_frames, args.out.c_str());
     if (poser) {
       const pipeline::BodyProportions& p = poser->proportions();
+      std::string written;
+      for (const std::string& path : {args.pose3d, args.bvh, args.glb, args.confidence}) {
+        if (!path.empty()) written += (written.empty() ? "" : ", ") + path;
+      }
       std::fprintf(stderr, "track3d: rig posed (%s): proportions arms %.3f, legs %.3f, trunk %.3f; worst target miss %.1f cm -> %s\n",
-                   args.side.empty() ? "one camera" : "two views", p.arms, p.legs, p.trunk, 100 * worst_residual,
-                   (args.pose3d + (args.pose3d.empty() || args.bvh.empty() ? "" : ", ") + args.bvh).c_str());
+                   args.side.empty() ? "one camera" : "two views", p.arms, p.legs, p.trunk, 100 * worst_residual, written.c_str());
     }
   }
   return kExitOk;
@@ -236,6 +274,17 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--pose3d", args->pose3d,
                   "Also pose the rig on the points (3D IK within its joint limits): CSV frame,joint,x,y,z in metres");
   cmd->add_option("--bvh", args->bvh, "Also write the posed rig as a BVH clip (atomically, at the end)");
+  cmd->add_option("--glb", args->glb,
+                  "Also write the posed rig as glTF 2.0 with a skinned body: a .glb, or a .gltf with its .bin beside it "
+                  "(metres, Y up, facing +Z; any glTF viewer plays it)");
+  cmd->add_option("--confidence", args->confidence,
+                  "Also write each frame's per-joint confidence as CSV (1 both views, 0.5 one view, 0.2 held, 0 not seen; "
+                  "the GLB keeps it in its animation's extras too)");
+  cmd->add_option("--reduce-keys", args->reduce_keys_deg,
+                  "With --glb: drop the keys that interpolation reproduces within this many degrees (and 1 mm of root travel); "
+                  "0 keeps every frame")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   cmd->add_option("--target", args->target,
                   "With --bvh: the tool the file is for, which fixes up axis, facing, unit and bone names: " +
                       exporters::TargetPresetNames() + " (docs/EXPORT.md)")
@@ -246,12 +295,12 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--order", args->order, "With --bvh: the rotation order of every joint's channels")->capture_default_str();
   cmd->add_option("--fps", args->fps, "With --bvh: the frame rate of the masks")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
   cmd->add_flag("--tpose", args->tpose, "With --bvh: frame 0 is the rest T-pose (for characterisation tools)");
-  cmd->add_option("--rig", args->rig, "With --pose3d or --bvh: the rig file")->capture_default_str();
-  cmd->add_option("--rig-map", args->rig_map, "With --pose3d or --bvh: the rig's bone map (its roles name the BVH's bones)")->capture_default_str();
+  cmd->add_option("--rig", args->rig, "With --pose3d, --bvh or --glb: the rig file")->capture_default_str();
+  cmd->add_option("--rig-map", args->rig_map, "With --pose3d, --bvh or --glb: the rig's bone map (its roles name the BVH's bones)")->capture_default_str();
   cmd->add_option("--limits", args->limits,
-                  "With --pose3d or --bvh: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
+                  "With --pose3d, --bvh or --glb: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
   cmd->add_option("--proportion-frames", args->proportion_frames,
-                  "With --pose3d or --bvh: the first frames the limb proportions are fitted on (0: the rig's own)")
+                  "With --pose3d, --bvh or --glb: the first frames the limb proportions are fitted on (0: the rig's own)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--profile", args->front_profile, "Tracking profile of the frontal view")->capture_default_str();

@@ -90,6 +90,22 @@ StatusOr<Pose3dRunner> Pose3dRunner::Create(const rig::RigDefinition& rig, const
   }
   r.fitted_ = options.proportion_frames == 0;
   r.BuildSkeleton();
+  // A limb: the joints from its extremity up to, not including, the first joint another
+  // extremity also hangs from (the chest for an arm, the hips for a leg).
+  const rig::Skeleton& s = rig.skeleton;
+  std::vector<int> hangs(s.joints.size(), 0);
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    for (int j = r.roles_[static_cast<size_t>(kExtremityRoles[static_cast<size_t>(k)])].joint; j >= 0; j = s.joints[static_cast<size_t>(j)].parent) {
+      ++hangs[static_cast<size_t>(j)];
+    }
+  }
+  r.limb_of_joint_.assign(s.joints.size(), -1);
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    for (int j = r.roles_[static_cast<size_t>(kExtremityRoles[static_cast<size_t>(k)])].joint; j >= 0 && hangs[static_cast<size_t>(j)] == 1;
+         j = s.joints[static_cast<size_t>(j)].parent) {
+      r.limb_of_joint_[static_cast<size_t>(j)] = k;
+    }
+  }
   return r;
 }
 
@@ -156,6 +172,24 @@ std::vector<ik::Target> Pose3dRunner::Targets(const fusion::TrackedFrame3d& poin
   return targets;
 }
 
+std::vector<float> Pose3dRunner::Confidence(const fusion::TrackedFrame3d& points) const {
+  std::array<float, fusion::kNumLabels> limb{};
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    const std::optional<fusion::Point3d>& p = points.points[static_cast<size_t>(k)];
+    if (!p) continue;
+    switch (p->source) {
+      case fusion::Source::kBothViews: limb[static_cast<size_t>(k)] = options_.one_camera ? 0.5f : 1.0f; break;
+      case fusion::Source::kFrontOnly:
+      case fusion::Source::kSideOnly: limb[static_cast<size_t>(k)] = 0.5f; break;
+      case fusion::Source::kHeld: limb[static_cast<size_t>(k)] = 0.2f; break;
+    }
+  }
+  const float trunk = !points.centre ? 0.0f : options_.one_camera ? 0.5f : 1.0f;
+  std::vector<float> out(limb_of_joint_.size());
+  for (size_t j = 0; j < out.size(); ++j) out[j] = limb_of_joint_[j] < 0 ? trunk : limb[static_cast<size_t>(limb_of_joint_[j])];
+  return out;
+}
+
 Status Pose3dRunner::SolveFrame(int frame, const fusion::TrackedFrame3d& points, PoseFrame* out) {
   const std::vector<ik::Target> targets = Targets(points);
   out->frame = frame;
@@ -166,6 +200,7 @@ Status Pose3dRunner::SolveFrame(int frame, const fusion::TrackedFrame3d& points,
   out->solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   out->pose = warm_;
   out->residual_m = summary.residual;
+  out->confidence = Confidence(points);
   return Status::Ok();
 }
 
@@ -254,9 +289,15 @@ rig::Clip MakeClip(const rig::Skeleton& skeleton, const std::vector<PoseFrame>& 
   rig::Clip clip;
   clip.skeleton = skeleton;
   clip.frame_time_s = frame_time_s;
+  const size_t n = skeleton.joints.size();
+  const bool confidence = !poses.empty() && std::all_of(poses.begin(), poses.end(), [&](const PoseFrame& p) { return p.confidence.size() == n; });
   for (const PoseFrame& p : poses) {
-    while (!clip.poses.empty() && clip.num_frames() < p.frame - poses.front().frame) clip.poses.push_back(clip.poses.back());
+    while (!clip.poses.empty() && clip.num_frames() < p.frame - poses.front().frame) {
+      clip.poses.push_back(clip.poses.back());
+      if (confidence) clip.confidence.insert(clip.confidence.end(), n, 0.0f);
+    }
     clip.poses.push_back(p.pose);
+    if (confidence) clip.confidence.insert(clip.confidence.end(), p.confidence.begin(), p.confidence.end());
   }
   return clip;
 }

@@ -29,3 +29,28 @@ if(NODE_EXECUTABLE)
 else()
   message(STATUS "node not found: the glTF validator and three.js tests are not registered (scripts/setup.sh installs it)")
 endif()
+
+# Blender's own importers at their default settings (scripts/blender_check.py): our BVH (the
+# blender preset, from track3d on the bundled masks) and GLBs stand upright at real height and
+# face the front view, and the GLBs' joints are where the clip puts them. Blender is optional
+# (scripts/setup.sh --full installs it): without it the tests say so and skip.
+find_program(BLENDER_EXECUTABLE blender)
+set(BLENDER_CHECK ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 2 --python ${PROJECT_SOURCE_DIR}/scripts/blender_check.py --)
+set(BLENDER_CLIP_DIR ${CMAKE_CURRENT_BINARY_DIR}/blender_clip)
+file(MAKE_DIRECTORY ${BLENDER_CLIP_DIR})
+add_test(NAME blender_clip_make
+  COMMAND $<TARGET_FILE:geomocap> track3d -q --front ${PROJECT_SOURCE_DIR}/examples/sample_masks/masks
+    --out ${BLENDER_CLIP_DIR}/points.csv --bvh ${BLENDER_CLIP_DIR}/clip.bvh --glb ${BLENDER_CLIP_DIR}/clip.glb --fps 8)
+set_tests_properties(blender_clip_make PROPERTIES FIXTURES_SETUP blender_clip)
+if(BLENDER_EXECUTABLE)
+  add_test(NAME blender_import_gltf_samples
+    COMMAND ${BLENDER_CHECK} ${GLTF_SAMPLES_DIR}/vitruvian_motion.glb ${GLTF_SAMPLES_DIR}/vitruvian_motion.gltf
+      ${GLTF_SAMPLES_DIR}/vitruvian_reduced.glb ${GLTF_SAMPLES_DIR}/vitruvian_bones_only.glb ${GLTF_SAMPLES_DIR}/cmu_131_01_first6.glb)
+  add_test(NAME blender_import_chain COMMAND ${BLENDER_CHECK} --positions-only ${GLTF_SAMPLES_DIR}/six_channels.glb)
+  set_tests_properties(blender_import_gltf_samples blender_import_chain PROPERTIES FIXTURES_REQUIRED gltf_samples TIMEOUT 180)
+  add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${BLENDER_CLIP_DIR}/clip.bvh ${BLENDER_CLIP_DIR}/clip.glb)
+  set_tests_properties(blender_import_capture PROPERTIES FIXTURES_REQUIRED blender_clip TIMEOUT 180)
+else()
+  add_test(NAME blender_import COMMAND ${CMAKE_COMMAND} -E echo "SKIP: blender is not installed (scripts/setup.sh --full installs it)")
+  set_tests_properties(blender_import PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+endif()

@@ -4,8 +4,8 @@
 //   gltf_samples OUT_DIR
 //
 // OUT_DIR/manifest.tsv lists "file<TAB>positions csv<TAB>tolerance m" per file; each CSV is
-// "frame,time_s,node,x,y,z": every joint's world position (the node named as in the file) at
-// every frame, from the clip itself, metres. The tolerance is what the file may miss it by:
+// "frame,time_s,node,x,y,z": every joint's and End Site's world position (the node named as in
+// the file) at every frame, from the clip itself, metres. The tolerance is what the file may miss it by:
 // float storage, plus the key-reduction bound for the reduced file.
 #include <cmath>
 #include <filesystem>
@@ -31,10 +31,14 @@ std::string Positions(const gm::rig::Clip& clip, const std::vector<std::string>&
   char line[256];
   for (int f = 0; f < clip.num_frames(); ++f) {
     gm::rig::ComputeWorldTransforms(clip.skeleton, clip.poses[static_cast<size_t>(f)], world);
-    for (size_t j = 0; j < world.size(); ++j) {
-      const Eigen::Vector3d p = world[j].translation();
-      std::snprintf(line, sizeof line, "%d,%.9f,%s,%.7f,%.7f,%.7f\n", f, f * clip.frame_time_s, names[j].c_str(), p.x(), p.y(), p.z());
+    auto row = [&](const std::string& node, const Eigen::Vector3d& p) {
+      std::snprintf(line, sizeof line, "%d,%.9f,%s,%.7f,%.7f,%.7f\n", f, f * clip.frame_time_s, node.c_str(), p.x(), p.y(), p.z());
       csv += line;
+    };
+    for (size_t j = 0; j < world.size(); ++j) row(names[j], world[j].translation());
+    // End Sites are leaf nodes "<joint>_End" (gltf_writer.h).
+    for (size_t j = 0; j < world.size(); ++j) {
+      if (clip.skeleton.joints[j].end_site) row(names[j] + "_End", world[j] * *clip.skeleton.joints[j].end_site);
     }
   }
   return csv;

@@ -45,7 +45,8 @@ std::vector<Eigen::Vector3d> World(const rig::Skeleton& s, const rig::Pose& pose
 // Largest distance between the two clips' joints (by name) over every frame.
 double MaxWorldError(const rig::Clip& want, const rig::Clip& got, const std::vector<std::string>& names) {
   EXPECT_EQ(got.num_frames(), want.num_frames());
-  EXPECT_EQ(got.skeleton.num_joints(), want.skeleton.num_joints());
+  // End Sites come back as leaf joints.
+  EXPECT_GE(got.skeleton.num_joints(), want.skeleton.num_joints());
   std::vector<int> index(names.size(), -1);
   for (size_t j = 0; j < names.size(); ++j) index[j] = got.skeleton.FindJoint(names[j]);
   double worst = 0;

@@ -3,8 +3,10 @@
 //
 //   nodes      one per joint, in a hierarchy, the rest pose as each node's default TRS (a
 //              translation, no rotation: the rest pose has none; never `matrix`), names from
-//              ExportJointNames (unique, ASCII-safe, none called "root")
-//   skin       every joint, inverseBindMatrices the exact inverses of the rest world matrices
+//              ExportJointNames (unique, ASCII-safe, none called "root"); one leaf node per
+//              End Site ("<joint>_End"), so the last bones keep their length
+//   skin       every node of the skeleton, inverseBindMatrices the exact inverses of the rest
+//              world matrices; written without a body too (Blender makes an armature of it)
 //   mesh       a generated capsule body (body_mesh.h) skinned to the joints, 4 joints a
 //              vertex (UNSIGNED_BYTE, UNSIGNED_SHORT above 256 joints), FLOAT weights summing
 //              to 1, POSITION min/max, NORMAL, one material; its node at the scene root

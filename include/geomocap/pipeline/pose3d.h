@@ -80,6 +80,11 @@ struct PoseFrame {
   double residual_m = 0;  // RMS target miss
   int targets = 0;        // extremities used (0..5)
   double solve_ms = 0;    // wall time of this frame's solve(s)
+  // Per joint of skeleton(), in [0, 1]: where the point that places it came from. A limb's
+  // joints (from the extremity up to the trunk) take their extremity's: both views 1, one view
+  // 0.5, held by the tracker 0.2, not seen 0 (the neck is the head's limb); the trunk takes the centre of gravity's
+  // (1 from two views, 0.5 from one camera, 0 without a silhouette).
+  std::vector<float> confidence;
 };
 
 class Pose3dRunner {
@@ -106,6 +111,7 @@ class Pose3dRunner {
  private:
   Pose3dRunner() = default;
   void BuildSkeleton();
+  std::vector<float> Confidence(const fusion::TrackedFrame3d& points) const;
   std::vector<ik::Target> Targets(const fusion::TrackedFrame3d& points) const;
   Status SolveFrame(int frame, const fusion::TrackedFrame3d& points, PoseFrame* out);
   Status FitProportions();
@@ -119,10 +125,12 @@ class Pose3dRunner {
   rig::Pose warm_;
   bool fitted_ = false;
   std::vector<std::pair<int, fusion::TrackedFrame3d>> buffered_;
+  std::vector<int> limb_of_joint_;  // label whose extremity places the joint; -1: the trunk
 };
 
 // The poses as a clip on `skeleton` at `frame_time_s`; frames missing from `poses` (a gap in
-// the frame numbers) repeat the previous pose, so clip time stays video time.
+// the frame numbers) repeat the previous pose, so clip time stays video time. The clip carries
+// the poses' confidence when every pose has it, 0 on repeated frames.
 rig::Clip MakeClip(const rig::Skeleton& skeleton, const std::vector<PoseFrame>& poses, double frame_time_s);
 
 // "frame,joint,x,y,z": every joint's world position, metres (DESIGN.md axes).

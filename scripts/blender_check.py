@@ -1,0 +1,524 @@
+"""Proof that our BVH and glTF/GLB exports come into Blender upright, facing the front view and at
+real height, through Blender's own importers at their default settings (what a user gets from
+File > Import without touching the options).
+
+    blender -b --factory-startup --python-exit-code 2 --python scripts/blender_check.py -- \
+        [--expect-height H] [--frame F]... [--positions-only] FILE...
+
+Exit code 0: every file passed; 1: a check failed or a file did not import; 2: the script itself
+broke (--python-exit-code). Checks:
+  - upright, at every checked frame: the head joint (the bone named Head, else the highest
+    joint) between 1.0 and 2.5 m above Blender's floor, and the top of the head (the head joint
+    and what hangs off it: the head-top end) above every joint outside the arms;
+  - facing, at the first checked frame: the horizontal direction the chest faces (the shoulders'
+    left-to-right axis crossed with up) is -Y, toward Blender's front view, within 30 degrees.
+    Later frames and the hips' facing are printed, not held to it: a clip may turn round;
+  - --expect-height H: the standing height (top of head minus lowest joint, the largest over the
+    checked frames) within 10 % of H;
+  - a glTF/GLB with <stem>.positions.csv beside it (frame,time_s,node,x,y,z in glTF axes): every
+    node's world position within 1 mm of the CSV converted to Blender axes, at every frame whose
+    time is a keyframe of every animation channel. --positions-only: this check alone, for
+    files that are not a standing person (a test chain).
+
+Frames (--frame F, repeatable) are Blender scene frames, as the timeline shows them; without
+--frame the first, middle and last keyframes of the imported animation are checked.
+  - BVH: the importer keys MOTION line k (0-based) at frame 1 + k (Start Frame 1, Scale FPS off:
+    one BVH frame per Blender frame whatever the file's Frame Time, so a clip not at the scene's
+    fps plays at the wrong speed until "Scale FPS" or "Update Scene FPS" is ticked).
+  - glTF: the importer keys time t s at frame t * scene.render.fps (24 with --factory-startup;
+    fps_base is ignored), with no offset: t = 0 is frame 0, one before the scene's first frame,
+    and a 30 fps clip's frame k lands on frame 0.8 k, between integer frames (evaluated with a
+    subframe).
+
+Blender 3.4.1 as packaged by Debian 12 needs two workarounds, applied inside this process only,
+and only once the failure they fix has been seen (the output says so):
+  - io_anim_bvh opens the file with mode 'rU', which Python 3.11 rejects: the importer module's
+    open() drops the 'U' during the import;
+  - io_scene_gltf2 builds meshes with np.bool, which numpy 1.24 removed: numpy.bool = bool
+    during the import.
+"""
+
+import argparse
+import builtins
+import csv
+import math
+import re
+import sys
+import time
+from pathlib import Path
+
+import bpy
+from mathutils import Vector
+
+HEAD_MIN_M, HEAD_MAX_M = 1.0, 2.5
+FACING_TOLERANCE_DEG = 30.0
+HEIGHT_TOLERANCE = 0.10
+POSITION_TOLERANCE_M = 1e-3
+# A keyframe's frame is stored as float32 time * fps; anything this close is the same sample.
+KEY_MATCH_FRAMES = 1e-3
+# Left and right joints closer than this (a clavicle or hip joint with a zero offset) cannot
+# tell left from right; the next pair down the limb is used.
+MIN_PAIR_SEPARATION_M = 0.05
+
+
+class BvhOpenWorkaround:
+    """Python 3.11 removed open()'s 'U' mode, which io_anim_bvh.import_bvh still passes."""
+
+    signature = "invalid mode: 'rU'"
+    description = "io_anim_bvh's open(..., 'rU') given 'r' (Python 3.11 removed mode 'U')"
+
+    def __enter__(self):
+        import io_anim_bvh.import_bvh as importer
+
+        def open_without_u(file, mode="r", *args, **kwargs):
+            return builtins.open(file, mode.replace("U", ""), *args, **kwargs)
+
+        # A module global shadows the builtin for that module only, and deleting it restores it.
+        self.importer = importer
+        importer.open = open_without_u
+        return self
+
+    def __exit__(self, *exc):
+        del self.importer.open
+
+
+class NumpyBoolWorkaround:
+    """numpy 1.24 removed the np.bool alias, which io_scene_gltf2's mesh import still uses."""
+
+    signature = "has no attribute 'bool'"
+    description = "numpy.bool = bool for io_scene_gltf2 (numpy 1.24 removed the alias)"
+
+    def __enter__(self):
+        import numpy
+
+        self.numpy = numpy
+        # Not hasattr(): numpy's module __getattr__ answers it with a FutureWarning.
+        self.added = "bool" not in vars(numpy)
+        if self.added:
+            numpy.bool = bool
+        return self
+
+    def __exit__(self, *exc):
+        if self.added:
+            del self.numpy.bool
+
+
+class Importer:
+    """One of Blender's importers, at its default settings, with the workaround its failure needs
+    once that failure has been seen in this process."""
+
+    def __init__(self, kind, operator, workaround):
+        self.kind = kind
+        self.operator = operator
+        self.workaround = workaround
+        self.workaround_needed = False
+
+    def load(self, path, log):
+        fresh_scene()
+        if not self.workaround_needed:
+            try:
+                return self._run(path)
+            except RuntimeError as error:
+                if self.workaround.signature not in str(error):
+                    raise
+                # A newline first: Blender prints the operator's error truncated, without one.
+                log(f"\n  without the workaround the {self.kind} importer fails: "
+                    f"{last_error_line(error)}")
+                self.workaround_needed = True
+                fresh_scene()
+        log(f"  workaround applied: {self.workaround.description}")
+        with self.workaround:
+            return self._run(path)
+
+    def _run(self, path):
+        result = self.operator(filepath=str(path))
+        if "FINISHED" not in result:
+            raise RuntimeError(f"the {self.kind} importer returned {sorted(result)}")
+
+
+def last_error_line(error):
+    """The exception line of the traceback an operator's RuntimeError carries."""
+    lines = [line.strip() for line in str(error).splitlines()
+             if re.match(r"\w+(Error|Exception): ", line)]
+    return lines[-1] if lines else str(error).strip()
+
+
+def fresh_scene():
+    # Factory settings again before every file: no objects left from the previous file, and the
+    # scene fps (24) the glTF importer keys times with is the factory one.
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+GLTF_IMPORTER = Importer("glTF", lambda **kw: bpy.ops.import_scene.gltf(**kw),
+                         NumpyBoolWorkaround())
+IMPORTERS = {
+    ".bvh": Importer("BVH", lambda **kw: bpy.ops.import_anim.bvh(**kw), BvhOpenWorkaround()),
+    ".glb": GLTF_IMPORTER,
+    ".gltf": GLTF_IMPORTER,
+}
+
+
+class Skeleton:
+    """The imported joints: an armature's bones, or the empties Blender makes of a glTF node
+    hierarchy without a skin. Joint names are the file's; a BVH End Site is its bone's tail
+    (the BVH importer puts it there), named '<bone> end'."""
+
+    def __init__(self, scene, end_sites, log):
+        armatures = [o for o in scene.objects if o.type == "ARMATURE"]
+        if armatures:
+            self.armature = max(armatures, key=lambda o: len(o.pose.bones))
+            if len(armatures) > 1:
+                log(f"  note: {len(armatures)} armatures, checking '{self.armature.name}' "
+                    f"({len(self.armature.pose.bones)} bones)")
+            self.parents = {}
+            for bone in self.armature.pose.bones:
+                self.parents[bone.name] = bone.parent.name if bone.parent else None
+                if end_sites and not bone.children:
+                    self.parents[f"{bone.name} end"] = bone.name
+            animated = [self.armature]
+        else:
+            self.armature = None
+            empties = [o for o in scene.objects if o.type == "EMPTY"]
+            if not empties:
+                raise RuntimeError("no armature and no empties were imported")
+            log(f"  note: no armature: Blender imported the {len(empties)} nodes as empties "
+                f"(a glTF skeleton without a skin)")
+            self.objects = {o.name: o for o in empties}
+            self.parents = {o.name: (o.parent.name if o.parent in empties else None)
+                            for o in empties}
+            animated = empties
+        self.fcurves = [fc for o in animated if o.animation_data and o.animation_data.action
+                        for fc in o.animation_data.action.fcurves]
+        self.children = {name: [] for name in self.parents}
+        for name, parent in self.parents.items():
+            if parent is not None:
+                self.children[parent].append(name)
+
+    def positions(self, frame):
+        """World positions of every joint at a scene frame (fractional frames via subframe)."""
+        whole = math.floor(frame)
+        bpy.context.scene.frame_set(whole, subframe=frame - whole)
+        if self.armature is None:
+            return {name: o.matrix_world.translation.copy() for name, o in self.objects.items()}
+        world = self.armature.matrix_world
+        result = {}
+        for bone in self.armature.pose.bones:
+            result[bone.name] = world @ bone.head
+            if f"{bone.name} end" in self.parents:
+                result[f"{bone.name} end"] = world @ bone.tail
+        return result
+
+    def keyframes(self):
+        """Frames keyed on every animation channel, and all keyed frames."""
+        per_curve = [sorted({round(k.co.x / KEY_MATCH_FRAMES) for k in fc.keyframe_points})
+                     for fc in self.fcurves]
+        if not per_curve:
+            return [], []
+        common = set(per_curve[0]).intersection(*per_curve[1:])
+        every = set().union(*per_curve)
+        return ([k * KEY_MATCH_FRAMES for k in sorted(common)],
+                [k * KEY_MATCH_FRAMES for k in sorted(every)])
+
+    def depth(self, name):
+        d = 0
+        while self.parents[name] is not None:
+            name = self.parents[name]
+            d += 1
+        return d
+
+    def ancestors(self, name):
+        chain = [name]
+        while self.parents[chain[-1]] is not None:
+            chain.append(self.parents[chain[-1]])
+        return chain
+
+    def subtree(self, name):
+        names = [name]
+        for n in names:
+            names.extend(self.children[n])
+        return names
+
+
+def side_of(name):
+    """('L' or 'R', the name without the side) for Left*/Right*, LHipJoint, arm.L, l_arm ...;
+    None for a name without a side (lowerback and lhand: too ambiguous to guess)."""
+    patterns = (r"(left|right)", r"^([LR])(?=[A-Z_.:-])", r"[_.:-]([LRlr])$", r"^([LRlr])[_.-]")
+    for flags, pattern in zip((re.I, 0, 0, 0), patterns):
+        match = re.search(pattern, name, flags)
+        if match:
+            base = (name[:match.start(1)] + name[match.end(1):]).lower().strip("_.:-")
+            return match.group(1)[0].upper(), base
+    return None
+
+
+def left_right_pairs(skeleton, positions):
+    """(chest pair, hip pair): the left and right joints the facing is read from, None without
+    Left/Right names. Left/right pairs are grouped by the joint they branch from: the arms branch
+    highest up the spine (the deepest branching joint), the legs lowest; in each group the pair
+    nearest the branch that is more than 5 cm apart is taken (the shoulders, the hip joints).
+    A rig that branches everything from one joint gives the same pair twice."""
+    sides = {}
+    for name in skeleton.parents:
+        side = side_of(name)
+        if side:
+            sides.setdefault(side[1], {})[side[0]] = name
+    pairs = [(s["L"], s["R"]) for s in sides.values() if "L" in s and "R" in s and
+             (positions[s["L"]] - positions[s["R"]]).length > MIN_PAIR_SEPARATION_M]
+    if not pairs:
+        return None, None
+
+    def branch(pair):
+        right_chain = set(skeleton.ancestors(pair[1]))
+        return next((a for a in skeleton.ancestors(pair[0]) if a in right_chain), None)
+
+    branches = {pair: branch(pair) for pair in pairs}
+    rooted = [b for b in branches.values() if b is not None]
+    if not rooted:
+        return None, None
+
+    def nearest(branch_joint):
+        group = [p for p in pairs if branches[p] == branch_joint]
+        return min(group, key=lambda p: skeleton.depth(p[0]))
+
+    return (nearest(max(rooted, key=skeleton.depth)),
+            nearest(min(rooted, key=skeleton.depth)))
+
+
+def facing(left, right):
+    """The horizontal direction a subject faces whose left joint is at `left`: the left-to-right
+    axis crossed with Blender's up (+Z) gives forward, -Y for a subject whose left is +X.
+    Returns (name, degrees away from -Y) or None when left and right are one above the other."""
+    lr = left - right
+    forward = Vector((lr.y, -lr.x))
+    if forward.length < 1e-6:
+        return None
+    off_front = abs(math.degrees(math.atan2(forward.x, -forward.y)))
+    axes = {"-Y (toward the front view)": (0, -1), "+Y (away from the front view)": (0, 1),
+            "+X (toward the right view)": (1, 0), "-X (toward the left view)": (-1, 0)}
+    name = max(axes, key=lambda a: forward.normalized().dot(Vector(axes[a])))
+    return name, off_front
+
+
+def head_joint(skeleton, positions):
+    names = {n.lower(): n for n in skeleton.parents}
+    if "head" in names:
+        return names["head"], ""
+    ending = [n for n in skeleton.parents if n.lower().endswith("head")]
+    if ending:
+        return min(ending, key=len), ""
+    return max(positions, key=lambda n: positions[n].z), " (no Head bone: the highest joint)"
+
+
+def read_positions_csv(path):
+    """{frame: (time_s, {node: position in Blender axes})}; glTF's Y up, +Z toward the viewer
+    becomes Blender's Z up, -Y toward the front view: (x, y, z) -> (x, -z, y)."""
+    frames = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            entry = frames.setdefault(int(row["frame"]), (float(row["time_s"]), {}))
+            x, y, z = (float(row[c]) for c in "xyz")
+            entry[1][row["node"]] = Vector((x, -z, y))
+    return frames
+
+
+def check_positions(skeleton, csv_path, log):
+    """Failures of the world positions against the CSV. Compared only at frames keyed on every
+    channel: between keys Blender interpolates quaternions component-wise (glTF slerps), and a
+    key-reduced file is not the CSV's motion there anyway; the error over all CSV frames is
+    printed for information."""
+    fps = bpy.context.scene.render.fps
+    try:
+        expected = read_positions_csv(csv_path)
+    except (OSError, KeyError, TypeError, ValueError) as error:
+        return [f"cannot read {csv_path.name}: {type(error).__name__} {error}"]
+    missing = sorted({n for _, nodes in expected.values() for n in nodes} - set(skeleton.parents))
+    if missing:
+        return [f"{csv_path.name}: nodes not in Blender: {', '.join(missing)}"]
+    common, _ = skeleton.keyframes()
+    keyed = {round(f / KEY_MATCH_FRAMES) for f in common}
+    worst_keyed = worst_all = (0.0, None, None)
+    compared = 0
+    for frame_index, (time_s, nodes) in sorted(expected.items()):
+        scene_frame = time_s * fps
+        actual = skeleton.positions(scene_frame)
+        error, node = max(((actual[n] - p).length, n) for n, p in nodes.items())
+        worst_all = max(worst_all, (error, node, frame_index), key=lambda w: w[0])
+        if round(scene_frame / KEY_MATCH_FRAMES) in keyed:
+            compared += 1
+            worst_keyed = max(worst_keyed, (error, node, frame_index), key=lambda w: w[0])
+    if compared:
+        log(f"  positions vs {csv_path.name}: {compared} of {len(expected)} frames keyed on "
+            f"every channel, max error {worst_keyed[0] * 1000:.4f} mm (node {worst_keyed[1]}, "
+            f"CSV frame {worst_keyed[2]})")
+    if compared < len(expected):
+        log(f"    (information) over all {len(expected)} CSV frames, interpolated by Blender: "
+            f"max error {worst_all[0] * 1000:.4f} mm (node {worst_all[1]}, "
+            f"CSV frame {worst_all[2]})")
+    if compared == 0:
+        return [f"{csv_path.name}: no CSV frame falls on a keyframe of every channel"]
+    if worst_keyed[0] > POSITION_TOLERANCE_M:
+        return [f"positions off by {worst_keyed[0] * 1000:.3f} mm > "
+                f"{POSITION_TOLERANCE_M * 1000:g} mm ({worst_keyed[1]}, "
+                f"CSV frame {worst_keyed[2]})"]
+    return []
+
+
+def file_frame_label(path, frame):
+    if path.suffix.lower() == ".bvh":
+        return f"BVH frame {frame - 1:g}"
+    return f"t={frame / bpy.context.scene.render.fps:.4f} s"
+
+
+def check_frame(skeleton, frame, label, pairs, enforce_facing, log):
+    """(failures, standing height) of one frame."""
+    positions = skeleton.positions(frame)
+    failures = []
+    head, head_note = head_joint(skeleton, positions)
+    head_z = positions[head].z
+    head_chain = skeleton.subtree(head)
+    head_top = max(head_chain, key=lambda n: positions[n].z)
+    lowest = min(positions, key=lambda n: positions[n].z)
+    standing = positions[head_top].z - positions[lowest].z
+
+    chest, hips = pairs
+    facing_text = ""
+    if chest is not None:
+        for what, pair in (("chest", chest), ("hips", hips)):
+            direction = facing(positions[pair[0]], positions[pair[1]])
+            if direction is None:
+                text = f"{what} facing undefined ({pair[0]} above {pair[1]}: lying on its side)"
+            else:
+                text = (f"{what} facing {direction[0]} {direction[1]:.1f} deg off -Y "
+                        f"[{pair[0]}/{pair[1]}]")
+            facing_text += ", " + text
+            if what == "chest" and enforce_facing and (
+                    direction is None or direction[1] > FACING_TOLERANCE_DEG):
+                failures.append(f"{label}: {text}; wanted -Y (the front view) within "
+                                f"{FACING_TOLERANCE_DEG:g} deg")
+
+    # The arms may rise above the head (and hang off the chest pair); nothing else may.
+    arms = skeleton.subtree(chest[0]) + skeleton.subtree(chest[1]) if chest else []
+    others = [n for n in positions if n not in head_chain and n not in arms]
+    above_head = max(others, key=lambda n: positions[n].z, default=None)
+    if not HEAD_MIN_M <= head_z <= HEAD_MAX_M:
+        failures.append(f"{label}: head {head} at {head_z:.3f} m, outside "
+                        f"{HEAD_MIN_M:g}..{HEAD_MAX_M:g} m (lying down, upside down or wrong unit)")
+    if above_head is not None and positions[above_head].z >= positions[head_top].z:
+        failures.append(f"{label}: {above_head} ({positions[above_head].z:.3f} m) is above the "
+                        f"head ({head_top} {positions[head_top].z:.3f} m): not upright")
+
+    log(f"  frame {frame:g} ({label}): head {head}{head_note} {head_z:.3f} m, "
+        f"head top {head_top} {positions[head_top].z:.3f} m, lowest {lowest} "
+        f"{positions[lowest].z:.3f} m{facing_text}{'  FAIL' if failures else ''}")
+    return failures, standing
+
+
+def check_file(path, args, log):
+    """Failures of one file (an empty list: it passed)."""
+    importer = IMPORTERS.get(path.suffix.lower())
+    if importer is None:
+        return ["not a .bvh, .glb or .gltf file"]
+    if not path.is_file():
+        return ["no such file"]
+    started = time.perf_counter()
+    try:
+        importer.load(path, log)
+    except RuntimeError as error:
+        return [f"the {importer.kind} importer failed: {last_error_line(error)}"]
+    log(f"  imported in {time.perf_counter() - started:.2f} s")
+    try:
+        # End Sites (bone tails) only for BVH: a glTF leaf bone's tail is made up by the
+        # importer's bone-direction heuristic, not a point of the file.
+        skeleton = Skeleton(bpy.context.scene, path.suffix.lower() == ".bvh", log)
+    except RuntimeError as error:
+        return [str(error)]
+
+    if args.frame:
+        frames = sorted(args.frame)
+    else:
+        _, keyed = skeleton.keyframes()
+        if not keyed:
+            return ["no animation was imported"]
+        frames = sorted({keyed[0], keyed[len(keyed) // 2], keyed[-1]})
+    if path.suffix.lower() == ".bvh":
+        log(f"  BVH frame k is Blender frame 1 + k; the file's {bvh_fps(path)} plays at the "
+            f"scene's {bpy.context.scene.render.fps} fps")
+    else:
+        log(f"  glTF time t is Blender frame t * {bpy.context.scene.render.fps} (scene fps)")
+
+    csv_path = path.with_name(path.stem + ".positions.csv")
+    has_csv = path.suffix.lower() != ".bvh" and csv_path.is_file()
+    if args.positions_only:
+        return (check_positions(skeleton, csv_path, log) if has_csv
+                else [f"--positions-only without {csv_path.name}"])
+
+    failures = []
+    pairs = left_right_pairs(skeleton, skeleton.positions(frames[0]))
+    if pairs[0] is None:
+        failures.append("no Left/Right joint pair to read the facing from")
+    standing = []
+    for frame in frames:
+        # The facing is held to -Y at the first checked frame only: a clip may turn round later
+        # (a mocap actor walking a circle; our test clip's root turns 0.03 rad a frame).
+        frame_failures, height = check_frame(skeleton, frame, file_frame_label(path, frame),
+                                             pairs, frame == frames[0], log)
+        failures += frame_failures
+        standing.append(height)
+    log(f"  standing height {max(standing):.3f} m (top of head minus lowest joint, "
+        f"the largest of the checked frames)")
+    if args.expect_height and abs(max(standing) - args.expect_height) > \
+            HEIGHT_TOLERANCE * args.expect_height:
+        failures.append(f"standing height {max(standing):.3f} m, expected "
+                        f"{args.expect_height:g} m +-{HEIGHT_TOLERANCE:.0%}")
+
+    if has_csv:
+        failures += check_positions(skeleton, csv_path, log)
+    return failures
+
+
+def bvh_fps(path):
+    with open(path) as f:
+        for line in f:
+            if line.strip().lower().startswith("frame time:"):
+                return f"{1 / float(line.split(':')[1]):g} fps"
+    return "frame rate (no Frame Time)"
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    parser = argparse.ArgumentParser(
+        prog="blender -b --factory-startup --python-exit-code 2 "
+             "--python scripts/blender_check.py --",
+        description="Import BVH/glTF files with Blender's default importers and check the "
+                    "subject stands upright, faces the front view (-Y) and has the right height.")
+    parser.add_argument("--expect-height", type=float, metavar="H",
+                        help="the subject's standing height in metres (10%% tolerance)")
+    parser.add_argument("--frame", type=float, action="append", metavar="F",
+                        help="a Blender scene frame to check (repeatable; fractions allowed); "
+                             "default: the first, middle and last keyframes")
+    parser.add_argument("--positions-only", action="store_true",
+                        help="only compare with <stem>.positions.csv (not a standing person)")
+    parser.add_argument("files", nargs="+", metavar="FILE", type=Path)
+    return parser.parse_args(argv)
+
+
+def main():
+    args = parse_args()
+    started = time.perf_counter()
+    failed = []
+    for path in args.files:
+        print(f"{path}:")
+        failures = check_file(path, args, print)
+        for failure in failures:
+            print(f"  FAIL {path.name}: {failure}")
+        print(f"  {'FAIL' if failures else 'OK'}")
+        if failures:
+            failed.append(path.name)
+    print(f"blender_check: {'FAIL' if failed else 'OK'}: {len(args.files) - len(failed)} of "
+          f"{len(args.files)} files passed{': failed ' + ', '.join(failed) if failed else ''} "
+          f"(Blender {bpy.app.version_string}, {time.perf_counter() - started:.1f} s)")
+    sys.stdout.flush()
+    sys.exit(1 if failed else 0)
+
+
+main()
