@@ -3,7 +3,8 @@
 # on examples/sample_masks/masks (a capsule figure moving through eight poses): the crucial points
 # into out/demo/candidates.csv with a debug image per frame, then the Bayesian tracker into
 # out/demo/track.csv with an overlay video (prior maps, outline, labels), then the vitruvian rig
-# posed on the points by 3D inverse kinematics (one camera) and written as out/demo/clip.bvh.
+# posed on the points by 3D inverse kinematics (one camera) and written as out/demo/clip.bvh and
+# out/demo/clip.glb.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -15,9 +16,12 @@ build/src/cli/geomocap features --masks examples/sample_masks/masks \
 build/src/cli/geomocap track --masks examples/sample_masks/masks \
   --out out/demo/track.csv --overlay out/demo/track_overlay.avi --fps 8 "$@"
 build/src/cli/geomocap track3d --front examples/sample_masks/masks \
-  --out out/demo/points3d.csv --pose3d out/demo/joints3d.csv --bvh out/demo/clip.bvh --fps 8 "$@"
+  --out out/demo/points3d.csv --pose3d out/demo/joints3d.csv --bvh out/demo/clip.bvh \
+  --glb out/demo/clip.glb --confidence out/demo/clip.confidence.csv --fps 8 "$@"
 echo
 echo "demo: candidates in out/demo/candidates.csv; debug images (geodesic map, f(p), g(p)) in out/demo/debug/"
 echo "demo: head, hands and feet tracked in out/demo/track.csv; overlay video out/demo/track_overlay.avi"
 echo "demo: the vitruvian rig posed on them (one camera) in out/demo/joints3d.csv and as a BVH clip out/demo/clip.bvh"
-echo "      (Blender: File > Import > Motion Capture (.bvh), default settings)"
+echo "      (Blender: File > Import > Motion Capture (.bvh), default settings), and as a GLB with a skinned body"
+echo "      out/demo/clip.glb (any glTF viewer; Blender: File > Import > glTF 2.0); per-joint confidence in"
+echo "      out/demo/clip.confidence.csv"

@@ -6,7 +6,7 @@ geomocap_test(synth_cli_test SOURCES synth_cli_test.cc LIBS opencv_imgcodecs nlo
 add_dependencies(synth_cli_test geomocap)
 geomocap_test(label_cli_test SOURCES label_cli_test.cc LIBS geomocap::eval opencv_imgcodecs)
 add_dependencies(label_cli_test geomocap)
-geomocap_test(track_cli_test SOURCES track_cli_test.cc LIBS geomocap::eval geomocap::rig opencv_imgcodecs opencv_videoio)
+geomocap_test(track_cli_test SOURCES track_cli_test.cc LIBS geomocap::eval geomocap::rig geomocap::export_gltf opencv_imgcodecs opencv_videoio)
 add_dependencies(track_cli_test geomocap)
 geomocap_test(segment_cli_test SOURCES segment_cli_test.cc LIBS geomocap::segment opencv_imgcodecs opencv_videoio)
 add_dependencies(segment_cli_test geomocap)

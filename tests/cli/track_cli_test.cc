@@ -14,7 +14,9 @@
 
 #include "cli_runner.h"
 #include "geomocap/eval/track_csv.h"
+#include "geomocap/exporters/gltf_reader.h"
 #include "geomocap/rig/bvh_reader.h"
+#include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
 
 namespace geomocap {
@@ -196,6 +198,64 @@ TEST(TrackCli, Track3dWritesABvhClipForEachPreset) {
   EXPECT_EQ(unwritable.exit_code, 1) << unwritable.output;
   EXPECT_NE(unwritable.output.find("missing-dir"), std::string::npos) << unwritable.output;
   EXPECT_EQ(test::CountFiles(out / "none"), 0u);
+  fs::remove_all(out);
+}
+
+// The posed rig as glTF: a GLB (or a .gltf and its .bin) that reads back with the BVH's frames
+// and joints, the confidence sidecar one row a frame with one camera's levels; a wrong
+// extension or an unwritable path fails before any work and leaves nothing.
+TEST(TrackCli, Track3dWritesGltfAndConfidence) {
+  const fs::path out = test::MakeTempDir("track3d-gltf");
+  const std::string front = "track3d -q --front " + SampleMasks().string() + " --fps 8 --out " + (out / "p.csv").string();
+  const auto r = test::RunCli(front + " --bvh " + (out / "c.bvh").string() + " --glb " + (out / "c.glb").string() +
+                              " --confidence " + (out / "c.confidence.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto glb = exporters::ReadGltfClip(out / "c.glb");
+  ASSERT_TRUE(glb.ok()) << glb.status().message();
+  auto bvh = rig::ReadBvh(out / "c.bvh");
+  ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+  EXPECT_EQ(glb->clip.num_frames(), 48);
+  EXPECT_NEAR(glb->clip.frame_time_s, 0.125, 1e-6);
+  EXPECT_GE(glb->clip.skeleton.FindJoint("LeftForeArm"), 0);
+  // The same motion: the head's world position in both files, every frame (BVH: blender
+  // preset, metres, Y up, facing +Z: glTF's own axes).
+  const int head_gltf = glb->clip.skeleton.FindJoint("Head"), head_bvh = bvh->clip.skeleton.FindJoint("Head");
+  ASSERT_GE(head_gltf, 0);
+  ASSERT_GE(head_bvh, 0);
+  std::vector<Eigen::Isometry3d> wg(glb->clip.skeleton.joints.size()), wb(bvh->clip.skeleton.joints.size());
+  for (int f = 0; f < 48; ++f) {
+    ASSERT_TRUE(rig::ComputeWorldTransforms(glb->clip.skeleton, glb->clip.poses[static_cast<size_t>(f)], wg));
+    ASSERT_TRUE(rig::ComputeWorldTransforms(bvh->clip.skeleton, bvh->clip.poses[static_cast<size_t>(f)], wb));
+    EXPECT_LT((wg[static_cast<size_t>(head_gltf)].translation() - wb[static_cast<size_t>(head_bvh)].translation()).norm(), 1e-4) << f;
+  }
+  std::ifstream csv(out / "c.confidence.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("frame,time_s,Hips,", 0), 0u) << header;
+  int rows = 0;
+  bool halves = false;
+  while (std::getline(csv, line)) {
+    ++rows;
+    halves = halves || line.find(",0.500") != std::string::npos;  // one camera: depth guessed
+  }
+  EXPECT_EQ(rows, 48);
+  EXPECT_TRUE(halves);
+
+  const auto gltf = test::RunCli(front + " --glb " + (out / "t.gltf").string() + " --reduce-keys 1");
+  ASSERT_EQ(gltf.exit_code, 0) << gltf.output;
+  EXPECT_TRUE(fs::exists(out / "t.bin"));
+  auto reduced = exporters::ReadGltfClip(out / "t.gltf", {.frame_rate_hz = 8});
+  ASSERT_TRUE(reduced.ok()) << reduced.status().message();
+  EXPECT_EQ(reduced->clip.num_frames(), 48);
+
+  fs::create_directories(out / "none");
+  for (const std::string& bad : {" --glb " + (out / "none" / "c.fbx").string(), " --glb " + (out / "missing-dir" / "c.glb").string(),
+                                 " --confidence " + (out / "missing-dir" / "c.csv").string()}) {
+    const auto r2 = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "none" / "p.csv").string() + bad);
+    EXPECT_EQ(r2.exit_code, 1) << bad << ": " << r2.output;
+    EXPECT_NE(r2.output.find(bad.find("fbx") != std::string::npos ? ".glb or .gltf" : "missing-dir"), std::string::npos) << r2.output;
+    EXPECT_EQ(test::CountFiles(out / "none"), 0u) << bad;
+  }
   fs::remove_all(out);
 }
 

@@ -15,6 +15,14 @@ set(GLTF_SAMPLES_DIR ${CMAKE_CURRENT_BINARY_DIR}/gltf_samples_out)
 add_test(NAME gltf_samples COMMAND gltf_samples ${GLTF_SAMPLES_DIR})
 set_tests_properties(gltf_samples PROPERTIES FIXTURES_SETUP gltf_samples)
 
+# A clip from the pipeline itself: track3d on the bundled masks, one camera, to BVH and GLB.
+set(CAPTURE_CLIP_DIR ${CMAKE_CURRENT_BINARY_DIR}/capture_clip)
+file(MAKE_DIRECTORY ${CAPTURE_CLIP_DIR})
+add_test(NAME capture_clip_make
+  COMMAND $<TARGET_FILE:geomocap> track3d -q --front ${PROJECT_SOURCE_DIR}/examples/sample_masks/masks
+    --out ${CAPTURE_CLIP_DIR}/points.csv --bvh ${CAPTURE_CLIP_DIR}/clip.bvh --glb ${CAPTURE_CLIP_DIR}/clip.glb --fps 8)
+set_tests_properties(capture_clip_make PROPERTIES FIXTURES_SETUP capture_clip)
+
 # The Khronos glTF Validator (0 errors and 0 warnings) and three.js (GLTFLoader and an
 # AnimationMixer: every frame's joint positions within the manifest's tolerance), from the npm
 # packages scripts/setup.sh installs in tests/js; they skip (exit 77) without them.
@@ -26,30 +34,27 @@ if(NODE_EXECUTABLE)
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/three_playback.mjs ${GLTF_SAMPLES_DIR})
   set_tests_properties(gltf_khronos_validator gltf_three_playback PROPERTIES
     FIXTURES_REQUIRED gltf_samples SKIP_RETURN_CODE 77 TIMEOUT 120)
+  add_test(NAME gltf_khronos_validator_capture
+    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/validate.mjs ${CAPTURE_CLIP_DIR}/clip.glb)
+  set_tests_properties(gltf_khronos_validator_capture PROPERTIES FIXTURES_REQUIRED capture_clip SKIP_RETURN_CODE 77 TIMEOUT 120)
 else()
   message(STATUS "node not found: the glTF validator and three.js tests are not registered (scripts/setup.sh installs it)")
 endif()
 
 # Blender's own importers at their default settings (scripts/blender_check.py): our BVH (the
-# blender preset, from track3d on the bundled masks) and GLBs stand upright at real height and
+# blender preset) and GLBs stand upright at real height and
 # face the front view, and the GLBs' joints are where the clip puts them. Blender is optional
 # (scripts/setup.sh --full installs it): without it the tests say so and skip.
 find_program(BLENDER_EXECUTABLE blender)
 set(BLENDER_CHECK ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 2 --python ${PROJECT_SOURCE_DIR}/scripts/blender_check.py --)
-set(BLENDER_CLIP_DIR ${CMAKE_CURRENT_BINARY_DIR}/blender_clip)
-file(MAKE_DIRECTORY ${BLENDER_CLIP_DIR})
-add_test(NAME blender_clip_make
-  COMMAND $<TARGET_FILE:geomocap> track3d -q --front ${PROJECT_SOURCE_DIR}/examples/sample_masks/masks
-    --out ${BLENDER_CLIP_DIR}/points.csv --bvh ${BLENDER_CLIP_DIR}/clip.bvh --glb ${BLENDER_CLIP_DIR}/clip.glb --fps 8)
-set_tests_properties(blender_clip_make PROPERTIES FIXTURES_SETUP blender_clip)
 if(BLENDER_EXECUTABLE)
   add_test(NAME blender_import_gltf_samples
     COMMAND ${BLENDER_CHECK} ${GLTF_SAMPLES_DIR}/vitruvian_motion.glb ${GLTF_SAMPLES_DIR}/vitruvian_motion.gltf
       ${GLTF_SAMPLES_DIR}/vitruvian_reduced.glb ${GLTF_SAMPLES_DIR}/vitruvian_bones_only.glb ${GLTF_SAMPLES_DIR}/cmu_131_01_first6.glb)
   add_test(NAME blender_import_chain COMMAND ${BLENDER_CHECK} --positions-only ${GLTF_SAMPLES_DIR}/six_channels.glb)
   set_tests_properties(blender_import_gltf_samples blender_import_chain PROPERTIES FIXTURES_REQUIRED gltf_samples TIMEOUT 180)
-  add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${BLENDER_CLIP_DIR}/clip.bvh ${BLENDER_CLIP_DIR}/clip.glb)
-  set_tests_properties(blender_import_capture PROPERTIES FIXTURES_REQUIRED blender_clip TIMEOUT 180)
+  add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${CAPTURE_CLIP_DIR}/clip.bvh ${CAPTURE_CLIP_DIR}/clip.glb)
+  set_tests_properties(blender_import_capture PROPERTIES FIXTURES_REQUIRED capture_clip TIMEOUT 180)
 else()
   add_test(NAME blender_import COMMAND ${CMAKE_COMMAND} -E echo "SKIP: blender is not installed (scripts/setup.sh --full installs it)")
   set_tests_properties(blender_import PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
