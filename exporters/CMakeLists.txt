@@ -2,3 +2,4 @@
 add_subdirectory(common)
 add_subdirectory(bvh)
 add_subdirectory(gltf)
+add_subdirectory(assimp)
