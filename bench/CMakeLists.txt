@@ -64,9 +64,9 @@ if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.ik_smoke COMMAND ik_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
 endif()
 
-# Export: a 10,000-frame clip to BVH against its forward kinematics (bench/export_bench.cc).
+# Export: a 10,000-frame clip to BVH and GLB against its forward kinematics (bench/export_bench.cc).
 add_executable(export_bench export_bench.cc)
-target_link_libraries(export_bench PRIVATE geomocap_bench_common geomocap::export_bvh geomocap::rig geomocap_warnings)
+target_link_libraries(export_bench PRIVATE geomocap_bench_common geomocap::export_bvh geomocap::export_gltf geomocap::rig geomocap_warnings)
 target_compile_definitions(export_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.export_smoke COMMAND export_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)

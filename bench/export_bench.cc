@@ -14,6 +14,7 @@
 
 #include "bench_report.h"
 #include "geomocap/exporters/bvh_writer.h"
+#include "geomocap/exporters/gltf_writer.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/rig/rig_json.h"
 
@@ -71,6 +72,27 @@ void BvhFormat(benchmark::State& state, const Data* d) {
   state.counters["MB"] = static_cast<double>(bytes) / 1e6;
 }
 
+void GlbFormat(benchmark::State& state, const Data* d, double tolerance_deg) {
+  exporters::GltfExportOptions o;
+  o.map = &d->map;
+  o.rotation_tolerance_deg = tolerance_deg;
+  o.translation_tolerance_m = tolerance_deg > 0 ? 0.001 : 0;
+  size_t bytes = 0;
+  long keys = 0;
+  for (auto _ : state) {
+    auto file = exporters::FormatGltf(d->clip, o, exporters::GltfContainer::kGlb);
+    if (!file.ok()) {
+      state.SkipWithError("format failed");
+      break;
+    }
+    bytes = file->main.size();
+    keys = file->keys;
+    benchmark::DoNotOptimize(file->main.data());
+  }
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+  state.counters["keys"] = static_cast<double>(keys);
+}
+
 }  // namespace
 }  // namespace geomocap::bench
 
@@ -83,13 +105,15 @@ int main(int argc, char** argv) {
   }
   benchmark::RegisterBenchmark("baseline_fk", BaselineFk, &d)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("bvh_format", BvhFormat, &d)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("glb_format", GlbFormat, &d, 0.0)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("glb_reduced", GlbFormat, &d, 0.5)->Unit(benchmark::kMillisecond);
   const Medians m = RunAll(argc, argv);
   if (m.empty()) return 0;
   const auto base = m.find("baseline_fk");
   if (base == m.end()) return 0;
   std::printf("\nMedian of repetitions, %d frames; ratio = stage / forward kinematics of the clip (same run)\n", kFrames);
   std::printf("%-14s %12s %10s\n", "stage", "ms/clip", "ratio");
-  for (const char* which : {"baseline_fk", "bvh_format"}) {
+  for (const char* which : {"baseline_fk", "bvh_format", "glb_format", "glb_reduced"}) {
     const auto it = m.find(which);
     if (it == m.end()) continue;
     std::printf("%-14s %12.1f %9.2fx\n", which, it->second / 1e6, it->second / base->second);
