@@ -14,8 +14,10 @@ using R = rig::BoneRole;
 
 struct Bone {
   int joint;  // drives it
+  int child;  // the joint at b; -1 for an End Site
   Eigen::Vector3d a, b;
   double radius;
+  Eigen::Vector3d draw_a, draw_b;  // the capsule's axis: a..b with its ends pulled in where it would bulge
 };
 
 bool IsTrunk(std::optional<R> r) { return r && (*r == R::kHips || *r == R::kSpine || *r == R::kChest); }
@@ -40,7 +42,7 @@ std::optional<double> RoleRadius(std::optional<R> rp, std::optional<R> rc) {
     case R::kLeftKnee:
     case R::kRightKnee: return 0.033;
     case R::kLeftAnkle:
-    case R::kRightAnkle: return 0.024;
+    case R::kRightAnkle: return 0.013;  // the foot's underside: the toe tip is ~1 % of the height off the floor
     default: return std::nullopt;
   }
 }
@@ -53,6 +55,8 @@ double SegmentDistance(const Eigen::Vector3d& v, const Bone& bone) {
 
 void AddCapsule(const Bone& bone, const BodyMeshOptions& o, BodyMesh* mesh) {
   const Eigen::Vector3d axis = (bone.b - bone.a).normalized();
+  const Eigen::Vector3d& a = bone.draw_a;
+  const Eigen::Vector3d& b = bone.draw_b;
   const Eigen::Vector3d e1 = axis.unitOrthogonal();
   const Eigen::Vector3d e2 = axis.cross(e1);
   const auto first = static_cast<std::uint32_t>(mesh->positions.size());
@@ -62,10 +66,10 @@ void AddCapsule(const Bone& bone, const BodyMeshOptions& o, BodyMesh* mesh) {
   };
   // Latitudes from the pole at a (-90 degrees) to the pole at b (+90): the rings of the lower
   // cap around a, then the upper cap's around b, the cylinder between the two equators.
-  vertex(bone.a, -axis);
+  vertex(a, -axis);
   std::vector<std::pair<double, const Eigen::Vector3d*>> rings;
-  for (int k = 1; k <= o.rings; ++k) rings.emplace_back(-std::numbers::pi / 2 + k * (std::numbers::pi / 2) / o.rings, &bone.a);
-  for (int k = 0; k < o.rings; ++k) rings.emplace_back(k * (std::numbers::pi / 2) / o.rings, &bone.b);
+  for (int k = 1; k <= o.rings; ++k) rings.emplace_back(-std::numbers::pi / 2 + k * (std::numbers::pi / 2) / o.rings, &a);
+  for (int k = 0; k < o.rings; ++k) rings.emplace_back(k * (std::numbers::pi / 2) / o.rings, &b);
   for (const auto& [lat, centre] : rings) {
     for (int s = 0; s < o.sides; ++s) {
       const double lon = 2 * std::numbers::pi * s / o.sides;
@@ -73,7 +77,7 @@ void AddCapsule(const Bone& bone, const BodyMeshOptions& o, BodyMesh* mesh) {
       vertex(*centre, n);
     }
   }
-  vertex(bone.b, axis);
+  vertex(b, axis);
   const auto sides = static_cast<std::uint32_t>(o.sides);
   const auto ring_count = static_cast<std::uint32_t>(rings.size());
   auto at = [&](std::uint32_t ring, std::uint32_t s) { return first + 1 + ring * sides + s % sides; };
@@ -119,19 +123,39 @@ BodyMesh MakeCapsuleBody(const rig::Skeleton& skeleton, const rig::BoneMap* map,
     }
   }
   std::vector<Bone> bones;
-  auto add = [&](int j, const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::optional<R> child_role) {
+  auto add = [&](int j, int child, const Eigen::Vector3d& a, const Eigen::Vector3d& b, std::optional<R> child_role) {
     const double length = (b - a).norm();
     if (length < 1e-6 * height) return;
     const std::optional<double> by_role = RoleRadius(role[static_cast<size_t>(j)], child_role);
     const double radius = by_role ? *by_role * height : std::clamp(0.2 * length, 0.012 * height, 0.04 * height);
-    bones.push_back({j, a, b, radius});
+    bones.push_back({j, child, a, b, radius, a, b});
   };
   for (size_t j = 1; j < n; ++j) {
     const int p = skeleton.joints[j].parent;
-    add(p, world[static_cast<size_t>(p)], world[j], role[j]);
+    add(p, static_cast<int>(j), world[static_cast<size_t>(p)], world[j], role[j]);
   }
   for (size_t j = 0; j < n; ++j) {
-    if (skeleton.joints[j].end_site) add(static_cast<int>(j), world[j], world[j] + *skeleton.joints[j].end_site, std::nullopt);
+    if (skeleton.joints[j].end_site) add(static_cast<int>(j), -1, world[j], world[j] + *skeleton.joints[j].end_site, std::nullopt);
+  }
+  // A capsule's round end reaches a radius past its joint. Where the next bone is thinner (or
+  // there is none: a head top, a hand or toe tip) the end is pulled in by the difference, so
+  // the head ends at the head top, the feet at their tips and the chest below the neck; where
+  // the next bone is as thick, the ends overlap and the joint stays round, not pinched.
+  std::vector<double> thickest_from(n, 0.0), thickest_into(n, 0.0);
+  for (const Bone& bone : bones) {
+    thickest_from[static_cast<size_t>(bone.joint)] = std::max(thickest_from[static_cast<size_t>(bone.joint)], bone.radius);
+    if (bone.child >= 0) thickest_into[static_cast<size_t>(bone.child)] = bone.radius;
+  }
+  for (Bone& bone : bones) {
+    const double length = (bone.b - bone.a).norm();
+    const Eigen::Vector3d axis = (bone.b - bone.a) / length;
+    const double next = bone.child >= 0 ? thickest_from[static_cast<size_t>(bone.child)] : 0.0;
+    const double in_a = std::max(0.0, bone.radius - thickest_into[static_cast<size_t>(bone.joint)]);
+    const double in_b = std::max(0.0, bone.radius - next);
+    // Never past each other: a bone shorter than its pulled-in ends becomes a ball.
+    const double scale = in_a + in_b > length ? length / (in_a + in_b) : 1.0;
+    bone.draw_a = bone.a + scale * in_a * axis;
+    bone.draw_b = bone.b - scale * in_b * axis;
   }
   for (const Bone& bone : bones) AddCapsule(bone, options, &mesh);
 

@@ -2,6 +2,6 @@ add_executable(geomocap main.cc cmd_features.cc cmd_eval.cc cmd_synth.cc cmd_bat
 target_compile_definitions(geomocap PRIVATE GEOMOCAP_VERSION="${PROJECT_VERSION}"
   GEOMOCAP_SOURCE_RIGS_DIR="${PROJECT_SOURCE_DIR}/rigs")
 target_link_libraries(geomocap PRIVATE
-  geomocap::features geomocap::eval geomocap::io geomocap::media geomocap::synth geomocap::pipeline geomocap::label geomocap::segment geomocap::export_bvh geomocap::export_gltf geomocap::export_gltf
+  geomocap::features geomocap::eval geomocap::io geomocap::media geomocap::synth geomocap::pipeline geomocap::label geomocap::segment geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc
   geomocap_warnings geomocap_sanitize)

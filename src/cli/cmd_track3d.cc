@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <vector>
 #include <string>
 
 #include "commands.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/exporters/assimp_writer.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/exporters/confidence_csv.h"
 #include "geomocap/exporters/gltf_writer.h"
@@ -34,6 +36,7 @@ struct Track3dArgs {
   std::string bvh;     // the posed rig as a BVH clip
   std::string glb;     // ... as a glTF: .glb, or .gltf with a .bin beside it
   std::string confidence;  // per-joint confidence CSV
+  std::string dae, fbx;    // ... as Collada, as (ASCII) FBX
   double reduce_keys_deg = 0;
   std::string target = "blender";
   std::string up, forward;  // override the preset's
@@ -91,7 +94,7 @@ int RunTrack3d(const Track3dArgs& args) {
   if (Status s = runner.Validate(); !s.ok()) return Fail(s);
 
   // The clip's options, checked before any work.
-  const bool clip_out = !args.bvh.empty() || !args.glb.empty() || !args.confidence.empty();
+  const bool clip_out = !args.bvh.empty() || !args.glb.empty() || !args.confidence.empty() || !args.dae.empty() || !args.fbx.empty();
   exporters::BvhExportOptions bvh;
   exporters::GltfExportOptions gltf;
   rig::BoneMap bvh_map;
@@ -111,6 +114,18 @@ int RunTrack3d(const Track3dArgs& args) {
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".glb" && ext != ".gltf") return Fail(InvalidArgumentError("--glb " + args.glb + ": the name must end in .glb or .gltf"));
     if (ext == ".gltf") gltf_bin = std::filesystem::path(args.glb).replace_extension(".bin");
+  }
+  // assimp writes these itself (atomically) at the end; their folders are tried now.
+  std::vector<std::string> scenes;
+  for (const auto& [flag, path, want] : {std::tuple{"--dae", args.dae, ".dae"}, {"--fbx", args.fbx, ".fbx"}}) {
+    if (path.empty()) continue;
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != want) return Fail(InvalidArgumentError(std::string(flag) + " " + path + ": the name must end in " + want));
+    AtomicFile probe;
+    if (Status s = probe.Open(path); !s.ok()) return Fail(s);
+    probe.Abandon();
+    scenes.push_back(path);
   }
   // The rig posed on the points, when asked for: its outputs opened before any work, so a bad
   // path fails at once.
@@ -222,6 +237,14 @@ int RunTrack3d(const Track3dArgs& args) {
       if (!csv.ok()) return Fail(csv.status());
       confidence_file.Write(*csv);
     }
+    exporters::AssimpExportOptions scene;
+    scene.map = &bvh_map;
+    for (size_t k = 0; k < scenes.size(); ++k) {
+      if (Status s = exporters::WriteAssimpScene(scenes[k], clip, scene); !s.ok()) {
+        for (size_t c = 0; c < k; ++c) std::filesystem::remove(scenes[c]);
+        return Fail(s);
+      }
+    }
   }
   // Every output or none: one whose commit fails (a full disk) takes back those committed.
   std::vector<AtomicFile*> outputs = {&run.csv};
@@ -233,6 +256,7 @@ int RunTrack3d(const Track3dArgs& args) {
   for (size_t k = 0; k < outputs.size(); ++k) {
     if (Status s = outputs[k]->Commit(); !s.ok()) {
       for (size_t c = 0; c < k; ++c) std::filesystem::remove(outputs[c]->final_path());
+      for (const std::string& path : scenes) std::filesystem::remove(path);
       return Fail(s);
     }
   }
@@ -243,7 +267,7 @@ int RunTrack3d(const Track3dArgs& args) {
     if (poser) {
       const pipeline::BodyProportions& p = poser->proportions();
       std::string written;
-      for (const std::string& path : {args.pose3d, args.bvh, args.glb, args.confidence}) {
+      for (const std::string& path : {args.pose3d, args.bvh, args.glb, args.confidence, args.dae, args.fbx}) {
         if (!path.empty()) written += (written.empty() ? "" : ", ") + path;
       }
       std::fprintf(stderr, "track3d: rig posed (%s): proportions arms %.3f, legs %.3f, trunk %.3f; worst target miss %.1f cm -> %s\n",
@@ -280,6 +304,10 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--confidence", args->confidence,
                   "Also write each frame's per-joint confidence as CSV (1 both views, 0.5 one view, 0.2 held, 0 not seen; "
                   "the GLB keeps it in its animation's extras too)");
+  cmd->add_option("--dae", args->dae, "Also write the posed rig and its body as Collada (.dae), through assimp");
+  cmd->add_option("--fbx", args->fbx,
+                  "Also write the posed rig and its body as ASCII FBX (.fbx, centimetres), through assimp: for tools on the FBX "
+                  "SDK (Unity, Unreal, Maya); Blender reads binary FBX only, give it the GLB or BVH");
   cmd->add_option("--reduce-keys", args->reduce_keys_deg,
                   "With --glb: drop the keys that interpolation reproduces within this many degrees (and 1 mm of root travel); "
                   "0 keeps every frame")
@@ -295,12 +323,12 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--order", args->order, "With --bvh: the rotation order of every joint's channels")->capture_default_str();
   cmd->add_option("--fps", args->fps, "With --bvh: the frame rate of the masks")->check(CLI::Range(0.1, 1000.0))->capture_default_str();
   cmd->add_flag("--tpose", args->tpose, "With --bvh: frame 0 is the rest T-pose (for characterisation tools)");
-  cmd->add_option("--rig", args->rig, "With --pose3d, --bvh or --glb: the rig file")->capture_default_str();
-  cmd->add_option("--rig-map", args->rig_map, "With --pose3d, --bvh or --glb: the rig's bone map (its roles name the BVH's bones)")->capture_default_str();
+  cmd->add_option("--rig", args->rig, "With --pose3d or a clip output: the rig file")->capture_default_str();
+  cmd->add_option("--rig-map", args->rig_map, "With --pose3d or a clip output: the rig's bone map (its roles name the BVH's bones)")->capture_default_str();
   cmd->add_option("--limits", args->limits,
-                  "With --pose3d, --bvh or --glb: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
+                  "With --pose3d or a clip output: a joint-limit table replacing the rig's limits for the joints it names (rigs/README.md)");
   cmd->add_option("--proportion-frames", args->proportion_frames,
-                  "With --pose3d, --bvh or --glb: the first frames the limb proportions are fitted on (0: the rig's own)")
+                  "With --pose3d or a clip output: the first frames the limb proportions are fitted on (0: the rig's own)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--profile", args->front_profile, "Tracking profile of the frontal view")->capture_default_str();

@@ -202,8 +202,9 @@ TEST(TrackCli, Track3dWritesABvhClipForEachPreset) {
 }
 
 // The posed rig as glTF: a GLB (or a .gltf and its .bin) that reads back with the BVH's frames
-// and joints, the confidence sidecar one row a frame with one camera's levels; a wrong
-// extension or an unwritable path fails before any work and leaves nothing.
+// and joints, the confidence sidecar one row a frame with one camera's levels, Collada and FBX
+// beside them; a wrong extension or an unwritable path fails before any work and leaves
+// nothing.
 TEST(TrackCli, Track3dWritesGltfAndConfidence) {
   const fs::path out = test::MakeTempDir("track3d-gltf");
   const std::string front = "track3d -q --front " + SampleMasks().string() + " --fps 8 --out " + (out / "p.csv").string();
@@ -241,19 +242,25 @@ TEST(TrackCli, Track3dWritesGltfAndConfidence) {
   EXPECT_EQ(rows, 48);
   EXPECT_TRUE(halves);
 
-  const auto gltf = test::RunCli(front + " --glb " + (out / "t.gltf").string() + " --reduce-keys 1");
+  const auto gltf = test::RunCli(front + " --glb " + (out / "t.gltf").string() + " --reduce-keys 1 --dae " + (out / "t.dae").string() +
+                                 " --fbx " + (out / "t.fbx").string());
   ASSERT_EQ(gltf.exit_code, 0) << gltf.output;
   EXPECT_TRUE(fs::exists(out / "t.bin"));
+  EXPECT_GT(fs::file_size(out / "t.dae"), 10000u);
+  EXPECT_GT(fs::file_size(out / "t.fbx"), 10000u);
   auto reduced = exporters::ReadGltfClip(out / "t.gltf", {.frame_rate_hz = 8});
   ASSERT_TRUE(reduced.ok()) << reduced.status().message();
   EXPECT_EQ(reduced->clip.num_frames(), 48);
 
   fs::create_directories(out / "none");
-  for (const std::string& bad : {" --glb " + (out / "none" / "c.fbx").string(), " --glb " + (out / "missing-dir" / "c.glb").string(),
-                                 " --confidence " + (out / "missing-dir" / "c.csv").string()}) {
+  for (const auto& [bad, says] : {std::pair<std::string, std::string>{" --glb " + (out / "none" / "c.fbx").string(), ".glb or .gltf"},
+                                  {" --glb " + (out / "missing-dir" / "c.glb").string(), "missing-dir"},
+                                  {" --confidence " + (out / "missing-dir" / "c.csv").string(), "missing-dir"},
+                                  {" --fbx " + (out / "none" / "c.dae").string(), "must end in .fbx"},
+                                  {" --dae " + (out / "missing-dir" / "c.dae").string(), "missing-dir"}}) {
     const auto r2 = test::RunCli("track3d -q --front " + SampleMasks().string() + " --out " + (out / "none" / "p.csv").string() + bad);
     EXPECT_EQ(r2.exit_code, 1) << bad << ": " << r2.output;
-    EXPECT_NE(r2.output.find(bad.find("fbx") != std::string::npos ? ".glb or .gltf" : "missing-dir"), std::string::npos) << r2.output;
+    EXPECT_NE(r2.output.find(says), std::string::npos) << r2.output;
     EXPECT_EQ(test::CountFiles(out / "none"), 0u) << bad;
   }
   fs::remove_all(out);

@@ -178,9 +178,11 @@ TEST_F(GltfWriterTest, NodesSkinAndMeshFollowTheSpec) {
     }
     EXPECT_NEAR(Eigen::Vector3f(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]).norm(), 1.0f, 1e-6f);
   }
-  // A person's size: the body spans the rig's height, and the feet reach the floor.
-  EXPECT_NEAR(pos.maxValues[1] - pos.minValues[1], 1.75, 0.15);
-  EXPECT_NEAR(pos.minValues[1], 0.0, 0.05);
+  // A person's size: the body ends at the head top (1.75 m) and stands on the floor, within a
+  // centimetre (a capsule's round end would reach a radius past either).
+  std::printf("body: %zu vertices, y from %.4f to %.4f m\n", vertices, pos.minValues[1], pos.maxValues[1]);
+  EXPECT_NEAR(pos.maxValues[1], 1.75, 0.01);
+  EXPECT_NEAR(pos.minValues[1], 0.0, 0.01);
   EXPECT_EQ(m.materials.size(), 1u);
 }
 
