@@ -6,10 +6,14 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <functional>
 #include <optional>
 
 #include <Eigen/Geometry>
+#include <sstream>
+
+#include "geomocap/core/atomic_file.h"
 
 namespace geomocap::exporters {
 namespace {
@@ -138,9 +142,11 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file);
+  // Binary or JSON by the file's first bytes, not its name: .vrm and .vrma are GLBs.
+  char magic[4] = {};
+  std::ifstream(path, std::ios::binary).read(magic, 4);
+  const bool binary = std::string(magic, 4) == "glTF";
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file);
   if (!ok) return DataError(file + ": not a readable glTF: " + (err.empty() ? warn : err));
   GltfClip out;
   const auto nodes = static_cast<int>(model.nodes.size());
@@ -307,7 +313,125 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
     if (moves_joints) pose.local_translations[0] = pose.root_translation;
   }
   if (Status s = clip.Validate(); !s.ok()) return DataError(file + ": " + s.message());
+  out.rest = rest;
+  out.rest.local_translations.clear();
+  out.above = above;
+  out.above_scale = scale;
+  for (const tinygltf::Mesh& mesh : model.meshes) {
+    for (const tinygltf::Primitive& p : mesh.primitives) {
+      if (!p.targets.empty()) {
+        out.warnings.push_back("mesh '" + mesh.name + "' has morph targets, which are kept in the file but not animated");
+        break;
+      }
+    }
+  }
   return out;
+}
+
+}  // namespace geomocap::exporters
+
+namespace geomocap::exporters {
+
+Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfClip& read, const rig::Clip& clip, const std::string& name,
+                              const std::filesystem::path& out) {
+  const std::string file = avatar.string();
+  if (clip.skeleton.joints.size() != read.joint_nodes.size()) {
+    return InvalidArgumentError("glTF export: the clip has " + std::to_string(clip.skeleton.joints.size()) + " joints, '" + file + "' " +
+                                std::to_string(read.joint_nodes.size()));
+  }
+  GEOMOCAP_RETURN_IF_ERROR(clip.Validate().WithContext("glTF export: "));
+  if (clip.poses.empty()) return InvalidArgumentError("glTF export: the clip has no frames");
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  char magic[4] = {};
+  std::ifstream(avatar, std::ios::binary).read(magic, 4);
+  const bool binary = std::string(magic, 4) == "glTF";
+  if (!(binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file))) {
+    return DataError(file + ": not a readable glTF: " + (err.empty() ? warn : err));
+  }
+  if (model.buffers.size() > 1) return UnsupportedError(file + ": " + std::to_string(model.buffers.size()) + " buffers; a GLB holds one");
+  if (model.buffers.empty()) model.buffers.emplace_back();
+  for (int node : read.joint_nodes) {
+    if (node < 0 || node >= static_cast<int>(model.nodes.size())) return DataError(file + ": a joint maps to no node");
+  }
+  std::vector<unsigned char>& data = model.buffers[0].data;
+  model.buffers[0].uri.clear();  // one GLB: the BIN chunk
+  auto append = [&](const std::vector<float>& values, int type, size_t count, bool minmax) {
+    while (data.size() % 4 != 0) data.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = data.size();
+    view.byteLength = values.size() * sizeof(float);
+    const auto* p = reinterpret_cast<const unsigned char*>(values.data());
+    data.insert(data.end(), p, p + view.byteLength);
+    model.bufferViews.push_back(view);
+    tinygltf::Accessor a;
+    a.bufferView = static_cast<int>(model.bufferViews.size()) - 1;
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.type = type;
+    a.count = count;
+    if (minmax) {
+      a.minValues = {values.front()};
+      a.maxValues = {values.back()};
+    }
+    model.accessors.push_back(a);
+    return static_cast<int>(model.accessors.size()) - 1;
+  };
+  const size_t frames = clip.poses.size();
+  std::vector<float> times(frames);
+  for (size_t f = 0; f < frames; ++f) times[f] = static_cast<float>(static_cast<double>(f) * clip.frame_time_s);
+  const int input = append(times, TINYGLTF_TYPE_SCALAR, frames, true);
+  tinygltf::Animation animation;
+  animation.name = name;
+  auto channel = [&](int node, const char* path, int output) {
+    tinygltf::AnimationSampler sampler;
+    sampler.input = input;
+    sampler.output = output;
+    sampler.interpolation = "LINEAR";
+    animation.samplers.push_back(sampler);
+    tinygltf::AnimationChannel c;
+    c.sampler = static_cast<int>(animation.samplers.size()) - 1;
+    c.target_node = node;
+    c.target_path = path;
+    animation.channels.push_back(c);
+  };
+  // Back into the file's frames: the root under its non-joint ancestors, offsets unscaled.
+  const Eigen::Isometry3d to_parent = read.above.inverse();
+  const Eigen::Quaterniond to_parent_rotation(to_parent.rotation());
+  const double unscale = 1 / read.above_scale;
+  const bool per_joint = std::any_of(clip.poses.begin(), clip.poses.end(), [](const rig::Pose& p) { return !p.local_translations.empty(); });
+  std::vector<float> values;
+  for (size_t j = 0; j < clip.skeleton.joints.size(); ++j) {
+    values.clear();
+    Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
+    for (size_t f = 0; f < frames; ++f) {
+      Eigen::Quaterniond q = clip.poses[f].local_rotations[j];
+      if (j == 0) q = to_parent_rotation * q;
+      q.normalize();
+      if (f > 0 && previous.dot(q) < 0) q.coeffs() = -q.coeffs();
+      previous = q;
+      Eigen::Vector4f v = q.coeffs().cast<float>();
+      v /= v.norm();
+      values.insert(values.end(), v.data(), v.data() + 4);
+    }
+    channel(read.joint_nodes[j], "rotation", append(values, TINYGLTF_TYPE_VEC4, frames, false));
+    if (j == 0 || per_joint) {
+      values.clear();
+      for (size_t f = 0; f < frames; ++f) {
+        const rig::Pose& p = clip.poses[f];
+        const Eigen::Vector3d t = j == 0 ? Eigen::Vector3d(unscale * (to_parent * p.root_translation))
+                                         : unscale * (p.local_translations.empty() ? clip.skeleton.joints[j].rest_offset : p.local_translations[j]);
+        for (int c = 0; c < 3; ++c) values.push_back(static_cast<float>(t[c]));
+      }
+      channel(read.joint_nodes[j], "translation", append(values, TINYGLTF_TYPE_VEC3, frames, false));
+    }
+  }
+  model.animations.push_back(std::move(animation));
+  while (data.size() % 4 != 0) data.push_back(0);
+  std::ostringstream stream;
+  if (!loader.WriteGltfSceneToStream(&model, stream, false, true)) return InternalError("glTF export: tinygltf could not serialise " + out.string());
+  return WriteFileAtomically(out, stream.str()).WithContext("glTF export: ");
 }
 
 }  // namespace geomocap::exporters

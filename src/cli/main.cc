@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddTrackCommand(app, &runner);
   geomocap::cli::AddTrack3dCommand(app, &runner);
   geomocap::cli::AddSegmentCommand(app, &runner);
+  geomocap::cli::AddRetargetCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

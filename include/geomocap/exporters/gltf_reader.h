@@ -17,6 +17,8 @@
 #include "geomocap/core/status.h"
 #include "geomocap/rig/pose.h"
 
+#include <Eigen/Geometry>
+
 namespace geomocap::exporters {
 
 struct GltfReadOptions {
@@ -26,13 +28,34 @@ struct GltfReadOptions {
 
 struct GltfClip {
   rig::Clip clip;
+  // The nodes' default TRS as a pose (the bind pose of most avatars): retargeting's rest pose.
+  rig::Pose rest;
   std::vector<int> joint_nodes;       // joint -> node index in the file
-  std::vector<std::string> warnings;  // what was read approximately or ignored (CUBICSPLINE tangents, a second skin)
+  // The root's non-joint ancestors folded into the clip: a point x in the root's parent frame
+  // is at above * (above_scale * x) in the clip's frame. Writers going back into the file
+  // undo it (WriteGltfWithAnimation).
+  Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
+  double above_scale = 1;
+  std::vector<std::string> warnings;  // what was read approximately or ignored (CUBICSPLINE tangents, a second skin, morph targets)
 };
 
 // NotFound/IoError naming the file when it cannot be read; DataError naming the file and the
 // object: no skin and no animation, an animation index out of range, a skin whose joints have
 // more than one root, a non-uniform scale, a sampler whose accessors do not match.
 StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfReadOptions& options = {});
+
+}  // namespace geomocap::exporters
+
+namespace geomocap::exporters {
+
+// `avatar` (a .glb, or a .gltf whose buffers are one .bin or embedded) written to `out` as a
+// GLB with `clip` added as a new animation named `name`: one rotation channel per joint and
+// the root's translation (and per-joint translations when the clip has them) on the nodes
+// `read` maps the joints to. Everything else — meshes, skins, materials, textures, the other
+// animations and every byte of the existing buffer data — is kept; the new data is appended
+// after it. `read` is the avatar as ReadGltfClip read it (its skeleton is the clip's). Written
+// atomically. Errors name the file: unreadable, a clip on another skeleton, several buffers.
+Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfClip& read, const rig::Clip& clip, const std::string& name,
+                              const std::filesystem::path& out);
 
 }  // namespace geomocap::exporters

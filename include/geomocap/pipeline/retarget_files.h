@@ -1,0 +1,44 @@
+// Retargeting between files: characters and clips read from BVH and glTF/GLB (and VRM, which
+// is a GLB), their bone maps from a file or found automatically, and the result written as
+// BVH on the target skeleton or as the target avatar itself with the new animation added.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geomocap/core/status.h"
+#include "geomocap/exporters/gltf_reader.h"
+#include "geomocap/retarget/retarget.h"
+#include "geomocap/rig/pose.h"
+
+namespace geomocap::pipeline {
+
+struct CharacterFile {
+  std::filesystem::path path;
+  retarget::Character character;
+  rig::Clip clip;  // the file's motion (a BVH's frames, a glTF's animation); one rest frame if it has none
+  bool animated = false;
+  std::optional<exporters::GltfClip> gltf;  // glTF files: what writing back into them needs
+  bool auto_mapped = false;
+  std::vector<std::string> warnings;
+};
+
+// `map`: a bone map file, or "auto" (retarget::AutoBoneMap). `animation`: which of a glTF's
+// animations is the clip. Errors name the file: unknown format (.bvh, .glb, .gltf, .vrm,
+// .vrma are read), unreadable, no skeleton, a map that does not resolve.
+StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, const std::string& map, int animation = 0);
+
+struct RetargetFilesOptions {
+  retarget::RetargetOptions retarget;
+  std::string animation_name = "retargeted";
+};
+
+// source's clip on target, written to `out`: ".bvh" the target skeleton as BVH (its own
+// names and axes), ".glb" the target avatar (a glTF target only) with the clip added.
+// DataError naming the source when it has no animation.
+Status WriteRetargeted(const CharacterFile& source, const CharacterFile& target, const std::filesystem::path& out,
+                       const RetargetFilesOptions& options, rig::Clip* result = nullptr);
+
+}  // namespace geomocap::pipeline

@@ -1,0 +1,83 @@
+// Retargeting (issue "retargeting"): a clip on one skeleton played by another, keeping the
+// motion's look: each mapped bone turns in the world as the source's does from its rest pose,
+// whatever the two rest poses are (T-pose, A-pose) and whatever the bones' own axes.
+//
+// For a mapped bone with source joint s and target joint t, per frame f:
+//
+//   D(f)   = Rs(f) Rs(rest)^-1                 the source bone's world turn since its rest pose
+//   A      = the shortest rotation taking the target bone's rest direction to the source's
+//            (both in the canonical frame below), fixed for the clip: it absorbs A-pose vs
+//            T-pose and different limb angles
+//   Rt(f)  = D(f) A Rt(rest)                   (D and A moved into the target's world axes)
+//
+// so the target bone points where the source bone points and twists as it twists. Bone
+// directions run from a role to the next (shoulder -> elbow -> wrist -> hand tip, hip -> knee
+// -> ankle -> toe, spine -> chest -> neck -> head -> head top); the hips turn whole. Target
+// joints with no role keep their rest rotation relative to their parent, or, where the source
+// has a joint of the same name, take its local turn from its rest (so a clip retargeted onto
+// its own skeleton comes back exactly, fingers and clavicles included).
+//
+// The canonical frame of each skeleton comes from its rest pose's geometry, not from file
+// conventions: up from the hips to the head, left from the right hip and shoulder to the left
+// ones. Root motion: the hips' travel from their rest position, scaled by the ratio of the hip
+// heights above the feet, from the target's rest position: the ground stays the ground.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "geomocap/core/status.h"
+#include "geomocap/rig/pose.h"
+#include "geomocap/rig/rig_json.h"
+
+namespace geomocap::retarget {
+
+// A skeleton as retargeting sees it: its joints, its rest (bind) pose, its roles.
+struct Character {
+  rig::Skeleton skeleton;
+  // The rest pose's local rotations (identity for a BVH; a glTF avatar's bind pose may have
+  // any), its root at its rest position.
+  rig::Pose rest;
+  rig::ResolvedBoneMap roles{};
+};
+
+// A Character from a skeleton, its rest pose (empty local_rotations: identity) and a bone map
+// that resolves on it. Errors name the role and the joints the map looked for.
+StatusOr<Character> MakeCharacter(const rig::Skeleton& skeleton, const rig::Pose& rest, const rig::BoneMap& map);
+
+struct RetargetOptions {
+  bool scale_root_motion = true;  // false: the hips travel as far as the source's, unscaled
+  bool same_name_joints = true;   // unmapped target joints follow the source joint of their name
+};
+
+// `clip` (on source.skeleton) on target.skeleton, frame for frame at the clip's rate.
+// InvalidArgument for a clip not on the source's skeleton; DataError when a rest pose is
+// degenerate (hips and head at one point, no left-right extent). A bone of no length (a chain
+// that ends at its joint) turns as the source's does, without lining up rest directions.
+StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source, const Character& target,
+                                 const RetargetOptions& options = {});
+
+// The hips' height above the lowest foot point at rest, in the skeleton's units.
+double HipHeight(const Character& character);
+
+}  // namespace geomocap::retarget
+
+namespace geomocap::retarget {
+
+// A bone map found from the joints' names and the hierarchy, for skeletons without a map file
+// ("--map auto"): sides spelled Left/Right, L/R, .L/.R, _l/_r, l/r prefixes (CMU's lhumerus);
+// parts by their usual words (hips/pelvis, spine/abdomen/chest, neck, head, clavicle/shoulder,
+// upperarm/arm/humerus, forearm/lowerarm/radius, hand/wrist, upleg/thigh/femur, leg/shin/calf/
+// tibia, foot/ankle, toe); roles no word names (CesiumMan's arm_joint_L_4, _3, _2) by their
+// place along the limb's chain; the chest where the two arms meet, the spine below it, the
+// tips at the chains' ends. NotFound listing every role it could not place.
+StatusOr<rig::BoneMap> AutoBoneMap(const rig::Skeleton& skeleton);
+
+// "role        joint" lines, one a role ("left_hand_tip  LeftHandMiddle3 (end site)"), for the
+// user to check.
+std::string FormatBoneMap(const rig::Skeleton& skeleton, const rig::ResolvedBoneMap& roles);
+
+}  // namespace geomocap::retarget

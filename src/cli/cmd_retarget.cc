@@ -1,0 +1,105 @@
+// geomocap retarget: a clip (BVH, or a glTF/GLB's animation) played by another skeleton (a
+// BVH's, or a glTF avatar's, which comes back as the avatar with the new animation added).
+// geomocap rig inspect: a skeleton's tree, rest pose and automatic bone map, to check a file
+// before retargeting with it.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "geomocap/pipeline/retarget_files.h"
+#include "geomocap/rig/kinematics.h"
+
+namespace geomocap::cli {
+namespace {
+
+struct RetargetArgs {
+  std::string source, target, out;
+  std::string map = "auto", source_map = "auto";
+  int animation = 0;
+  bool no_root_scale = false;
+  bool quiet = false;
+};
+
+int Fail(const char* command, const Status& s) {
+  std::fprintf(stderr, "geomocap %s: error: %s\n", command, s.message().c_str());
+  return kExitFailure;
+}
+
+void PrintMapping(const pipeline::CharacterFile& f) {
+  std::fprintf(stderr, "%s: %d joints, bone map %s:\n%s", f.path.string().c_str(), f.character.skeleton.num_joints(),
+               f.auto_mapped ? "found automatically" : "from the map file",
+               retarget::FormatBoneMap(f.character.skeleton, f.character.roles).c_str());
+  for (const std::string& w : f.warnings) std::fprintf(stderr, "%s: note: %s\n", f.path.string().c_str(), w.c_str());
+}
+
+int RunRetarget(const RetargetArgs& args) {
+  auto source = pipeline::LoadCharacterFile(args.source, args.source_map, args.animation);
+  if (!source.ok()) return Fail("retarget", source.status());
+  auto target = pipeline::LoadCharacterFile(args.target, args.map);
+  if (!target.ok()) return Fail("retarget", target.status());
+  if (!args.quiet) {
+    PrintMapping(*source);
+    PrintMapping(*target);
+  }
+  pipeline::RetargetFilesOptions options;
+  options.retarget.scale_root_motion = !args.no_root_scale;
+  rig::Clip clip;
+  if (Status s = pipeline::WriteRetargeted(*source, *target, args.out, options, &clip); !s.ok()) return Fail("retarget", s);
+  if (!args.quiet) {
+    std::fprintf(stderr, "retarget: %d frames at %.2f fps, hip heights %.3f -> %.3f -> %s\n", clip.num_frames(), clip.frame_rate_hz(),
+                 retarget::HipHeight(source->character), retarget::HipHeight(target->character), args.out.c_str());
+  }
+  return kExitOk;
+}
+
+int RunInspect(const std::string& file, const std::string& map) {
+  auto f = pipeline::LoadCharacterFile(file, map);
+  if (!f.ok()) return Fail("rig inspect", f.status());
+  const rig::Skeleton& s = f->character.skeleton;
+  std::vector<Eigen::Isometry3d> world(s.joints.size());
+  rig::ComputeWorldTransforms(s, f->character.rest, world);
+  std::printf("%s: %d joints; %s\nskeleton (rest pose world positions, file units):\n", file.c_str(), s.num_joints(),
+              f->animated ? (std::to_string(f->clip.num_frames()) + " frames at " + std::to_string(f->clip.frame_rate_hz()) + " fps").c_str()
+                          : "no animation");
+  for (size_t j = 0; j < s.joints.size(); ++j) {
+    int depth = 0;
+    for (int p = s.joints[j].parent; p >= 0; p = s.joints[static_cast<size_t>(p)].parent) ++depth;
+    const Eigen::Vector3d p = world[j].translation();
+    std::printf("  %*s%-*s %9.4f %9.4f %9.4f%s\n", 2 * depth, "", std::max(1, 32 - 2 * depth), s.joints[j].name.c_str(), p.x(), p.y(), p.z(),
+                s.joints[j].end_site ? "  (end site)" : "");
+  }
+  std::printf("bone map (%s):\n%s", f->auto_mapped ? "found automatically" : "from the map file",
+              retarget::FormatBoneMap(s, f->character.roles).c_str());
+  std::printf("hip height above the feet: %.4f\n", retarget::HipHeight(f->character));
+  for (const std::string& w : f->warnings) std::printf("note: %s\n", w.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddRetargetCommand(CLI::App& app, Runner* runner) {
+  auto args = std::make_shared<RetargetArgs>();
+  CLI::App* cmd = app.add_subcommand("retarget", "Play a clip on another skeleton (BVH or a glTF/GLB avatar)");
+  cmd->add_option("--source", args->source, "The clip: a .bvh, or a .glb/.gltf/.vrma's animation")->required();
+  cmd->add_option("--target", args->target, "The skeleton to play it: a .bvh or a .glb/.gltf/.vrm avatar")->required();
+  cmd->add_option("--out", args->out, ".bvh (the target skeleton) or .glb (the target avatar with the clip added)")->required();
+  cmd->add_option("--map", args->map, "The target's bone map (rigs/maps/*.json) or auto")->capture_default_str();
+  cmd->add_option("--source-map", args->source_map, "The source's bone map or auto")->capture_default_str();
+  cmd->add_option("--animation", args->animation, "Which of the source glTF's animations")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_flag("--no-root-scale", args->no_root_scale, "Keep the hips' travel as the source's, not scaled by the hip heights");
+  cmd->add_flag("-q,--quiet", args->quiet, "No mapping or summary on stderr");
+  cmd->callback([args, runner] { *runner = [args] { return RunRetarget(*args); }; });
+
+  auto file = std::make_shared<std::string>();
+  auto map = std::make_shared<std::string>("auto");
+  CLI::App* rig_cmd = app.add_subcommand("rig", "Skeleton files");
+  rig_cmd->require_subcommand(1);
+  CLI::App* inspect = rig_cmd->add_subcommand("inspect", "Print a skeleton's tree, rest pose and bone map");
+  inspect->add_option("file", *file, "A .bvh, .glb, .gltf or .vrm")->required();
+  inspect->add_option("--map", *map, "A bone map file, or auto")->capture_default_str();
+  inspect->callback([file, map, runner] { *runner = [file, map] { return RunInspect(*file, *map); }; });
+}
+
+}  // namespace geomocap::cli

@@ -1,0 +1,203 @@
+#include "geomocap/retarget/retarget.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "geomocap/rig/kinematics.h"
+
+namespace geomocap::retarget {
+namespace {
+
+using R = rig::BoneRole;
+
+// A bone: the role whose joint turns, and the role its direction points to.
+struct BoneSpec {
+  R carrier;
+  R next;
+};
+constexpr std::array<BoneSpec, 16> kBones = {{
+    {R::kSpine, R::kChest}, {R::kChest, R::kNeck}, {R::kNeck, R::kHead}, {R::kHead, R::kHeadTop},
+    {R::kLeftShoulder, R::kLeftElbow}, {R::kLeftElbow, R::kLeftWrist}, {R::kLeftWrist, R::kLeftHandTip},
+    {R::kRightShoulder, R::kRightElbow}, {R::kRightElbow, R::kRightWrist}, {R::kRightWrist, R::kRightHandTip},
+    {R::kLeftHip, R::kLeftKnee}, {R::kLeftKnee, R::kLeftAnkle}, {R::kLeftAnkle, R::kLeftToe},
+    {R::kRightHip, R::kRightKnee}, {R::kRightKnee, R::kRightAnkle}, {R::kRightAnkle, R::kRightToe},
+}};
+
+const rig::ResolvedBonePoint& Role(const Character& c, R role) { return c.roles[static_cast<size_t>(role)]; }
+
+Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& world, R role) {
+  const rig::ResolvedBonePoint& p = Role(c, role);
+  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
+  if (p.end_site && c.skeleton.joints[static_cast<size_t>(p.joint)].end_site) return w * *c.skeleton.joints[static_cast<size_t>(p.joint)].end_site;
+  return w.translation();
+}
+
+std::vector<Eigen::Isometry3d> Fk(const rig::Skeleton& s, const rig::Pose& pose) {
+  std::vector<Eigen::Isometry3d> world(s.joints.size());
+  rig::ComputeWorldTransforms(s, pose, world);
+  return world;
+}
+
+// World -> canonical (rows: the subject's left, up, forward), from the rest pose.
+StatusOr<Eigen::Matrix3d> CanonicalFrame(const Character& c, const std::vector<Eigen::Isometry3d>& rest) {
+  const Eigen::Vector3d hips = RolePosition(c, rest, R::kHips);
+  const Eigen::Vector3d up = RolePosition(c, rest, R::kHead) - hips;
+  const Eigen::Vector3d across = (RolePosition(c, rest, R::kLeftHip) - RolePosition(c, rest, R::kRightHip)) +
+                                 (RolePosition(c, rest, R::kLeftShoulder) - RolePosition(c, rest, R::kRightShoulder));
+  if (up.norm() < 1e-9) return DataError("the rest pose has its hips and head at one point");
+  const Eigen::Vector3d u = up.normalized();
+  Eigen::Vector3d left = across - across.dot(u) * u;
+  if (left.norm() < 1e-9) return DataError("the rest pose has its left and right hips and shoulders on one vertical");
+  left.normalize();
+  Eigen::Matrix3d k;
+  k.row(0) = left.transpose();
+  k.row(1) = u.transpose();
+  k.row(2) = left.cross(u).transpose();
+  return k;
+}
+
+struct Prepared {
+  std::vector<Eigen::Isometry3d> rest;  // world, rest pose
+  Eigen::Matrix3d canonical;
+  double hip_height = 0;
+  Eigen::Vector3d ground = Eigen::Vector3d::Zero();  // below the hips at rest, on the lowest foot point's level (world)
+};
+
+StatusOr<Prepared> Prepare(const Character& c) {
+  Prepared p;
+  p.rest = Fk(c.skeleton, c.rest);
+  GEOMOCAP_ASSIGN_OR_RETURN(p.canonical, CanonicalFrame(c, p.rest));
+  const Eigen::Vector3d hips = RolePosition(c, p.rest, R::kHips);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (R r : {R::kLeftAnkle, R::kRightAnkle, R::kLeftToe, R::kRightToe}) lowest = std::min(lowest, (p.canonical * RolePosition(c, p.rest, r)).y());
+  const Eigen::Vector3d h = p.canonical * hips;
+  p.hip_height = h.y() - lowest;
+  p.ground = p.canonical.transpose() * Eigen::Vector3d(h.x(), lowest, h.z());
+  return p;
+}
+
+}  // namespace
+
+StatusOr<Character> MakeCharacter(const rig::Skeleton& skeleton, const rig::Pose& rest, const rig::BoneMap& map) {
+  GEOMOCAP_RETURN_IF_ERROR(skeleton.Validate());
+  Character c;
+  c.skeleton = skeleton;
+  c.rest = rest;
+  if (c.rest.local_rotations.empty()) c.rest = rig::RestPose(skeleton);
+  c.rest.local_translations.clear();
+  if (Status s = rig::ValidatePose(skeleton, c.rest); !s.ok()) return InvalidArgumentError("rest pose: " + s.message());
+  GEOMOCAP_ASSIGN_OR_RETURN(c.roles, rig::ResolveBoneMap(map, skeleton));
+  return c;
+}
+
+double HipHeight(const Character& character) {
+  auto p = Prepare(character);
+  return p.ok() ? p->hip_height : 0;
+}
+
+StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source, const Character& target, const RetargetOptions& options) {
+  if (clip.skeleton.joints.size() != source.skeleton.joints.size()) {
+    return InvalidArgumentError("retarget: the clip has " + std::to_string(clip.skeleton.joints.size()) + " joints, the source skeleton " +
+                                std::to_string(source.skeleton.joints.size()));
+  }
+  GEOMOCAP_RETURN_IF_ERROR(clip.Validate().WithContext("retarget: source clip: "));
+  auto ps = Prepare(source);
+  if (!ps.ok()) return DataError("retarget: source rest pose: " + ps.status().message());
+  auto pt = Prepare(target);
+  if (!pt.ok()) return DataError("retarget: target rest pose: " + pt.status().message());
+  const Eigen::Matrix3d& ks = ps->canonical;
+  const Eigen::Matrix3d& kt = pt->canonical;
+  const size_t nt = target.skeleton.joints.size();
+  const size_t ns = source.skeleton.joints.size();
+
+  // Per target joint: the source joint it follows and the fixed rotation that lines the rest
+  // poses up (in target world axes), or a same-name source joint whose local turn it takes.
+  struct Drive {
+    int source = -1;
+    Eigen::Quaterniond align = Eigen::Quaterniond::Identity();  // target world axes
+    bool world = false;  // a mapped bone (world turn); else a same-name joint (local turn)
+  };
+  std::vector<Drive> drive(nt);
+  const Eigen::Matrix3d st = kt.transpose() * ks;  // source world axes -> target world axes (canonical in between)
+  const Eigen::Quaterniond st_q(st);
+  auto map_bone = [&](R carrier, std::optional<R> next) -> Status {
+    const rig::ResolvedBonePoint& t = Role(target, carrier);
+    const rig::ResolvedBonePoint& s = Role(source, carrier);
+    if (t.end_site || s.end_site || t.joint < 0 || s.joint < 0) return Status::Ok();
+    Drive& d = drive[static_cast<size_t>(t.joint)];
+    if (d.world) return Status::Ok();  // two roles on one joint: the first (nearer the root) drives it
+    d.source = s.joint;
+    d.world = true;
+    if (next) {
+      const Eigen::Vector3d dt = RolePosition(target, pt->rest, *next) - RolePosition(target, pt->rest, carrier);
+      const Eigen::Vector3d ds = st * (RolePosition(source, ps->rest, *next) - RolePosition(source, ps->rest, carrier));
+      // A bone of no length (a chain that ends at the joint: no hand tip, no head top) has no
+      // rest direction to line up; it turns as the source's does.
+      if (dt.norm() > 1e-9 && ds.norm() > 1e-9) d.align = Eigen::Quaterniond::FromTwoVectors(dt, ds);
+    }
+    return Status::Ok();
+  };
+  GEOMOCAP_RETURN_IF_ERROR(map_bone(R::kHips, std::nullopt));
+  for (const BoneSpec& b : kBones) GEOMOCAP_RETURN_IF_ERROR(map_bone(b.carrier, b.next));
+  if (options.same_name_joints) {
+    for (size_t j = 0; j < nt; ++j) {
+      if (drive[j].world) continue;
+      const int s = source.skeleton.FindJoint(target.skeleton.joints[j].name);
+      if (s >= 0) drive[j].source = s;
+    }
+  }
+
+  const int hips_t = Role(target, R::kHips).joint;
+  const int hips_s = Role(source, R::kHips).joint;
+  const double scale = options.scale_root_motion && ps->hip_height > 0 ? pt->hip_height / ps->hip_height : 1.0;
+  rig::Clip out;
+  out.skeleton = target.skeleton;
+  out.frame_time_s = clip.frame_time_s;
+  out.poses.reserve(clip.poses.size());
+  std::vector<Eigen::Isometry3d> ws(ns);
+  std::vector<Eigen::Quaterniond> wt(nt);
+  std::vector<Eigen::Quaterniond> rest_ws(ns), rest_wt(nt);
+  for (size_t j = 0; j < ns; ++j) rest_ws[j] = Eigen::Quaterniond(ps->rest[j].rotation());
+  for (size_t j = 0; j < nt; ++j) rest_wt[j] = Eigen::Quaterniond(pt->rest[j].rotation());
+  for (const rig::Pose& pose : clip.poses) {
+    rig::ComputeWorldTransforms(source.skeleton, pose, ws);
+    rig::Pose p = target.rest;
+    for (size_t j = 0; j < nt; ++j) {
+      const int parent = target.skeleton.joints[j].parent;
+      const Eigen::Quaterniond parent_world = parent < 0 ? Eigen::Quaterniond::Identity() : wt[static_cast<size_t>(parent)];
+      const Drive& d = drive[j];
+      if (d.world) {
+        const Eigen::Quaterniond turn = st_q * (Eigen::Quaterniond(ws[static_cast<size_t>(d.source)].rotation()) * rest_ws[static_cast<size_t>(d.source)].conjugate()) *
+                                        st_q.conjugate();
+        wt[j] = (turn * d.align * rest_wt[j]).normalized();
+        p.local_rotations[j] = (parent_world.conjugate() * wt[j]).normalized();
+      } else {
+        if (d.source >= 0) {
+          const size_t s = static_cast<size_t>(d.source);
+          p.local_rotations[j] = (pose.local_rotations[s] * source.rest.local_rotations[s].conjugate() * target.rest.local_rotations[j]).normalized();
+        }
+        wt[j] = (parent_world * p.local_rotations[j]).normalized();
+      }
+    }
+    // The hips' travel from rest, scaled, in the target's axes, from the target's ground point.
+    const Eigen::Vector3d hips_s_world = ws[static_cast<size_t>(hips_s)].translation();
+    const Eigen::Vector3d hips_t_world = pt->ground + scale * (st * (hips_s_world - ps->ground));
+    if (hips_t == 0) {
+      p.root_translation = hips_t_world;
+    } else {
+      // The root is placed so that the hips land there: the chain from the root's frame to
+      // the hips' origin, with this frame's rotations of the joints between.
+      Eigen::Vector3d below = target.skeleton.joints[static_cast<size_t>(hips_t)].rest_offset;
+      for (int j = target.skeleton.joints[static_cast<size_t>(hips_t)].parent; j > 0; j = target.skeleton.joints[static_cast<size_t>(j)].parent) {
+        below = target.skeleton.joints[static_cast<size_t>(j)].rest_offset + p.local_rotations[static_cast<size_t>(j)] * below;
+      }
+      p.root_translation = hips_t_world - p.local_rotations[0] * below;
+    }
+    out.poses.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace geomocap::retarget
