@@ -229,6 +229,8 @@ StatusOr<rig::BoneMap> AutoBoneMap(const rig::Skeleton& s) {
     if (neck < 0) neck = up;
     if (head < 0) head = next(neck) >= 0 ? next(neck) : neck;
   }
+  // Of a chain of neck joints (CMU's Neck, Neck1), the one the head hangs from.
+  if (head > 0 && g[static_cast<size_t>(s.joints[static_cast<size_t>(head)].parent)].part == Part::kNeck) neck = s.joints[static_cast<size_t>(head)].parent;
   set(R::kNeck, neck);
   set(R::kHead, head);
   const int head_top = first(Part::kHeadTop, Side::kNone);

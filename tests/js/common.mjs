@@ -43,7 +43,9 @@ export function readFileOrDie(file) {
   }
 }
 
-// DIR/manifest.tsv: `file<TAB>positions.csv<TAB>tolerance_m` per line, paths relative to DIR.
+// DIR/manifest.tsv: `file<TAB>positions.csv<TAB>tolerance_m[<TAB>baseline]` per line, paths
+// relative to DIR. A baseline is the file the entry was made from (an avatar with an animation
+// added): its own validator issues are allowed, no more.
 export function readManifest(dir) {
   const manifestPath = path.join(dir, 'manifest.tsv');
   const entries = readFileOrDie(manifestPath).toString('utf8').split('\n')
@@ -52,13 +54,14 @@ export function readManifest(dir) {
     .map(({ line, lineNo }) => {
       const fields = line.split('\t');
       const tolerance = Number(fields[2]);
-      if (fields.length !== 3 || !(tolerance > 0)) {
-        die(EXIT_USAGE, `${manifestPath}:${lineNo}: expected file<TAB>positions.csv<TAB>tolerance_m, got "${line}"`);
+      if ((fields.length !== 3 && fields.length !== 4) || !(tolerance > 0)) {
+        die(EXIT_USAGE, `${manifestPath}:${lineNo}: expected file<TAB>positions.csv<TAB>tolerance_m[<TAB>baseline], got "${line}"`);
       }
       return {
         file: path.join(dir, fields[0]),
         positions: path.join(dir, fields[1]),
         tolerance,
+        baseline: fields.length === 4 ? path.resolve(dir, fields[3]) : null,
       };
     });
   if (entries.length === 0) die(EXIT_USAGE, `${manifestPath} lists no files`);

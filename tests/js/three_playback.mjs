@@ -4,7 +4,9 @@
 // test wrote beside each file. Every frame is checked, keys and in-between
 // frames of a reduced file alike: it costs well under a second.
 //   node tests/js/three_playback.mjs DIR   (DIR/manifest.tsv: file<TAB>positions.csv<TAB>tolerance_m)
-// Positions CSV: frame,time_s,node,x,y,z, one row per joint node per frame, world metres.
+// Positions CSV: frame,time_s,node,x,y,z, one row per joint node per frame, world metres; a
+// node is named as in the file, or given as #INDEX where names repeat (avatars often name a
+// mesh node like the bone it hangs from).
 // Exit: 0 all pass, 1 a file fails, 2 usage or unreadable file, 77 packages not installed.
 
 import path from 'node:path';
@@ -47,6 +49,15 @@ globalThis.ProgressEvent ??= class ProgressEvent extends Event {
   }
 };
 
+// Textures need the DOM's image decoding, which node lacks; joint positions do not depend on
+// them, so every texture loads as an empty one.
+class NoTextures {
+  name = 'geomocap_no_textures';
+  loadTexture() {
+    return Promise.resolve(new THREE.Texture());
+  }
+}
+
 function loadGltf(file) {
   const manager = new THREE.LoadingManager();
   // Node 20's fetch has no file: scheme, so a .gltf's external buffers, which
@@ -58,7 +69,8 @@ function loadGltf(file) {
   const bytes = readFileOrDie(file);
   const arrayBuffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
   const resourcePath = pathToFileURL(path.dirname(path.resolve(file))).href + '/';
-  return new Promise((resolve, reject) => new GLTFLoader(manager).parse(arrayBuffer, resourcePath, resolve, reject));
+  const loader = new GLTFLoader(manager).register(() => new NoTextures());
+  return new Promise((resolve, reject) => loader.parse(arrayBuffer, resourcePath, resolve, reject));
 }
 
 // The objects GLTFLoader made for the file's nodes, by node index.
@@ -71,15 +83,21 @@ function objectsByNodeIndex(gltf) {
   return byIndex;
 }
 
-// The same by the names in the file: three renames nodes (sanitised, made
-// unique), so Object3D.name would not find a name with a '.' or ' ' in it.
-function objectsByFileName(gltf, byIndex, problems) {
+// The same by the names in the file (three renames nodes: sanitised, made unique, so
+// Object3D.name would not find a name with a '.' or ' ' in it), and by "#INDEX". A name two
+// nodes share cannot be looked up: a CSV that uses one is a problem, a file that has one is not.
+function objectsByFileName(gltf, byIndex, wanted, problems) {
   const byName = new Map();
+  const repeated = new Set();
   for (const [nodeIndex, object] of byIndex) {
+    byName.set(`#${nodeIndex}`, object);
     const name = gltf.parser.json.nodes[nodeIndex].name;
     if (name === undefined) continue;
-    if (byName.has(name)) problems.push(`two nodes are named "${name}"`);
+    if (byName.has(name)) repeated.add(name);
     byName.set(name, object);
+  }
+  for (const name of repeated) {
+    if (wanted.has(name)) problems.push(`two nodes are named "${name}"`);
   }
   return byName;
 }
@@ -107,7 +125,7 @@ function checkSkins(gltf, byIndex, jointObjects, problems) {
   });
 }
 
-async function checkFile({ file, positions, tolerance }) {
+async function checkFile({ file, positions, tolerance, baseline }) {
   const name = path.basename(file);
   const frames = readPositions(positions);
   const problems = [];
@@ -124,16 +142,19 @@ async function checkFile({ file, positions, tolerance }) {
     if (gltf === null) return report(name, problems);
 
     const byIndex = objectsByNodeIndex(gltf);
-    const objects = objectsByFileName(gltf, byIndex, problems);
     const jointNames = new Set(frames.flatMap((f) => [...f.positions.keys()]));
+    const objects = objectsByFileName(gltf, byIndex, jointNames, problems);
     const missing = [...jointNames].filter((n) => !objects.has(n));
     if (missing.length > 0) problems.push(`nodes not in the scene: ${missing.join(', ')}`);
     const jointObjects = new Set([...jointNames].filter((n) => objects.has(n)).map((n) => objects.get(n)));
-    checkSkins(gltf, byIndex, jointObjects, problems);
-
-    if (gltf.animations.length !== 1) problems.push(`${gltf.animations.length} animations, expected 1`);
+    // An avatar we added an animation to (a baseline entry) keeps its own skins and clips:
+    // ours is the last animation.
+    if (baseline === null) {
+      checkSkins(gltf, byIndex, jointObjects, problems);
+      if (gltf.animations.length !== 1) problems.push(`${gltf.animations.length} animations, expected 1`);
+    }
     if (gltf.animations.length === 0) return report(name, problems);
-    const clip = gltf.animations[0];
+    const clip = gltf.animations[gltf.animations.length - 1];
     const lastTime = frames[frames.length - 1].time;
     if (Math.abs(clip.duration - lastTime) > DURATION_TOLERANCE_S) {
       problems.push(`animation lasts ${clip.duration} s, last frame is at ${lastTime} s`);

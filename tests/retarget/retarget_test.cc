@@ -1,0 +1,382 @@
+// Retargeting: a clip on its own skeleton comes back exactly; T-pose and A-pose targets (by
+// rest rotations, as a glTF avatar has them, or by offsets, as a BVH has them) give the same
+// world arm directions; the root's travel scales with the hip height; automatic bone maps
+// find every role on the shipped skeletons and agree with the hand-written maps; bad inputs
+// get errors naming them.
+#include "geomocap/retarget/retarget.h"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include "geomocap/exporters/gltf_reader.h"
+#include "geomocap/exporters/gltf_writer.h"
+#include "geomocap/pipeline/retarget_files.h"
+#include "geomocap/rig/bvh_reader.h"
+#include "geomocap/rig/kinematics.h"
+#include "support/test_paths.h"
+
+namespace geomocap::retarget {
+namespace {
+
+using R = rig::BoneRole;
+constexpr double kPi = std::numbers::pi;
+
+rig::RigDefinition Vitruvian() {
+  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
+  EXPECT_TRUE(rig.ok());
+  for (rig::Joint& j : rig->skeleton.joints) j.rest_offset *= 1.75;
+  return *rig;
+}
+rig::BoneMap VitruvianMap() {
+  auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
+  EXPECT_TRUE(map.ok());
+  return *map;
+}
+
+// Every joint swinging through most of its limits, the root walking and turning.
+rig::Clip Motion(const rig::RigDefinition& rig, int frames) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-kPi, kPi);
+  std::vector<Eigen::Vector3d> phase(rig.skeleton.joints.size());
+  for (auto& p : phase) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  rig::Clip clip;
+  clip.skeleton = rig.skeleton;
+  for (int f = 0; f < frames; ++f) {
+    rig::Pose pose = rig::RestPose(rig.skeleton);
+    pose.root_translation = Eigen::Vector3d(0.1 * std::sin(0.1 * f), 0.93 + 0.05 * std::sin(0.2 * f), 0.02 * f);
+    for (size_t j = 0; j < rig.skeleton.joints.size(); ++j) {
+      Eigen::Vector3d e;
+      for (int k = 0; k < 3; ++k) {
+        const double lo = rig.limits[j].min_deg[k], hi = rig.limits[j].max_deg[k];
+        e[k] = ((lo + hi) / 2 + 0.45 * (hi - lo) * std::sin(0.07 * f + phase[j][k])) * kPi / 180;
+      }
+      if (j == 0) e = Eigen::Vector3d(0.1 * std::sin(0.05 * f), 0.03 * f, 0);
+      pose.local_rotations[j] = rig::EulerToQuaternion(e, rig.skeleton.joints[j].rotation_order);
+    }
+    clip.poses.push_back(pose);
+  }
+  return clip;
+}
+
+std::vector<Eigen::Isometry3d> World(const rig::Skeleton& s, const rig::Pose& p) {
+  std::vector<Eigen::Isometry3d> w(s.joints.size());
+  EXPECT_TRUE(rig::ComputeWorldTransforms(s, p, w));
+  return w;
+}
+
+Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& w, R role) {
+  const rig::ResolvedBonePoint& p = c.roles[static_cast<size_t>(role)];
+  if (p.end_site) return w[static_cast<size_t>(p.joint)] * *c.skeleton.joints[static_cast<size_t>(p.joint)].end_site;
+  return w[static_cast<size_t>(p.joint)].translation();
+}
+
+TEST(Retarget, OntoItsOwnSkeletonReproducesTheClip) {
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::Clip clip = Motion(rig, 60);
+  auto c = MakeCharacter(rig.skeleton, {}, VitruvianMap());
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  auto out = RetargetClip(clip, *c, *c);
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  ASSERT_EQ(out->num_frames(), clip.num_frames());
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    const auto a = World(clip.skeleton, clip.poses[static_cast<size_t>(f)]);
+    const auto b = World(out->skeleton, out->poses[static_cast<size_t>(f)]);
+    for (size_t j = 0; j < a.size(); ++j) ASSERT_LT((a[j].translation() - b[j].translation()).norm(), 1e-9) << "frame " << f << " joint " << j;
+  }
+}
+
+TEST(Retarget, RealClipOntoItsOwnSkeletonWithAnAutomaticMapReproducesIt) {
+  // CMU: clavicles and fingers have no role; they follow their same-name joints.
+  auto bvh = rig::ReadBvh(test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh");
+  ASSERT_TRUE(bvh.ok());
+  auto map = AutoBoneMap(bvh->clip.skeleton);
+  ASSERT_TRUE(map.ok()) << map.status().message();
+  auto c = MakeCharacter(bvh->clip.skeleton, {}, *map);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  auto out = RetargetClip(bvh->clip, *c, *c);
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  for (int f = 0; f < bvh->clip.num_frames(); ++f) {
+    const auto a = World(bvh->clip.skeleton, bvh->clip.poses[static_cast<size_t>(f)]);
+    const auto b = World(out->skeleton, out->poses[static_cast<size_t>(f)]);
+    for (size_t j = 0; j < a.size(); ++j) ASSERT_LT((a[j].translation() - b[j].translation()).norm(), 1e-9) << "frame " << f << " joint " << j;
+  }
+}
+
+// The arms' bone directions in the world, by role.
+std::vector<Eigen::Vector3d> ArmDirections(const Character& c, const rig::Pose& p) {
+  const auto w = World(c.skeleton, p);
+  std::vector<Eigen::Vector3d> out;
+  for (auto [a, b] : {std::pair{R::kLeftShoulder, R::kLeftElbow}, {R::kLeftElbow, R::kLeftWrist}, {R::kRightShoulder, R::kRightElbow},
+                      {R::kRightElbow, R::kRightWrist}, {R::kLeftHip, R::kLeftKnee}, {R::kRightKnee, R::kRightAnkle}}) {
+    out.push_back((RolePosition(c, w, b) - RolePosition(c, w, a)).normalized());
+  }
+  return out;
+}
+
+TEST(Retarget, APoseAndTPoseTargetsGetTheSameWorldArmDirections) {
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap map = VitruvianMap();
+  const rig::Clip clip = Motion(rig, 40);
+  auto source = MakeCharacter(rig.skeleton, {}, map);
+  ASSERT_TRUE(source.ok());
+  const int ls = source->roles[static_cast<size_t>(R::kLeftShoulder)].joint;
+  const int rs = source->roles[static_cast<size_t>(R::kRightShoulder)].joint;
+  // A-pose by rest rotations (a glTF avatar's bind pose): the arms 45 degrees down.
+  rig::Pose a_rest = rig::RestPose(rig.skeleton);
+  a_rest.local_rotations[static_cast<size_t>(ls)] = Eigen::AngleAxisd(-kPi / 4, Eigen::Vector3d::UnitZ());
+  a_rest.local_rotations[static_cast<size_t>(rs)] = Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitZ());
+  auto a_by_rotation = MakeCharacter(rig.skeleton, a_rest, map);
+  ASSERT_TRUE(a_by_rotation.ok());
+  // A-pose by offsets (a BVH drawn in A-pose): every offset below the shoulders turned down.
+  rig::Skeleton a_skeleton = rig.skeleton;
+  for (size_t j = 0; j < a_skeleton.joints.size(); ++j) {
+    for (int p = a_skeleton.joints[j].parent; p >= 0; p = a_skeleton.joints[static_cast<size_t>(p)].parent) {
+      if (p == ls || p == rs) {
+        const Eigen::AngleAxisd down(p == ls ? -kPi / 4 : kPi / 4, Eigen::Vector3d::UnitZ());
+        a_skeleton.joints[j].rest_offset = down * a_skeleton.joints[j].rest_offset;
+        if (a_skeleton.joints[j].end_site) *a_skeleton.joints[j].end_site = down * *a_skeleton.joints[j].end_site;
+        break;
+      }
+    }
+  }
+  auto a_by_offset = MakeCharacter(a_skeleton, {}, map);
+  ASSERT_TRUE(a_by_offset.ok());
+  // Sanity: the A-pose's rest arm really points elsewhere than the T-pose's.
+  EXPECT_LT(ArmDirections(*source, rig::RestPose(rig.skeleton))[0].dot(ArmDirections(*a_by_offset, rig::RestPose(a_skeleton))[0]), 0.8);
+  for (const Character* target : {&*a_by_rotation, &*a_by_offset}) {
+    auto out = RetargetClip(clip, *source, *target);
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    for (int f = 0; f < clip.num_frames(); ++f) {
+      const auto want = ArmDirections(*source, clip.poses[static_cast<size_t>(f)]);
+      const auto got = ArmDirections(*target, out->poses[static_cast<size_t>(f)]);
+      for (size_t k = 0; k < want.size(); ++k) ASSERT_GT(want[k].dot(got[k]), 1 - 1e-9) << "frame " << f << " bone " << k;
+    }
+  }
+}
+
+TEST(Retarget, RootTravelScalesWithHipHeightAndKeepsTheGround) {
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap map = VitruvianMap();
+  const rig::Clip clip = Motion(rig, 30);
+  auto source = MakeCharacter(rig.skeleton, {}, map);
+  ASSERT_TRUE(source.ok());
+  rig::Skeleton small = rig.skeleton;
+  for (rig::Joint& j : small.joints) {
+    j.rest_offset *= 0.5;
+    if (j.end_site) *j.end_site *= 0.5;
+  }
+  auto target = MakeCharacter(small, {}, map);
+  ASSERT_TRUE(target.ok());
+  EXPECT_NEAR(HipHeight(*target), 0.5 * HipHeight(*source), 1e-12);
+  auto out = RetargetClip(clip, *source, *target);
+  ASSERT_TRUE(out.ok());
+  // Half the size: every joint exactly at half the source's position (the ground at y = 0).
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    const auto a = World(clip.skeleton, clip.poses[static_cast<size_t>(f)]);
+    const auto b = World(small, out->poses[static_cast<size_t>(f)]);
+    for (size_t j = 0; j < a.size(); ++j) ASSERT_LT((0.5 * a[j].translation() - b[j].translation()).norm(), 1e-9) << f << " " << j;
+  }
+  auto unscaled = RetargetClip(clip, *source, *target, {.scale_root_motion = false});
+  ASSERT_TRUE(unscaled.ok());
+  const Eigen::Vector3d travel = clip.poses.back().root_translation - clip.poses.front().root_translation;
+  const Eigen::Vector3d got = unscaled->poses.back().root_translation - unscaled->poses.front().root_translation;
+  EXPECT_LT((travel - got).norm(), 1e-9);
+}
+
+// The joints a bone map resolves each role to.
+std::vector<std::pair<int, bool>> Resolved(const rig::BoneMap& map, const rig::Skeleton& s) {
+  auto r = rig::ResolveBoneMap(map, s);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  std::vector<std::pair<int, bool>> out;
+  if (r.ok()) {
+    for (const auto& p : *r) out.emplace_back(p.joint, p.end_site);
+  }
+  return out;
+}
+
+TEST(AutoBoneMap, AgreesWithTheHandWrittenMapsOnEveryMajorBone) {
+  struct Case {
+    std::filesystem::path file;
+    std::string map;
+  };
+  std::vector<Case> cases = {{test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh", "cmu_131.json"}};
+  const std::filesystem::path shared = test::SharedDataDir();
+  if (!shared.empty()) {
+    cases.push_back({shared / "mocap/cmu/cmu_01_01.bvh", "cmu.json"});
+    cases.push_back({shared / "mocap/bandai-namco/dataset-1_kick_normal_001.bvh", "bandai_namco.json"});
+    cases.push_back({shared / "mocap/edge-cases/mixamo_test_freebvh.bvh", "mixamo.json"});
+  } else {
+    std::printf("../shared/data is absent: the automatic map is checked on the committed CMU excerpt only\n");
+  }
+  // The bones retargeting turns; the tips and the spine's split may differ between two
+  // reasonable maps (a finger's end, which of three spine joints is "chest").
+  const R major[] = {R::kHips, R::kNeck, R::kHead, R::kLeftShoulder, R::kLeftElbow, R::kLeftWrist, R::kRightShoulder, R::kRightElbow,
+                     R::kRightWrist, R::kLeftHip, R::kLeftKnee, R::kLeftAnkle, R::kRightHip, R::kRightKnee, R::kRightAnkle};
+  for (const Case& c : cases) {
+    auto bvh = rig::ReadBvh(c.file);
+    ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+    auto automatic = AutoBoneMap(bvh->clip.skeleton);
+    ASSERT_TRUE(automatic.ok()) << c.file << ": " << automatic.status().message();
+    auto written = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps" / c.map);
+    ASSERT_TRUE(written.ok()) << written.status().message();
+    const auto a = Resolved(*automatic, bvh->clip.skeleton), w = Resolved(*written, bvh->clip.skeleton);
+    ASSERT_EQ(a.size(), w.size());
+    for (R r : major) {
+      EXPECT_EQ(a[static_cast<size_t>(r)].first, w[static_cast<size_t>(r)].first)
+          << c.file.filename() << " " << rig::BoneRoleName(r) << ": auto " << bvh->clip.skeleton.joints[static_cast<size_t>(a[static_cast<size_t>(r)].first)].name;
+    }
+  }
+}
+
+TEST(AutoBoneMap, FindsEveryRoleOnTheShippedAvatarsAndOurOwnFiles) {
+  std::vector<std::filesystem::path> files;
+  // Our own GLB export: the retarget names.
+  const auto dir = test::MakeTempDir("automap");
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap vmap = VitruvianMap();
+  exporters::GltfExportOptions o;
+  o.map = &vmap;
+  ASSERT_TRUE(exporters::WriteGltf(dir / "ours.glb", Motion(rig, 3), o).ok());
+  files.push_back(dir / "ours.glb");
+  const std::filesystem::path shared = test::SharedDataDir();
+  if (!shared.empty()) {
+    for (const char* f : {"avatars/khronos/CesiumMan/CesiumMan.glb", "avatars/khronos/RiggedFigure/RiggedFigure.glb",
+                          "avatars/robot-expressive/RobotExpressive.glb"}) {
+      files.push_back(shared / f);
+    }
+  }
+  for (const auto& f : files) {
+    auto g = exporters::ReadGltfClip(f);
+    ASSERT_TRUE(g.ok()) << g.status().message();
+    auto map = AutoBoneMap(g->clip.skeleton);
+    ASSERT_TRUE(map.ok()) << f << ": " << map.status().message();
+    auto c = MakeCharacter(g->clip.skeleton, g->rest, *map);
+    ASSERT_TRUE(c.ok()) << f << ": " << c.status().message();
+    // Left is left: the left shoulder on the subject's left of the right one (canonical +X
+    // is the subject's left, so along the hips' left-right axis from right to left).
+    const auto w = World(c->skeleton, c->rest);
+    const Eigen::Vector3d across = RolePosition(*c, w, R::kLeftShoulder) - RolePosition(*c, w, R::kRightShoulder);
+    const Eigen::Vector3d hips = RolePosition(*c, w, R::kLeftHip) - RolePosition(*c, w, R::kRightHip);
+    EXPECT_GT(across.dot(hips), 0) << f;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(AutoBoneMap, ASkeletonWithoutNamesNamesTheRolesItCannotPlace) {
+  rig::Skeleton s;
+  for (int j = 0; j < 5; ++j) {
+    rig::Joint joint;
+    joint.name = "joint" + std::to_string(j);
+    joint.parent = j - 1;
+    joint.rest_offset = Eigen::Vector3d(0, 0.1, 0);
+    s.joints.push_back(joint);
+  }
+  auto map = AutoBoneMap(s);
+  ASSERT_FALSE(map.ok());
+  EXPECT_NE(map.status().message().find("left_shoulder"), std::string::npos) << map.status().message();
+  EXPECT_NE(map.status().message().find("--map"), std::string::npos);
+}
+
+TEST(RetargetFiles, BadInputsGetErrorsNamingThem) {
+  const auto dir = test::MakeTempDir("retarget_files");
+  // A glTF with a node but no skin and no animation: no skeleton.
+  std::ofstream(dir / "empty.gltf") << R"({"asset":{"version":"2.0"},"nodes":[{"name":"box"}],"scenes":[{"nodes":[0]}]})";
+  auto none = pipeline::LoadCharacterFile(dir / "empty.gltf", "auto");
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("empty.gltf"), std::string::npos) << none.status().message();
+  EXPECT_NE(none.status().message().find("skeleton"), std::string::npos) << none.status().message();
+  auto unknown = pipeline::LoadCharacterFile(dir / "clip.obj", "auto");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find(".bvh, .glb"), std::string::npos);
+  // A target avatar without an animation is no source.
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap vmap = VitruvianMap();
+  exporters::GltfExportOptions o;
+  o.map = &vmap;
+  rig::Clip still = Motion(rig, 1);
+  ASSERT_TRUE(exporters::WriteGltf(dir / "still.glb", still, o).ok());
+  auto source = pipeline::LoadCharacterFile(dir / "still.glb", "auto");
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  auto target = pipeline::LoadCharacterFile(test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh", "auto");
+  ASSERT_TRUE(target.ok()) << target.status().message();
+  const Status s = pipeline::WriteRetargeted(*source, *target, dir / "out.bvh", {});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("no animation"), std::string::npos) << s.message();
+  // A .glb output needs a glTF target; a bad extension is refused; nothing is written.
+  const Status glb = pipeline::WriteRetargeted(*target, *target, dir / "out.glb", {});
+  EXPECT_NE(glb.message().find("glTF target"), std::string::npos) << glb.message();
+  const Status ext = pipeline::WriteRetargeted(*target, *target, dir / "out.fbx", {});
+  EXPECT_NE(ext.message().find(".bvh or .glb"), std::string::npos) << ext.message();
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.bvh"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.glb"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RetargetFiles, TheAvatarKeepsEveryByteAndGainsTheAnimation) {
+  const auto dir = test::MakeTempDir("retarget_avatar");
+  std::vector<std::filesystem::path> avatars;
+  // Our own skinned export as an avatar, always; the Khronos figures when ../shared is there.
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap vmap = VitruvianMap();
+  exporters::GltfExportOptions o;
+  o.map = &vmap;
+  ASSERT_TRUE(exporters::WriteGltf(dir / "ours.glb", Motion(rig, 2), o).ok());
+  avatars.push_back(dir / "ours.glb");
+  if (!test::SharedDataDir().empty()) {
+    avatars.push_back(test::SharedDataDir() / "avatars/khronos/CesiumMan/CesiumMan.glb");
+    avatars.push_back(test::SharedDataDir() / "avatars/khronos/RiggedFigure/RiggedFigure.glb");
+  }
+  auto source = pipeline::LoadCharacterFile(test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh", "auto");
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  for (const auto& avatar : avatars) {
+    auto target = pipeline::LoadCharacterFile(avatar, "auto");
+    ASSERT_TRUE(target.ok()) << target.status().message();
+    rig::Clip clip;
+    ASSERT_TRUE(pipeline::WriteRetargeted(*source, *target, dir / "out.glb", {}, &clip).ok());
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model before, after;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&before, &err, &warn, avatar.string())) << err;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&after, &err, &warn, (dir / "out.glb").string())) << err;
+    // The old data is a prefix of the new buffer; meshes, skins, materials, old accessors and
+    // views the same objects.
+    ASSERT_GE(after.buffers[0].data.size(), before.buffers[0].data.size());
+    EXPECT_TRUE(std::equal(before.buffers[0].data.begin(), before.buffers[0].data.end(), after.buffers[0].data.begin())) << avatar;
+    EXPECT_TRUE(before.meshes == after.meshes) << avatar;
+    EXPECT_TRUE(before.skins == after.skins) << avatar;
+    // Materials field by field: tinygltf's legacy `values` maps hold the defaults it read, which
+    // a file written again leaves out, so they differ with nothing changed.
+    ASSERT_EQ(before.materials.size(), after.materials.size());
+    for (size_t m = 0; m < before.materials.size(); ++m) {
+      const tinygltf::Material &x = before.materials[m], &y = after.materials[m];
+      EXPECT_TRUE(x.name == y.name && x.pbrMetallicRoughness == y.pbrMetallicRoughness && x.normalTexture == y.normalTexture &&
+                  x.occlusionTexture == y.occlusionTexture && x.emissiveTexture == y.emissiveTexture && x.emissiveFactor == y.emissiveFactor &&
+                  x.alphaMode == y.alphaMode && x.alphaCutoff == y.alphaCutoff && x.doubleSided == y.doubleSided && x.extensions == y.extensions)
+          << avatar << " material " << m;
+    }
+    EXPECT_TRUE(before.images == after.images && before.textures == after.textures) << avatar;
+    ASSERT_GE(after.accessors.size(), before.accessors.size());
+    EXPECT_TRUE(std::equal(before.accessors.begin(), before.accessors.end(), after.accessors.begin())) << avatar;
+    ASSERT_EQ(after.animations.size(), before.animations.size() + 1);
+    EXPECT_EQ(after.animations.back().name, "retargeted");
+    // Read back, the new animation is the retargeted clip.
+    auto back = exporters::ReadGltfClip(dir / "out.glb", {.animation = static_cast<int>(before.animations.size()),
+                                                          .frame_rate_hz = clip.frame_rate_hz()});
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    ASSERT_EQ(back->clip.num_frames(), clip.num_frames());
+    for (int f = 0; f < clip.num_frames(); ++f) {
+      const auto a = World(clip.skeleton, clip.poses[static_cast<size_t>(f)]);
+      const auto b = World(back->clip.skeleton, back->clip.poses[static_cast<size_t>(f)]);
+      for (size_t j = 0; j < a.size(); ++j) ASSERT_LT((a[j].translation() - b[j].translation()).norm(), 1e-5) << avatar << " " << f << " " << j;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geomocap::retarget
