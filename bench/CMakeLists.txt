@@ -71,3 +71,11 @@ target_compile_definitions(export_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_S
 if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.export_smoke COMMAND export_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
 endif()
+
+# Retargeting: a 10,000-frame clip onto another rig, with and without foot locking (bench/retarget_bench.cc).
+add_executable(retarget_bench retarget_bench.cc)
+target_link_libraries(retarget_bench PRIVATE geomocap_bench_common geomocap::retarget geomocap::rig geomocap_warnings)
+target_compile_definitions(retarget_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.retarget_smoke COMMAND retarget_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
+endif()

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.h"
+#include "geomocap/pipeline/retarget_eval.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/rig/kinematics.h"
 
@@ -19,6 +20,8 @@ struct RetargetArgs {
   std::string map = "auto", source_map = "auto";
   int animation = 0;
   bool no_root_scale = false;
+  bool foot_lock = false;
+  bool eval = false;
   bool quiet = false;
 };
 
@@ -45,11 +48,21 @@ int RunRetarget(const RetargetArgs& args) {
   }
   pipeline::RetargetFilesOptions options;
   options.retarget.scale_root_motion = !args.no_root_scale;
+  options.foot_lock = args.foot_lock;
   rig::Clip clip;
   if (Status s = pipeline::WriteRetargeted(*source, *target, args.out, options, &clip); !s.ok()) return Fail("retarget", s);
   if (!args.quiet) {
     std::fprintf(stderr, "retarget: %d frames at %.2f fps, hip heights %.3f -> %.3f -> %s\n", clip.num_frames(), clip.frame_rate_hz(),
                  retarget::HipHeight(source->character), retarget::HipHeight(target->character), args.out.c_str());
+  }
+  if (args.eval) {
+    auto e = pipeline::EvaluateRetarget(source->clip, source->character, clip, target->character);
+    if (!e.ok()) return Fail("retarget", e.status());
+    std::printf("| source | target | frames | end effectors median / p90 / max (%% height) | contacts | foot slide source / target median, target max (cm) | flipped frames |\n");
+    std::printf("| --- | --- | ---: | --- | ---: | --- | ---: |\n");
+    std::printf("| %s | %s | %d | %.2f / %.2f / %.2f | %d | %.1f / %.1f, %.1f | %.1f %% |\n", std::filesystem::path(args.source).filename().c_str(),
+                std::filesystem::path(args.target).filename().c_str(), e->frames, e->effector_median_pct, e->effector_p90_pct, e->effector_max_pct,
+                e->contacts, e->source_slide_median_cm, e->target_slide_median_cm, e->target_slide_max_cm, 100 * e->flipped_frames_share);
   }
   return kExitOk;
 }
@@ -88,7 +101,12 @@ void AddRetargetCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--map", args->map, "The target's bone map (rigs/maps/*.json) or auto")->capture_default_str();
   cmd->add_option("--source-map", args->source_map, "The source's bone map or auto")->capture_default_str();
   cmd->add_option("--animation", args->animation, "Which of the source glTF's animations")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_flag("--foot-lock", args->foot_lock,
+                "Pin the feet while the source's feet are on the ground and still (two-bone IK on the target's legs): no foot skating");
   cmd->add_flag("--no-root-scale", args->no_root_scale, "Keep the hips' travel as the source's, not scaled by the hip heights");
+  cmd->add_flag("--eval", args->eval,
+                "Print how well the result keeps the source's motion (end effectors in % of height, foot sliding during contacts, "
+                "flipped bones) as a Markdown table row");
   cmd->add_flag("-q,--quiet", args->quiet, "No mapping or summary on stderr");
   cmd->callback([args, runner] { *runner = [args] { return RunRetarget(*args); }; });
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "geomocap/rig/kinematics.h"
 
@@ -55,14 +56,25 @@ StatusOr<Eigen::Matrix3d> CanonicalFrame(const Character& c, const std::vector<E
   k.row(0) = left.transpose();
   k.row(1) = u.transpose();
   k.row(2) = left.cross(u).transpose();
+  // Files are drawn along their axes: a rest pose a few degrees off them (a lean, uneven
+  // shoulders) is the skeleton's shape, which the bones' alignment takes care of, not a turn
+  // of the whole world, which would swing a walk's far end by centimetres a degree. So the
+  // frame snaps to the file's nearest axes when every axis is within 30 degrees of one.
+  Eigen::Matrix3d snapped = Eigen::Matrix3d::Zero();
+  for (int r = 0; r < 3; ++r) {
+    Eigen::Index axis = 0;
+    k.row(r).cwiseAbs().maxCoeff(&axis);
+    snapped(r, axis) = k(r, axis) > 0 ? 1 : -1;
+  }
+  const bool axes = (snapped * snapped.transpose()).isIdentity(1e-12) && snapped.determinant() > 0;
+  if (axes && (k.cwiseProduct(snapped)).rowwise().sum().minCoeff() > std::cos(30 * std::numbers::pi / 180)) return snapped;
   return k;
 }
 
 struct Prepared {
   std::vector<Eigen::Isometry3d> rest;  // world, rest pose
   Eigen::Matrix3d canonical;
-  double hip_height = 0;
-  Eigen::Vector3d ground = Eigen::Vector3d::Zero();  // below the hips at rest, on the lowest foot point's level (world)
+  double hip_height = 0;  // the hips above the lowest foot point at rest: the legs' length
 };
 
 StatusOr<Prepared> Prepare(const Character& c) {
@@ -72,9 +84,7 @@ StatusOr<Prepared> Prepare(const Character& c) {
   const Eigen::Vector3d hips = RolePosition(c, p.rest, R::kHips);
   double lowest = std::numeric_limits<double>::infinity();
   for (R r : {R::kLeftAnkle, R::kRightAnkle, R::kLeftToe, R::kRightToe}) lowest = std::min(lowest, (p.canonical * RolePosition(c, p.rest, r)).y());
-  const Eigen::Vector3d h = p.canonical * hips;
-  p.hip_height = h.y() - lowest;
-  p.ground = p.canonical.transpose() * Eigen::Vector3d(h.x(), lowest, h.z());
+  p.hip_height = (p.canonical * hips).y() - lowest;
   return p;
 }
 
@@ -90,6 +100,11 @@ StatusOr<Character> MakeCharacter(const rig::Skeleton& skeleton, const rig::Pose
   if (Status s = rig::ValidatePose(skeleton, c.rest); !s.ok()) return InvalidArgumentError("rest pose: " + s.message());
   GEOMOCAP_ASSIGN_OR_RETURN(c.roles, rig::ResolveBoneMap(map, skeleton));
   return c;
+}
+
+Eigen::Matrix3d CanonicalAxes(const Character& character) {
+  auto k = CanonicalFrame(character, Fk(character.skeleton, character.rest));
+  return k.ok() ? *k : Eigen::Matrix3d::Identity();
 }
 
 double HipHeight(const Character& character) {
@@ -181,9 +196,10 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
         wt[j] = (parent_world * p.local_rotations[j]).normalized();
       }
     }
-    // The hips' travel from rest, scaled, in the target's axes, from the target's ground point.
-    const Eigen::Vector3d hips_s_world = ws[static_cast<size_t>(hips_s)].translation();
-    const Eigen::Vector3d hips_t_world = pt->ground + scale * (st * (hips_s_world - ps->ground));
+    // The hips where the source's are, scaled about the origin (on the ground: files stand
+    // their subject on the plane through the origin, a BVH's rest pose need not), in the
+    // target's axes.
+    const Eigen::Vector3d hips_t_world = scale * (st * ws[static_cast<size_t>(hips_s)].translation());
     if (hips_t == 0) {
       p.root_translation = hips_t_world;
     } else {

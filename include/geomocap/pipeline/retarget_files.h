@@ -32,6 +32,8 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
 
 struct RetargetFilesOptions {
   retarget::RetargetOptions retarget;
+  bool foot_lock = false;  // pin the feet during the source's contacts (retarget::LockFeet)
+  retarget::FootLockOptions foot;
   std::string animation_name = "retargeted";
 };
 

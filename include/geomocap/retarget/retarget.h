@@ -19,8 +19,10 @@
 //
 // The canonical frame of each skeleton comes from its rest pose's geometry, not from file
 // conventions: up from the hips to the head, left from the right hip and shoulder to the left
-// ones. Root motion: the hips' travel from their rest position, scaled by the ratio of the hip
-// heights above the feet, from the target's rest position: the ground stays the ground.
+// ones, snapped to the file's axes when it is near them. Root motion: the hips' position, about the origin, scaled by the ratio of the hip
+// heights above the feet at rest (the legs' lengths): files stand their subject on the plane
+// through the origin (a BVH's rest pose need not stand on it: CMU's root OFFSET is 0), so
+// the ground stays the ground.
 #pragma once
 
 #include <string>
@@ -60,6 +62,10 @@ struct RetargetOptions {
 StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source, const Character& target,
                                  const RetargetOptions& options = {});
 
+// World -> canonical (rows: the subject's left, up, forward) from the rest pose, snapped to
+// the file's axes when within 30 degrees of them; identity for a degenerate rest pose.
+Eigen::Matrix3d CanonicalAxes(const Character& character);
+
 // The hips' height above the lowest foot point at rest, in the skeleton's units.
 double HipHeight(const Character& character);
 
@@ -79,5 +85,33 @@ StatusOr<rig::BoneMap> AutoBoneMap(const rig::Skeleton& skeleton);
 // "role        joint" lines, one a role ("left_hand_tip  LeftHandMiddle3 (end site)"), for the
 // user to check.
 std::string FormatBoneMap(const rig::Skeleton& skeleton, const rig::ResolvedBoneMap& roles);
+
+}  // namespace geomocap::retarget
+
+namespace geomocap::retarget {
+
+// Foot contacts and foot locking (no foot skating): a foot is in contact while its toe is near
+// the ground (the plane through the origin) and nearly still, for a few frames at least;
+// during the source's contacts the target's toes are pinned where they were when the contact
+// began, by two-bone IK on hip, knee and ankle (the knee bending in the plane it bends in, the
+// foot keeping its world orientation), blended in before the contact and out after.
+struct FootLockOptions {
+  double height_fraction = 0.04;  // contact: the toe within this share of the standing height above the ground
+  double speed_fraction = 0.15;   // ... moving slower than this share of the height per second
+  int min_frames = 4;             // ... for this many frames or more
+  int blend_frames = 3;           // the lock's weight ramps over this many frames before and after
+};
+
+struct Contact {
+  int side = 0;  // 0 left, 1 right
+  int begin = 0, end = 0;  // frames [begin, end)
+};
+
+// The contacts of `clip` (on `character`), both feet, in frame order per foot.
+std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& character, const FootLockOptions& options = {});
+
+// Pins `retargeted`'s (on target.skeleton) toes during `contacts` (frames of the same clip).
+// Frames where the target's leg cannot reach the pin keep it as far as it reaches.
+void LockFeet(const std::vector<Contact>& contacts, const Character& target, const FootLockOptions& options, rig::Clip* retargeted);
 
 }  // namespace geomocap::retarget

@@ -1,0 +1,112 @@
+#include "geomocap/pipeline/retarget_eval.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "geomocap/rig/kinematics.h"
+
+namespace geomocap::pipeline {
+namespace {
+
+using R = rig::BoneRole;
+// Slides are given in cm for a subject of this height, whatever the files' units.
+constexpr double kHeightM = 1.75;
+constexpr std::array<R, 5> kEffectors = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
+
+Eigen::Vector3d RolePosition(const retarget::Character& c, const std::vector<Eigen::Isometry3d>& w, R role) {
+  const rig::ResolvedBonePoint& p = c.roles[static_cast<size_t>(role)];
+  const rig::Joint& j = c.skeleton.joints[static_cast<size_t>(p.joint)];
+  if (p.end_site && j.end_site) return w[static_cast<size_t>(p.joint)] * *j.end_site;
+  return w[static_cast<size_t>(p.joint)].translation();
+}
+
+// The skeleton's canonical frame and scale, from its rest pose (as retarget.h defines them).
+struct Frame {
+  Eigen::Matrix3d to_canonical;
+  double height = 1;  // head top above the lowest foot point at rest
+};
+
+Frame MakeFrame(const retarget::Character& c) {
+  std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
+  rig::ComputeWorldTransforms(c.skeleton, c.rest, w);
+  Frame f;
+  f.to_canonical = retarget::CanonicalAxes(c);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (R r : {R::kLeftAnkle, R::kRightAnkle, R::kLeftToe, R::kRightToe}) lowest = std::min(lowest, (f.to_canonical * RolePosition(c, w, r)).y());
+  f.height = (f.to_canonical * RolePosition(c, w, R::kHeadTop)).y() - lowest;
+  if (!(f.height > 0)) f.height = 1;
+  return f;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+StatusOr<RetargetEval> EvaluateRetarget(const rig::Clip& clip, const retarget::Character& source, const rig::Clip& retargeted,
+                                        const retarget::Character& target) {
+  if (clip.num_frames() != retargeted.num_frames()) {
+    return InvalidArgumentError("retarget evaluation: " + std::to_string(clip.num_frames()) + " source frames, " +
+                                std::to_string(retargeted.num_frames()) + " retargeted");
+  }
+  const Frame fs = MakeFrame(source), ft = MakeFrame(target);
+  const int n = clip.num_frames();
+  RetargetEval out;
+  out.frames = n;
+  std::vector<Eigen::Isometry3d> ws(source.skeleton.joints.size()), wt(target.skeleton.joints.size()), previous;
+  std::vector<double> effector;
+  // Per foot, per frame: canonical position in heights (source) and in metres-equivalent (target).
+  std::array<std::vector<Eigen::Vector3d>, 2> foot_s, foot_t;
+  long flipped = 0;
+  for (int f = 0; f < n; ++f) {
+    rig::ComputeWorldTransforms(source.skeleton, clip.poses[static_cast<size_t>(f)], ws);
+    rig::ComputeWorldTransforms(target.skeleton, retargeted.poses[static_cast<size_t>(f)], wt);
+    for (R r : kEffectors) {
+      const Eigen::Vector3d a = fs.to_canonical * (RolePosition(source, ws, r) - RolePosition(source, ws, R::kHips)) / fs.height;
+      const Eigen::Vector3d b = ft.to_canonical * (RolePosition(target, wt, r) - RolePosition(target, wt, R::kHips)) / ft.height;
+      effector.push_back(100 * (a - b).norm());
+    }
+    for (int side = 0; side < 2; ++side) {
+      const R toe = side == 0 ? R::kLeftToe : R::kRightToe;
+      foot_s[static_cast<size_t>(side)].push_back(fs.to_canonical * RolePosition(source, ws, toe) / fs.height);
+      foot_t[static_cast<size_t>(side)].push_back(ft.to_canonical * RolePosition(target, wt, toe));
+    }
+    if (f > 0) {
+      bool flip = false;
+      for (size_t j = 0; j < wt.size() && !flip; ++j) {
+        const Eigen::Quaterniond a(previous[j].rotation()), b(wt[j].rotation());
+        flip = a.angularDistance(b) > std::numbers::pi / 2;
+      }
+      flipped += flip ? 1 : 0;
+    }
+    previous = wt;
+  }
+  out.effector_median_pct = Percentile(effector, 0.5);
+  out.effector_p90_pct = Percentile(effector, 0.9);
+  out.effector_max_pct = effector.empty() ? 0 : *std::max_element(effector.begin(), effector.end());
+  out.flipped_frames_share = n > 1 ? static_cast<double>(flipped) / (n - 1) : 0;
+
+  // Contacts as foot locking finds them in the source.
+  std::vector<double> slide_s, slide_t;
+  auto horizontal = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::hypot(a.x() - b.x(), a.z() - b.z()); };
+  for (const retarget::Contact& c : retarget::DetectFootContacts(clip, source)) {
+    const auto& s = foot_s[static_cast<size_t>(c.side)];
+    const auto& t = foot_t[static_cast<size_t>(c.side)];
+    slide_s.push_back(100 * kHeightM * horizontal(s[static_cast<size_t>(c.end - 1)], s[static_cast<size_t>(c.begin)]));
+    slide_t.push_back(100 * kHeightM / ft.height * horizontal(t[static_cast<size_t>(c.end - 1)], t[static_cast<size_t>(c.begin)]));
+  }
+  out.contacts = static_cast<int>(slide_t.size());
+  out.source_slide_median_cm = Percentile(slide_s, 0.5);
+  out.target_slide_median_cm = Percentile(slide_t, 0.5);
+  out.target_slide_max_cm = slide_t.empty() ? 0 : *std::max_element(slide_t.begin(), slide_t.end());
+  return out;
+}
+
+}  // namespace geomocap::pipeline
