@@ -2,6 +2,7 @@
 
 #include <cctype>
 
+#include "geomocap/exporters/assimp_reader.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/rig_json.h"
@@ -35,8 +36,14 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
     out.warnings = g.warnings;
     out.gltf = std::move(g);
     out.animated = out.gltf->clip.num_frames() > 1;
+  } else if (ext == ".fbx" || ext == ".dae") {
+    GEOMOCAP_ASSIGN_OR_RETURN(exporters::AssimpClip a, exporters::ReadAssimpClip(path, animation));
+    out.clip = std::move(a.clip);
+    rest = std::move(a.rest);
+    out.animated = a.animated;
+    out.warnings = std::move(a.warnings);
   } else {
-    return UnsupportedError(path.string() + ": unknown format '" + ext + "' (read: .bvh, .glb, .gltf, .vrm, .vrma)");
+    return UnsupportedError(path.string() + ": unknown format '" + ext + "' (read: .bvh, .glb, .gltf, .vrm, .vrma, .fbx, .dae)");
   }
   rig::BoneMap bone_map;
   if (map.empty() || map == "auto") {

@@ -15,6 +15,7 @@
 
 #include "geomocap/exporters/gltf_reader.h"
 #include "geomocap/exporters/gltf_writer.h"
+#include "geomocap/pipeline/retarget_eval.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
@@ -188,6 +189,67 @@ TEST(Retarget, RootTravelScalesWithHipHeightAndKeepsTheGround) {
   EXPECT_LT((travel - got).norm(), 1e-9);
 }
 
+// A clip whose feet slide on the floor while the body sways: every frame is a contact. Foot
+// locking pins each toe where its contact began (within float noise where the leg reaches),
+// and the evaluation sees the slide go; a clip on itself keeps every end effector; no flips.
+TEST(FootLock, PinsTheToesDuringContactsAndTheEvaluationSeesIt) {
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap map = VitruvianMap();
+  auto c = MakeCharacter(rig.skeleton, {}, map);
+  ASSERT_TRUE(c.ok());
+  rig::Clip sliding;
+  sliding.skeleton = rig.skeleton;
+  const double hip_y = rig::RestPose(rig.skeleton).root_translation.y();
+  for (int f = 0; f < 40; ++f) {
+    rig::Pose p = rig::RestPose(rig.skeleton);
+    // The whole body glides 0.1 m/s to the side and dips: the toes slide, slowly enough to count as contacts.
+    p.root_translation = Eigen::Vector3d(0.1 * f / 30.0, hip_y - 0.03 - 0.02 * std::sin(0.2 * f), 0);
+    sliding.poses.push_back(p);
+  }
+  const auto contacts = DetectFootContacts(sliding, *c);
+  ASSERT_EQ(contacts.size(), 2u);
+  EXPECT_EQ(contacts[0].begin, 0);
+  EXPECT_EQ(contacts[0].end, 40);
+  auto before = pipeline::EvaluateRetarget(sliding, *c, sliding, *c);
+  ASSERT_TRUE(before.ok());
+  EXPECT_EQ(before->contacts, 2);
+  EXPECT_NEAR(before->target_slide_median_cm, 100 * 0.1 * 39 / 30.0, 0.5);  // 13 cm: the glide
+  EXPECT_NEAR(before->effector_max_pct, 0, 1e-9);
+  rig::Clip locked = sliding;
+  LockFeet(contacts, *c, {}, &locked);
+  auto after = pipeline::EvaluateRetarget(sliding, *c, locked, *c);
+  ASSERT_TRUE(after.ok());
+  std::printf("foot slide per contact: %.2f cm -> %.2f cm (max %.2f)\n", before->target_slide_median_cm, after->target_slide_median_cm,
+              after->target_slide_max_cm);
+  EXPECT_LT(after->target_slide_max_cm, 0.1);
+  EXPECT_EQ(after->flipped_frames_share, 0);
+  // The legs did the work: the hips still glide.
+  EXPECT_NEAR(locked.poses.back().root_translation.x(), sliding.poses.back().root_translation.x(), 1e-12);
+  for (const rig::Pose& p : locked.poses) ASSERT_TRUE(rig::ValidatePose(rig.skeleton, p).ok());
+}
+
+TEST(RetargetEval, RealClipsKeepTheirShapeWithoutFlips) {
+  auto bvh = rig::ReadBvh(test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh");
+  ASSERT_TRUE(bvh.ok());
+  auto map = AutoBoneMap(bvh->clip.skeleton);
+  ASSERT_TRUE(map.ok());
+  auto source = MakeCharacter(bvh->clip.skeleton, {}, *map);
+  ASSERT_TRUE(source.ok());
+  auto target = MakeCharacter(Vitruvian().skeleton, {}, VitruvianMap());
+  ASSERT_TRUE(target.ok());
+  auto out = RetargetClip(bvh->clip, *source, *target);
+  ASSERT_TRUE(out.ok());
+  auto e = pipeline::EvaluateRetarget(bvh->clip, *source, *out, *target);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ(e->flipped_frames_share, 0);
+  // The vitruvian body's proportions are not CMU's, nor are its tips (CMU's head top is a
+  // short End Site, its hand tips the fingers' ends): end effectors about 11 % of the height
+  // apart (measured; two CMU subjects are 4 % apart, docs/ACCURACY.md).
+  EXPECT_LT(e->effector_median_pct, 15);
+  auto wrong = pipeline::EvaluateRetarget(bvh->clip, *source, rig::Clip{}, *target);
+  EXPECT_FALSE(wrong.ok());
+}
+
 // The joints a bone map resolves each role to.
 std::vector<std::pair<int, bool>> Resolved(const rig::BoneMap& map, const rig::Skeleton& s) {
   auto r = rig::ResolveBoneMap(map, s);
@@ -267,6 +329,33 @@ TEST(AutoBoneMap, FindsEveryRoleOnTheShippedAvatarsAndOurOwnFiles) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(RetargetFiles, FbxAndColladaClipsThroughAssimp) {
+  if (test::SharedDataDir().empty()) GTEST_SKIP() << "../shared/data is absent: the ProAnimationBank FBX and DAE files are there";
+  const auto pab = test::SharedDataDir() / "avatars/ozz-proanimationbank";
+  const auto dir = test::MakeTempDir("retarget_fbx");
+  auto cesium = pipeline::LoadCharacterFile(test::SharedDataDir() / "avatars/khronos/CesiumMan/CesiumMan.glb", "auto");
+  ASSERT_TRUE(cesium.ok()) << cesium.status().message();
+  // The skinned FBX character as a target (its automatic map finds every role), and the
+  // walk in both formats as sources (the DAE's is a longer take: 58 frames to the FBX's 41).
+  auto skeleton = pipeline::LoadCharacterFile(pab / "fbx/skeleton.fbx", "auto");
+  ASSERT_TRUE(skeleton.ok()) << skeleton.status().message();
+  EXPECT_FALSE(skeleton->animated);
+  for (const char* clip : {"fbx/walk.fbx", "dae/walk.dae"}) {
+    auto source = pipeline::LoadCharacterFile(pab / clip, "auto");
+    ASSERT_TRUE(source.ok()) << source.status().message();
+    ASSERT_TRUE(source->animated) << clip;
+    EXPECT_NEAR(source->clip.frame_rate_hz(), 30, 0.01) << clip;
+    rig::Clip out;
+    ASSERT_TRUE(pipeline::WriteRetargeted(*source, *cesium, dir / "walk.glb", {}, &out).ok()) << clip;
+    auto e = pipeline::EvaluateRetarget(source->clip, source->character, out, cesium->character);
+    ASSERT_TRUE(e.ok());
+    EXPECT_EQ(e->flipped_frames_share, 0) << clip;
+    EXPECT_LT(e->effector_median_pct, 12) << clip;  // measured 7.4-7.8 % (CesiumMan's proportions and missing tips)
+    ASSERT_TRUE(pipeline::WriteRetargeted(*source, *skeleton, dir / "walk.bvh", {}).ok()) << clip;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AutoBoneMap, ASkeletonWithoutNamesNamesTheRolesItCannotPlace) {
   rig::Skeleton s;
   for (int j = 0; j < 5; ++j) {
@@ -292,7 +381,7 @@ TEST(RetargetFiles, BadInputsGetErrorsNamingThem) {
   EXPECT_NE(none.status().message().find("skeleton"), std::string::npos) << none.status().message();
   auto unknown = pipeline::LoadCharacterFile(dir / "clip.obj", "auto");
   ASSERT_FALSE(unknown.ok());
-  EXPECT_NE(unknown.status().message().find(".bvh, .glb"), std::string::npos);
+  EXPECT_NE(unknown.status().message().find(".bvh, .glb"), std::string::npos) << unknown.status().message();
   // A target avatar without an animation is no source.
   const rig::RigDefinition rig = Vitruvian();
   const rig::BoneMap vmap = VitruvianMap();

@@ -1,5 +1,5 @@
-// Retargeting between files: characters and clips read from BVH and glTF/GLB (and VRM, which
-// is a GLB), their bone maps from a file or found automatically, and the result written as
+// Retargeting between files: characters and clips read from BVH, glTF/GLB (and VRM, which is
+// a GLB), FBX and Collada (through assimp), their bone maps from a file or found automatically, and the result written as
 // BVH on the target skeleton or as the target avatar itself with the new animation added.
 #pragma once
 
@@ -27,7 +27,7 @@ struct CharacterFile {
 
 // `map`: a bone map file, or "auto" (retarget::AutoBoneMap). `animation`: which of a glTF's
 // animations is the clip. Errors name the file: unknown format (.bvh, .glb, .gltf, .vrm,
-// .vrma are read), unreadable, no skeleton, a map that does not resolve.
+// .vrma, .fbx, .dae are read), unreadable, no skeleton, a map that does not resolve.
 StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, const std::string& map, int animation = 0);
 
 struct RetargetFilesOptions {
