@@ -251,10 +251,8 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
       const tinygltf::AnimationChannel& ch = animation->channels[c];
       if (ch.target_node < 0 || ch.target_node >= nodes) return DataError(file + ": animation channel " + std::to_string(c) + " targets no node");
       const int joint = joint_of[static_cast<size_t>(ch.target_node)];
-      if (joint < 0 || (ch.target_path != "rotation" && ch.target_path != "translation")) {
-        if (ch.target_path == "scale" || ch.target_path == "weights") continue;  // not a skeleton's motion
-        continue;
-      }
+      // Scale and morph weights are not a skeleton's motion; nodes outside it are not ours.
+      if (joint < 0 || (ch.target_path != "rotation" && ch.target_path != "translation")) continue;
       if (ch.sampler < 0 || ch.sampler >= static_cast<int>(animation->samplers.size())) {
         return DataError(file + ": animation channel " + std::to_string(c) + " has no sampler");
       }

@@ -137,12 +137,12 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
   std::vector<Drive> drive(nt);
   const Eigen::Matrix3d st = kt.transpose() * ks;  // source world axes -> target world axes (canonical in between)
   const Eigen::Quaterniond st_q(st);
-  auto map_bone = [&](R carrier, std::optional<R> next) -> Status {
+  auto map_bone = [&](R carrier, std::optional<R> next) {
     const rig::ResolvedBonePoint& t = Role(target, carrier);
     const rig::ResolvedBonePoint& s = Role(source, carrier);
-    if (t.end_site || s.end_site || t.joint < 0 || s.joint < 0) return Status::Ok();
+    if (t.end_site || s.end_site || t.joint < 0 || s.joint < 0) return;
     Drive& d = drive[static_cast<size_t>(t.joint)];
-    if (d.world) return Status::Ok();  // two roles on one joint: the first (nearer the root) drives it
+    if (d.world) return;  // two roles on one joint: the first (nearer the root) drives it
     d.source = s.joint;
     d.world = true;
     if (next) {
@@ -152,10 +152,9 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
       // rest direction to line up; it turns as the source's does.
       if (dt.norm() > 1e-9 && ds.norm() > 1e-9) d.align = Eigen::Quaterniond::FromTwoVectors(dt, ds);
     }
-    return Status::Ok();
   };
-  GEOMOCAP_RETURN_IF_ERROR(map_bone(R::kHips, std::nullopt));
-  for (const BoneSpec& b : kBones) GEOMOCAP_RETURN_IF_ERROR(map_bone(b.carrier, b.next));
+  map_bone(R::kHips, std::nullopt);
+  for (const BoneSpec& b : kBones) map_bone(b.carrier, b.next);
   if (options.same_name_joints) {
     for (size_t j = 0; j < nt; ++j) {
       if (drive[j].world) continue;
