@@ -16,30 +16,13 @@ using R = rig::BoneRole;
 constexpr double kHeightM = 1.75;
 constexpr std::array<R, 5> kEffectors = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
 
-Eigen::Vector3d RolePosition(const retarget::Character& c, const std::vector<Eigen::Isometry3d>& w, R role) {
-  const rig::ResolvedBonePoint& p = c.roles[static_cast<size_t>(role)];
-  const rig::Joint& j = c.skeleton.joints[static_cast<size_t>(p.joint)];
-  if (p.end_site && j.end_site) return w[static_cast<size_t>(p.joint)] * *j.end_site;
-  return w[static_cast<size_t>(p.joint)].translation();
-}
-
 // The skeleton's canonical frame and scale, from its rest pose (as retarget.h defines them).
 struct Frame {
   Eigen::Matrix3d to_canonical;
   double height = 1;  // head top above the lowest foot point at rest
 };
 
-Frame MakeFrame(const retarget::Character& c) {
-  std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
-  rig::ComputeWorldTransforms(c.skeleton, c.rest, w);
-  Frame f;
-  f.to_canonical = retarget::CanonicalAxes(c);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (R r : {R::kLeftAnkle, R::kRightAnkle, R::kLeftToe, R::kRightToe}) lowest = std::min(lowest, (f.to_canonical * RolePosition(c, w, r)).y());
-  f.height = (f.to_canonical * RolePosition(c, w, R::kHeadTop)).y() - lowest;
-  if (!(f.height > 0)) f.height = 1;
-  return f;
-}
+Frame MakeFrame(const retarget::Character& c) { return {retarget::CanonicalAxes(c), retarget::StandingHeight(c)}; }
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -69,14 +52,14 @@ StatusOr<RetargetEval> EvaluateRetarget(const rig::Clip& clip, const retarget::C
     rig::ComputeWorldTransforms(source.skeleton, clip.poses[static_cast<size_t>(f)], ws);
     rig::ComputeWorldTransforms(target.skeleton, retargeted.poses[static_cast<size_t>(f)], wt);
     for (R r : kEffectors) {
-      const Eigen::Vector3d a = fs.to_canonical * (RolePosition(source, ws, r) - RolePosition(source, ws, R::kHips)) / fs.height;
-      const Eigen::Vector3d b = ft.to_canonical * (RolePosition(target, wt, r) - RolePosition(target, wt, R::kHips)) / ft.height;
+      const Eigen::Vector3d a = fs.to_canonical * (retarget::RolePosition(source, ws, r) - retarget::RolePosition(source, ws, R::kHips)) / fs.height;
+      const Eigen::Vector3d b = ft.to_canonical * (retarget::RolePosition(target, wt, r) - retarget::RolePosition(target, wt, R::kHips)) / ft.height;
       effector.push_back(100 * (a - b).norm());
     }
     for (int side = 0; side < 2; ++side) {
       const R toe = side == 0 ? R::kLeftToe : R::kRightToe;
-      foot_s[static_cast<size_t>(side)].push_back(fs.to_canonical * RolePosition(source, ws, toe) / fs.height);
-      foot_t[static_cast<size_t>(side)].push_back(ft.to_canonical * RolePosition(target, wt, toe));
+      foot_s[static_cast<size_t>(side)].push_back(fs.to_canonical * retarget::RolePosition(source, ws, toe) / fs.height);
+      foot_t[static_cast<size_t>(side)].push_back(ft.to_canonical * retarget::RolePosition(target, wt, toe));
     }
     if (f > 0) {
       bool flip = false;

@@ -5,31 +5,12 @@
 #include "geomocap/rig/kinematics.h"
 
 namespace geomocap::retarget {
-namespace {
 
 using R = rig::BoneRole;
 
-Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& w, R role) {
-  const rig::ResolvedBonePoint& p = c.roles[static_cast<size_t>(role)];
-  const rig::Joint& j = c.skeleton.joints[static_cast<size_t>(p.joint)];
-  if (p.end_site && j.end_site) return w[static_cast<size_t>(p.joint)] * *j.end_site;
-  return w[static_cast<size_t>(p.joint)].translation();
-}
-
-double StandingHeight(const Character& c, const Eigen::Matrix3d& k) {
-  std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
-  rig::ComputeWorldTransforms(c.skeleton, c.rest, w);
-  double lowest = (k * RolePosition(c, w, R::kLeftToe)).y();
-  for (R r : {R::kRightToe, R::kLeftAnkle, R::kRightAnkle}) lowest = std::min(lowest, (k * RolePosition(c, w, r)).y());
-  const double h = (k * RolePosition(c, w, R::kHeadTop)).y() - lowest;
-  return h > 0 ? h : 1;
-}
-
-}  // namespace
-
 std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& c, const FootLockOptions& o) {
   const Eigen::Matrix3d k = CanonicalAxes(c);
-  const double height = StandingHeight(c, k);
+  const double height = StandingHeight(c);
   const int n = clip.num_frames();
   std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
   std::vector<std::array<Eigen::Vector3d, 2>> toe(static_cast<size_t>(n));

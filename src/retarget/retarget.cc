@@ -28,13 +28,6 @@ constexpr std::array<BoneSpec, 16> kBones = {{
 
 const rig::ResolvedBonePoint& Role(const Character& c, R role) { return c.roles[static_cast<size_t>(role)]; }
 
-Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& world, R role) {
-  const rig::ResolvedBonePoint& p = Role(c, role);
-  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
-  if (p.end_site && c.skeleton.joints[static_cast<size_t>(p.joint)].end_site) return w * *c.skeleton.joints[static_cast<size_t>(p.joint)].end_site;
-  return w.translation();
-}
-
 std::vector<Eigen::Isometry3d> Fk(const rig::Skeleton& s, const rig::Pose& pose) {
   std::vector<Eigen::Isometry3d> world(s.joints.size());
   rig::ComputeWorldTransforms(s, pose, world);
@@ -100,6 +93,22 @@ StatusOr<Character> MakeCharacter(const rig::Skeleton& skeleton, const rig::Pose
   if (Status s = rig::ValidatePose(skeleton, c.rest); !s.ok()) return InvalidArgumentError("rest pose: " + s.message());
   GEOMOCAP_ASSIGN_OR_RETURN(c.roles, rig::ResolveBoneMap(map, skeleton));
   return c;
+}
+
+Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& world, R role) {
+  const rig::ResolvedBonePoint& p = Role(c, role);
+  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
+  if (p.end_site && c.skeleton.joints[static_cast<size_t>(p.joint)].end_site) return w * *c.skeleton.joints[static_cast<size_t>(p.joint)].end_site;
+  return w.translation();
+}
+
+double StandingHeight(const Character& c) {
+  const std::vector<Eigen::Isometry3d> rest = Fk(c.skeleton, c.rest);
+  const Eigen::Matrix3d k = CanonicalAxes(c);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (R r : {R::kLeftAnkle, R::kRightAnkle, R::kLeftToe, R::kRightToe}) lowest = std::min(lowest, (k * RolePosition(c, rest, r)).y());
+  const double h = (k * RolePosition(c, rest, R::kHeadTop)).y() - lowest;
+  return h > 0 ? h : 1;
 }
 
 Eigen::Matrix3d CanonicalAxes(const Character& character) {

@@ -1,7 +1,7 @@
 # Retargeting: self-retarget, T/A-pose, root scaling, automatic bone maps, files (avatars from
 # ../shared when present; skipped with a message without it).
 geomocap_test(retarget_test
-  SOURCES retarget_test.cc
+  SOURCES retarget_test.cc ../exporters/test_clips.cc
   LIBS geomocap::retarget geomocap::pipeline geomocap::export_gltf geomocap::rig TinyGLTF::TinyGLTF)
 
 # Retargeted avatars for the outside readers, with the clip's positions beside each.

@@ -20,6 +20,7 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
+#include "exporters/test_clips.h"
 
 namespace geomocap::retarget {
 namespace {
@@ -27,17 +28,8 @@ namespace {
 using R = rig::BoneRole;
 constexpr double kPi = std::numbers::pi;
 
-rig::RigDefinition Vitruvian() {
-  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
-  EXPECT_TRUE(rig.ok());
-  for (rig::Joint& j : rig->skeleton.joints) j.rest_offset *= 1.75;
-  return *rig;
-}
-rig::BoneMap VitruvianMap() {
-  auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
-  EXPECT_TRUE(map.ok());
-  return *map;
-}
+using exporters::test_clips::Vitruvian;
+using exporters::test_clips::VitruvianMap;
 
 // Every joint swinging through most of its limits, the root walking and turning.
 rig::Clip Motion(const rig::RigDefinition& rig, int frames) {
@@ -70,11 +62,6 @@ std::vector<Eigen::Isometry3d> World(const rig::Skeleton& s, const rig::Pose& p)
   return w;
 }
 
-Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& w, R role) {
-  const rig::ResolvedBonePoint& p = c.roles[static_cast<size_t>(role)];
-  if (p.end_site) return w[static_cast<size_t>(p.joint)] * *c.skeleton.joints[static_cast<size_t>(p.joint)].end_site;
-  return w[static_cast<size_t>(p.joint)].translation();
-}
 
 TEST(Retarget, OntoItsOwnSkeletonReproducesTheClip) {
   const rig::RigDefinition rig = Vitruvian();

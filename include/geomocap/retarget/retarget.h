@@ -62,6 +62,13 @@ struct RetargetOptions {
 StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source, const Character& target,
                                  const RetargetOptions& options = {});
 
+// Where `role` is in `world` (the character's world transforms for some pose): its joint's
+// origin, or the End Site below it.
+Eigen::Vector3d RolePosition(const Character& character, const std::vector<Eigen::Isometry3d>& world, rig::BoneRole role);
+
+// The head top above the lowest foot point at rest, along the canonical up; 1 when degenerate.
+double StandingHeight(const Character& character);
+
 // World -> canonical (rows: the subject's left, up, forward) from the rest pose, snapped to
 // the file's axes when within 30 degrees of them; identity for a degenerate rest pose.
 Eigen::Matrix3d CanonicalAxes(const Character& character);
