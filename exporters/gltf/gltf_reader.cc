@@ -162,23 +162,43 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
   }
   const tinygltf::Animation* animation = model.animations.empty() ? nullptr : &model.animations[static_cast<size_t>(options.animation)];
 
-  // The joints: the first skin's, or the subtree of the first animated node's top ancestor.
+  // A VRM humanoid's bones (VRMC_vrm in an avatar, VRMC_vrm_animation in a clip): node by
+  // VRM bone name.
+  std::vector<std::pair<std::string, int>> human_nodes;
+  for (const char* ext : {"VRMC_vrm", "VRMC_vrm_animation"}) {
+    const auto it = model.extensions.find(ext);
+    if (it == model.extensions.end()) continue;
+    const tinygltf::Value& bones = it->second.Get("humanoid").Get("humanBones");
+    if (!bones.IsObject()) continue;
+    for (const std::string& key : bones.Keys()) {
+      const tinygltf::Value& node = bones.Get(key).Get("node");
+      if (node.IsInt() && node.Get<int>() >= 0 && node.Get<int>() < nodes) human_nodes.emplace_back(key, node.Get<int>());
+    }
+  }
+  auto mark = [&](std::vector<char>& is_joint, int top) {
+    std::function<void(int)> visit = [&](int n) {
+      is_joint[static_cast<size_t>(n)] = 1;
+      for (int c : model.nodes[static_cast<size_t>(n)].children) visit(c);
+    };
+    visit(top);
+  };
+  // The joints: the first skin's, or the VRM humanoid's hips and all below, or the subtree of
+  // the first animated node's top ancestor.
   std::vector<char> is_joint(static_cast<size_t>(nodes), 0);
+  const auto hips = std::find_if(human_nodes.begin(), human_nodes.end(), [](const auto& b) { return b.first == "hips"; });
   if (!model.skins.empty()) {
     if (model.skins.size() > 1) out.warnings.push_back("the file has " + std::to_string(model.skins.size()) + " skins; the first is read");
     for (int j : model.skins[0].joints) {
       if (j < 0 || j >= nodes) return DataError(file + ": skin 0 names node " + std::to_string(j) + ", which does not exist");
       is_joint[static_cast<size_t>(j)] = 1;
     }
+  } else if (hips != human_nodes.end()) {
+    mark(is_joint, hips->second);
   } else if (animation != nullptr && !animation->channels.empty()) {
     int top = animation->channels[0].target_node;
     if (top < 0 || top >= nodes) return DataError(file + ": animation channel 0 targets no node");
     while (parent[static_cast<size_t>(top)] >= 0) top = parent[static_cast<size_t>(top)];
-    std::function<void(int)> mark = [&](int n) {
-      is_joint[static_cast<size_t>(n)] = 1;
-      for (int c : model.nodes[static_cast<size_t>(n)].children) mark(c);
-    };
-    mark(top);
+    mark(is_joint, top);
   } else {
     return DataError(file + ": no skin and no animation: nothing to read as a skeleton");
   }
@@ -313,6 +333,9 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
   if (Status s = clip.Validate(); !s.ok()) return DataError(file + ": " + s.message());
   out.rest = rest;
   out.rest.local_translations.clear();
+  for (const auto& [bone, node] : human_nodes) {
+    if (joint_of[static_cast<size_t>(node)] >= 0) out.humanoid.emplace_back(bone, joint_of[static_cast<size_t>(node)]);
+  }
   out.above = above;
   out.above_scale = scale;
   for (const tinygltf::Mesh& mesh : model.meshes) {

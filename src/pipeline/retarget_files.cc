@@ -1,6 +1,7 @@
 #include "geomocap/pipeline/retarget_files.h"
 
 #include <cctype>
+#include <optional>
 
 #include "geomocap/exporters/assimp_reader.h"
 #include "geomocap/exporters/bvh_writer.h"
@@ -14,6 +15,40 @@ std::string Extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
+}
+
+// A VRM humanoid's own bone map: VRM names the bones, so nothing is guessed. Roles VRM leaves
+// optional (upperChest, the toes, the fingers) fall back to the next bone up; the head top is
+// the head (VRM has no head-top bone): a bone of no length, turned without rest alignment.
+std::optional<rig::BoneMap> VrmBoneMap(const rig::Skeleton& skeleton, const std::vector<std::pair<std::string, int>>& humanoid) {
+  auto joint = [&](const std::vector<const char*>& names) -> std::optional<rig::BonePoint> {
+    for (const char* name : names) {
+      for (const auto& [bone, j] : humanoid) {
+        if (bone == name) return rig::BonePoint{skeleton.joints[static_cast<size_t>(j)].name, false};
+      }
+    }
+    return std::nullopt;
+  };
+  using R = rig::BoneRole;
+  // Vectors, not initializer_lists: a list's array would not outlive the pair it is copied into.
+  const std::pair<R, std::vector<const char*>> roles[] = {
+      {R::kHips, {"hips"}}, {R::kSpine, {"spine"}}, {R::kChest, {"upperChest", "chest", "spine"}}, {R::kNeck, {"neck"}},
+      {R::kHead, {"head"}}, {R::kHeadTop, {"head"}},
+      {R::kLeftShoulder, {"leftUpperArm"}}, {R::kLeftElbow, {"leftLowerArm"}}, {R::kLeftWrist, {"leftHand"}},
+      {R::kLeftHandTip, {"leftMiddleDistal", "leftMiddleIntermediate", "leftMiddleProximal", "leftHand"}},
+      {R::kRightShoulder, {"rightUpperArm"}}, {R::kRightElbow, {"rightLowerArm"}}, {R::kRightWrist, {"rightHand"}},
+      {R::kRightHandTip, {"rightMiddleDistal", "rightMiddleIntermediate", "rightMiddleProximal", "rightHand"}},
+      {R::kLeftHip, {"leftUpperLeg"}}, {R::kLeftKnee, {"leftLowerLeg"}}, {R::kLeftAnkle, {"leftFoot"}}, {R::kLeftToe, {"leftToes", "leftFoot"}},
+      {R::kRightHip, {"rightUpperLeg"}}, {R::kRightKnee, {"rightLowerLeg"}}, {R::kRightAnkle, {"rightFoot"}}, {R::kRightToe, {"rightToes", "rightFoot"}},
+  };
+  rig::BoneMap map;
+  map.name = "vrm";
+  for (const auto& [role, names] : roles) {
+    const std::optional<rig::BonePoint> p = joint(names);
+    if (!p) return std::nullopt;
+    map.roles[static_cast<size_t>(role)] = {*p};
+  }
+  return map;
 }
 
 }  // namespace
@@ -46,7 +81,12 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
     return UnsupportedError(path.string() + ": unknown format '" + ext + "' (read: .bvh, .glb, .gltf, .vrm, .vrma, .fbx, .dae)");
   }
   rig::BoneMap bone_map;
-  if (map.empty() || map == "auto") {
+  std::optional<rig::BoneMap> vrm;
+  if ((map.empty() || map == "auto") && out.gltf && !out.gltf->humanoid.empty()) vrm = VrmBoneMap(out.clip.skeleton, out.gltf->humanoid);
+  if (vrm) {
+    bone_map = std::move(*vrm);
+    out.auto_mapped = true;
+  } else if (map.empty() || map == "auto") {
     auto found = retarget::AutoBoneMap(out.clip.skeleton);
     if (!found.ok()) return Status(found.status().code(), path.string() + ": " + found.status().message());
     bone_map = std::move(*found);

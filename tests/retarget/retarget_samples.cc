@@ -6,7 +6,8 @@
 // OUT_DIR/manifest.tsv: "file<TAB>positions csv<TAB>tolerance m<TAB>avatar" per file (the
 // avatar is the baseline: its own validator issues are allowed, none added). Always: the
 // committed CMU excerpt on our own skinned vitruvian GLB; with ../shared: a CMU walk and a
-// Bandai-Namco kick on CesiumMan, RiggedFigure and RobotExpressive.
+// Bandai-Namco kick on CesiumMan, RiggedFigure and RobotExpressive, and VRM: a VRM avatar and
+// a VRM Animation clip.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -87,6 +88,11 @@ int main(int argc, char** argv) {
       jobs.push_back({walk, shared / "avatars" / avatar, std::string("cmu_walk_on_") + tag + ".glb"});
       jobs.push_back({kick, shared / "avatars" / avatar, std::string("bandai_kick_on_") + tag + ".glb"});
     }
+    // A VRM avatar (a GLB with the VRMC_vrm humanoid, no skin) and a VRM Animation clip.
+    const fs::path vrm = shared / "avatars/vrm/VRMC_vrm_expressions_isBinary_Overrides.vrm";
+    jobs.push_back({walk, vrm, "cmu_walk_on_vrm.glb"});
+    jobs.push_back({shared / "avatars/vrm/three-vrm_test.vrma", vrm, "vrma_on_vrm.glb"});
+    jobs.push_back({shared / "avatars/vrm/three-vrm_test.vrma", shared / "avatars/khronos/CesiumMan/CesiumMan.glb", "vrma_on_cesiumman.glb"});
   } else {
     std::printf("../shared/data is absent: only the committed CMU excerpt on our own avatar\n");
   }

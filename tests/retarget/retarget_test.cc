@@ -343,6 +343,39 @@ TEST(RetargetFiles, FbxAndColladaClipsThroughAssimp) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(RetargetFiles, VrmHumanoidsMapThemselves) {
+  if (test::SharedDataDir().empty()) GTEST_SKIP() << "../shared/data is absent: the VRM samples are there";
+  const auto vrm = test::SharedDataDir() / "avatars/vrm";
+  // A VRM avatar without a skin (the humanoid's nodes are its skeleton), one with 53 bones,
+  // and a VRM Animation: each maps itself from its VRMC_vrm humanoid, every role found.
+  for (const char* f : {"VRMC_vrm_expressions_isBinary_Overrides.vrm", "VRMC_materials_mtoon_UV_Animation_Test.vrm", "three-vrm_test.vrma"}) {
+    auto c = pipeline::LoadCharacterFile(vrm / f, "auto");
+    ASSERT_TRUE(c.ok()) << f << ": " << c.status().message();
+    ASSERT_TRUE(c->gltf.has_value());
+    EXPECT_GE(c->gltf->humanoid.size(), 22u) << f;
+    EXPECT_EQ(c->character.skeleton.joints[static_cast<size_t>(c->character.roles[static_cast<size_t>(R::kHips)].joint)].name.find("ips") !=
+                  std::string::npos,
+              true)
+        << f;
+  }
+  auto clip = pipeline::LoadCharacterFile(vrm / "three-vrm_test.vrma", "auto");
+  auto avatar = pipeline::LoadCharacterFile(vrm / "VRMC_vrm_expressions_isBinary_Overrides.vrm", "auto");
+  ASSERT_TRUE(clip.ok() && avatar.ok());
+  ASSERT_TRUE(clip->animated);
+  const auto dir = test::MakeTempDir("retarget_vrm");
+  rig::Clip out;
+  ASSERT_TRUE(pipeline::WriteRetargeted(*clip, *avatar, dir / "out.glb", {}, &out).ok());
+  auto e = pipeline::EvaluateRetarget(clip->clip, clip->character, out, avatar->character);
+  ASSERT_TRUE(e.ok());
+  // The sample animation has 7 keys half a second apart, some bones turning more than 90
+  // degrees between two: the clip's own flips (it on itself), which the retargeting must
+  // not add to.
+  auto own = pipeline::EvaluateRetarget(clip->clip, clip->character, clip->clip, clip->character);
+  ASSERT_TRUE(own.ok());
+  EXPECT_LE(e->flipped_frames_share, own->flipped_frames_share);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AutoBoneMap, ASkeletonWithoutNamesNamesTheRolesItCannotPlace) {
   rig::Skeleton s;
   for (int j = 0; j < 5; ++j) {

@@ -1,8 +1,9 @@
 // glTF 2.0 / GLB in: a skin's joints as a Skeleton and one animation sampled as a Clip. Reads
 // our exports back in the round-trip tests, and anyone's avatars and clips for retargeting.
 //
-// The skeleton is the first skin's joints (or, for a file without a skin, the hierarchy under
-// the first animated node's topmost ancestor), in depth-first order from its single root. A
+// The skeleton is the first skin's joints (for a file without a skin: a VRM humanoid's hips
+// and what hangs below them, else the hierarchy under the first animated node's topmost
+// ancestor), in depth-first order from its single root. A
 // joint's rest offset is its node's default translation; its default rotation is the pose's
 // rotation where no channel animates it (so a file whose bind pose has rotations reads back
 // with them in every frame, and forward kinematics gives the file's world positions). The
@@ -36,6 +37,9 @@ struct GltfClip {
   // undo it (WriteGltfWithAnimation).
   Eigen::Isometry3d above = Eigen::Isometry3d::Identity();
   double above_scale = 1;
+  // A VRM humanoid's bones (VRMC_vrm, VRMC_vrm_animation): VRM bone name ("hips",
+  // "leftUpperArm", ...) -> joint; empty for other files.
+  std::vector<std::pair<std::string, int>> humanoid;
   std::vector<std::string> warnings;  // what was read approximately or ignored (CUBICSPLINE tangents, a second skin, morph targets)
 };
 
