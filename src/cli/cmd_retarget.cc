@@ -1,5 +1,6 @@
-// geomocap retarget: a clip (BVH, or a glTF/GLB's animation) played by another skeleton (a
-// BVH's, or a glTF avatar's, which comes back as the avatar with the new animation added).
+// geomocap retarget: a clip (BVH, FBX, Collada, or a glTF/GLB/VRMA animation) played by another
+// skeleton (a BVH's, an FBX's, or a glTF/VRM avatar's, which comes back as the avatar with the
+// new animation added).
 // geomocap rig inspect: a skeleton's tree, rest pose and automatic bone map, to check a file
 // before retargeting with it.
 #include <cstdio>
@@ -94,9 +95,9 @@ int RunInspect(const std::string& file, const std::string& map) {
 
 void AddRetargetCommand(CLI::App& app, Runner* runner) {
   auto args = std::make_shared<RetargetArgs>();
-  CLI::App* cmd = app.add_subcommand("retarget", "Play a clip on another skeleton (BVH or a glTF/GLB avatar)");
-  cmd->add_option("--source", args->source, "The clip: a .bvh, or a .glb/.gltf/.vrma's animation")->required();
-  cmd->add_option("--target", args->target, "The skeleton to play it: a .bvh or a .glb/.gltf/.vrm avatar")->required();
+  CLI::App* cmd = app.add_subcommand("retarget", "Play a clip on another skeleton (BVH, FBX, Collada, or a glTF/GLB/VRM avatar)");
+  cmd->add_option("--source", args->source, "The clip: a .bvh, .fbx or .dae, or a .glb/.gltf/.vrma's animation")->required();
+  cmd->add_option("--target", args->target, "The skeleton to play it: a .bvh, .fbx or .dae, or a .glb/.gltf/.vrm avatar")->required();
   cmd->add_option("--out", args->out, ".bvh (the target skeleton) or .glb (the target avatar with the clip added)")->required();
   cmd->add_option("--map", args->map, "The target's bone map (rigs/maps/*.json) or auto")->capture_default_str();
   cmd->add_option("--source-map", args->source_map, "The source's bone map or auto")->capture_default_str();
@@ -115,7 +116,7 @@ void AddRetargetCommand(CLI::App& app, Runner* runner) {
   CLI::App* rig_cmd = app.add_subcommand("rig", "Skeleton files");
   rig_cmd->require_subcommand(1);
   CLI::App* inspect = rig_cmd->add_subcommand("inspect", "Print a skeleton's tree, rest pose and bone map");
-  inspect->add_option("file", *file, "A .bvh, .glb, .gltf or .vrm")->required();
+  inspect->add_option("file", *file, "A .bvh, .glb, .gltf, .vrm, .vrma, .fbx or .dae")->required();
   inspect->add_option("--map", *map, "A bone map file, or auto")->capture_default_str();
   inspect->callback([file, map, runner] { *runner = [file, map] { return RunInspect(*file, *map); }; });
 }
