@@ -4,7 +4,7 @@
 //   baseline_fk        rig::ComputeWorldTransforms over the 10,000 source frames
 //   retarget           retarget::RetargetClip: the vitruvian rig's motion onto an A-pose rig
 //                      of other proportions (target: under 1 s)
-//   retarget_footlock  the same plus retarget::DetectFootContacts and LockFeet on a clip whose
+//   retarget_footlock  the same plus retarget::DetectFootContacts and LockContacts on a clip whose
 //                      feet stay planted throughout: the IK on every frame (target: under 3 s)
 //
 //   build/bench/retarget_bench [--benchmark_repetitions=N]
@@ -96,7 +96,7 @@ void RetargetFootLock(benchmark::State& state, const Data* d) {
       break;
     }
     const auto c = retarget::DetectFootContacts(d->planted, d->source);
-    retarget::LockFeet(c, d->target, {}, &*out);
+    retarget::LockContacts(c, d->target, {}, &*out);
     contacts = c.size();
     benchmark::DoNotOptimize(out->poses.data());
   }

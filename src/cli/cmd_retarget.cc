@@ -22,6 +22,7 @@ struct RetargetArgs {
   int animation = 0;
   bool no_root_scale = false;
   bool foot_lock = false;
+  bool hand_lock = false;
   bool eval = false;
   bool quiet = false;
 };
@@ -50,6 +51,7 @@ int RunRetarget(const RetargetArgs& args) {
   pipeline::RetargetFilesOptions options;
   options.retarget.scale_root_motion = !args.no_root_scale;
   options.foot_lock = args.foot_lock;
+  options.hand_lock = args.hand_lock;
   rig::Clip clip;
   if (Status s = pipeline::WriteRetargeted(*source, *target, args.out, options, &clip); !s.ok()) return Fail("retarget", s);
   if (!args.quiet) {
@@ -104,6 +106,8 @@ void AddRetargetCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--animation", args->animation, "Which of the source glTF's animations")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_flag("--foot-lock", args->foot_lock,
                 "Pin the feet while the source's feet are on the ground and still (two-bone IK on the target's legs): no foot skating");
+  cmd->add_flag("--hand-lock", args->hand_lock,
+                "Pin the hands too while the source's hands are held still (on a rail, a table): two-bone IK on the target's arms");
   cmd->add_flag("--no-root-scale", args->no_root_scale, "Keep the hips' travel as the source's, not scaled by the hip heights");
   cmd->add_flag("--eval", args->eval,
                 "Print how well the result keeps the source's motion (end effectors in % of height, foot sliding during contacts, "

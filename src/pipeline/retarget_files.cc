@@ -104,7 +104,13 @@ Status WriteRetargeted(const CharacterFile& source, const CharacterFile& target,
                        const RetargetFilesOptions& options, rig::Clip* result) {
   if (!source.animated) return DataError(source.path.string() + ": no animation to retarget");
   GEOMOCAP_ASSIGN_OR_RETURN(rig::Clip clip, retarget::RetargetClip(source.clip, source.character, target.character, options.retarget));
-  if (options.foot_lock) retarget::LockFeet(retarget::DetectFootContacts(source.clip, source.character, options.foot), target.character, options.foot, &clip);
+  std::vector<retarget::Contact> contacts;
+  if (options.foot_lock) contacts = retarget::DetectFootContacts(source.clip, source.character, options.foot);
+  if (options.hand_lock) {
+    const std::vector<retarget::Contact> hands = retarget::DetectHandContacts(source.clip, source.character, options.foot);
+    contacts.insert(contacts.end(), hands.begin(), hands.end());
+  }
+  retarget::LockContacts(contacts, target.character, options.foot, &clip);
   const std::string ext = Extension(out);
   if (ext == ".bvh") {
     exporters::BvhExportOptions o;

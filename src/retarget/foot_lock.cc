@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "geomocap/retarget/retarget.h"
 #include "geomocap/rig/kinematics.h"
@@ -8,15 +9,19 @@ namespace geomocap::retarget {
 
 using R = rig::BoneRole;
 
-std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& c, const FootLockOptions& o) {
+namespace {
+
+// Runs of frames where the tip (a toe, a hand tip) is below `max_height` (canonical, the
+// ground at 0) and slower than `max_speed`, `min_frames` long or more.
+std::vector<Contact> DetectContacts(const rig::Clip& clip, const Character& c, R left, R right, double max_height, double max_speed,
+                                    int min_frames, bool hand) {
   const Eigen::Matrix3d k = CanonicalAxes(c);
-  const double height = StandingHeight(c);
   const int n = clip.num_frames();
   std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
-  std::vector<std::array<Eigen::Vector3d, 2>> toe(static_cast<size_t>(n));
+  std::vector<std::array<Eigen::Vector3d, 2>> tip(static_cast<size_t>(n));
   for (int f = 0; f < n; ++f) {
     rig::ComputeWorldTransforms(c.skeleton, clip.poses[static_cast<size_t>(f)], w);
-    toe[static_cast<size_t>(f)] = {k * RolePosition(c, w, R::kLeftToe), k * RolePosition(c, w, R::kRightToe)};
+    tip[static_cast<size_t>(f)] = {k * RolePosition(c, w, left), k * RolePosition(c, w, right)};
   }
   std::vector<Contact> out;
   for (int side = 0; side < 2; ++side) {
@@ -24,13 +29,13 @@ std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& 
     for (int f = 0; f <= n; ++f) {
       bool contact = false;
       if (f < n) {
-        const Eigen::Vector3d& p = toe[static_cast<size_t>(f)][static_cast<size_t>(side)];
-        const double speed = f > 0 ? (p - toe[static_cast<size_t>(f - 1)][static_cast<size_t>(side)]).norm() * clip.frame_rate_hz() : 0;
-        contact = p.y() < o.height_fraction * height && speed < o.speed_fraction * height;
+        const Eigen::Vector3d& p = tip[static_cast<size_t>(f)][static_cast<size_t>(side)];
+        const double speed = f > 0 ? (p - tip[static_cast<size_t>(f - 1)][static_cast<size_t>(side)]).norm() * clip.frame_rate_hz() : 0;
+        contact = p.y() < max_height && speed < max_speed;
       }
       if (contact && begin < 0) begin = f;
       if (!contact && begin >= 0) {
-        if (f - begin >= o.min_frames) out.push_back({side, begin, f});
+        if (f - begin >= min_frames) out.push_back({side, begin, f, hand});
         begin = -1;
       }
     }
@@ -38,15 +43,36 @@ std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& 
   return out;
 }
 
-void LockFeet(const std::vector<Contact>& contacts, const Character& target, const FootLockOptions& o, rig::Clip* clip) {
+}  // namespace
+
+std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& c, const FootLockOptions& o) {
+  const double height = StandingHeight(c);
+  return DetectContacts(clip, c, R::kLeftToe, R::kRightToe, o.height_fraction * height, o.speed_fraction * height, o.min_frames, false);
+}
+
+std::vector<Contact> DetectHandContacts(const rig::Clip& clip, const Character& c, const FootLockOptions& o) {
+  const double height = StandingHeight(c);
+  return DetectContacts(clip, c, R::kLeftHandTip, R::kRightHandTip, std::numeric_limits<double>::infinity(), o.hand_speed_fraction * height,
+                        o.min_frames, true);
+}
+
+void LockContacts(const std::vector<Contact>& contacts, const Character& target, const FootLockOptions& o, rig::Clip* clip) {
   const rig::Skeleton& s = target.skeleton;
   const int n = clip->num_frames();
   std::vector<Eigen::Isometry3d> w(s.joints.size());
   for (const Contact& c : contacts) {
-    const int hip = target.roles[static_cast<size_t>(c.side == 0 ? R::kLeftHip : R::kRightHip)].joint;
-    const int knee = target.roles[static_cast<size_t>(c.side == 0 ? R::kLeftKnee : R::kRightKnee)].joint;
-    const int ankle = target.roles[static_cast<size_t>(c.side == 0 ? R::kLeftAnkle : R::kRightAnkle)].joint;
-    // A leg the IK can work on: three distinct joints, each below the last.
+    // The limb's three joints (hip, knee, ankle; or shoulder, elbow, wrist) and its tip.
+    const bool left = c.side == 0;
+    const R roles[2][4] = {{left ? R::kLeftHip : R::kRightHip, left ? R::kLeftKnee : R::kRightKnee, left ? R::kLeftAnkle : R::kRightAnkle,
+                            left ? R::kLeftToe : R::kRightToe},
+                           {left ? R::kLeftShoulder : R::kRightShoulder, left ? R::kLeftElbow : R::kRightElbow,
+                            left ? R::kLeftWrist : R::kRightWrist, left ? R::kLeftHandTip : R::kRightHandTip}};
+    const R* limb = roles[c.hand ? 1 : 0];
+    const int hip = target.roles[static_cast<size_t>(limb[0])].joint;
+    const int knee = target.roles[static_cast<size_t>(limb[1])].joint;
+    const int ankle = target.roles[static_cast<size_t>(limb[2])].joint;
+    const R toe = limb[3];
+    // A limb the IK can work on: three distinct joints, each below the last.
     auto below = [&](int a, int j) {
       for (j = s.joints[static_cast<size_t>(j)].parent; j >= 0; j = s.joints[static_cast<size_t>(j)].parent) {
         if (j == a) return true;
@@ -55,9 +81,8 @@ void LockFeet(const std::vector<Contact>& contacts, const Character& target, con
     };
     if (hip <= 0 || !below(hip, knee) || !below(knee, ankle) || c.begin >= n) continue;
     // The toe is what rests on the ground (the contact is found on it; the heel may lift while
-    // it stays): the pin is the toe's place as the contact begins, reached by moving the ankle
-    // with the foot's orientation unchanged.
-    const R toe = c.side == 0 ? R::kLeftToe : R::kRightToe;
+    // it stays), the hand tip what holds: the pin is the tip's place as the contact begins,
+    // reached by moving the ankle (wrist) with the foot's (hand's) orientation unchanged.
     rig::ComputeWorldTransforms(s, clip->poses[static_cast<size_t>(c.begin)], w);
     const Eigen::Vector3d pin = RolePosition(target, w, toe);
     for (int f = std::max(0, c.begin - o.blend_frames); f < std::min(n, c.end + o.blend_frames); ++f) {

@@ -203,7 +203,7 @@ TEST(FootLock, PinsTheToesDuringContactsAndTheEvaluationSeesIt) {
   EXPECT_NEAR(before->target_slide_median_cm, 100 * 0.1 * 39 / 30.0, 0.5);  // 13 cm: the glide
   EXPECT_NEAR(before->effector_max_pct, 0, 1e-9);
   rig::Clip locked = sliding;
-  LockFeet(contacts, *c, {}, &locked);
+  LockContacts(contacts, *c, {}, &locked);
   auto after = pipeline::EvaluateRetarget(sliding, *c, locked, *c);
   ASSERT_TRUE(after.ok());
   std::printf("foot slide per contact: %.2f cm -> %.2f cm (max %.2f)\n", before->target_slide_median_cm, after->target_slide_median_cm,
@@ -213,6 +213,55 @@ TEST(FootLock, PinsTheToesDuringContactsAndTheEvaluationSeesIt) {
   // The legs did the work: the hips still glide.
   EXPECT_NEAR(locked.poses.back().root_translation.x(), sliding.poses.back().root_translation.x(), 1e-12);
   for (const rig::Pose& p : locked.poses) ASSERT_TRUE(rig::ValidatePose(rig.skeleton, p).ok());
+}
+
+// Hands on request: a hand held still while the body sways is pinned where it was; without
+// the option the hands are left alone.
+TEST(HandLock, PinsAHandHeldStill) {
+  const rig::RigDefinition rig = Vitruvian();
+  auto c = MakeCharacter(rig.skeleton, {}, VitruvianMap());
+  ASSERT_TRUE(c.ok());
+  // A body swaying 5 cm at 0.3 rad a frame: its hands move with it, never still for 4 frames.
+  // The elbows bent 60 degrees: a straight arm could not reach a pin beside it.
+  rig::Clip source;
+  source.skeleton = rig.skeleton;
+  rig::Pose rest = rig::RestPose(rig.skeleton);
+  for (R elbow : {R::kLeftElbow, R::kRightElbow}) {
+    rest.local_rotations[static_cast<size_t>(c->roles[static_cast<size_t>(elbow)].joint)] = Eigen::AngleAxisd(kPi / 3, Eigen::Vector3d::UnitY());
+  }
+  for (int f = 0; f < 30; ++f) {
+    rig::Pose p = rest;
+    p.root_translation += Eigen::Vector3d(0, 0, 0.05 * std::sin(0.3 * f));
+    source.poses.push_back(p);
+  }
+  EXPECT_TRUE(DetectHandContacts(source, *c).empty());
+  // A body standing still: both hands held, the whole clip long.
+  rig::Clip still;
+  still.skeleton = rig.skeleton;
+  for (int f = 0; f < 30; ++f) still.poses.push_back(rest);
+  const auto all = DetectHandContacts(still, *c);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_TRUE(all[0].hand);
+  // Those contacts locked onto the swaying clip (as if its hands were on a rail): the hand tips
+  // stay where they began.
+  rig::Clip locked = source;
+  LockContacts(all, *c, {}, &locked);
+  const int tip = c->roles[static_cast<size_t>(R::kLeftHandTip)].joint;
+  const bool tip_end = c->roles[static_cast<size_t>(R::kLeftHandTip)].end_site;
+  auto tip_at = [&](const rig::Pose& p) {
+    const auto w = World(rig.skeleton, p);
+    return tip_end ? Eigen::Vector3d(w[static_cast<size_t>(tip)] * *rig.skeleton.joints[static_cast<size_t>(tip)].end_site)
+                   : Eigen::Vector3d(w[static_cast<size_t>(tip)].translation());
+  };
+  const Eigen::Vector3d pin = tip_at(locked.poses.front());
+  double drift = 0, free_drift = 0;
+  for (int f = 0; f < 30; ++f) {
+    drift = std::max(drift, (tip_at(locked.poses[static_cast<size_t>(f)]) - pin).norm());
+    free_drift = std::max(free_drift, (tip_at(source.poses[static_cast<size_t>(f)]) - pin).norm());
+  }
+  std::printf("hand tip drift: %.1f mm free, %.3f mm locked\n", 1000 * free_drift, 1000 * drift);
+  EXPECT_GT(free_drift, 0.03);
+  EXPECT_LT(drift, 1e-3);
 }
 
 TEST(RetargetEval, RealClipsKeepTheirShapeWithoutFlips) {

@@ -32,7 +32,8 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
 
 struct RetargetFilesOptions {
   retarget::RetargetOptions retarget;
-  bool foot_lock = false;  // pin the feet during the source's contacts (retarget::LockFeet)
+  bool foot_lock = false;  // pin the feet during the source's contacts (retarget::LockContacts)
+  bool hand_lock = false;  // ... and the hands while the source's are held still
   retarget::FootLockOptions foot;
   std::string animation_name = "retargeted";
 };

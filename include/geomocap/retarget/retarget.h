@@ -102,9 +102,12 @@ namespace geomocap::retarget {
 // during the source's contacts the target's toes are pinned where they were when the contact
 // began, by two-bone IK on hip, knee and ankle (the knee bending in the plane it bends in, the
 // foot keeping its world orientation), blended in before the contact and out after.
+// Hands, on request, the same way: a hand tip held still (on a rail, a table, another hand)
+// for a few frames is pinned by two-bone IK on shoulder, elbow and wrist.
 struct FootLockOptions {
   double height_fraction = 0.04;  // contact: the toe within this share of the standing height above the ground
   double speed_fraction = 0.15;   // ... moving slower than this share of the height per second
+  double hand_speed_fraction = 0.05;  // a hand: its tip slower than this share of the height per second, at any height
   int min_frames = 4;             // ... for this many frames or more
   int blend_frames = 3;           // the lock's weight ramps over this many frames before and after
 };
@@ -112,13 +115,16 @@ struct FootLockOptions {
 struct Contact {
   int side = 0;  // 0 left, 1 right
   int begin = 0, end = 0;  // frames [begin, end)
+  bool hand = false;       // a hand held still, not a foot on the ground
 };
 
 // The contacts of `clip` (on `character`), both feet, in frame order per foot.
 std::vector<Contact> DetectFootContacts(const rig::Clip& clip, const Character& character, const FootLockOptions& options = {});
+// The same for the hands (Contact::hand set).
+std::vector<Contact> DetectHandContacts(const rig::Clip& clip, const Character& character, const FootLockOptions& options = {});
 
-// Pins `retargeted`'s (on target.skeleton) toes during `contacts` (frames of the same clip).
-// Frames where the target's leg cannot reach the pin keep it as far as it reaches.
-void LockFeet(const std::vector<Contact>& contacts, const Character& target, const FootLockOptions& options, rig::Clip* retargeted);
+// Pins `retargeted`'s (on target.skeleton) toes, or hand tips, during `contacts` (frames of the
+// same clip). Frames where the target's limb cannot reach the pin keep it as far as it reaches.
+void LockContacts(const std::vector<Contact>& contacts, const Character& target, const FootLockOptions& options, rig::Clip* retargeted);
 
 }  // namespace geomocap::retarget
