@@ -142,6 +142,10 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
     int source = -1;
     Eigen::Quaterniond align = Eigen::Quaterniond::Identity();  // target world axes
     bool world = false;  // a mapped bone (world turn); else a same-name joint (local turn)
+    // A trunk joint between two mapped ones (a third spine joint the source lacks): the share
+    // `share` of the way from the turn of `from` (above) to that of `to` (below).
+    int from = -1, to = -1;
+    double share = 0;
   };
   std::vector<Drive> drive(nt);
   const Eigen::Matrix3d st = kt.transpose() * ks;  // source world axes -> target world axes (canonical in between)
@@ -172,6 +176,40 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
     }
   }
 
+  // A spine of more joints than the source's: the unmapped ones between two mapped trunk
+  // joints share the turn between theirs by their place along the chain, so the bend spreads
+  // over the spine instead of folding at the next mapped joint.
+  std::vector<char> trunk(nt, 0);
+  for (R r : {R::kHips, R::kSpine, R::kChest, R::kNeck, R::kHead}) {
+    const rig::ResolvedBonePoint& p = Role(target, r);
+    if (p.joint >= 0 && !p.end_site && drive[static_cast<size_t>(p.joint)].world) trunk[static_cast<size_t>(p.joint)] = 1;
+  }
+  std::vector<std::vector<int>> children(nt);
+  for (size_t j = 1; j < nt; ++j) children[static_cast<size_t>(target.skeleton.joints[j].parent)].push_back(static_cast<int>(j));
+  for (size_t j = 0; j < nt; ++j) {
+    if (drive[j].world || drive[j].source >= 0) continue;
+    int up = 1, from = target.skeleton.joints[j].parent;
+    for (; from >= 0 && !trunk[static_cast<size_t>(from)]; from = target.skeleton.joints[static_cast<size_t>(from)].parent) ++up;
+    if (from < 0) continue;
+    // The nearest mapped trunk joint below, breadth first.
+    int to = -1, down = 0;
+    std::vector<int> level = {static_cast<int>(j)};
+    for (int depth = 1; to < 0 && !level.empty(); ++depth) {
+      std::vector<int> next;
+      for (int k : level) {
+        for (int c : children[static_cast<size_t>(k)]) {
+          if (to < 0 && trunk[static_cast<size_t>(c)]) to = c, down = depth;
+          next.push_back(c);
+        }
+      }
+      level = std::move(next);
+    }
+    if (to < 0) continue;
+    drive[j].from = from;
+    drive[j].to = to;
+    drive[j].share = static_cast<double>(up) / (up + down);
+  }
+
   const int hips_t = Role(target, R::kHips).joint;
   const int hips_s = Role(source, R::kHips).joint;
   const double scale = options.scale_root_motion && ps->hip_height > 0 ? pt->hip_height / ps->hip_height : 1.0;
@@ -184,17 +222,26 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
   std::vector<Eigen::Quaterniond> rest_ws(ns), rest_wt(nt);
   for (size_t j = 0; j < ns; ++j) rest_ws[j] = Eigen::Quaterniond(ps->rest[j].rotation());
   for (size_t j = 0; j < nt; ++j) rest_wt[j] = Eigen::Quaterniond(pt->rest[j].rotation());
+  std::vector<Eigen::Quaterniond> turns(nt, Eigen::Quaterniond::Identity());
   for (const rig::Pose& pose : clip.poses) {
     rig::ComputeWorldTransforms(source.skeleton, pose, ws);
     rig::Pose p = target.rest;
+    // The mapped bones' world turns first: a shared turn needs the one below it.
+    for (size_t j = 0; j < nt; ++j) {
+      if (!drive[j].world) continue;
+      const size_t s = static_cast<size_t>(drive[j].source);
+      turns[j] = st_q * (Eigen::Quaterniond(ws[s].rotation()) * rest_ws[s].conjugate()) * st_q.conjugate();
+    }
     for (size_t j = 0; j < nt; ++j) {
       const int parent = target.skeleton.joints[j].parent;
       const Eigen::Quaterniond parent_world = parent < 0 ? Eigen::Quaterniond::Identity() : wt[static_cast<size_t>(parent)];
       const Drive& d = drive[j];
       if (d.world) {
-        const Eigen::Quaterniond turn = st_q * (Eigen::Quaterniond(ws[static_cast<size_t>(d.source)].rotation()) * rest_ws[static_cast<size_t>(d.source)].conjugate()) *
-                                        st_q.conjugate();
-        wt[j] = (turn * d.align * rest_wt[j]).normalized();
+        wt[j] = (turns[j] * d.align * rest_wt[j]).normalized();
+        p.local_rotations[j] = (parent_world.conjugate() * wt[j]).normalized();
+      } else if (d.from >= 0) {
+        const Eigen::Quaterniond turn = turns[static_cast<size_t>(d.from)].slerp(d.share, turns[static_cast<size_t>(d.to)]);
+        wt[j] = (turn * rest_wt[j]).normalized();
         p.local_rotations[j] = (parent_world.conjugate() * wt[j]).normalized();
       } else {
         if (d.source >= 0) {

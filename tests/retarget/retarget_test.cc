@@ -286,6 +286,49 @@ TEST(RetargetEval, RealClipsKeepTheirShapeWithoutFlips) {
   EXPECT_FALSE(wrong.ok());
 }
 
+// A target spine of one more joint than the source's: the chest's bend is shared by the extra
+// joint and the chest, half each, and the chest still faces where the source's does.
+TEST(Retarget, ALongerSpineSharesTheBend) {
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::BoneMap map = VitruvianMap();
+  auto source = MakeCharacter(rig.skeleton, {}, map);
+  ASSERT_TRUE(source.ok());
+  const int spine = source->roles[static_cast<size_t>(R::kSpine)].joint, chest = source->roles[static_cast<size_t>(R::kChest)].joint;
+  ASSERT_EQ(rig.skeleton.joints[static_cast<size_t>(chest)].parent, spine);
+  // The target: an extra joint halfway between spine and chest (indices after it shift by one).
+  rig::Skeleton longer;
+  for (size_t j = 0; j < rig.skeleton.joints.size(); ++j) {
+    rig::Joint joint = rig.skeleton.joints[j];
+    const auto shift = [&](int k) { return k > spine ? k + 1 : k; };
+    joint.parent = joint.parent < 0 ? -1 : shift(joint.parent);
+    if (static_cast<int>(j) == chest) {
+      rig::Joint extra = joint;
+      extra.name = "spine_extra";
+      extra.rest_offset = 0.5 * joint.rest_offset;
+      longer.joints.push_back(extra);
+      joint.parent = spine + 1;
+      joint.rest_offset = 0.5 * rig.skeleton.joints[j].rest_offset;
+    }
+    longer.joints.push_back(joint);
+  }
+  ASSERT_TRUE(longer.Validate().ok()) << longer.Validate().message();
+  auto target = MakeCharacter(longer, {}, map);
+  ASSERT_TRUE(target.ok()) << target.status().message();
+  rig::Clip clip;
+  clip.skeleton = rig.skeleton;
+  rig::Pose bent = rig::RestPose(rig.skeleton);
+  bent.local_rotations[static_cast<size_t>(chest)] = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX());
+  clip.poses = {rig::RestPose(rig.skeleton), bent};
+  auto out = RetargetClip(clip, *source, *target);
+  ASSERT_TRUE(out.ok()) << out.status().message();
+  const rig::Pose& p = out->poses[1];
+  const int extra_t = longer.FindJoint("spine_extra"), chest_t = target->roles[static_cast<size_t>(R::kChest)].joint;
+  EXPECT_NEAR(Eigen::AngleAxisd(p.local_rotations[static_cast<size_t>(extra_t)]).angle(), 0.35, 1e-9);
+  EXPECT_NEAR(Eigen::AngleAxisd(p.local_rotations[static_cast<size_t>(chest_t)]).angle(), 0.35, 1e-9);
+  const auto ws = World(rig.skeleton, bent), wt = World(longer, p);
+  EXPECT_TRUE(Eigen::Quaterniond(ws[static_cast<size_t>(chest)].rotation()).isApprox(Eigen::Quaterniond(wt[static_cast<size_t>(chest_t)].rotation()), 1e-9));
+}
+
 // The joints a bone map resolves each role to.
 std::vector<std::pair<int, bool>> Resolved(const rig::BoneMap& map, const rig::Skeleton& s) {
   auto r = rig::ResolveBoneMap(map, s);

@@ -13,9 +13,11 @@
 // so the target bone points where the source bone points and twists as it twists. Bone
 // directions run from a role to the next (shoulder -> elbow -> wrist -> hand tip, hip -> knee
 // -> ankle -> toe, spine -> chest -> neck -> head -> head top); the hips turn whole. Target
-// joints with no role keep their rest rotation relative to their parent, or, where the source
-// has a joint of the same name, take its local turn from its rest (so a clip retargeted onto
-// its own skeleton comes back exactly, fingers and clavicles included).
+// joints with no role take, where the source has a joint of the same name, its local turn
+// from its rest (so a clip retargeted onto its own skeleton comes back exactly, fingers and
+// clavicles included); trunk joints between two mapped ones (a longer spine than the
+// source's) share the turn between theirs by their place along the chain; the others keep
+// their rest rotation relative to their parent.
 //
 // The canonical frame of each skeleton comes from its rest pose's geometry, not from file
 // conventions: up from the hips to the head, left from the right hip and shoulder to the left
