@@ -468,6 +468,27 @@ TEST(RetargetFiles, VrmHumanoidsMapThemselves) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(BoneMaps, TheShippedMapsForTheSharedAvatarsResolve) {
+  if (test::SharedDataDir().empty()) GTEST_SKIP() << "../shared/data is absent: the avatars are there";
+  const auto avatars = test::SharedDataDir() / "avatars";
+  for (const auto& [file, map] : {std::pair{"khronos/CesiumMan/CesiumMan.glb", "khronos_figure"}, {"khronos/RiggedFigure/RiggedFigure.glb", "khronos_figure"},
+                                  {"robot-expressive/RobotExpressive.glb", "robot_expressive"},
+                                  {"ozz-proanimationbank/fbx/skeleton.fbx", "proanimationbank"},
+                                  {"ozz-proanimationbank/fbx/walk.fbx", "proanimationbank"}, {"ozz-proanimationbank/dae/walk.dae", "proanimationbank"}}) {
+    const auto path = test::SourceDir() / "rigs/maps" / (std::string(map) + ".json");
+    auto mapped = pipeline::LoadCharacterFile(avatars / file, path.string());
+    ASSERT_TRUE(mapped.ok()) << file << ": " << mapped.status().message();
+    auto automatic = pipeline::LoadCharacterFile(avatars / file, "auto");
+    ASSERT_TRUE(automatic.ok()) << file << ": " << automatic.status().message();
+    // The automatic map finds the same joints as the hand-written one, the spine's split aside.
+    for (int r = 0; r < rig::kNumBoneRoles; ++r) {
+      if (r == static_cast<int>(R::kSpine) || r == static_cast<int>(R::kHips)) continue;
+      EXPECT_EQ(mapped->character.roles[static_cast<size_t>(r)].joint, automatic->character.roles[static_cast<size_t>(r)].joint)
+          << file << " " << rig::BoneRoleName(static_cast<R>(r));
+    }
+  }
+}
+
 TEST(AutoBoneMap, ASkeletonWithoutNamesNamesTheRolesItCannotPlace) {
   rig::Skeleton s;
   for (int j = 0; j < 5; ++j) {
