@@ -474,7 +474,8 @@ TEST(BoneMaps, TheShippedMapsForTheSharedAvatarsResolve) {
   for (const auto& [file, map] : {std::pair{"khronos/CesiumMan/CesiumMan.glb", "khronos_figure"}, {"khronos/RiggedFigure/RiggedFigure.glb", "khronos_figure"},
                                   {"robot-expressive/RobotExpressive.glb", "robot_expressive"},
                                   {"ozz-proanimationbank/fbx/skeleton.fbx", "proanimationbank"},
-                                  {"ozz-proanimationbank/fbx/walk.fbx", "proanimationbank"}, {"ozz-proanimationbank/dae/walk.dae", "proanimationbank"}}) {
+                                  {"ozz-proanimationbank/fbx/walk.fbx", "proanimationbank"}, {"ozz-proanimationbank/dae/walk.dae", "proanimationbank"},
+                                  {"vrm/three-vrm_test.vrma", "vrm_humanoid"}}) {
     const auto path = test::SourceDir() / "rigs/maps" / (std::string(map) + ".json");
     auto mapped = pipeline::LoadCharacterFile(avatars / file, path.string());
     ASSERT_TRUE(mapped.ok()) << file << ": " << mapped.status().message();
