@@ -390,6 +390,8 @@ TEST(AutoBoneMap, FindsEveryRoleOnTheShippedAvatarsAndOurOwnFiles) {
                           "avatars/robot-expressive/RobotExpressive.glb"}) {
       files.push_back(shared / f);
     }
+  } else {
+    std::printf("../shared/data is absent: only our own GLB is mapped\n");
   }
   for (const auto& f : files) {
     auto g = exporters::ReadGltfClip(f);
@@ -553,6 +555,8 @@ TEST(RetargetFiles, TheAvatarKeepsEveryByteAndGainsTheAnimation) {
   if (!test::SharedDataDir().empty()) {
     avatars.push_back(test::SharedDataDir() / "avatars/khronos/CesiumMan/CesiumMan.glb");
     avatars.push_back(test::SharedDataDir() / "avatars/khronos/RiggedFigure/RiggedFigure.glb");
+  } else {
+    std::printf("../shared/data is absent: only our own avatar is checked\n");
   }
   auto source = pipeline::LoadCharacterFile(test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh", "auto");
   ASSERT_TRUE(source.ok()) << source.status().message();
