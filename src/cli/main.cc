@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   geomocap::cli::AddTrack3dCommand(app, &runner);
   geomocap::cli::AddSegmentCommand(app, &runner);
   geomocap::cli::AddRetargetCommand(app, &runner);
+  geomocap::cli::AddCaptureCommand(app, &runner);
+  geomocap::cli::AddCheckCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

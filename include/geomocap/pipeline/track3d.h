@@ -57,6 +57,9 @@ class Track3dRunner {
   Status Run(const cv::Mat& front_mask, const cv::Mat& side_mask, int frame, fusion::TrackedFrame3d* out);
   const TrackLabeller& front() const { return front_; }
   const TrackLabeller& side() const { return side_; }
+  // The last frame's labels per view.
+  const label::TrackedFrame& front_labels() const { return front_labels_; }
+  const label::TrackedFrame& side_labels() const { return side_labels_; }
 
  private:
   Track3dOptions options_;

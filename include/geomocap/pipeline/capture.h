@@ -1,0 +1,168 @@
+// Video to clip, the whole chain for one person (`geomocap capture`): each view's colour frames
+// segmented against its background (segment/), the silhouettes' crucial points labelled by
+// the Bayesian tracker and fused in 3D (Track3dRunner: two views, or one camera), the
+// vitruvian rig posed on them (Pose3dRunner); then, over the whole clip, the clean-up an
+// animator expects: the ground plane, foot locking and smoothing.
+//
+// Streaming: frames go through one at a time and none is kept, so memory does not grow with
+// the video's length except by the poses themselves (one per frame, about 0.5 kB), which the
+// offline clean-up and the exporters need whole.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "geomocap/core/status.h"
+#include "geomocap/pipeline/pose3d.h"
+#include "geomocap/pipeline/track3d.h"
+#include "geomocap/retarget/retarget.h"
+#include "geomocap/rig/smoothing.h"
+#include "geomocap/segment/segmenter.h"
+
+namespace geomocap::pipeline {
+
+struct CaptureOptions {
+  segment::SegmentOptions segment;  // both views
+  Track3dOptions track;
+  Pose3dOptions pose;  // pose.one_camera is set by the runner from the views it is given
+  // A frame's confidence is scaled by 1 / (1 + (residual / residual_scale_m)^2): the IK's RMS
+  // miss of its targets says how far the rig could follow what the views saw.
+  double residual_scale_m = 0.05;
+};
+
+// Where a frame's extremity came from, worst first.
+enum class PointOrigin { kNotSeen, kHeld, kOneView, kBothViews };
+const char* PointOriginName(PointOrigin origin);
+
+// What went into one frame, so that no bad frame is hidden.
+struct CaptureFrameQuality {
+  int frame = -1;  // the input's frame index
+  bool front_lost = false, side_lost = false;  // no person in that view (segment: missing)
+  bool merged = false;         // a view's silhouette merged with something (segment: merged)
+  bool cut_by_border = false;  // a view's silhouette touches the image border
+  // Per label (head, left hand, right hand, left foot, right foot). One camera: a point the
+  // front view saw counts as kOneView.
+  std::array<PointOrigin, fusion::kNumLabels> origin{};
+  double residual_m = 0;  // the IK's RMS target miss
+  bool lost() const { return front_lost || side_lost; }
+  // Some extremity was not seen in this frame: held from earlier or guessed by the rig.
+  bool inferred() const;
+};
+
+// One view's share of a frame, for overlays: the frame as decoded, its mask, its labels.
+struct CaptureViewFrame {
+  cv::Mat mask;  // CV_8UC1, 255 = person
+  segment::FrameReport report;
+};
+
+class CaptureRunner {
+ public:
+  // `rig` and `map` as Pose3dRunner::Create; `two_views` false: one camera.
+  static StatusOr<CaptureRunner> Create(const rig::RigDefinition& rig, const rig::BoneMap& map, const CaptureOptions& options,
+                                        bool two_views);
+  CaptureRunner(CaptureRunner&&) noexcept;
+  CaptureRunner& operator=(CaptureRunner&&) noexcept;
+  ~CaptureRunner();
+
+  // Each view's background before the first Push: a plate of the empty scene, or learnt from
+  // frames (Segmenter::LearnBackground). `view` 0 front, 1 side.
+  Status SetBackground(int view, const cv::Mat& plate);
+  Status LearnBackground(int view, const std::vector<cv::Mat>& frames);
+
+  // One frame of each view (BGR CV_8UC3; `side` empty with one camera). Appends the poses now
+  // solved to `ready` (one per call) and describes the frame in `quality`. Errors name the
+  // frame.
+  Status Push(int frame, const cv::Mat& front, const cv::Mat& side, std::vector<PoseFrame>* ready,
+              CaptureFrameQuality* quality);
+  Status Finish(std::vector<PoseFrame>* ready);
+
+  const CaptureViewFrame& front() const;
+  const CaptureViewFrame& side() const;
+  const TrackLabeller& front_labeller() const;
+  const label::TrackedFrame& front_labels() const;
+  const fusion::TrackedFrame3d& points() const;
+  const Pose3dRunner& poser() const;
+  const CaptureOptions& options() const;
+
+ private:
+  CaptureRunner();
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+// The clip from the solved poses, with the confidence scaled by each frame's residual.
+rig::Clip MakeCaptureClip(const Pose3dRunner& poser, const std::vector<PoseFrame>& poses, double frame_time_s,
+                          double residual_scale_m);
+
+enum class FootLockMode { kAuto, kAlways, kNever };
+enum class Smoother { kNone, kButterworth, kOneEuro };
+
+struct CleanupOptions {
+  // Ground plane: the clip is moved up or down so that this share of its frames have their
+  // lowest foot point below the ground (a low percentile of the per-frame lowest foot point,
+  // not the minimum, which one bad frame would set).
+  bool ground = true;
+  double ground_percentile = 0.05;
+  // Foot locking (retarget::LockContacts on the clip's own contacts). kAuto locks when the
+  // feet slide: when the mean slide per contact exceeds auto_slide_m.
+  FootLockMode foot_lock = FootLockMode::kAuto;
+  double auto_slide_m = 0.01;
+  // Looser than retargeting's (which judges clean mocap): a planted toe of a tracked clip moves
+  // 0.3-1 m/s with the tracking noise (synthetic walk, two views), a swinging one 2-5 m/s.
+  retarget::FootLockOptions contacts = [] {
+    retarget::FootLockOptions o;
+    o.height_fraction = 0.05;
+    o.speed_fraction = 0.5;
+    return o;
+  }();
+  Smoother smoother = Smoother::kButterworth;
+  rig::ButterworthOptions butterworth;
+  rig::OneEuroClipOptions one_euro;
+};
+
+// What the clean-up did and measured, before and after.
+struct CleanupReport {
+  double ground_shift_m = 0;     // added to the root's height
+  int contacts = 0;              // foot contacts found
+  bool foot_locked = false;
+  double slide_before_m = 0;     // mean horizontal slide per contact, metres
+  double slide_after_m = 0;
+  int lock_frames_clamped = 0;   // frames where the lock's IK went past a joint limit and was brought back
+  double jitter_before_deg = 0;  // rig::RotationJitterDeg
+  double jitter_after_deg = 0;
+};
+
+// Smoothing, the ground plane and foot locking on a clip of `character` (Y up, metres), in
+// that order: contacts are judged on the smoothed, grounded motion (tracking jitter alone
+// moves a planted toe faster than a contact allows), and the lock's own blends are smooth.
+// `limits` parallel to the skeleton's joints, or empty.
+Status CleanUpClip(const retarget::Character& character, const std::vector<rig::JointLimits>& limits,
+                   const CleanupOptions& options, rig::Clip* clip, CleanupReport* report);
+
+// The mean horizontal slide of the toes over each contact (metres; 0 without contacts).
+double MeanContactSlide(const rig::Clip& clip, const retarget::Character& character, const std::vector<retarget::Contact>& contacts);
+
+struct CaptureSummary {
+  std::string input, side_input;
+  double fps = 0;
+  std::vector<CaptureFrameQuality> frames;
+  CleanupReport cleanup;
+  std::vector<std::string> warnings;  // the decoders' and the clean-up's
+  long lost_frames() const;
+  long merged_frames() const;
+  long inferred_frames() const;
+  // Frames where label k was not seen (held or not seen at all).
+  std::array<long, fusion::kNumLabels> inferred_by_label() const;
+};
+
+// The JSON report: the input, the per-frame quality flags, the clean-up's figures.
+std::string FormatCaptureReportJson(const CaptureSummary& summary);
+// One paragraph for stderr: frames lost, merged, with an extremity inferred (by label), the
+// clean-up, and the first frames of each kind so that the user can look.
+std::string FormatCaptureSummary(const CaptureSummary& summary);
+
+}  // namespace geomocap::pipeline

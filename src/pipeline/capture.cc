@@ -1,0 +1,258 @@
+#include "geomocap/pipeline/capture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "geomocap/ik/solver.h"
+#include "geomocap/rig/kinematics.h"
+
+namespace geomocap::pipeline {
+
+using R = rig::BoneRole;
+
+const char* PointOriginName(PointOrigin origin) {
+  switch (origin) {
+    case PointOrigin::kNotSeen: return "not_seen";
+    case PointOrigin::kHeld: return "held";
+    case PointOrigin::kOneView: return "one_view";
+    case PointOrigin::kBothViews: return "both_views";
+  }
+  return "?";
+}
+
+bool CaptureFrameQuality::inferred() const {
+  return std::any_of(origin.begin(), origin.end(), [](PointOrigin o) { return o == PointOrigin::kNotSeen || o == PointOrigin::kHeld; });
+}
+
+struct CaptureRunner::State {
+  CaptureOptions options;
+  bool two_views = false;
+  std::array<segment::Segmenter, 2> segmenters;
+  Track3dRunner track;
+  Pose3dRunner poser;
+  CaptureViewFrame front, side;
+  fusion::TrackedFrame3d points;
+
+  State(const CaptureOptions& o, bool two, Pose3dRunner p)
+      : options(o), two_views(two), segmenters{segment::Segmenter(o.segment), segment::Segmenter(o.segment)}, track(o.track),
+        poser(std::move(p)) {}
+};
+
+CaptureRunner::CaptureRunner() = default;
+CaptureRunner::CaptureRunner(CaptureRunner&&) noexcept = default;
+CaptureRunner& CaptureRunner::operator=(CaptureRunner&&) noexcept = default;
+CaptureRunner::~CaptureRunner() = default;
+
+StatusOr<CaptureRunner> CaptureRunner::Create(const rig::RigDefinition& rig, const rig::BoneMap& map, const CaptureOptions& options,
+                                              bool two_views) {
+  Pose3dOptions po = options.pose;
+  po.one_camera = !two_views;
+  if (!(options.residual_scale_m > 0)) return InvalidArgumentError("capture: residual_scale_m must be positive");
+  auto poser = Pose3dRunner::Create(rig, map, po);
+  if (!poser.ok()) return poser.status();
+  CaptureRunner runner;
+  runner.state_ = std::make_unique<State>(options, two_views, std::move(*poser));
+  runner.state_->options.pose = po;
+  GEOMOCAP_RETURN_IF_ERROR(runner.state_->segmenters[0].Validate());
+  GEOMOCAP_RETURN_IF_ERROR(runner.state_->track.Validate());
+  return runner;
+}
+
+Status CaptureRunner::SetBackground(int view, const cv::Mat& plate) {
+  return state_->segmenters[static_cast<size_t>(view != 0)].SetBackground(plate);
+}
+
+Status CaptureRunner::LearnBackground(int view, const std::vector<cv::Mat>& frames) {
+  return state_->segmenters[static_cast<size_t>(view != 0)].LearnBackground(frames);
+}
+
+Status CaptureRunner::Push(int frame, const cv::Mat& front, const cv::Mat& side, std::vector<PoseFrame>* ready,
+                           CaptureFrameQuality* quality) {
+  State& s = *state_;
+  if (s.two_views && side.empty()) return InvalidArgumentError("frame " + std::to_string(frame) + ": the side view has no frame");
+  GEOMOCAP_RETURN_IF_ERROR(s.segmenters[0].Apply(front, frame, &s.front.mask, &s.front.report).WithContext("front view: "));
+  if (s.two_views) {
+    GEOMOCAP_RETURN_IF_ERROR(s.segmenters[1].Apply(side, frame, &s.side.mask, &s.side.report).WithContext("side view: "));
+  }
+  // A view with no person is an empty frame to the trackers (no detections), not a frame of
+  // segmentation noise: the points are then held or left to the body model, and flagged.
+  if (s.front.report.missing) s.front.mask.setTo(0);
+  if (s.two_views && s.side.report.missing) s.side.mask.setTo(0);
+  GEOMOCAP_RETURN_IF_ERROR(s.track.Run(s.front.mask, s.two_views ? s.side.mask : cv::Mat(), frame, &s.points));
+  const size_t before = ready->size();
+  GEOMOCAP_RETURN_IF_ERROR(s.poser.Push(frame, s.points, ready));
+
+  CaptureFrameQuality& q = *quality;
+  q = CaptureFrameQuality{};
+  q.frame = frame;
+  q.front_lost = s.front.report.missing;
+  q.side_lost = s.two_views && s.side.report.missing;
+  q.merged = s.front.report.merged || (s.two_views && s.side.report.merged);
+  q.cut_by_border = s.front.report.cut_by_border || (s.two_views && s.side.report.cut_by_border);
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    const auto& p = s.points.points[static_cast<size_t>(k)];
+    PointOrigin o = PointOrigin::kNotSeen;
+    if (p) {
+      switch (p->source) {
+        case fusion::Source::kBothViews: o = PointOrigin::kBothViews; break;
+        case fusion::Source::kFrontOnly:
+        case fusion::Source::kSideOnly: o = PointOrigin::kOneView; break;
+        case fusion::Source::kHeld: o = PointOrigin::kHeld; break;
+      }
+    }
+    q.origin[static_cast<size_t>(k)] = o;
+  }
+  if (ready->size() > before) q.residual_m = ready->back().residual_m;
+  return Status::Ok();
+}
+
+Status CaptureRunner::Finish(std::vector<PoseFrame>* ready) { return state_->poser.Finish(ready); }
+
+const CaptureViewFrame& CaptureRunner::front() const { return state_->front; }
+const CaptureViewFrame& CaptureRunner::side() const { return state_->side; }
+const TrackLabeller& CaptureRunner::front_labeller() const { return state_->track.front(); }
+const label::TrackedFrame& CaptureRunner::front_labels() const { return state_->track.front_labels(); }
+const fusion::TrackedFrame3d& CaptureRunner::points() const { return state_->points; }
+const Pose3dRunner& CaptureRunner::poser() const { return state_->poser; }
+const CaptureOptions& CaptureRunner::options() const { return state_->options; }
+
+rig::Clip MakeCaptureClip(const Pose3dRunner& poser, const std::vector<PoseFrame>& poses, double frame_time_s, double residual_scale_m) {
+  rig::Clip clip = MakeClip(poser.skeleton(), poses, frame_time_s);
+  if (clip.confidence.empty() || poses.empty()) return clip;
+  const size_t joints = clip.skeleton.joints.size();
+  for (const PoseFrame& p : poses) {
+    const size_t f = static_cast<size_t>(p.frame - poses.front().frame);
+    const double r = p.residual_m / residual_scale_m;
+    const float scale = static_cast<float>(1.0 / (1.0 + r * r));
+    for (size_t j = 0; j < joints; ++j) clip.confidence[f * joints + j] *= scale;
+  }
+  return clip;
+}
+
+namespace {
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+// The lowest foot point per frame along the canonical up.
+std::vector<double> LowestFootPoints(const rig::Clip& clip, const retarget::Character& c) {
+  const Eigen::Matrix3d k = retarget::CanonicalAxes(c);
+  std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
+  std::vector<double> low;
+  low.reserve(clip.poses.size());
+  for (const rig::Pose& pose : clip.poses) {
+    rig::ComputeWorldTransforms(c.skeleton, pose, w);
+    double y = std::numeric_limits<double>::infinity();
+    for (R role : {R::kLeftToe, R::kRightToe, R::kLeftAnkle, R::kRightAnkle}) y = std::min(y, (k * retarget::RolePosition(c, w, role)).y());
+    low.push_back(y);
+  }
+  return low;
+}
+
+// `q` moved to the nearest Euler angles (in `order`, unwrapped near `near`'s) within
+// `limits`; true when it had to move.
+bool ClampToLimits(rig::RotationOrder order, const rig::JointLimits& limits, const Eigen::Quaterniond& near, Eigen::Quaterniond* q) {
+  if (ik::WithinLimits(*q, order, limits, 0.5)) return false;
+  const Eigen::Vector3d start = rig::QuaternionToEuler(near, order);
+  Eigen::Vector3d e = rig::QuaternionToEuler(*q, order, start);
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  for (int a = 0; a < 3; ++a) e[a] = std::clamp(e[a], limits.min_deg[a] * kDeg, limits.max_deg[a] * kDeg);
+  *q = rig::EulerToQuaternion(e, order);
+  return true;
+}
+
+}  // namespace
+
+double MeanContactSlide(const rig::Clip& clip, const retarget::Character& c, const std::vector<retarget::Contact>& contacts) {
+  if (contacts.empty()) return 0;
+  const Eigen::Matrix3d k = retarget::CanonicalAxes(c);
+  std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
+  auto toe = [&](int frame, int side) {
+    rig::ComputeWorldTransforms(c.skeleton, clip.poses[static_cast<size_t>(frame)], w);
+    return Eigen::Vector3d(k * retarget::RolePosition(c, w, side == 0 ? R::kLeftToe : R::kRightToe));
+  };
+  double sum = 0;
+  for (const retarget::Contact& contact : contacts) {
+    const Eigen::Vector3d a = toe(contact.begin, contact.side), b = toe(contact.end - 1, contact.side);
+    sum += std::hypot(a.x() - b.x(), a.z() - b.z());
+  }
+  return sum / static_cast<double>(contacts.size());
+}
+
+Status CleanUpClip(const retarget::Character& character, const std::vector<rig::JointLimits>& limits, const CleanupOptions& options,
+                   rig::Clip* clip, CleanupReport* report) {
+  GEOMOCAP_RETURN_IF_ERROR(clip->Validate());
+  *report = CleanupReport{};
+  if (clip->poses.empty()) return Status::Ok();
+  if (!limits.empty() && limits.size() != clip->skeleton.joints.size()) {
+    return InvalidArgumentError("clean-up: " + std::to_string(limits.size()) + " joint limits for " +
+                                std::to_string(clip->skeleton.joints.size()) + " joints");
+  }
+  report->jitter_before_deg = rig::RotationJitterDeg(*clip);
+  switch (options.smoother) {
+    case Smoother::kNone: break;
+    case Smoother::kButterworth: GEOMOCAP_RETURN_IF_ERROR(rig::SmoothClipButterworth(options.butterworth, clip)); break;
+    case Smoother::kOneEuro: GEOMOCAP_RETURN_IF_ERROR(rig::SmoothClipOneEuro(options.one_euro, clip)); break;
+  }
+  if (options.ground) {
+    const double ground = Percentile(LowestFootPoints(*clip, character), options.ground_percentile);
+    const Eigen::Vector3d up = retarget::CanonicalAxes(character).row(1).transpose();
+    for (rig::Pose& p : clip->poses) {
+      p.root_translation -= ground * up;
+      if (!p.local_translations.empty()) p.local_translations[0] = p.root_translation;
+    }
+    report->ground_shift_m = -ground;
+  }
+  const std::vector<retarget::Contact> contacts = retarget::DetectFootContacts(*clip, character, options.contacts);
+  report->contacts = static_cast<int>(contacts.size());
+  report->slide_before_m = report->slide_after_m = MeanContactSlide(*clip, character, contacts);
+  const bool lock = options.foot_lock == FootLockMode::kAlways ||
+                    (options.foot_lock == FootLockMode::kAuto && report->slide_before_m > options.auto_slide_m);
+  if (lock && !contacts.empty()) {
+    const rig::Clip unlocked = *clip;
+    retarget::LockContacts(contacts, character, options.contacts, clip);
+    // The lock bends hip, knee and ankle by two-bone IK and keeps the foot's world
+    // orientation, which knows no joint limits: every joint it moved past them is brought back
+    // to the nearest angles within them (the toe then lands a little off its pin).
+    if (!limits.empty()) {
+      for (size_t f = 0; f < clip->poses.size(); ++f) {
+        bool clamped = false;
+        for (size_t j = 0; j < limits.size(); ++j) {
+          Eigen::Quaterniond& q = clip->poses[f].local_rotations[j];
+          if (q.isApprox(unlocked.poses[f].local_rotations[j], 1e-12)) continue;
+          clamped |= ClampToLimits(clip->skeleton.joints[j].rotation_order, limits[j], unlocked.poses[f].local_rotations[j], &q);
+        }
+        report->lock_frames_clamped += clamped ? 1 : 0;
+      }
+    }
+    report->foot_locked = true;
+    report->slide_after_m = MeanContactSlide(*clip, character, contacts);
+  }
+  report->jitter_after_deg = rig::RotationJitterDeg(*clip);
+  return Status::Ok();
+}
+
+long CaptureSummary::lost_frames() const {
+  return std::count_if(frames.begin(), frames.end(), [](const CaptureFrameQuality& q) { return q.lost(); });
+}
+long CaptureSummary::merged_frames() const {
+  return std::count_if(frames.begin(), frames.end(), [](const CaptureFrameQuality& q) { return q.merged; });
+}
+long CaptureSummary::inferred_frames() const {
+  return std::count_if(frames.begin(), frames.end(), [](const CaptureFrameQuality& q) { return q.inferred(); });
+}
+std::array<long, fusion::kNumLabels> CaptureSummary::inferred_by_label() const {
+  std::array<long, fusion::kNumLabels> n{};
+  for (const CaptureFrameQuality& q : frames) {
+    for (size_t k = 0; k < n.size(); ++k) n[k] += q.origin[k] == PointOrigin::kNotSeen || q.origin[k] == PointOrigin::kHeld ? 1 : 0;
+  }
+  return n;
+}
+
+}  // namespace geomocap::pipeline

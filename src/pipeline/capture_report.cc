@@ -1,0 +1,104 @@
+// The capture's report: every frame's quality flags as JSON, and a summary for the terminal.
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "geomocap/pipeline/capture.h"
+
+namespace geomocap::pipeline {
+namespace {
+
+constexpr std::array<const char*, fusion::kNumLabels> kLabels = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
+
+// "12, 13, 40 and 7 more": the first frames of a kind, for the user to look at.
+template <typename Pred>
+std::string FirstFrames(const CaptureSummary& s, Pred pred, int shown = 5) {
+  std::string out;
+  long n = 0;
+  for (const CaptureFrameQuality& q : s.frames) {
+    if (!pred(q)) continue;
+    if (n < shown) out += (n == 0 ? "" : ", ") + std::to_string(q.frame);
+    ++n;
+  }
+  if (n > shown) out += " and " + std::to_string(n - shown) + " more";
+  return out;
+}
+
+}  // namespace
+
+std::string FormatCaptureReportJson(const CaptureSummary& s) {
+  nlohmann::ordered_json j;
+  j["version"] = 1;
+  j["input"] = s.input;
+  if (!s.side_input.empty()) j["side_input"] = s.side_input;
+  j["views"] = s.side_input.empty() ? 1 : 2;
+  j["fps"] = s.fps;
+  j["frames"] = s.frames.size();
+  nlohmann::ordered_json summary;
+  summary["silhouette_lost_frames"] = s.lost_frames();
+  summary["merged_frames"] = s.merged_frames();
+  summary["inferred_frames"] = s.inferred_frames();
+  const auto by_label = s.inferred_by_label();
+  for (size_t k = 0; k < kLabels.size(); ++k) summary["inferred_by_label"][kLabels[k]] = by_label[k];
+  j["summary"] = summary;
+  const CleanupReport& c = s.cleanup;
+  j["cleanup"] = {{"ground_shift_m", c.ground_shift_m},
+                  {"foot_contacts", c.contacts},
+                  {"foot_locked", c.foot_locked},
+                  {"slide_per_contact_before_m", c.slide_before_m},
+                  {"slide_per_contact_after_m", c.slide_after_m},
+                  {"lock_frames_clamped_to_limits", c.lock_frames_clamped},
+                  {"jitter_before_deg", c.jitter_before_deg},
+                  {"jitter_after_deg", c.jitter_after_deg}};
+  j["warnings"] = s.warnings;
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (const CaptureFrameQuality& q : s.frames) {
+    nlohmann::ordered_json f;
+    f["frame"] = q.frame;
+    nlohmann::ordered_json flags = nlohmann::ordered_json::array();
+    if (q.front_lost) flags.push_back("front_silhouette_lost");
+    if (q.side_lost) flags.push_back("side_silhouette_lost");
+    if (q.merged) flags.push_back("silhouette_merged");
+    if (q.cut_by_border) flags.push_back("cut_by_border");
+    if (q.inferred()) flags.push_back("extremity_inferred");
+    f["flags"] = flags;
+    for (size_t k = 0; k < kLabels.size(); ++k) f["points"][kLabels[k]] = PointOriginName(q.origin[k]);
+    f["residual_cm"] = std::round(q.residual_m * 1000) / 10;
+    frames.push_back(f);
+  }
+  j["per_frame"] = frames;
+  return j.dump(1) + "\n";
+}
+
+std::string FormatCaptureSummary(const CaptureSummary& s) {
+  char line[512];
+  std::string out;
+  std::snprintf(line, sizeof line, "capture: %zu frames (%s): silhouette lost in %ld, merged in %ld; an extremity inferred in %ld\n",
+                s.frames.size(), s.side_input.empty() ? "one camera" : "two views", s.lost_frames(), s.merged_frames(), s.inferred_frames());
+  out += line;
+  if (s.lost_frames() > 0) out += "capture:   silhouette lost in frames " + FirstFrames(s, [](const auto& q) { return q.lost(); }) + "\n";
+  if (s.merged_frames() > 0) out += "capture:   silhouette merged in frames " + FirstFrames(s, [](const auto& q) { return q.merged; }) + "\n";
+  if (s.inferred_frames() > 0) {
+    const auto by_label = s.inferred_by_label();
+    std::string parts;
+    for (size_t k = 0; k < kLabels.size(); ++k) {
+      if (by_label[k] > 0) parts += (parts.empty() ? "" : ", ") + std::string(kLabels[k]) + " " + std::to_string(by_label[k]);
+    }
+    out += "capture:   not seen (held or guessed): " + parts + " frames; first " +
+           FirstFrames(s, [](const auto& q) { return q.inferred(); }) + "\n";
+  }
+  const CleanupReport& c = s.cleanup;
+  std::snprintf(line, sizeof line,
+                "capture: ground moved by %+.1f cm; %d foot contacts, slide per contact %.1f cm -> %.1f cm (%s); jitter %.2f -> %.2f deg\n",
+                100 * c.ground_shift_m, c.contacts, 100 * c.slide_before_m, 100 * c.slide_after_m,
+                c.foot_locked ? "locked" : "not locked", c.jitter_before_deg, c.jitter_after_deg);
+  out += line;
+  if (c.lock_frames_clamped > 0) {
+    out += "capture:   in " + std::to_string(c.lock_frames_clamped) + " frames the lock went past a joint limit and was held at it\n";
+  }
+  for (const std::string& w : s.warnings) out += "capture: warning: " + w + "\n";
+  return out;
+}
+
+}  // namespace geomocap::pipeline

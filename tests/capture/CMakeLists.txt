@@ -1,0 +1,37 @@
+# geomocap capture end to end, on a sequence our renderer makes (a textured person walking in
+# a textured room, two views, as colour video): the clip's files read back by our readers,
+# assimp, the Khronos validator and three.js; every target preset upright at the subject's
+# height; a corrupt video, a video with no one in it, a person who leaves midway, bad paths.
+set(CAPTURE_SEQUENCE_DIR ${CMAKE_CURRENT_BINARY_DIR}/sequence)
+add_test(NAME capture_sequence_make
+  COMMAND $<TARGET_FILE:geomocap> synth -q --motion walk --view both --size 320x240 --frames 90 --rgb --video
+    --out ${CAPTURE_SEQUENCE_DIR})
+set_tests_properties(capture_sequence_make PROPERTIES FIXTURES_SETUP capture_sequence TIMEOUT 300)
+
+add_executable(capture_test capture_test.cc)
+# tinygltf before assimp: libdraco (through assimp) exports tinygltf symbols of its own.
+target_link_libraries(capture_test PRIVATE geomocap::pipeline geomocap::rig geomocap::export_gltf geomocap::eval TinyGLTF::TinyGLTF assimp::assimp
+  opencv_videoio opencv_imgcodecs nlohmann_json::nlohmann_json geomocap_test_support GTest::gtest_main geomocap_warnings geomocap_sanitize)
+target_compile_definitions(capture_test PRIVATE
+  GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GEOMOCAP_CLI="$<TARGET_FILE:geomocap>"
+  CAPTURE_SEQUENCE_DIR="${CAPTURE_SEQUENCE_DIR}")
+add_dependencies(capture_test geomocap)
+gtest_discover_tests(capture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED capture_sequence)
+
+# The files the outside readers check: one capture of the sequence, two views.
+set(CAPTURE_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/out)
+file(MAKE_DIRECTORY ${CAPTURE_OUT_DIR})
+add_test(NAME capture_outputs_make
+  COMMAND $<TARGET_FILE:geomocap> capture -q ${CAPTURE_SEQUENCE_DIR}/front/video.avi --side ${CAPTURE_SEQUENCE_DIR}/side/video.avi
+    --background ${CAPTURE_SEQUENCE_DIR}/front/background.png --side-background ${CAPTURE_SEQUENCE_DIR}/side/background.png
+    -o ${CAPTURE_OUT_DIR}/clip.bvh --glb ${CAPTURE_OUT_DIR}/clip.glb --target three)
+set_tests_properties(capture_outputs_make PROPERTIES FIXTURES_SETUP capture_outputs FIXTURES_REQUIRED capture_sequence TIMEOUT 300)
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME capture_khronos_validator COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/validate.mjs ${CAPTURE_OUT_DIR}/clip.glb)
+  add_test(NAME capture_three_bvh_loader
+    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/bvh_load.mjs --expect-height 1.75 --expect-frames 90 ${CAPTURE_OUT_DIR}/clip.bvh)
+  set_tests_properties(capture_khronos_validator capture_three_bvh_loader PROPERTIES
+    FIXTURES_REQUIRED capture_outputs SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

@@ -1,0 +1,247 @@
+// `geomocap capture` end to end on a rendered walk (tests/capture/CMakeLists.txt makes it):
+// the files it writes are read back by our readers and assimp, every target preset stands
+// the subject upright at its height on the ground, and bad inputs give a clear error and no
+// file, or (a person who leaves) a valid clip of the frames that had one and a report that
+// says so.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "../cli/cli_runner.h"
+#include "geomocap/exporters/bvh_writer.h"
+#include "geomocap/exporters/gltf_reader.h"
+#include "geomocap/rig/bvh_reader.h"
+#include "geomocap/rig/kinematics.h"
+#include "support/test_paths.h"
+
+namespace geomocap {
+namespace {
+
+namespace fs = std::filesystem;
+using test::RunCli;
+
+constexpr int kFrames = 90;  // tests/capture/CMakeLists.txt renders this many
+constexpr double kHeightM = 1.75;
+
+fs::path Sequence() { return CAPTURE_SEQUENCE_DIR; }
+
+std::string FrontArgs() {
+  return (Sequence() / "front/video.avi").string() + " --background " + (Sequence() / "front/background.png").string();
+}
+
+std::string TwoViewArgs() {
+  return FrontArgs() + " --side " + (Sequence() / "side/video.avi").string() + " --side-background " +
+         (Sequence() / "side/background.png").string();
+}
+
+// Per frame, the highest and the lowest point of the skeleton (joints and End Sites) along
+// `up`, in metres.
+struct Extent {
+  std::vector<double> top, bottom;
+};
+
+Extent UpExtent(const rig::Clip& clip, const Eigen::Vector3d& up, double units_per_metre) {
+  Extent e;
+  std::vector<Eigen::Isometry3d> w(clip.skeleton.joints.size());
+  for (const rig::Pose& p : clip.poses) {
+    EXPECT_TRUE(rig::ComputeWorldTransforms(clip.skeleton, p, w));
+    double hi = -1e9, lo = 1e9;
+    for (size_t j = 0; j < w.size(); ++j) {
+      std::vector<Eigen::Vector3d> points = {w[j].translation()};
+      if (clip.skeleton.joints[j].end_site) points.push_back(w[j] * *clip.skeleton.joints[j].end_site);
+      for (const Eigen::Vector3d& x : points) {
+        hi = std::max(hi, x.dot(up) / units_per_metre);
+        lo = std::min(lo, x.dot(up) / units_per_metre);
+      }
+    }
+    e.top.push_back(hi);
+    e.bottom.push_back(lo);
+  }
+  return e;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(Capture, WritesFilesOurReadersAndAssimpRead) {
+  const fs::path dir = test::MakeTempDir("capture_files");
+  const auto r = RunCli("capture " + TwoViewArgs() + " -o " + (dir / "clip.bvh").string() + " --glb " + (dir / "clip.glb").string() +
+                        " --confidence " + (dir / "conf.csv").string() + " --report " + (dir / "report.json").string() + " --overlay " +
+                        (dir / "overlay.avi").string() + " --contact-sheet " + (dir / "sheet.png").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("capture: 90 frames (two views)"), std::string::npos) << r.output;
+
+  auto bvh = rig::ReadBvh(dir / "clip.bvh");
+  ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+  EXPECT_EQ(bvh->clip.num_frames(), kFrames);
+  EXPECT_NEAR(bvh->clip.frame_rate_hz(), 30.0, 1e-3);
+
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile((dir / "clip.bvh").string(), 0);
+  ASSERT_NE(scene, nullptr) << importer.GetErrorString();
+  ASSERT_EQ(scene->mNumAnimations, 1u);
+  EXPECT_EQ(scene->mAnimations[0]->mNumChannels, bvh->clip.skeleton.joints.size());
+  EXPECT_EQ(scene->mAnimations[0]->mChannels[0]->mNumRotationKeys, static_cast<unsigned>(kFrames));
+
+  auto glb = exporters::ReadGltfClip(dir / "clip.glb");
+  ASSERT_TRUE(glb.ok()) << glb.status().message();
+  EXPECT_EQ(glb->clip.num_frames(), kFrames);
+  // glTF is Y up in metres: the subject stands on the ground at their height.
+  const Extent e = UpExtent(glb->clip, Eigen::Vector3d::UnitY(), 1.0);
+  EXPECT_NEAR(Median(e.top), kHeightM, 0.10);
+  EXPECT_NEAR(Median(e.bottom), 0.0, 0.05);
+
+  std::ifstream report_file(dir / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  EXPECT_EQ(report["frames"], kFrames);
+  EXPECT_EQ(report["views"], 2);
+  ASSERT_EQ(report["per_frame"].size(), static_cast<size_t>(kFrames));
+  EXPECT_EQ(report["summary"]["silhouette_lost_frames"], 0);
+  EXPECT_TRUE(report["cleanup"]["foot_locked"].get<bool>());
+
+  cv::VideoCapture overlay((dir / "overlay.avi").string());
+  ASSERT_TRUE(overlay.isOpened());
+  EXPECT_EQ(static_cast<int>(overlay.get(cv::CAP_PROP_FRAME_COUNT)), kFrames);
+  const cv::Mat sheet = cv::imread((dir / "sheet.png").string());
+  EXPECT_GT(sheet.cols, 480);
+
+  std::ifstream conf(dir / "conf.csv");
+  std::string header;
+  std::getline(conf, header);
+  EXPECT_EQ(header.rfind("frame,", 0), 0u) << header;
+  fs::remove_all(dir);
+}
+
+TEST(Capture, EveryPresetStandsUprightAtTheSubjectsHeight) {
+  const fs::path dir = test::MakeTempDir("capture_presets");
+  for (const std::string preset : {"blender", "unity", "unreal", "mixamo", "three"}) {
+    const fs::path out = dir / (preset + ".bvh");
+    const auto r = RunCli("capture -q " + FrontArgs() + " --target " + preset + " -o " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << preset << ": " << r.output;
+    auto bvh = rig::ReadBvh(out);
+    ASSERT_TRUE(bvh.ok()) << preset << ": " << bvh.status().message();
+    const exporters::TargetPreset* p = exporters::FindTargetPreset(preset);
+    ASSERT_NE(p, nullptr);
+    const Extent e = UpExtent(bvh->clip, p->axes.up, p->axes.units_per_metre);
+    // The head top at the subject's height above the ground (one camera: the depth is the
+    // body model's, the height is seen), the feet on it.
+    EXPECT_NEAR(Median(e.top), kHeightM, 0.10) << preset;
+    EXPECT_NEAR(Median(e.bottom), 0.0, 0.05) << preset;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Capture, RetargetsOntoARigFile) {
+  const fs::path dir = test::MakeTempDir("capture_rig");
+  const fs::path rig = test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh";
+  const auto r = RunCli("capture -q " + FrontArgs() + " --target " + rig.string() + " -o " + (dir / "on_cmu.bvh").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto bvh = rig::ReadBvh(dir / "on_cmu.bvh");
+  ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+  auto source = rig::ReadBvh(rig);
+  ASSERT_TRUE(source.ok());
+  EXPECT_EQ(bvh->clip.num_frames(), kFrames);
+  EXPECT_EQ(bvh->clip.skeleton.joints.size(), source->clip.skeleton.joints.size());
+  fs::remove_all(dir);
+}
+
+TEST(Capture, PersonLeavingMidwayGivesTheFramesWithAPersonAndSaysSo) {
+  // 60 frames of the walk, then 30 of the empty room: an image sequence like any other input.
+  const fs::path dir = test::MakeTempDir("capture_leaves");
+  const fs::path frames = dir / "frames";
+  fs::create_directories(frames);
+  char name[64];
+  for (int f = 0; f < kFrames; ++f) {
+    std::snprintf(name, sizeof name, "frame_%05d.png", f);
+    const fs::path from = f < 60 ? Sequence() / "front/frames" / name : Sequence() / "front/background.png";
+    fs::copy_file(from, frames / name);
+  }
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  const auto r = RunCli("capture -q " + frames.string() + " --background " + (Sequence() / "front/background.png").string() + " -o " +
+                        (out / "clip.bvh").string() + " --report " + (out / "report.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Quiet, yet the lost frames are reported.
+  EXPECT_NE(r.output.find("silhouette lost in 30"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no person in frames 60-89"), std::string::npos) << r.output;
+  auto bvh = rig::ReadBvh(out / "clip.bvh");
+  ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+  EXPECT_EQ(bvh->clip.num_frames(), 60);
+  std::ifstream report_file(out / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  EXPECT_EQ(report["summary"]["silhouette_lost_frames"], 30);
+  EXPECT_EQ(report["per_frame"][75]["flags"][0], "front_silhouette_lost");
+  fs::remove_all(dir);
+}
+
+TEST(Capture, BadInputsFailClearlyAndLeaveNothing) {
+  const fs::path dir = test::MakeTempDir("capture_bad");
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  const std::string outputs = " -o " + (out / "clip.bvh").string() + " --glb " + (out / "clip.glb").string() + " --report " +
+                              (out / "report.json").string() + " --overlay " + (out / "overlay.avi").string();
+  // A video whose bytes after the header are garbage.
+  {
+    std::ifstream in(Sequence() / "front/video.avi", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (size_t i = 64; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 7919) & 0xff);
+    std::ofstream(dir / "corrupt.avi", std::ios::binary) << bytes;
+  }
+  auto r = RunCli("capture " + (dir / "corrupt.avi").string() + outputs);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("corrupt.avi"), std::string::npos) << r.output;
+  EXPECT_EQ(test::CountFiles(out), 0u) << r.output;
+
+  // Not a video at all.
+  std::ofstream(dir / "notes.mp4") << "this is not a video\n";
+  r = RunCli("capture " + (dir / "notes.mp4").string() + outputs);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("notes.mp4"), std::string::npos) << r.output;
+  EXPECT_EQ(test::CountFiles(out), 0u);
+
+  // The empty room only: nobody to capture.
+  const fs::path empty = dir / "empty";
+  fs::create_directories(empty);
+  for (int f = 0; f < 10; ++f) fs::copy_file(Sequence() / "front/background.png", empty / ("frame_" + std::to_string(f) + ".png"));
+  r = RunCli("capture " + empty.string() + " --background " + (Sequence() / "front/background.png").string() + outputs);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no person was found in any of its 10 frames"), std::string::npos) << r.output;
+  EXPECT_EQ(test::CountFiles(out), 0u);
+
+  // A background plate of another size; a missing one; an output folder that does not exist.
+  cv::imwrite((dir / "small.png").string(), cv::Mat(10, 10, CV_8UC3, cv::Scalar(0, 0, 0)));
+  r = RunCli("capture " + (Sequence() / "front/video.avi").string() + " --background " + (dir / "small.png").string() + outputs);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("small.png': size 10x10 differs"), std::string::npos) << r.output;
+  r = RunCli("capture " + FrontArgs() + " -o " + (dir / "no/such/folder/clip.bvh").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no/such/folder"), std::string::npos) << r.output;
+  EXPECT_EQ(test::CountFiles(out), 0u);
+
+  // Usage: no output, a wrong extension, an unknown target.
+  EXPECT_EQ(RunCli("capture " + FrontArgs()).exit_code, 2);
+  r = RunCli("capture " + FrontArgs() + " -o " + (out / "clip.txt").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  r = RunCli("capture " + FrontArgs() + " --target maya -o " + (out / "clip.bvh").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("neither a preset"), std::string::npos) << r.output;
+  EXPECT_EQ(test::CountFiles(out), 0u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace geomocap
