@@ -22,6 +22,7 @@ void AddSegmentCommand(CLI::App& app, Runner* runner);
 void AddTrack3dCommand(CLI::App& app, Runner* runner);
 void AddRetargetCommand(CLI::App& app, Runner* runner);  // and "rig inspect"
 void AddCaptureCommand(CLI::App& app, Runner* runner);
+void AddRoundtripCommand(CLI::App& app, Runner* runner);
 void AddCheckCommand(CLI::App& app, Runner* runner);
 
 // Where rig data lives: $GEOMOCAP_RIGS_DIR when set, else the source tree's rigs/ (compiled in)

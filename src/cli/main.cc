@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddSegmentCommand(app, &runner);
   geomocap::cli::AddRetargetCommand(app, &runner);
   geomocap::cli::AddCaptureCommand(app, &runner);
+  geomocap::cli::AddRoundtripCommand(app, &runner);
   geomocap::cli::AddCheckCommand(app, &runner);
   try {
     app.parse(argc, argv);

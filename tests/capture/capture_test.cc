@@ -22,6 +22,7 @@
 #include "../cli/cli_runner.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/exporters/gltf_reader.h"
+#include "geomocap/pipeline/roundtrip.h"
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
@@ -241,6 +242,38 @@ TEST(Capture, BadInputsFailClearlyAndLeaveNothing) {
   EXPECT_NE(r.output.find("neither a preset"), std::string::npos) << r.output;
   EXPECT_EQ(test::CountFiles(out), 0u);
   fs::remove_all(dir);
+}
+
+TEST(Roundtrip, JumpingJacksComeBackWithinTheirMeasuredError) {
+  // Two views of the rig's own motion (docs/ACCURACY.md: the hand and toe tips about 5-6 cm
+  // off in 3D, 1.6 % of the height in the image plane): a regression fails these bounds.
+  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
+  auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
+  ASSERT_TRUE(rig.ok() && map.ok());
+  pipeline::RoundtripOptions o;
+  o.render.motion = "jumping_jacks";
+  o.render.views = synth::ViewSet::kBoth;
+  o.render.camera.image_size = cv::Size(320, 240);
+  o.render.num_frames = 60;
+  auto r = pipeline::RunRoundtrip(o, *rig, *map);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->frames, 60);
+  EXPECT_EQ(r->frames_lost, 0);
+  ASSERT_EQ(r->rows.size(), 3u);
+  EXPECT_LT(r->rows[0].median, 3.0) << "end effectors 2D, % height";
+  EXPECT_LT(r->rows[1].median, 9.0) << "end effectors 3D, cm";
+  EXPECT_LT(r->rows[2].median, 9.0) << "elbows and knees 3D, cm";
+  EXPECT_GT(r->rows[1].median, 0.0);
+  const std::string md = pipeline::FormatRoundtripMarkdown(*r, "jumping jacks");
+  EXPECT_NE(md.find("| end effectors 3D | cm |"), std::string::npos) << md;
+}
+
+TEST(Roundtrip, CommandLineNeedsOneMotion) {
+  auto r = RunCli("roundtrip");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--motion NAME or --bvh FILE"), std::string::npos) << r.output;
+  r = RunCli("roundtrip --bvh /no/such.bvh --map /no/such.json");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
 }
 
 }  // namespace

@@ -1,0 +1,113 @@
+// geomocap roundtrip: a motion rendered to synthetic video, captured back, compared with the
+// truth (pipeline/roundtrip.h): how well capture does on that kind of motion.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "geomocap/core/atomic_file.h"
+#include "geomocap/pipeline/roundtrip.h"
+#include "geomocap/rig/rig_json.h"
+
+namespace geomocap::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RoundtripArgs {
+  std::string motion, bvh, map;
+  bool side = false;
+  std::string size = "640x480";
+  int frames = 0;
+  int max_frames = 300;
+  double fps = 30;
+  double height_m = 1.75;
+  std::string smooth = "medium";
+  std::string keep;
+  std::string format = "md";
+  std::string out;
+  std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
+  std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
+};
+
+int Fail(const Status& s) {
+  std::fprintf(stderr, "geomocap roundtrip: error: %s\n", s.message().c_str());
+  return kExitFailure;
+}
+
+int RunRoundtrip(const RoundtripArgs& a) {
+  if (a.motion.empty() == a.bvh.empty()) {
+    std::fprintf(stderr, "geomocap roundtrip: error: give one of --motion NAME or --bvh FILE --map MAP\n");
+    return kExitUsage;
+  }
+  pipeline::RoundtripOptions o;
+  o.render.motion = a.motion.empty() ? o.render.motion : a.motion;
+  o.render.bvh_path = a.bvh;
+  o.render.bone_map_path = a.map;
+  o.render.views = a.side ? synth::ViewSet::kBoth : synth::ViewSet::kFront;
+  int w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
+    std::fprintf(stderr, "geomocap roundtrip: error: --size '%s': expected WxH, each in [16, 8192]\n", a.size.c_str());
+    return kExitUsage;
+  }
+  o.render.camera.image_size = cv::Size(w, h);
+  o.render.num_frames = a.frames;
+  o.render.max_frames = a.max_frames;
+  o.render.frame_rate_hz = a.fps;
+  o.render.body.height_m = a.height_m;
+  if (Status s = o.render.Validate(); !s.ok()) return Fail(s);
+  if (a.smooth == "off") {
+    o.cleanup.smoother = pipeline::Smoother::kNone;
+  } else {
+    o.cleanup.butterworth.cutoff_hz = std::min(a.smooth == "low" ? 10.0 : a.smooth == "high" ? 3.0 : 6.0, 0.4 * a.fps);
+  }
+  o.work_dir = a.keep;
+  AtomicFile out;
+  if (!a.out.empty()) {
+    if (Status s = out.Open(a.out); !s.ok()) return Fail(s);
+  }
+  auto rig = rig::LoadRigJson(a.rig);
+  if (!rig.ok()) return Fail(rig.status());
+  auto map = rig::LoadBoneMapJson(a.rig_map);
+  if (!map.ok()) return Fail(map.status());
+  auto result = pipeline::RunRoundtrip(o, *rig, *map);
+  if (!result.ok()) return Fail(result.status());
+  const std::string title = (a.bvh.empty() ? a.motion : fs::path(a.bvh).filename().string()) + (a.side ? ", two views" : ", one view");
+  const std::string text = a.format == "json" ? pipeline::FormatRoundtripJson(*result, title) : pipeline::FormatRoundtripMarkdown(*result, title);
+  if (a.out.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return kExitOk;
+  }
+  out.Write(text);
+  if (Status s = out.Commit(); !s.ok()) return Fail(s);
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddRoundtripCommand(CLI::App& app, Runner* runner) {
+  auto a = std::make_shared<RoundtripArgs>();
+  CLI::App* cmd = app.add_subcommand("roundtrip", "Render a motion to synthetic video, capture it back, and report the errors");
+  cmd->add_option("--motion", a->motion, "A procedural motion: dodge, ballet, wave, jumping_jacks, walk, wheelchair");
+  cmd->add_option("--bvh", a->bvh, "Your BVH clip (needs --map)");
+  cmd->add_option("--map", a->map, "The clip's bone map (rigs/maps/*.json)");
+  cmd->add_flag("--side", a->side, "Also render and capture the lateral view: 3D from two views");
+  cmd->add_option("--size", a->size, "Video size WxH")->capture_default_str();
+  cmd->add_option("--frames", a->frames, "Frames to render (0: the whole clip)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-frames", a->max_frames, "Cap on the frame count (0: none)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--fps", a->fps, "Frame rate of the video")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--height", a->height_m, "The rendered subject's height, metres")->check(CLI::Range(0.5, 2.5))->capture_default_str();
+  cmd->add_option("--smooth", a->smooth, "Smoothing of the captured clip: off, low, medium, high")
+      ->check(CLI::IsMember({"off", "low", "medium", "high"}))
+      ->capture_default_str();
+  cmd->add_option("--keep", a->keep, "Render into this folder and keep it (video, masks, truth)");
+  cmd->add_option("--format", a->format, "md (tables) or json")->check(CLI::IsMember({"md", "json"}))->capture_default_str();
+  cmd->add_option("--out", a->out, "Write the tables to this file instead of stdout");
+  cmd->add_option("--rig", a->rig, "Rig definition posed by IK")->capture_default_str();
+  cmd->add_option("--rig-map", a->rig_map, "The rig's bone map")->capture_default_str();
+  cmd->callback([a, runner] { *runner = [a] { return RunRoundtrip(*a); }; });
+}
+
+}  // namespace geomocap::cli

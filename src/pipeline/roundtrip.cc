@@ -1,0 +1,241 @@
+#include "geomocap/pipeline/roundtrip.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "geomocap/eval/ground_truth.h"
+#include "geomocap/media/frame_source.h"
+#include "geomocap/rig/kinematics.h"
+
+namespace geomocap::pipeline {
+
+using R = rig::BoneRole;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr R kEffectors[] = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
+constexpr R kMiddles[] = {R::kLeftElbow, R::kRightElbow, R::kLeftKnee, R::kRightKnee};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+  return v[k];
+}
+
+Pose3dEvalRow Row(const char* what, const char* unit, const std::vector<double>& v) {
+  return {what, unit, static_cast<long>(v.size()), Percentile(v, 0.5), Percentile(v, 0.9)};
+}
+
+// Removes the temporary render folder on every way out.
+struct TempDir {
+  fs::path path;
+  ~TempDir() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+using Toes = std::vector<std::array<Eigen::Vector3d, 2>>;
+
+FootSkating MeasureSkating(const Toes& toes, double contact_height, double skate_distance) {
+  FootSkating s;
+  long skating = 0;
+  double slide = 0;
+  for (int side = 0; side < 2; ++side) {
+    int begin = -1;
+    for (size_t f = 0; f <= toes.size(); ++f) {
+      const bool contact = f < toes.size() && toes[f][static_cast<size_t>(side)].y() < contact_height;
+      if (contact) {
+        ++s.contact_frames;
+        if (f > 0) {
+          const Eigen::Vector3d d = toes[f][static_cast<size_t>(side)] - toes[f - 1][static_cast<size_t>(side)];
+          skating += std::hypot(d.x(), d.z()) > skate_distance ? 1 : 0;
+        }
+        if (begin < 0) begin = static_cast<int>(f);
+      } else if (begin >= 0) {
+        if (static_cast<int>(f) - begin >= 2) {
+          const Eigen::Vector3d d = toes[f - 1][static_cast<size_t>(side)] - toes[static_cast<size_t>(begin)][static_cast<size_t>(side)];
+          slide += std::hypot(d.x(), d.z());
+          ++s.contacts;
+        }
+        begin = -1;
+      }
+    }
+  }
+  s.skating_share = s.contact_frames > 0 ? static_cast<double>(skating) / static_cast<double>(s.contact_frames) : 0;
+  s.slide_per_contact_cm = s.contacts > 0 ? 100 * slide / s.contacts : 0;
+  return s;
+}
+
+Toes ClipToes(const rig::Clip& clip, const retarget::Character& c) {
+  Toes toes;
+  std::vector<Eigen::Isometry3d> w(c.skeleton.joints.size());
+  for (const rig::Pose& p : clip.poses) {
+    rig::ComputeWorldTransforms(c.skeleton, p, w);
+    toes.push_back({retarget::RolePosition(c, w, R::kLeftToe), retarget::RolePosition(c, w, R::kRightToe)});
+  }
+  return toes;
+}
+
+}  // namespace
+
+StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const rig::RigDefinition& rig, const rig::BoneMap& map) {
+  synth::SequenceOptions render = options.render;
+  render.rgb = true;
+  render.video = true;
+  if (render.views == synth::ViewSet::kSide) return InvalidArgumentError("roundtrip: the front view is needed (front or both)");
+  const bool two_views = render.views == synth::ViewSet::kBoth;
+  TempDir temp;
+  fs::path dir = options.work_dir;
+  if (dir.empty()) {
+    temp.path = fs::temp_directory_path() / ("geomocap-roundtrip-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
+    dir = temp.path;
+  }
+  GEOMOCAP_RETURN_IF_ERROR(synth::RenderSequence(render, dir).WithContext("roundtrip: rendering: "));
+
+  CaptureOptions co = options.capture;
+  co.pose.height_m = render.body.height_m;
+  GEOMOCAP_ASSIGN_OR_RETURN(CaptureRunner runner, CaptureRunner::Create(rig, map, co, two_views));
+  std::unique_ptr<media::FrameSource> sources[2];
+  const char* views[2] = {"front", "side"};
+  for (int v = 0; v < (two_views ? 2 : 1); ++v) {
+    media::FrameSourceOptions so;
+    so.prefetch = 2;
+    GEOMOCAP_ASSIGN_OR_RETURN(sources[v], media::FrameSource::Open((dir / views[v] / "video.avi").string(), so));
+    const fs::path plate_path = dir / views[v] / "background.png";
+    const cv::Mat plate = cv::imread(plate_path.string(), cv::IMREAD_COLOR);
+    if (plate.empty()) return DataError("roundtrip: '" + plate_path.string() + "' is not readable");
+    GEOMOCAP_RETURN_IF_ERROR(runner.SetBackground(v, plate));
+  }
+
+  RoundtripResult result;
+  result.two_views = two_views;
+  std::vector<PoseFrame> poses, ready;
+  cv::Mat frames[2];
+  int index = 0, side_index = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    GEOMOCAP_ASSIGN_OR_RETURN(bool more, sources[0]->Next(&frames[0], &index));
+    if (!more) break;
+    if (two_views) {
+      GEOMOCAP_ASSIGN_OR_RETURN(bool side_more, sources[1]->Next(&frames[1], &side_index));
+      if (!side_more) break;
+    }
+    CaptureFrameQuality q;
+    ready.clear();
+    GEOMOCAP_RETURN_IF_ERROR(runner.Push(index, frames[0], two_views ? frames[1] : cv::Mat(), &ready, &q).WithContext("roundtrip: capture: "));
+    result.frames_lost += q.lost() ? 1 : 0;
+    result.frames_inferred += q.inferred() ? 1 : 0;
+    for (PoseFrame& p : ready) poses.push_back(std::move(p));
+  }
+  ready.clear();
+  GEOMOCAP_RETURN_IF_ERROR(runner.Finish(&ready));
+  for (PoseFrame& p : ready) poses.push_back(std::move(p));
+  if (poses.empty()) return DataError("roundtrip: the rendered video has no frame");
+
+  const Pose3dRunner& poser = runner.poser();
+  rig::Clip clip = MakeCaptureClip(poser, poses, 1.0 / render.frame_rate_hz, co.residual_scale_m);
+  GEOMOCAP_ASSIGN_OR_RETURN(const retarget::Character character, retarget::MakeCharacter(clip.skeleton, rig::RestPose(clip.skeleton), map));
+  rig::Clip locked = clip;
+  CleanupOptions cleanup = options.cleanup;
+  CleanupReport report;
+  cleanup.foot_lock = FootLockMode::kNever;
+  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, poser.limits(), cleanup, &clip, &report));
+  cleanup.foot_lock = FootLockMode::kAlways;
+  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, poser.limits(), cleanup, &locked, &report));
+  result.capture_fps = static_cast<double>(poses.size()) /
+                       std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+
+  GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(dir / "front"));
+  std::vector<R> wanted(std::begin(kEffectors), std::end(kEffectors));
+  wanted.insert(wanted.end(), std::begin(kMiddles), std::end(kMiddles));
+  GEOMOCAP_ASSIGN_OR_RETURN(const std::vector<int> truth_index, TruthRoleIndices(truth, wanted, dir / "front"));
+  const size_t n = std::min(static_cast<size_t>(clip.num_frames()), truth.frames.size());
+  std::vector<double> effector_2d, effector_3d, middle_3d;
+  std::vector<Eigen::Isometry3d> w(clip.skeleton.joints.size());
+  Toes true_toes;
+  const double h = render.body.height_m;
+  for (size_t f = 0; f < n; ++f) {
+    const eval::TruthFrame& t = truth.frames[f];
+    if (t.roles_3d.size() != truth.role_names.size()) return DataError("roundtrip: truth.json frames[" + std::to_string(f) + "] has no roles_3d");
+    auto truth_at = [&](size_t i) {
+      const auto& p = t.roles_3d[static_cast<size_t>(truth_index[i])];
+      return Eigen::Vector3d(p[0], p[1], p[2]);
+    };
+    rig::ComputeWorldTransforms(clip.skeleton, clip.poses[f], w);
+    std::vector<Eigen::Vector3d> ours, theirs;
+    for (size_t i = 0; i < wanted.size(); ++i) {
+      ours.push_back(retarget::RolePosition(character, w, wanted[i]));
+      theirs.push_back(truth_at(i));
+    }
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < ours.size(); ++i) offset += ours[i] - theirs[i];
+    offset /= static_cast<double>(ours.size());
+    for (size_t i = 0; i < ours.size(); ++i) {
+      const Eigen::Vector3d d = ours[i] - offset - theirs[i];
+      if (i < std::size(kEffectors)) {
+        effector_3d.push_back(100 * d.norm());
+        effector_2d.push_back(100 * std::hypot(d.x(), d.y()) / h);
+      } else {
+        middle_3d.push_back(100 * d.norm());
+      }
+    }
+    true_toes.push_back({truth_at(3), truth_at(4)});
+  }
+  result.frames = static_cast<long>(n);
+  result.rows = {Row("end effectors 2D (front image plane)", "% height", effector_2d), Row("end effectors 3D", "cm", effector_3d),
+                 Row("elbows and knees 3D", "cm", middle_3d)};
+  result.truth = MeasureSkating(true_toes, options.contact_height_m, options.skate_distance_m);
+  result.unlocked = MeasureSkating(ClipToes(clip, character), options.contact_height_m, options.skate_distance_m);
+  result.locked = MeasureSkating(ClipToes(locked, character), options.contact_height_m, options.skate_distance_m);
+  return result;
+}
+
+std::string FormatRoundtripMarkdown(const RoundtripResult& r, const std::string& title) {
+  char line[256];
+  std::string out = "## " + title + "\n\n";
+  std::snprintf(line, sizeof line, "%ld frames, %s; capture %.0f frames/s; silhouette lost in %ld frames, an extremity inferred in %ld\n\n",
+                r.frames, r.two_views ? "two views" : "one view", r.capture_fps, r.frames_lost, r.frames_inferred);
+  out += line;
+  out += "| measure | unit | median | p90 | samples |\n| --- | --- | --- | --- | --- |\n";
+  for (const Pose3dEvalRow& row : r.rows) {
+    std::snprintf(line, sizeof line, "| %s | %s | %.1f | %.1f | %ld |\n", row.what.c_str(), row.unit.c_str(), row.median, row.p90, row.samples);
+    out += line;
+  }
+  out += "\n| foot skating | contact frames | skating share | contacts | slide per contact (cm) |\n| --- | --- | --- | --- | --- |\n";
+  for (const auto& [name, s] : {std::pair{"true motion", &r.truth}, {"captured, no foot lock", &r.unlocked}, {"captured, foot lock", &r.locked}}) {
+    std::snprintf(line, sizeof line, "| %s | %ld | %.2f | %d | %.1f |\n", name, s->contact_frames, s->skating_share, s->contacts, s->slide_per_contact_cm);
+    out += line;
+  }
+  return out;
+}
+
+std::string FormatRoundtripJson(const RoundtripResult& r, const std::string& title) {
+  nlohmann::ordered_json j;
+  j["title"] = title;
+  j["frames"] = r.frames;
+  j["views"] = r.two_views ? 2 : 1;
+  j["capture_fps"] = r.capture_fps;
+  j["frames_lost"] = r.frames_lost;
+  j["frames_inferred"] = r.frames_inferred;
+  for (const Pose3dEvalRow& row : r.rows) j["rows"].push_back({{"what", row.what}, {"unit", row.unit}, {"median", row.median}, {"p90", row.p90}, {"samples", row.samples}});
+  for (const auto& [name, s] : {std::pair{"truth", &r.truth}, {"unlocked", &r.unlocked}, {"locked", &r.locked}}) {
+    j["foot_skating"][name] = {{"contact_frames", s->contact_frames},
+                               {"skating_share", s->skating_share},
+                               {"contacts", s->contacts},
+                               {"slide_per_contact_cm", s->slide_per_contact_cm}};
+  }
+  return j.dump(1) + "\n";
+}
+
+}  // namespace geomocap::pipeline
