@@ -79,3 +79,13 @@ target_compile_definitions(retarget_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT
 if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.retarget_smoke COMMAND retarget_bench --benchmark_min_time=0.001 --benchmark_repetitions=1)
 endif()
+
+# The whole capture per frame against decoding the same video (bench/capture_bench.cc).
+add_executable(capture_bench capture_bench.cc)
+target_link_libraries(capture_bench PRIVATE geomocap_bench_common geomocap::pipeline geomocap::media geomocap::synth geomocap::rig
+  opencv_videoio opencv_imgcodecs geomocap_warnings)
+target_compile_definitions(capture_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(GEOMOCAP_BUILD_TESTS)
+  add_test(NAME bench.capture_smoke COMMAND capture_bench --benchmark_filter=320x240 --benchmark_min_time=0.001
+                   --benchmark_repetitions=1)
+endif()

@@ -42,7 +42,7 @@ struct CaptureArgs {
   double fps = 0;  // 0: the video's
   std::string target = "blender";
   std::string target_map = "auto";
-  std::string foot_lock = "auto";
+  std::string foot_lock = "never";  // pipeline::CleanupOptions: measured
   std::string smooth = "medium";
   std::string smoother = "butterworth";
   std::string bvh, glb, confidence, overlay, contact_sheet, report;
@@ -451,7 +451,7 @@ void AddCaptureCommand(CLI::App& app, Runner* runner) {
                       ": our rig, upright and facing the tool's forward), or a rig file to retarget onto (.bvh .glb .gltf .vrm .fbx .dae)")
       ->capture_default_str();
   cmd->add_option("--target-map", a->target_map, "The target rig file's bone map (rigs/maps/*.json) or auto")->capture_default_str();
-  cmd->add_option("--foot-lock", a->foot_lock, "Pin the feet during their contacts: auto (when they slide more than 1 cm a contact), always, never")
+  cmd->add_option("--foot-lock", a->foot_lock, "Pin the feet during their contacts: never (measured best on tracked clips), auto (when they slide more than 1 cm a contact), always")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();
   cmd->add_option("--smooth", a->smooth, "Smoothing: off, low, medium or high (Butterworth cut-off 10, 6, 3 Hz; One Euro 3, 1.5, 0.7 Hz)")

@@ -81,7 +81,7 @@ double Median(std::vector<double> v) {
 TEST(Capture, WritesFilesOurReadersAndAssimpRead) {
   const fs::path dir = test::MakeTempDir("capture_files");
   const auto r = RunCli("capture " + TwoViewArgs() + " -o " + (dir / "clip.bvh").string() + " --glb " + (dir / "clip.glb").string() +
-                        " --confidence " + (dir / "conf.csv").string() + " --report " + (dir / "report.json").string() + " --overlay " +
+                        " --confidence " + (dir / "conf.csv").string() + " --foot-lock always --report " + (dir / "report.json").string() + " --overlay " +
                         (dir / "overlay.avi").string() + " --contact-sheet " + (dir / "sheet.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("capture: 90 frames (two views)"), std::string::npos) << r.output;

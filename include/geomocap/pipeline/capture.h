@@ -108,15 +108,18 @@ struct CleanupOptions {
   bool ground = true;
   double ground_percentile = 0.05;
   // Foot locking (retarget::LockContacts on the clip's own contacts). kAuto locks when the
-  // feet slide: when the mean slide per contact exceeds auto_slide_m.
-  FootLockMode foot_lock = FootLockMode::kAuto;
+  // feet slide: when the mean slide per contact exceeds auto_slide_m. Off by default, as
+  // measured (docs/ACCURACY.md, roundtrip): it pins the contacts it finds, but tracked feet
+  // slide outside them too, and the lock's blends add skating on jumps.
+  FootLockMode foot_lock = FootLockMode::kNever;
   double auto_slide_m = 0.01;
   // Looser than retargeting's (which judges clean mocap): a planted toe of a tracked clip moves
-  // 0.3-1 m/s with the tracking noise (synthetic walk, two views), a swinging one 2-5 m/s.
+  // 0.3-1 m/s with the tracking noise (synthetic walk, two views), a swinging one 2-5 m/s;
+  // 0.5 of the height per second pinned moving feet of jumping jacks (docs/ACCURACY.md).
   retarget::FootLockOptions contacts = [] {
     retarget::FootLockOptions o;
     o.height_fraction = 0.05;
-    o.speed_fraction = 0.5;
+    o.speed_fraction = 0.25;
     return o;
   }();
   Smoother smoother = Smoother::kButterworth;

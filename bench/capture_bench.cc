@@ -1,0 +1,180 @@
+// The whole capture per frame (`geomocap capture`: decode, segment, extract, track, pose by 3D
+// IK) against decoding the same video, measured in the same run: a walk rendered by our
+// synthesiser (textured person, textured room) at 640x480 and 320x240, encoded as H.264.
+//   decode/<size>            FrameSource::Next of one frame (no read-ahead)
+//   capture/<size>           decode read ahead on a second thread (as the CLI does) + CaptureRunner::Push
+//   capture_serial/<size>    the same on one thread: one core's figure
+//   no_ik_serial/<size>      capture_serial without the pose: segment, extract, track, fuse
+// The offline clean-up and the exporters run once per clip (bench/export_bench, bench/retarget_bench).
+//
+//   build/bench/capture_bench [--benchmark_filter=...] [--benchmark_repetitions=N]
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "bench_report.h"
+#include "geomocap/media/frame_source.h"
+#include "geomocap/pipeline/capture.h"
+#include "geomocap/rig/rig_json.h"
+#include "geomocap/synth/sequence.h"
+
+namespace geomocap::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kFrames = 120;
+constexpr double kRealTimeFps = 30;
+const cv::Size kSizes[] = {{640, 480}, {320, 240}};
+std::string SizeName(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+struct Clip {
+  fs::path video;
+  cv::Mat background;
+};
+
+// A walk rendered to frames, encoded as H.264 (mp4v where libx264 is missing).
+Clip MakeClip(cv::Size size) {
+  Clip c;
+  const fs::path dir = fs::temp_directory_path() / ("geomocap_capture_bench_" + SizeName(size));
+  synth::SequenceOptions o;
+  o.motion = "walk";
+  o.camera.image_size = size;
+  o.num_frames = kFrames;
+  o.rgb = true;
+  if (!synth::RenderSequence(o, dir).ok()) return c;
+  c.background = cv::imread((dir / "front/background.png").string(), cv::IMREAD_COLOR);
+  c.video = fs::temp_directory_path() / ("geomocap_capture_bench_" + SizeName(size) + ".mp4");
+  cv::VideoWriter writer(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), kRealTimeFps, size);
+  if (!writer.isOpened()) writer.open(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), kRealTimeFps, size);
+  char name[64];
+  for (int f = 0; f < kFrames && writer.isOpened(); ++f) {
+    std::snprintf(name, sizeof name, "frame_%05d.png", f);
+    writer.write(cv::imread((dir / "front/frames" / name).string(), cv::IMREAD_COLOR));
+  }
+  if (!writer.isOpened()) c.video.clear();
+  fs::remove_all(dir);
+  return c;
+}
+
+// The next frame of `video`, reopening it (untimed) at its end.
+class LoopingReader {
+ public:
+  LoopingReader(const fs::path& video, int prefetch) : video_(video) { options_.prefetch = prefetch; }
+  bool Next(benchmark::State& state, cv::Mat* f) {
+    int index = 0;
+    if (source_) {
+      auto more = source_->Next(f, &index);
+      if (more.ok() && *more) return true;
+    }
+    state.PauseTiming();
+    source_.reset();
+    auto opened = media::FrameSource::Open(video_.string(), options_);
+    if (opened.ok()) source_ = std::move(*opened);
+    state.ResumeTiming();
+    if (!source_) return false;
+    auto more = source_->Next(f, &index);
+    return more.ok() && *more;
+  }
+
+ private:
+  fs::path video_;
+  media::FrameSourceOptions options_;
+  std::unique_ptr<media::FrameSource> source_;
+};
+
+void Decode(benchmark::State& state, const Clip* clip) {
+  LoopingReader reader(clip->video, 0);
+  cv::Mat f;
+  for (auto _ : state) {
+    if (!reader.Next(state, &f)) state.SkipWithError("decode failed");
+    benchmark::DoNotOptimize(f.data);
+  }
+}
+
+void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose) {
+  const fs::path rigs = fs::path(GEOMOCAP_SOURCE_DIR) / "rigs";
+  auto rig = rig::LoadRigJson(rigs / "vitruvian.json");
+  auto map = rig::LoadBoneMapJson(rigs / "maps/vitruvian.json");
+  if (!rig.ok() || !map.ok()) {
+    state.SkipWithError("rig");
+    return;
+  }
+  auto runner = pipeline::CaptureRunner::Create(*rig, *map, pipeline::CaptureOptions{}, false);
+  if (!runner.ok() || !runner->SetBackground(0, clip->background).ok()) {
+    state.SkipWithError("capture set-up");
+    return;
+  }
+  // Without the pose: the same chain up to the 3D points (Track3dRunner on the masks).
+  pipeline::Track3dRunner track{pipeline::Track3dOptions{}};
+  segment::Segmenter segmenter{segment::SegmentOptions{}};
+  if (!segmenter.SetBackground(clip->background).ok()) state.SkipWithError("background");
+  LoopingReader reader(clip->video, prefetch);
+  cv::Mat f, mask;
+  segment::FrameReport report;
+  fusion::TrackedFrame3d points;
+  std::vector<pipeline::PoseFrame> ready;
+  pipeline::CaptureFrameQuality quality;
+  int k = 0;
+  for (auto _ : state) {
+    if (!reader.Next(state, &f)) state.SkipWithError("decode failed");
+    ready.clear();
+    if (pose) {
+      if (!runner->Push(k, f, cv::Mat(), &ready, &quality).ok()) state.SkipWithError("capture failed");
+    } else {
+      if (!segmenter.Apply(f, k, &mask, &report).ok() || !track.Run(mask, cv::Mat(), k, &points).ok()) state.SkipWithError("track failed");
+    }
+    ++k;
+    benchmark::DoNotOptimize(ready.data());
+  }
+}
+
+}  // namespace
+}  // namespace geomocap::bench
+
+int main(int argc, char** argv) {
+  using namespace geomocap::bench;
+  cv::setNumThreads(1);  // one core's figures, OpenCV's own threads included
+  std::vector<Clip> clips;
+  clips.reserve(std::size(kSizes));
+  for (cv::Size s : kSizes) {
+    clips.push_back(MakeClip(s));
+    const Clip* clip = &clips.back();
+    if (clip->video.empty() || clip->background.empty()) {
+      std::fprintf(stderr, "capture_bench: could not prepare the %s clip\n", SizeName(s).c_str());
+      return 1;
+    }
+    const std::string tag = SizeName(s);
+    benchmark::RegisterBenchmark(("decode/" + tag).c_str(), Decode, clip)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, true)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, true)->UseRealTime();
+    benchmark::RegisterBenchmark(("no_ik_serial/" + tag).c_str(), Capture, clip, 0, false)->UseRealTime();
+  }
+  const Medians m = RunAll(argc, argv);
+  for (const Clip& c : clips) std::filesystem::remove(c.video);
+  if (m.empty()) return 0;
+  std::printf("\nPer frame, median of repetitions; ratio = stage / decoding the same frames (same run); x real time at %.0f fps\n",
+              kRealTimeFps);
+  std::printf("%-16s %9s %11s %10s %10s %12s\n", "stage", "size", "us/frame", "x decode", "frames/s", "x real time");
+  for (cv::Size s : kSizes) {
+    auto find = [&](const std::string& name) {
+      const auto it = m.find(name);
+      return it != m.end() ? it : m.find(name + "/real_time");
+    };
+    const auto base = find("decode/" + SizeName(s));
+    if (base == m.end()) continue;
+    for (const char* which : {"decode", "capture", "capture_serial", "no_ik_serial"}) {
+      const auto it = find(std::string(which) + "/" + SizeName(s));
+      if (it == m.end()) continue;
+      std::printf("%-16s %9s %11.1f %9.2fx %10.0f %11.1fx\n", which, SizeName(s).c_str(), it->second / 1e3, it->second / base->second,
+                  1e9 / it->second, 1e9 / it->second / kRealTimeFps);
+    }
+  }
+  return 0;
+}
