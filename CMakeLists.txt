@@ -20,6 +20,15 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(assimp REQUIRED)
+# Debian's assimp exports draco as a link dependency of its users, so every program that links
+# assimp names libdraco itself, ahead of libtinygltf; libdraco carries tinygltf symbols of
+# another version, and the dynamic linker then binds our glTF reading to them ("FS callback not
+# set"). libassimp.so loads libdraco on its own, after the program's own libraries.
+get_target_property(_assimp_links assimp::assimp INTERFACE_LINK_LIBRARIES)
+if(_assimp_links)
+  list(FILTER _assimp_links EXCLUDE REGEX "draco")
+  set_target_properties(assimp::assimp PROPERTIES INTERFACE_LINK_LIBRARIES "${_assimp_links}")
+endif()
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -1,27 +1,38 @@
 #!/usr/bin/env bash
-# The main job on the bundled sample: installs what it needs, builds, and runs what exists so far
-# on examples/sample_masks/masks (a capsule figure moving through eight poses): the crucial points
-# into out/demo/candidates.csv with a debug image per frame, then the Bayesian tracker into
-# out/demo/track.csv with an overlay video (prior maps, outline, labels), then the vitruvian rig
-# posed on the points by 3D inverse kinematics (one camera) and written as out/demo/clip.bvh and
-# out/demo/clip.glb.
+# The main job on the bundled sample: installs what it needs, builds, renders a short video of
+# a person (our synthesiser: a textured figure walking in a textured room, seen by a frontal
+# and a lateral camera; nothing is downloaded), and captures it: video -> BVH + GLB, with an
+# overlay video, a contact sheet, a per-frame report and the per-joint confidence, then checks
+# the two clips. Everything goes to out/demo/.
+#   scripts/demo.sh [extra geomocap capture options, e.g. --target unity]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc 2>/dev/null || echo 2)" --target geomocap
+geomocap=build/src/cli/geomocap
 mkdir -p out/demo
-build/src/cli/geomocap features --masks examples/sample_masks/masks \
-  --out out/demo/candidates.csv --debug-dir out/demo/debug "$@"
-build/src/cli/geomocap track --masks examples/sample_masks/masks \
-  --out out/demo/track.csv --overlay out/demo/track_overlay.avi --fps 8 "$@"
-build/src/cli/geomocap track3d --front examples/sample_masks/masks \
-  --out out/demo/points3d.csv --pose3d out/demo/joints3d.csv --bvh out/demo/clip.bvh \
-  --glb out/demo/clip.glb --confidence out/demo/clip.confidence.csv --fps 8 "$@"
-echo
-echo "demo: candidates in out/demo/candidates.csv; debug images (geodesic map, f(p), g(p)) in out/demo/debug/"
-echo "demo: head, hands and feet tracked in out/demo/track.csv; overlay video out/demo/track_overlay.avi"
-echo "demo: the vitruvian rig posed on them (one camera) in out/demo/joints3d.csv and as a BVH clip out/demo/clip.bvh"
-echo "      (Blender: File > Import > Motion Capture (.bvh), default settings), and as a GLB with a skinned body"
-echo "      out/demo/clip.glb (any glTF viewer; Blender: File > Import > glTF 2.0); per-joint confidence in"
-echo "      out/demo/clip.confidence.csv"
+sample=out/demo/sample
+if [ ! -f "$sample/sequence.json" ]; then
+  "$geomocap" synth --motion walk --view both --size 640x480 --frames 90 --rgb --video --out "$sample"
+fi
+"$geomocap" capture "$sample/front/video.avi" --side "$sample/side/video.avi" \
+  --background "$sample/front/background.png" --side-background "$sample/side/background.png" \
+  -o out/demo/clip.bvh --glb out/demo/clip.glb --overlay out/demo/overlay.mp4 \
+  --contact-sheet out/demo/contact_sheet.png --report out/demo/report.json \
+  --confidence out/demo/clip.confidence.csv "$@"
+"$geomocap" check out/demo/clip.bvh
+"$geomocap" check out/demo/clip.glb
+cat <<'TEXT'
+
+demo: the input: out/demo/sample/front/video.avi and side/video.avi (rendered; a real video works the
+      same: geomocap capture VIDEO -o clip.bvh --glb clip.glb, with --background PLATE.png or
+      --background-frames N when the first frames show the empty scene)
+demo: look at out/demo/overlay.mp4 and out/demo/contact_sheet.png: the outline, the labelled head,
+      hands and feet, and the fitted skeleton over every frame
+demo: the clip: out/demo/clip.bvh (Blender: File > Import > Motion Capture (.bvh), default settings)
+      and out/demo/clip.glb, a skinned body that plays in any glTF viewer; to watch it here:
+        build/src/cli/geomocap view out/demo/clip.glb
+demo: out/demo/report.json flags every frame where the silhouette was lost or merged or an
+      extremity was not seen; out/demo/clip.confidence.csv holds the per-joint confidence
+TEXT

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs every Debian package geomocap needs to build, test and run its demo,
-# and the npm packages of the glTF checks in tests/js.
+# Installs every Debian package geomocap needs to build, test and run its demo (chromium: the
+# clip viewer's test in a headless browser), and the npm packages of the glTF checks and the
+# viewer's bundle and browser test in tests/js.
 # Idempotent: packages already present are skipped, so a second run does nothing.
 # Usage: scripts/setup.sh [--full]   (--full adds the optional heavy checks' tools: Blender, whose
 #        own importers the test suite then checks our BVH and GLB files with)
@@ -19,8 +20,10 @@ packages=(
   libopencv-dev libeigen3-dev libceres-dev libassimp-dev libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg
+  chromium
 )
-if [ "$full" -eq 1 ]; then packages+=(blender); fi
+# Blender's glTF importer needs numpy, which Debian only recommends.
+if [ "$full" -eq 1 ]; then packages+=(blender python3-numpy); fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi

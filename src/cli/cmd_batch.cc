@@ -1,28 +1,50 @@
-// geomocap batch synth|eval: many benchmark sequences from manifests, in parallel on all cores.
-// One sequence's failure is reported and the others carry on; the exit code says whether all
-// succeeded.
+// geomocap batch synth|eval: many benchmark sequences from manifests, in parallel on all cores;
+// geomocap batch capture: many videos, each captured by a child process, resumable and
+// shardable. One sequence's or video's failure is reported and the others carry on; the exit
+// code says whether all succeeded.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <functional>
 #include <map>
-#include <cmath>
-#include <cstdio>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/core/progress.h"
 #include "geomocap/eval/report_format.h"
 #include "geomocap/io/candidates_csv.h"
+#include "geomocap/media/frame_source.h"
 #include "geomocap/pipeline/extraction_eval.h"
 #include "geomocap/pipeline/label_eval.h"
 #include "geomocap/pipeline/track_eval.h"
 #include "geomocap/pipeline/parallel.h"
 #include "geomocap/pipeline/sequence_spec.h"
 #include "interrupt.h"
+
+#ifndef GEOMOCAP_VERSION
+#define GEOMOCAP_VERSION "unknown"
+#endif
 
 namespace geomocap::cli {
 namespace {
@@ -320,6 +342,709 @@ int RunBatchEval(const BatchArgs& a) {
       });
 }
 
+// ---------------------------------------------------------------------------------------------
+// batch capture: many videos, each captured by a child process of this binary (so that a crash
+// is one clip's failure), resumable through a content-hash stamp per clip, shardable across
+// array jobs by sorted index.
+
+// The manifest's format, shown in --help and the README.
+constexpr const char* kCaptureManifestHelp =
+    "Manifest: a text file, one clip per line, fields separated by tabs:\n"
+    "  name <TAB> front_video [<TAB> side_video [<TAB> capture options]]\n"
+    "'#' starts a comment line; blank lines are skipped; side_video may be empty or '-'. Paths are\n"
+    "relative to the manifest, and so are the files named by a line's --background,\n"
+    "--side-background, --target, --target-map, --profile, --side-profile, --profiles-dir, --rig and\n"
+    "--rig-map when they exist there (paths after '--' are relative to the current folder). A\n"
+    "line's options override the same options after '--'.\n"
+    "Outputs per clip, in --out: NAME.bvh, NAME.glb, NAME.report.json, NAME.log (the capture's\n"
+    "output) and NAME.done (the stamp: an XXH64 of the videos' bytes, the options, the files they\n"
+    "name and the geomocap version). A clip whose stamp matches and whose outputs exist is skipped\n"
+    "(--force redoes it); new bytes or other options rerun it (a touch alone does not). A failed or\n"
+    "interrupted clip keeps only its log.";
+
+struct CaptureBatchArgs {
+  std::string manifest, folder, out, shard;
+  int jobs = 0;
+  bool force = false;
+  bool quiet = false;
+  std::vector<std::string> capture_options;  // after "--", given to every job
+};
+
+// One clip to capture.
+struct CaptureItem {
+  std::string name;
+  fs::path front, side;              // side empty: one view
+  std::vector<std::string> options;  // the manifest line's, paths resolved
+  std::string origin;                // "FILE line N" or the folder's file, for messages
+};
+
+// XXH64 (Yann Collet's xxHash, 64-bit variant), streaming: fast enough that hashing a video
+// costs about what reading it does. Little-endian reads, as on every platform we build for.
+class Xxh64 {
+ public:
+  explicit Xxh64(uint64_t seed = 0) : v_{seed + kP1 + kP2, seed + kP2, seed, seed - kP1}, seed_(seed) {}
+
+  void Update(const void* data, size_t size) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    total_ += size;
+    if (buffered_ + size < 32) {
+      std::memcpy(buffer_ + buffered_, p, size);
+      buffered_ += size;
+      return;
+    }
+    if (buffered_ > 0) {
+      const size_t fill = 32 - buffered_;
+      std::memcpy(buffer_ + buffered_, p, fill);
+      Stripe(buffer_);
+      p += fill;
+      size -= fill;
+      buffered_ = 0;
+    }
+    for (; size >= 32; p += 32, size -= 32) Stripe(p);
+    std::memcpy(buffer_, p, size);
+    buffered_ = size;
+  }
+  void Update(std::string_view s) { Update(s.data(), s.size()); }
+
+  uint64_t Digest() const {
+    uint64_t h = total_ >= 32 ? std::rotl(v_[0], 1) + std::rotl(v_[1], 7) + std::rotl(v_[2], 12) + std::rotl(v_[3], 18)
+                              : seed_ + kP5;
+    if (total_ >= 32) {
+      for (uint64_t v : v_) h = (h ^ Round(0, v)) * kP1 + kP4;
+    }
+    h += total_;
+    const unsigned char* p = buffer_;
+    size_t n = buffered_;
+    for (; n >= 8; p += 8, n -= 8) h = std::rotl(h ^ Round(0, Read<uint64_t>(p)), 27) * kP1 + kP4;
+    if (n >= 4) {
+      h = std::rotl(h ^ (static_cast<uint64_t>(Read<uint32_t>(p)) * kP1), 23) * kP2 + kP3;
+      p += 4;
+      n -= 4;
+    }
+    for (; n > 0; ++p, --n) h = std::rotl(h ^ (*p * kP5), 11) * kP1;
+    h ^= h >> 33;
+    h *= kP2;
+    h ^= h >> 29;
+    h *= kP3;
+    h ^= h >> 32;
+    return h;
+  }
+
+ private:
+  static constexpr uint64_t kP1 = 11400714785074694791ULL, kP2 = 14029467366897019727ULL, kP3 = 1609587929392839161ULL,
+                            kP4 = 9650029242287828579ULL, kP5 = 2870177450012600261ULL;
+  template <typename T>
+  static T Read(const unsigned char* p) {
+    T v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  static uint64_t Round(uint64_t acc, uint64_t input) { return std::rotl(acc + input * kP2, 31) * kP1; }
+  void Stripe(const unsigned char* p) {
+    for (int i = 0; i < 4; ++i) v_[i] = Round(v_[i], Read<uint64_t>(p + 8 * i));
+  }
+
+  uint64_t v_[4];
+  uint64_t seed_;
+  uint64_t total_ = 0;
+  unsigned char buffer_[32] = {};
+  size_t buffered_ = 0;
+};
+
+std::string Hex64(uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+// The XXH64 of a file's bytes, read in 4 MiB blocks.
+StatusOr<uint64_t> HashFile(const fs::path& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rbe"), &std::fclose);
+  if (!f) return IoError("'" + path.string() + "': cannot open: " + std::strerror(errno));
+  std::vector<unsigned char> block(4u << 20);
+  Xxh64 h;
+  size_t n = 0;
+  while ((n = std::fread(block.data(), 1, block.size(), f.get())) > 0) h.Update(block.data(), n);
+  if (std::ferror(f.get())) return IoError("'" + path.string() + "': read error");
+  return h.Digest();
+}
+
+// Options the batch sets itself for every job; given by the user they would collide.
+bool IsReservedCaptureOption(std::string_view name) {
+  for (const char* r : {"-o", "--out", "--glb", "--report", "--confidence", "--overlay", "--contact-sheet", "--side"}) {
+    if (name == r) return true;
+  }
+  return false;
+}
+
+// Options whose value may name a file (resolved against the manifest's folder).
+bool IsPathCaptureOption(std::string_view name) {
+  for (const char* r : {"--background", "--side-background", "--target", "--target-map", "--profile", "--side-profile",
+                        "--profiles-dir", "--rig", "--rig-map"}) {
+    if (name == r) return true;
+  }
+  return false;
+}
+
+bool LooksLikeOption(const std::string& t) {
+  return t.size() > 1 && t[0] == '-' && !(std::isdigit(static_cast<unsigned char>(t[1])) || t[1] == '.');
+}
+
+// Capture options cut into groups: an option and the values after it ("--height 1.8",
+// "--target=unity", "-q"). Fails on a value that no option precedes (a stray input path).
+StatusOr<std::vector<std::vector<std::string>>> GroupOptions(const std::vector<std::string>& tokens) {
+  std::vector<std::vector<std::string>> groups;
+  for (const std::string& t : tokens) {
+    if (LooksLikeOption(t)) {
+      const std::string name = t.substr(0, t.find('='));
+      if (IsReservedCaptureOption(name)) {
+        return InvalidArgumentError("capture option " + name +
+                                    ": set by batch capture itself (it writes NAME.bvh, NAME.glb, NAME.report.json in --out; "
+                                    "the side video comes from the manifest)");
+      }
+      groups.push_back({t});
+    } else if (groups.empty()) {
+      return InvalidArgumentError("capture options: '" + t + "' is not an option (the videos come from --manifest or --folder)");
+    } else {
+      groups.back().push_back(t);
+    }
+  }
+  return groups;
+}
+
+std::string OptionName(const std::vector<std::string>& group) { return group[0].substr(0, group[0].find('=')); }
+
+// The job's options: every shared one the line does not override, then the line's.
+std::vector<std::string> MergeOptions(const std::vector<std::vector<std::string>>& shared,
+                                      const std::vector<std::vector<std::string>>& own) {
+  std::vector<std::string> out;
+  for (const auto& g : shared) {
+    const bool overridden = std::any_of(own.begin(), own.end(), [&](const auto& o) { return OptionName(o) == OptionName(g); });
+    if (!overridden) out.insert(out.end(), g.begin(), g.end());
+  }
+  for (const auto& g : own) out.insert(out.end(), g.begin(), g.end());
+  return out;
+}
+
+// Splits a manifest line's options at blanks; "double quotes" keep blanks in a value.
+std::vector<std::string> SplitOptions(std::string_view s) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false, any = false;
+  for (char c : s) {
+    if (c == '"') {
+      quoted = !quoted;
+      any = true;
+    } else if (!quoted && std::isspace(static_cast<unsigned char>(c))) {
+      if (any) out.push_back(std::move(cur));
+      cur.clear();
+      any = false;
+    } else {
+      cur += c;
+      any = true;
+    }
+  }
+  if (any) out.push_back(std::move(cur));
+  return out;
+}
+
+std::string Trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string_view::npos) return {};
+  return std::string(s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1));
+}
+
+Status ValidateName(const std::string& name, const std::string& origin) {
+  const bool bad_char = std::any_of(name.begin(), name.end(), [](char c) { return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 32; });
+  if (name.empty() || name[0] == '.' || bad_char) {
+    return DataError(origin + ": clip name '" + name + "': must be non-empty, not start with '.', and hold no '/' or control character");
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::vector<CaptureItem>> LoadCaptureManifest(const fs::path& manifest) {
+  std::ifstream in(manifest);
+  if (!in) return NotFoundError("manifest '" + manifest.string() + "': cannot open");
+  const fs::path base = fs::absolute(manifest).parent_path();
+  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? fs::path(p) : (base / p).lexically_normal(); };
+  std::vector<CaptureItem> items;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    const std::string origin = "manifest '" + manifest.string() + "' line " + std::to_string(number);
+    std::vector<std::string> fields;
+    for (size_t start = 0;;) {
+      const size_t tab = line.find('\t', start);
+      fields.push_back(Trim(std::string_view(line).substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
+      if (tab == std::string::npos) break;
+      start = tab + 1;
+    }
+    if (fields.size() < 2 || fields.size() > 4 || fields[1].empty()) {
+      return DataError(origin + ": expected name <TAB> front_video [<TAB> side_video [<TAB> options]], got " +
+                       std::to_string(fields.size()) + " tab-separated field(s)");
+    }
+    CaptureItem item;
+    item.name = fields[0];
+    item.origin = origin;
+    GEOMOCAP_RETURN_IF_ERROR(ValidateName(item.name, origin));
+    item.front = resolve(fields[1]);
+    if (fields.size() > 2 && !fields[2].empty() && fields[2] != "-") item.side = resolve(fields[2]);
+    if (fields.size() > 3) {
+      std::vector<std::string> options = SplitOptions(fields[3]);
+      auto groups = GroupOptions(options);
+      if (!groups.ok()) return DataError(origin + ": " + groups.status().message());
+      for (auto& g : *groups) {
+        const std::string name = OptionName(g);
+        if (!IsPathCaptureOption(name)) continue;
+        // "--opt value" or "--opt=value": a relative value that exists beside the manifest is that file.
+        const bool inline_value = g[0].size() > name.size();
+        if (!inline_value && g.size() < 2) continue;
+        const std::string v = inline_value ? g[0].substr(name.size() + 1) : g[1];
+        if (v.empty() || fs::path(v).is_absolute() || !fs::exists(base / v)) continue;
+        const std::string resolved = (base / v).lexically_normal().string();
+        if (inline_value) {
+          g[0] = name + "=" + resolved;
+        } else {
+          g[1] = resolved;
+        }
+      }
+      for (auto& g : *groups) item.options.insert(item.options.end(), g.begin(), g.end());
+    }
+    items.push_back(std::move(item));
+  }
+  return items;
+}
+
+bool IsVideoFile(const fs::path& p) {
+  const std::string ext = [&] {
+    std::string e = p.extension().string();
+    for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return e;
+  }();
+  for (const char* v : {".mp4", ".avi", ".mkv", ".webm", ".mov"}) {
+    if (ext == v) return true;
+  }
+  return false;
+}
+
+StatusOr<std::vector<CaptureItem>> ListCaptureFolder(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) return NotFoundError("--folder '" + folder.string() + "': not a folder");
+  std::vector<CaptureItem> items;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const fs::path& p = entry.path();
+    if (p.filename().string()[0] == '.' || !entry.is_regular_file(ec) || !IsVideoFile(p)) continue;
+    CaptureItem item;
+    item.name = p.stem().string();
+    item.front = fs::absolute(p);
+    item.origin = "'" + p.string() + "'";
+    GEOMOCAP_RETURN_IF_ERROR(ValidateName(item.name, item.origin));
+    items.push_back(std::move(item));
+  }
+  if (ec) return IoError("--folder '" + folder.string() + "': " + ec.message());
+  return items;
+}
+
+// "i/N", 0-based: this process takes the items whose sorted index k has k % N == i.
+bool ParseShard(const std::string& s, size_t* index, size_t* count) {
+  const size_t slash = s.find('/');
+  if (slash == std::string::npos) return false;
+  auto number = [](std::string_view t, size_t* v) {
+    if (t.empty() || t.size() > 9) return false;
+    for (char c : t) {
+      if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+    }
+    *v = static_cast<size_t>(std::stoul(std::string(t)));
+    return true;
+  };
+  return number(std::string_view(s).substr(0, slash), index) && number(std::string_view(s).substr(slash + 1), count) &&
+         *count >= 1 && *index < *count;
+}
+
+// What became of one clip.
+struct ClipOutcome {
+  enum class State { kNotStarted, kSkipped, kDone, kFailed, kInterrupted } state = State::kNotStarted;
+  std::string error;  // kFailed: the first error line
+  long frames = -1, lost = -1, merged = -1, inferred = -1;
+  double seconds = -1;  // wall time of the job; -1 when not run
+};
+
+// One clip's plan: the child's command line, the stamp it must match.
+struct ClipPlan {
+  std::vector<std::string> argv;
+  std::string hash;  // hex XXH64 over the version, the videos' bytes and the options (and their files)
+  nlohmann::json stamp;
+  long expected_frames = 0;  // the container's count, for the progress line
+  bool run = false;
+};
+
+struct ClipPaths {
+  fs::path bvh, glb, report, log, done;
+};
+
+ClipPaths PathsFor(const fs::path& out, const std::string& name) {
+  return {out / (name + ".bvh"), out / (name + ".glb"), out / (name + ".report.json"), out / (name + ".log"), out / (name + ".done")};
+}
+
+// The first line of a capture log that says what went wrong ("... error: MESSAGE" -> MESSAGE;
+// else the first line that is not the command echo).
+std::string FirstErrorLine(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, first;
+  while (std::getline(in, line)) {
+    if (line.rfind("$ ", 0) == 0) continue;
+    const size_t at = line.find("error: ");
+    if (at != std::string::npos) return Trim(line.substr(at + 7));
+    if (first.empty() && !Trim(line).empty()) first = Trim(line);
+  }
+  return first;
+}
+
+void ReadReportFigures(const fs::path& report, ClipOutcome* o) {
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return;
+  auto get = [](const nlohmann::json& obj, const char* key) {
+    return obj.is_object() && obj.contains(key) && obj[key].is_number_integer() ? obj[key].get<long>() : -1L;
+  };
+  o->frames = get(j, "frames");
+  if (j.contains("summary")) {
+    o->lost = get(j["summary"], "silhouette_lost_frames");
+    o->merged = get(j["summary"], "merged_frames");
+    o->inferred = get(j["summary"], "inferred_frames");
+  }
+}
+
+// Removes what a failed or interrupted job may have left: its outputs and the temporary files
+// of the child `pid` (TemporaryPathFor's ".STEM.tmp-PID-N.EXT", left when it was killed).
+void RemoveJobLeftovers(const fs::path& out, const std::string& name, pid_t pid) {
+  const ClipPaths p = PathsFor(out, name);
+  std::error_code ec;
+  for (const fs::path& f : {p.bvh, p.glb, p.report, p.done}) fs::remove(f, ec);
+  std::vector<std::string> prefixes;
+  for (const fs::path& f : {p.bvh, p.glb, p.report}) prefixes.push_back("." + f.stem().string() + ".tmp-" + std::to_string(pid) + "-");
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const std::string file = entry.path().filename().string();
+    for (const std::string& prefix : prefixes) {
+      if (file.rfind(prefix, 0) == 0) fs::remove(entry.path(), ec);
+    }
+  }
+}
+
+// This binary's path, for the logs; the jobs run /proc/self/exe itself, which stays this very
+// binary (the stamp's version) even while a build replaces the file.
+std::string ExecutablePath() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("/proc/self/exe") : p.string();
+}
+
+std::string ShellQuote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./:,@") == std::string::npos) return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Runs this binary with `argv` (argv[0] only names it), with stdin from /dev/null and stdout and stderr appended to `log`, in a process
+// group of its own (a terminal's Ctrl-C reaches only us; we forward it once). Polls the
+// interrupt flag while it runs and sends SIGTERM once it is set. Returns the wait status.
+StatusOr<int> RunChild(const std::vector<std::string>& argv, const fs::path& log, pid_t* pid, bool* forwarded) {
+  std::vector<char*> cargv;
+  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+  cargv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawnattr_t attr;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawnattr_init(&attr);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  sigset_t defaults, empty;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  sigaddset(&defaults, SIGPIPE);
+  sigemptyset(&empty);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setsigmask(&attr, &empty);
+  posix_spawnattr_setpgroup(&attr, 0);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  const int err = ::posix_spawn(pid, "/proc/self/exe", &actions, &attr, cargv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  if (err != 0) return IoError("cannot start '" + argv[0] + "': " + std::strerror(err));
+  *forwarded = false;
+  for (;;) {
+    int status = 0;
+    const pid_t r = ::waitpid(*pid, &status, WNOHANG);
+    if (r == *pid) return status;
+    if (r < 0 && errno != EINTR) return IoError(std::string("waitpid: ") + std::strerror(errno));
+    if (Interrupted() && !*forwarded) {
+      ::kill(*pid, SIGTERM);  // the capture abandons its temporary files and exits 130
+      *forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+std::string Figure(long v) { return v < 0 ? "-" : std::to_string(v); }
+
+std::string Seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", s);
+  return b;
+}
+
+std::string CaptureTable(const std::vector<CaptureItem>& items, const std::vector<ClipOutcome>& outcomes) {
+  std::string md = "| clip | status | frames | seconds | lost | merged | inferred |\n| --- | --- | ---: | ---: | ---: | ---: | ---: |\n";
+  size_t done = 0, skipped = 0, failed = 0, other = 0;
+  long frames = 0, lost = 0, merged = 0, inferred = 0;
+  double seconds = 0;
+  char line[1024];
+  for (size_t i = 0; i < items.size(); ++i) {
+    const ClipOutcome& o = outcomes[i];
+    std::string status;
+    switch (o.state) {
+      case ClipOutcome::State::kDone: status = "done"; ++done; break;
+      case ClipOutcome::State::kSkipped: status = "skipped"; ++skipped; break;
+      case ClipOutcome::State::kFailed: status = "FAILED: " + o.error; ++failed; break;
+      case ClipOutcome::State::kInterrupted: status = "interrupted"; ++other; break;
+      case ClipOutcome::State::kNotStarted: status = "not started"; ++other; break;
+    }
+    for (char& c : status) c = c == '|' ? '/' : c;  // keep the table a table
+    frames += std::max(0L, o.frames);
+    lost += std::max(0L, o.lost);
+    merged += std::max(0L, o.merged);
+    inferred += std::max(0L, o.inferred);
+    seconds += std::max(0.0, o.seconds);
+    const std::string secs = o.seconds < 0 ? "-" : Seconds(o.seconds);
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %s | %s | %s | %s |\n", items[i].name.c_str(), status.c_str(), Figure(o.frames).c_str(),
+                  secs.c_str(), Figure(o.lost).c_str(), Figure(o.merged).c_str(), Figure(o.inferred).c_str());
+    md += line;
+  }
+  std::string counts = std::to_string(done) + " done, " + std::to_string(skipped) + " skipped, " + std::to_string(failed) + " FAILED";
+  if (other > 0) counts += ", " + std::to_string(other) + " interrupted or not started";
+  std::snprintf(line, sizeof line, "| total (%zu) | %s | %ld | %.1f | %ld | %ld | %ld |\n", items.size(), counts.c_str(), frames, seconds, lost,
+                merged, inferred);
+  md += line;
+  return md;
+}
+
+int BatchCaptureUsage(const std::string& message) {
+  std::fprintf(stderr, "geomocap batch capture: error: %s\n", message.c_str());
+  return kExitUsage;
+}
+
+int RunBatchCapture(const CaptureBatchArgs& a) {
+  if (a.manifest.empty() == a.folder.empty()) return BatchCaptureUsage("give either --manifest FILE or --folder DIR");
+  size_t shard = 0, shards = 1;
+  if (!a.shard.empty() && !ParseShard(a.shard, &shard, &shards)) {
+    return BatchCaptureUsage("--shard '" + a.shard + "': expected i/N with 0 <= i < N (0-based, e.g. 0/4 ... 3/4)");
+  }
+  auto shared = GroupOptions(a.capture_options);
+  if (!shared.ok()) return BatchCaptureUsage(shared.status().message());
+  auto listed = a.manifest.empty() ? ListCaptureFolder(a.folder) : LoadCaptureManifest(a.manifest);
+  if (!listed.ok()) return Fail("capture", listed.status());
+  std::vector<CaptureItem> all = std::move(*listed);
+  std::sort(all.begin(), all.end(), [](const CaptureItem& x, const CaptureItem& y) { return x.name < y.name; });
+  for (size_t k = 1; k < all.size(); ++k) {
+    if (all[k].name == all[k - 1].name) {
+      return Fail("capture", DataError("clip name '" + all[k].name + "' used twice: " + all[k - 1].origin + " and " + all[k].origin));
+    }
+  }
+  std::vector<CaptureItem> items;
+  for (size_t k = 0; k < all.size(); ++k) {
+    if (k % shards == shard) items.push_back(std::move(all[k]));
+  }
+  const fs::path out = fs::absolute(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) return Fail("capture", IoError("--out '" + a.out + "': cannot create the folder"));
+
+  // Plan (in parallel: hashing reads every video): which clips are done already.
+  const std::string exe = ExecutablePath();
+  const std::string version = GEOMOCAP_VERSION;
+  std::vector<ClipOutcome> outcomes(items.size());
+  std::vector<ClipPlan> plans(items.size());
+  pipeline::ParallelOptions po;
+  po.jobs = a.jobs;
+  auto plan_one = [&](size_t i) -> Status {
+    std::error_code fe;
+    const CaptureItem& item = items[i];
+    ClipPlan& plan = plans[i];
+    for (const fs::path& v : {item.front, item.side}) {
+      if (!v.empty() && !fs::is_regular_file(v)) return NotFoundError("video '" + v.string() + "' not found (" + item.origin + ")");
+    }
+    auto groups = GroupOptions(item.options);
+    if (!groups.ok()) return groups.status();
+    const std::vector<std::string> options = MergeOptions(*shared, *groups);
+    Xxh64 h;
+    h.Update("geomocap batch capture stamp 1\n");
+    h.Update(version + "\n");
+    nlohmann::json inputs = nlohmann::json::object();
+    for (const auto& [role, video] : {std::pair{"front", item.front}, {"side", item.side}}) {
+      if (video.empty()) continue;
+      GEOMOCAP_ASSIGN_OR_RETURN(uint64_t v, HashFile(video));
+      h.Update(std::string(role) + " " + Hex64(v) + "\n");
+      inputs[role] = {{"path", video.string()}, {"xxh64", Hex64(v)}};
+    }
+    nlohmann::json files = nlohmann::json::object();
+    for (const std::string& o : options) {
+      h.Update(o);
+      h.Update("\0", 1);
+      // An option naming a file (a background plate, a target rig): its bytes count too.
+      const std::string value = LooksLikeOption(o) ? (o.find('=') != std::string::npos ? o.substr(o.find('=') + 1) : "") : o;
+      if (!value.empty() && fs::is_regular_file(value, fe)) {
+        GEOMOCAP_ASSIGN_OR_RETURN(uint64_t v, HashFile(value));
+        h.Update(Hex64(v));
+        files[value] = Hex64(v);
+      }
+    }
+    plan.hash = Hex64(h.Digest());
+    plan.stamp = {{"version", 1}, {"geomocap", version}, {"hash", plan.hash}, {"inputs", inputs}, {"options", options}, {"option_files", files}};
+    const ClipPaths paths = PathsFor(out, item.name);
+    plan.argv = {exe, "capture", item.front.string()};
+    if (!item.side.empty()) plan.argv.insert(plan.argv.end(), {"--side", item.side.string()});
+    plan.argv.insert(plan.argv.end(), options.begin(), options.end());
+    plan.argv.insert(plan.argv.end(), {"-o", paths.bvh.string(), "--glb", paths.glb.string(), "--report", paths.report.string()});
+    if (!a.force) {
+      std::ifstream in(paths.done);
+      const nlohmann::json stamp = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+      const bool outputs = fs::is_regular_file(paths.bvh, fe) && fs::is_regular_file(paths.glb, fe) && fs::is_regular_file(paths.report, fe);
+      if (outputs && stamp.is_object() && stamp.value("hash", "") == plan.hash) {
+        outcomes[i].state = ClipOutcome::State::kSkipped;
+        ReadReportFigures(paths.report, &outcomes[i]);
+        return Status::Ok();
+      }
+    }
+    plan.run = true;
+    media::FrameSourceOptions so;
+    if (auto source = media::FrameSource::Open(item.front.string(), so); source.ok()) plan.expected_frames = std::max(0L, (*source)->info().frame_count);
+    return Status::Ok();
+  };
+  const std::vector<Status> planned = pipeline::RunParallel(items.size(), plan_one, po, {}, [] { return Interrupted(); });
+  long total_frames = 0;
+  size_t to_run = 0;
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (!planned[i].ok() && planned[i].code() != StatusCode::kCancelled) {
+      outcomes[i].state = ClipOutcome::State::kFailed;
+      outcomes[i].error = planned[i].message();
+      std::fprintf(stderr, "batch capture: %s FAILED: %s\n", items[i].name.c_str(), planned[i].message().c_str());
+    }
+    if (plans[i].run) {
+      ++to_run;
+      total_frames += plans[i].expected_frames;
+    }
+  }
+  const size_t skipped = static_cast<size_t>(std::count_if(outcomes.begin(), outcomes.end(), [](const ClipOutcome& o) { return o.state == ClipOutcome::State::kSkipped; }));
+  if (!a.quiet) {
+    std::fprintf(stderr, "batch capture: %zu clip(s)%s: %zu to capture, %zu done before (skipped)\n", items.size(),
+                 shards > 1 ? (" in shard " + a.shard + " of " + std::to_string(all.size())).c_str() : "", to_run, skipped);
+  }
+
+  // Run: one child process per clip, `jobs` at once.
+  std::vector<size_t> run_index;
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (plans[i].run) run_index.push_back(i);
+  }
+  const bool tty = ::isatty(::fileno(stderr)) == 1;
+  Progress progress("batch capture", total_frames, a.quiet);
+  long frames_done = 0;
+  const auto start = std::chrono::steady_clock::now();
+  auto run_one = [&](size_t r) -> Status {
+    const size_t i = run_index[r];
+    const CaptureItem& item = items[i];
+    ClipOutcome& o = outcomes[i];
+    const ClipPaths paths = PathsFor(out, item.name);
+    std::error_code e;
+    fs::remove(paths.done, e);  // from here on the old outputs are no longer vouched for
+    {
+      std::string echo = "$";
+      for (const std::string& arg : plans[i].argv) echo += " " + ShellQuote(arg);
+      std::ofstream log(paths.log, std::ios::trunc);
+      log << echo << "\n";
+      if (!log) return IoError("'" + paths.log.string() + "': cannot write the log");
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    pid_t pid = -1;
+    bool forwarded = false;
+    auto waited = RunChild(plans[i].argv, paths.log, &pid, &forwarded);
+    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!waited.ok()) {
+      o.state = ClipOutcome::State::kFailed;
+      o.error = waited.status().message();
+      return waited.status();
+    }
+    const int ws = *waited;
+    if (WIFEXITED(ws) && WEXITSTATUS(ws) == kExitOk) {
+      if (!fs::is_regular_file(paths.bvh, e) || !fs::is_regular_file(paths.glb, e) || !fs::is_regular_file(paths.report, e)) {
+        o.state = ClipOutcome::State::kFailed;
+        o.error = "the capture exited 0 but did not write all of " + paths.bvh.filename().string() + ", .glb, .report.json";
+      } else {
+        ReadReportFigures(paths.report, &o);
+        nlohmann::json stamp = plans[i].stamp;
+        stamp["frames"] = o.frames;
+        stamp["seconds"] = o.seconds;
+        if (Status s = WriteFileAtomically(paths.done, stamp.dump(1) + "\n"); !s.ok()) {
+          o.state = ClipOutcome::State::kFailed;
+          o.error = s.message();
+        } else {
+          o.state = ClipOutcome::State::kDone;
+          return Status::Ok();
+        }
+      }
+    } else if (forwarded || (WIFEXITED(ws) && WEXITSTATUS(ws) == kExitInterrupted)) {
+      o.state = ClipOutcome::State::kInterrupted;
+    } else {
+      o.state = ClipOutcome::State::kFailed;
+      o.error = FirstErrorLine(paths.log);
+      if (WIFSIGNALED(ws)) {
+        o.error = std::string("crashed (signal ") + std::to_string(WTERMSIG(ws)) + ", " + strsignal(WTERMSIG(ws)) + ")" +
+                  (o.error.empty() ? "" : ": " + o.error);
+      } else if (o.error.empty()) {
+        o.error = "exit code " + std::to_string(WEXITSTATUS(ws)) + ", no message";
+      }
+    }
+    RemoveJobLeftovers(out, item.name, pid);
+    return o.state == ClipOutcome::State::kInterrupted ? CancelledError("interrupted") : DataError(o.error);
+  };
+  pipeline::RunParallel(
+      run_index.size(), run_one, po,
+      [&](size_t done, size_t total, size_t r, const Status& s) {
+        const size_t i = run_index[r];
+        ClipOutcome& o = outcomes[i];
+        if (o.state == ClipOutcome::State::kNotStarted) {
+          if (s.code() == StatusCode::kCancelled) return;  // interrupted before it began
+          o.state = ClipOutcome::State::kFailed;          // the job threw
+          o.error = s.message();
+        }
+        if (o.state == ClipOutcome::State::kDone) frames_done += std::max(0L, o.frames);
+        if (o.state == ClipOutcome::State::kFailed) frames_done += plans[i].expected_frames;  // no longer to do
+        if (!a.quiet || (!s.ok() && s.code() != StatusCode::kCancelled)) {
+          const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          std::string what = s.ok() ? "done, " + Figure(o.frames) + " frames in " + Seconds(o.seconds) + " s"
+                             : o.state == ClipOutcome::State::kInterrupted ? "interrupted"
+                                                                           : "FAILED: " + o.error + " (see " + PathsFor(out, items[i].name).log.string() + ")";
+          std::fprintf(stderr, "%s[%zu/%zu %.1f s] %s %s\n", tty && !a.quiet ? "\r\033[K" : "", done, total, t, items[i].name.c_str(), what.c_str());
+        }
+        progress.Update(frames_done);
+      },
+      [] { return Interrupted(); });
+  if (!run_index.empty()) progress.Finish(frames_done);
+
+  const std::string table = CaptureTable(items, outcomes);
+  std::fputs(table.c_str(), stdout);
+  std::fflush(stdout);
+  if (Interrupted()) {
+    std::fprintf(stderr, "batch capture: interrupted; finished clips kept, unfinished ones left no output (rerun to resume)\n");
+    return kExitInterrupted;
+  }
+  const bool failed = std::any_of(outcomes.begin(), outcomes.end(), [](const ClipOutcome& o) { return o.state == ClipOutcome::State::kFailed; });
+  return failed ? kExitFailure : kExitOk;
+}
+
 void AddCommon(CLI::App* cmd, BatchArgs* a) {
   cmd->add_option("--manifest", a->manifests, "Manifests: .json/.csv files, folders of them, or globs")->required();
   cmd->add_option("--out", a->out, "Folder of rendered sequences, one sub-folder per sequence name")->required();
@@ -330,7 +1055,7 @@ void AddCommon(CLI::App* cmd, BatchArgs* a) {
 }  // namespace
 
 void AddBatchCommand(CLI::App& app, Runner* runner) {
-  CLI::App* batch = app.add_subcommand("batch", "Many sequences from manifests, in parallel");
+  CLI::App* batch = app.add_subcommand("batch", "Many sequences or videos, in parallel: synth and eval benchmark manifests, capture videos");
   batch->require_subcommand(1);
   auto s = std::make_shared<BatchArgs>();
   CLI::App* synth_cmd = batch->add_subcommand("synth", "Render every sequence of the manifests");
@@ -360,6 +1085,24 @@ void AddBatchCommand(CLI::App& app, Runner* runner) {
   eval_cmd->add_flag("--no-swap-repair", e->no_swap_repair, "--stage track: no left/right repair after fusion");
   eval_cmd->add_flag("--smooth", e->smooth, "--stage track: One Euro filter on the output trajectories");
   eval_cmd->callback([e, runner] { *runner = [e] { return RunBatchEval(*e); }; });
+
+  auto c = std::make_shared<CaptureBatchArgs>();
+  CLI::App* capture_cmd = batch->add_subcommand(
+      "capture", "Capture many videos (geomocap capture each, as a child process), resumable and shardable");
+  capture_cmd->footer(std::string(kCaptureManifestHelp) +
+                      "\nExit status: 0 all clips of this shard done or skipped, 1 any FAILED, 2 usage, 130 interrupted.\n"
+                      "Example: geomocap batch capture --folder takes --out clips --jobs 4 -- --target unity --height 1.8");
+  capture_cmd->add_option("--manifest", c->manifest, "Manifest of clips (tab-separated, see below)");
+  capture_cmd->add_option("--folder", c->folder, "Every video in this folder (mp4 avi mkv webm mov), one clip each, named after the file");
+  capture_cmd->add_option("--out", c->out, "Folder for the clips' outputs: NAME.bvh .glb .report.json .log .done")->required();
+  capture_cmd->add_option("--jobs,-j", c->jobs, "Captures at once (default: all cores)")->check(CLI::Range(0, 1024));
+  capture_cmd->add_option("--shard", c->shard,
+                          "i/N, 0-based: take only the clips whose index k in name order has k % N == i (cluster array jobs)");
+  capture_cmd->add_flag("--force", c->force, "Capture every clip again, even those done before");
+  capture_cmd->add_flag("--quiet,-q", c->quiet, "No progress; failures and the summary table only");
+  capture_cmd->add_option("capture-options", c->capture_options,
+                          "After '--': options given to every capture (geomocap capture --help), e.g. -- --target unity --height 1.8");
+  capture_cmd->callback([c, runner] { *runner = [c] { return RunBatchCapture(*c); }; });
 }
 
 }  // namespace geomocap::cli

@@ -24,6 +24,7 @@ void AddRetargetCommand(CLI::App& app, Runner* runner);  // and "rig inspect"
 void AddCaptureCommand(CLI::App& app, Runner* runner);
 void AddRoundtripCommand(CLI::App& app, Runner* runner);
 void AddCheckCommand(CLI::App& app, Runner* runner);
+void AddViewCommand(CLI::App& app, Runner* runner);
 
 // Where rig data lives: $GEOMOCAP_RIGS_DIR when set, else the source tree's rigs/ (compiled in)
 // until an installed layout exists; the tracking profiles are in its profiles/.

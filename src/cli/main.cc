@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddCaptureCommand(app, &runner);
   geomocap::cli::AddRoundtripCommand(app, &runner);
   geomocap::cli::AddCheckCommand(app, &runner);
+  geomocap::cli::AddViewCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,8 +9,7 @@ add_test(NAME capture_sequence_make
 set_tests_properties(capture_sequence_make PROPERTIES FIXTURES_SETUP capture_sequence TIMEOUT 300)
 
 add_executable(capture_test capture_test.cc)
-# tinygltf before assimp: libdraco (through assimp) exports tinygltf symbols of its own.
-target_link_libraries(capture_test PRIVATE geomocap::pipeline geomocap::rig geomocap::export_gltf geomocap::eval TinyGLTF::TinyGLTF assimp::assimp
+target_link_libraries(capture_test PRIVATE geomocap::pipeline geomocap::rig geomocap::export_gltf geomocap::eval assimp::assimp
   opencv_videoio opencv_imgcodecs nlohmann_json::nlohmann_json geomocap_test_support GTest::gtest_main geomocap_warnings geomocap_sanitize)
 target_compile_definitions(capture_test PRIVATE
   GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,0 +1,28 @@
+# The clip viewer (examples/viewer) and `geomocap view`. The committed viewer.bundle.js is what
+# build.mjs makes from viewer.js and the pinned three.js (so it never goes stale); and in headless
+# Chromium (viewer_test.mjs, through playwright-core) the page, served by `geomocap view` and
+# opened as a file, plays clips the pipeline made, upright on the grid. scripts/setup.sh installs
+# node, chromium and the npm packages; without them the tests skip (exit 77) saying so.
+
+# The clips: track3d on the bundled masks, one camera, as GLB, BVH and a .gltf with its .bin.
+set(VIEWER_CLIP_DIR ${CMAKE_CURRENT_BINARY_DIR}/clip)
+file(MAKE_DIRECTORY ${VIEWER_CLIP_DIR})
+add_test(NAME viewer_clip_make
+  COMMAND $<TARGET_FILE:geomocap> track3d -q --front ${PROJECT_SOURCE_DIR}/examples/sample_masks/masks
+    --out ${VIEWER_CLIP_DIR}/points.csv --bvh ${VIEWER_CLIP_DIR}/clip.bvh --glb ${VIEWER_CLIP_DIR}/clip.glb --fps 8)
+add_test(NAME viewer_clip_make_gltf
+  COMMAND $<TARGET_FILE:geomocap> track3d -q --front ${PROJECT_SOURCE_DIR}/examples/sample_masks/masks
+    --out ${VIEWER_CLIP_DIR}/points_split.csv --glb ${VIEWER_CLIP_DIR}/clip_split.gltf --fps 8)
+set_tests_properties(viewer_clip_make viewer_clip_make_gltf PROPERTIES FIXTURES_SETUP viewer_clip)
+
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME viewer_bundle_current COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/viewer/build.mjs --check)
+  add_test(NAME viewer_chromium
+    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_test.mjs
+      --geomocap $<TARGET_FILE:geomocap> --clips ${VIEWER_CLIP_DIR})
+  set_tests_properties(viewer_chromium PROPERTIES FIXTURES_REQUIRED viewer_clip)
+  set_tests_properties(viewer_bundle_current viewer_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+else()
+  message(STATUS "node not found: the viewer's bundle and browser tests are not registered (scripts/setup.sh installs it)")
+endif()
