@@ -4,8 +4,8 @@
 # What the programs share: the median-collecting runner and the benchmark masks.
 add_library(geomocap_bench_common STATIC bench_report.cc bench_frames.cc)
 target_link_libraries(geomocap_bench_common
-  PUBLIC benchmark::benchmark opencv_core
-  PRIVATE geomocap::synth geomocap::media opencv_imgproc opencv_imgcodecs geomocap_warnings)
+  PUBLIC benchmark::benchmark opencv_core geomocap::media
+  PRIVATE geomocap::synth opencv_imgproc opencv_imgcodecs geomocap_warnings)
 target_compile_definitions(geomocap_bench_common PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(features_bench features_bench.cc)

@@ -38,4 +38,22 @@ std::vector<cv::Mat> SampleMaskFrames(cv::Size size) {
   return frames;
 }
 
+LoopingReader::LoopingReader(const std::filesystem::path& video, int prefetch) : video_(video) { options_.prefetch = prefetch; }
+
+bool LoopingReader::Next(benchmark::State& state, cv::Mat* frame) {
+  int index = 0;
+  if (source_) {
+    auto more = source_->Next(frame, &index);
+    if (more.ok() && *more) return true;
+  }
+  state.PauseTiming();
+  source_.reset();
+  auto opened = media::FrameSource::Open(video_.string(), options_);
+  if (opened.ok()) source_ = std::move(*opened);
+  state.ResumeTiming();
+  if (!source_) return false;
+  auto more = source_->Next(frame, &index);
+  return more.ok() && *more;
+}
+
 }  // namespace geomocap::bench

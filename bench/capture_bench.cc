@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "bench_frames.h"
 #include "bench_report.h"
 #include "geomocap/media/frame_source.h"
 #include "geomocap/pipeline/capture.h"
@@ -62,32 +63,6 @@ Clip MakeClip(cv::Size size) {
   fs::remove_all(dir);
   return c;
 }
-
-// The next frame of `video`, reopening it (untimed) at its end.
-class LoopingReader {
- public:
-  LoopingReader(const fs::path& video, int prefetch) : video_(video) { options_.prefetch = prefetch; }
-  bool Next(benchmark::State& state, cv::Mat* f) {
-    int index = 0;
-    if (source_) {
-      auto more = source_->Next(f, &index);
-      if (more.ok() && *more) return true;
-    }
-    state.PauseTiming();
-    source_.reset();
-    auto opened = media::FrameSource::Open(video_.string(), options_);
-    if (opened.ok()) source_ = std::move(*opened);
-    state.ResumeTiming();
-    if (!source_) return false;
-    auto more = source_->Next(f, &index);
-    return more.ok() && *more;
-  }
-
- private:
-  fs::path video_;
-  media::FrameSourceOptions options_;
-  std::unique_ptr<media::FrameSource> source_;
-};
 
 void Decode(benchmark::State& state, const Clip* clip) {
   LoopingReader reader(clip->video, 0);

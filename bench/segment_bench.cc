@@ -69,32 +69,6 @@ Clip MakeClip(cv::Size size) {
   return c;
 }
 
-// The next frame of `video`, reopening it (untimed) at its end.
-class LoopingReader {
- public:
-  LoopingReader(const fs::path& video, int prefetch) : video_(video) { options_.prefetch = prefetch; }
-  bool Next(benchmark::State& state, cv::Mat* f) {
-    int index = 0;
-    if (source_) {
-      auto more = source_->Next(f, &index);
-      if (more.ok() && *more) return true;
-    }
-    state.PauseTiming();
-    source_.reset();
-    auto opened = media::FrameSource::Open(video_.string(), options_);
-    if (opened.ok()) source_ = std::move(*opened);
-    state.ResumeTiming();
-    if (!source_) return false;
-    auto more = source_->Next(f, &index);
-    return more.ok() && *more;
-  }
-
- private:
-  fs::path video_;
-  media::FrameSourceOptions options_;
-  std::unique_ptr<media::FrameSource> source_;
-};
-
 void Decode(benchmark::State& state, const fs::path* video) {
   LoopingReader reader(*video, 0);
   cv::Mat f;

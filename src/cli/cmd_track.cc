@@ -17,6 +17,7 @@
 #include "geomocap/ik/planar_body.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/media/video.h"
+#include "geomocap/pipeline/capture_overlay.h"
 #include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/track_eval.h"
 #include "interrupt.h"
@@ -65,12 +66,6 @@ int Fail(const Status& s) {
   return kExitFailure;
 }
 
-// The thesis's colours (BGR): head red, hands green, feet blue.
-cv::Scalar Colour(int k) {
-  if (k == 0) return {0, 0, 255};
-  return k <= 2 ? cv::Scalar(0, 200, 0) : cv::Scalar(255, 80, 0);
-}
-
 bool IsVideoPath(const std::string& p) {
   const std::string ext = fs::path(p).extension().string();
   return ext == ".mp4" || ext == ".avi" || ext == ".mkv" || ext == ".webm";
@@ -96,7 +91,7 @@ void DrawOverlay(const pipeline::TrackLabeller& t, const label::TrackedFrame& fr
         for (int k = 0; k < label::kNumClasses; ++k) {
           const double p = maps.At(k, z);
           if (p <= 0) continue;
-          const cv::Scalar c = Colour(k);
+          const cv::Scalar c = pipeline::LabelColour(k);
           b = std::max(b, p * c[0]);
           g = std::max(g, p * c[1]);
           r = std::max(r, p * c[2]);
@@ -114,14 +109,7 @@ void DrawOverlay(const pipeline::TrackLabeller& t, const label::TrackedFrame& fr
     cv::circle(*image, cv::Point(static_cast<int>(c.position.x), static_cast<int>(c.position.y)), 2, cv::Scalar(160, 160, 160),
                cv::FILLED);
   }
-  for (int k = 0; k < label::kNumClasses; ++k) {
-    const label::TrackedLabel& l = frame.labels[static_cast<size_t>(k)];
-    if (l.state == label::LabelState::kNone) continue;
-    const cv::Point p(static_cast<int>(std::lround(l.position.x)), static_cast<int>(std::lround(l.position.y)));
-    if (l.state == label::LabelState::kTracked) cv::circle(*image, p, 5, Colour(k), cv::FILLED, cv::LINE_AA);
-    if (l.state == label::LabelState::kDetected) cv::circle(*image, p, 6, Colour(k), 2, cv::LINE_AA);
-    if (l.state == label::LabelState::kInferred) cv::drawMarker(*image, p, Colour(k), cv::MARKER_TILTED_CROSS, 10, 2);
-  }
+  pipeline::DrawTrackedLabels(frame, image);
   char text[64];
   std::snprintf(text, sizeof text, "frame %d", frame.frame);
   cv::putText(*image, text, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);

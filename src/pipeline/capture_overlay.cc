@@ -12,12 +12,6 @@
 namespace geomocap::pipeline {
 namespace {
 
-// The thesis's colours (BGR): head red, hands green, feet blue.
-cv::Scalar LabelColour(int k) {
-  if (k == 0) return {0, 0, 255};
-  return k <= 2 ? cv::Scalar(0, 200, 0) : cv::Scalar(255, 80, 0);
-}
-
 void FitProjection(const std::vector<Eigen::Vector2d>& world, const std::vector<Eigen::Vector2d>& image, OverlayProjection* p) {
   if (world.size() < 2) return;
   Eigen::Vector2d mw = Eigen::Vector2d::Zero(), mi = Eigen::Vector2d::Zero();
@@ -40,6 +34,22 @@ void FitProjection(const std::vector<Eigen::Vector2d>& world, const std::vector<
 }
 
 }  // namespace
+
+cv::Scalar LabelColour(int label) {
+  if (label == 0) return {0, 0, 255};
+  return label <= 2 ? cv::Scalar(0, 200, 0) : cv::Scalar(255, 80, 0);
+}
+
+void DrawTrackedLabels(const label::TrackedFrame& labels, cv::Mat* image) {
+  for (int k = 0; k < fusion::kNumLabels; ++k) {
+    const label::TrackedLabel& l = labels.labels[static_cast<size_t>(k)];
+    if (l.state == label::LabelState::kNone) continue;
+    const cv::Point p(static_cast<int>(std::lround(l.position.x)), static_cast<int>(std::lround(l.position.y)));
+    if (l.state == label::LabelState::kTracked) cv::circle(*image, p, 5, LabelColour(k), cv::FILLED, cv::LINE_AA);
+    if (l.state == label::LabelState::kDetected) cv::circle(*image, p, 6, LabelColour(k), 2, cv::LINE_AA);
+    if (l.state == label::LabelState::kInferred) cv::drawMarker(*image, p, LabelColour(k), cv::MARKER_TILTED_CROSS, 10, 2);
+  }
+}
 
 void DrawCaptureOverlay(const CaptureRunner& runner, const PoseFrame* pose, const CaptureFrameQuality& quality,
                         OverlayProjection* projection, cv::Mat* bgr) {
@@ -81,14 +91,7 @@ void DrawCaptureOverlay(const CaptureRunner& runner, const PoseFrame* pose, cons
       }
     }
   }
-  for (int k = 0; k < fusion::kNumLabels; ++k) {
-    const label::TrackedLabel& l = labels.labels[static_cast<size_t>(k)];
-    if (l.state == label::LabelState::kNone) continue;
-    const cv::Point p(static_cast<int>(std::lround(l.position.x)), static_cast<int>(std::lround(l.position.y)));
-    if (l.state == label::LabelState::kTracked) cv::circle(*bgr, p, 5, LabelColour(k), cv::FILLED, cv::LINE_AA);
-    if (l.state == label::LabelState::kDetected) cv::circle(*bgr, p, 6, LabelColour(k), 2, cv::LINE_AA);
-    if (l.state == label::LabelState::kInferred) cv::drawMarker(*bgr, p, LabelColour(k), cv::MARKER_TILTED_CROSS, 10, 2);
-  }
+  DrawTrackedLabels(labels, bgr);
   std::string text = "frame " + std::to_string(quality.frame);
   if (quality.lost()) text += "  SILHOUETTE LOST";
   if (quality.merged) text += "  MERGED";

@@ -19,6 +19,13 @@ struct OverlayProjection {
   double u0 = 0, v0 = 0;
 };
 
+// The thesis's label colours (BGR): head red, hands green, feet blue.
+cv::Scalar LabelColour(int label);
+
+// The labels of one view over `image` (CV_8UC3): filled when tracked, ringed when detected,
+// crossed when inferred.
+void DrawTrackedLabels(const label::TrackedFrame& labels, cv::Mat* image);
+
 // Draws onto `bgr` (the front frame as decoded, CV_8UC3): the silhouette's outline, the
 // labels (filled when tracked, ringed when detected, crossed when inferred; head red, hands
 // green, feet blue), the skeleton of `pose` (none: not solved yet) and the frame's flags.
