@@ -4,6 +4,7 @@
 //   decode/<size>            FrameSource::Next of one frame (no read-ahead)
 //   capture/<size>           decode read ahead on a second thread (as the CLI does) + CaptureRunner::Push
 //   capture_serial/<size>    the same on one thread: one core's figure
+//   ik8_serial/<size>        capture_serial with at most 8 IK iterations a frame instead of 20
 //   no_ik_serial/<size>      capture_serial without the pose: segment, extract, track, fuse
 // The offline clean-up and the exporters run once per clip (bench/export_bench, bench/retarget_bench).
 //
@@ -73,7 +74,7 @@ void Decode(benchmark::State& state, const Clip* clip) {
   }
 }
 
-void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose) {
+void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose, int ik_iterations) {
   const fs::path rigs = fs::path(GEOMOCAP_SOURCE_DIR) / "rigs";
   auto rig = rig::LoadRigJson(rigs / "vitruvian.json");
   auto map = rig::LoadBoneMapJson(rigs / "maps/vitruvian.json");
@@ -81,7 +82,9 @@ void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose)
     state.SkipWithError("rig");
     return;
   }
-  auto runner = pipeline::CaptureRunner::Create(*rig, *map, pipeline::CaptureOptions{}, false);
+  pipeline::CaptureOptions options;
+  if (ik_iterations > 0) options.pose.solver.max_iterations = ik_iterations;
+  auto runner = pipeline::CaptureRunner::Create(*rig, *map, options, false);
   if (!runner.ok() || !runner->SetBackground(0, clip->background).ok()) {
     state.SkipWithError("capture set-up");
     return;
@@ -127,9 +130,10 @@ int main(int argc, char** argv) {
     }
     const std::string tag = SizeName(s);
     benchmark::RegisterBenchmark(("decode/" + tag).c_str(), Decode, clip)->UseRealTime();
-    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, true)->UseRealTime();
-    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, true)->UseRealTime();
-    benchmark::RegisterBenchmark(("no_ik_serial/" + tag).c_str(), Capture, clip, 0, false)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, true, 0)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, true, 0)->UseRealTime();
+    benchmark::RegisterBenchmark(("ik8_serial/" + tag).c_str(), Capture, clip, 0, true, 8)->UseRealTime();
+    benchmark::RegisterBenchmark(("no_ik_serial/" + tag).c_str(), Capture, clip, 0, false, 0)->UseRealTime();
   }
   const Medians m = RunAll(argc, argv);
   for (const Clip& c : clips) std::filesystem::remove(c.video);
@@ -144,7 +148,7 @@ int main(int argc, char** argv) {
     };
     const auto base = find("decode/" + SizeName(s));
     if (base == m.end()) continue;
-    for (const char* which : {"decode", "capture", "capture_serial", "no_ik_serial"}) {
+    for (const char* which : {"decode", "capture", "capture_serial", "ik8_serial", "no_ik_serial"}) {
       const auto it = find(std::string(which) + "/" + SizeName(s));
       if (it == m.end()) continue;
       std::printf("%-16s %9s %11.1f %9.2fx %10.0f %11.1fx\n", which, SizeName(s).c_str(), it->second / 1e3, it->second / base->second,

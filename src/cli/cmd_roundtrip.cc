@@ -27,6 +27,7 @@ struct RoundtripArgs {
   std::string keep;
   std::string format = "md";
   std::string out;
+  int ik_iterations = pipeline::Pose3dOptions{}.solver.max_iterations;
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
 };
@@ -64,6 +65,7 @@ int RunRoundtrip(const RoundtripArgs& a) {
     o.cleanup.butterworth.cutoff_hz = std::min(a.smooth == "low" ? 10.0 : a.smooth == "high" ? 3.0 : 6.0, 0.4 * a.fps);
   }
   o.work_dir = a.keep;
+  o.capture.pose.solver.max_iterations = a.ik_iterations;
   AtomicFile out;
   if (!a.out.empty()) {
     if (Status s = out.Open(a.out); !s.ok()) return Fail(s);
@@ -105,6 +107,9 @@ void AddRoundtripCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--keep", a->keep, "Render into this folder and keep it (video, masks, truth)");
   cmd->add_option("--format", a->format, "md (tables) or json")->check(CLI::IsMember({"md", "json"}))->capture_default_str();
   cmd->add_option("--out", a->out, "Write the tables to this file instead of stdout");
+  cmd->add_option("--ik-iterations", a->ik_iterations, "Most solver iterations a frame (speed against accuracy)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   cmd->add_option("--rig", a->rig, "Rig definition posed by IK")->capture_default_str();
   cmd->add_option("--rig-map", a->rig_map, "The rig's bone map")->capture_default_str();
   cmd->callback([a, runner] { *runner = [a] { return RunRoundtrip(*a); }; });
