@@ -158,6 +158,9 @@ Status CleanupFromArgs(const CaptureArgs& args, double fps, pipeline::CleanupOpt
 }
 
 int RunCapture(const CaptureArgs& args) {
+  if (!args.background.empty() && args.background_frames > 0) {
+    return Usage(InvalidArgumentError("--background and --background-frames: give one way to know the empty scene"));
+  }
   if (args.bvh.empty() && args.glb.empty()) return Usage(InvalidArgumentError("nothing to write: give -o OUT.bvh and/or --glb OUT.glb"));
   if (!args.bvh.empty() && Lower(fs::path(args.bvh).extension().string()) != ".bvh") {
     return Usage(InvalidArgumentError("-o " + args.bvh + ": the name must end in .bvh"));

@@ -5,11 +5,17 @@
 // says so.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <assimp/Importer.hpp>
@@ -26,6 +32,8 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
+
+extern char** environ;
 
 namespace geomocap {
 namespace {
@@ -241,6 +249,39 @@ TEST(Capture, BadInputsFailClearlyAndLeaveNothing) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("neither a preset"), std::string::npos) << r.output;
   EXPECT_EQ(test::CountFiles(out), 0u);
+  fs::remove_all(dir);
+}
+
+TEST(Capture, InterruptLeavesNoOutput) {
+  const fs::path dir = test::MakeTempDir("capture_interrupt");
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  std::vector<std::string> args = {GEOMOCAP_CLI, "capture", "-q", (Sequence() / "front/video.avi").string(),
+                                   "--side", (Sequence() / "side/video.avi").string(),
+                                   "--background", (Sequence() / "front/background.png").string(),
+                                   "--side-background", (Sequence() / "side/background.png").string(),
+                                   "-o", (out / "clip.bvh").string(), "--glb", (out / "clip.glb").string(),
+                                   "--overlay", (out / "overlay.avi").string(), "--report", (out / "report.json").string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(::posix_spawn(&pid, GEOMOCAP_CLI, nullptr, nullptr, argv.data(), environ), 0);
+  // Under way once its temporary outputs exist (they are opened before the first frame).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (test::CountFiles(out) < 4 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  // 130 when stopped mid-run; a machine fast enough to finish first gives 0 and its outputs.
+  if (WEXITSTATUS(status) == 0) {
+    EXPECT_TRUE(fs::exists(out / "clip.bvh"));
+  } else {
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_EQ(test::CountFiles(out), 0u) << "a partial or temporary file was left";
+  }
   fs::remove_all(dir);
 }
 
