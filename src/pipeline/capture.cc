@@ -7,6 +7,7 @@
 
 #include "geomocap/ik/solver.h"
 #include "geomocap/rig/kinematics.h"
+#include "percentile.h"
 
 namespace geomocap::pipeline {
 
@@ -133,12 +134,6 @@ rig::Clip MakeCaptureClip(const Pose3dRunner& poser, const std::vector<PoseFrame
 
 namespace {
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
 
 // The lowest foot point per frame along the canonical up.
 std::vector<double> LowestFootPoints(const rig::Clip& clip, const retarget::Character& c) {

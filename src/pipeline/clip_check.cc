@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "geomocap/exporters/gltf_accessor.h"
 #include "geomocap/exporters/gltf_reader.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/retarget/retarget.h"
@@ -136,60 +137,6 @@ std::string HoldNonFinite(std::string_view text, std::vector<NonFinite>* found) 
 
 // ---- glTF raw accessors ----
 
-// An accessor's values as stored, `width` a element; normalised integers mapped as the spec
-// maps them. Nothing is normalised or repaired: this is what a viewer would get.
-StatusOr<std::vector<float>> RawFloats(const tinygltf::Model& model, int index, int width, const std::string& what) {
-  if (index < 0 || index >= static_cast<int>(model.accessors.size())) return DataError(what + ": no accessor " + std::to_string(index));
-  const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
-  const std::string name = what + ": accessor " + std::to_string(index);
-  if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)) != width) return DataError(name + " has the wrong type");
-  if (a.sparse.isSparse) return UnsupportedError(name + " is sparse (not checked)");
-  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model.bufferViews.size())) return DataError(name + " has no bufferView");
-  const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(a.bufferView)];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) return DataError(name + ": its bufferView names no buffer");
-  const std::vector<unsigned char>& data = model.buffers[static_cast<size_t>(view.buffer)].data;
-  const int component = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-  if (component <= 0) return DataError(name + " has an unknown component type");
-  const size_t element = static_cast<size_t>(component) * static_cast<size_t>(width);
-  const size_t stride = view.byteStride > 0 ? view.byteStride : element;
-  const size_t start = view.byteOffset + a.byteOffset;
-  if (a.count > 0 && (start + (a.count - 1) * stride + element > data.size() || start + (a.count - 1) * stride + element > view.byteOffset + view.byteLength)) {
-    return DataError(name + " runs past its buffer");
-  }
-  std::vector<float> out(a.count * static_cast<size_t>(width));
-  for (size_t i = 0; i < a.count; ++i) {
-    for (int c = 0; c < width; ++c) {
-      const unsigned char* q = data.data() + start + i * stride + static_cast<size_t>(c * component);
-      float v = 0;
-      switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
-        case TINYGLTF_COMPONENT_TYPE_BYTE: {
-          int8_t s;
-          std::memcpy(&s, q, 1);
-          v = std::max(static_cast<float>(s) / 127.0f, -1.0f);
-          break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = static_cast<float>(*q) / 255.0f; break;
-        case TINYGLTF_COMPONENT_TYPE_SHORT: {
-          int16_t s;
-          std::memcpy(&s, q, 2);
-          v = std::max(static_cast<float>(s) / 32767.0f, -1.0f);
-          break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-          uint16_t s;
-          std::memcpy(&s, q, 2);
-          v = static_cast<float>(s) / 65535.0f;
-          break;
-        }
-        default: return DataError(name + " is not float or normalised integer");
-      }
-      out[i * static_cast<size_t>(width) + static_cast<size_t>(c)] = v;
-    }
-  }
-  return out;
-}
-
 uint32_t ReadU32(const std::string& b, size_t at) {
   uint32_t v = 0;
   std::memcpy(&v, b.data() + at, 4);
@@ -243,8 +190,8 @@ void CheckGltfAnimations(const tinygltf::Model& model, const ClipCheckOptions& o
       }
       const tinygltf::AnimationSampler& s = anim.samplers[static_cast<size_t>(ch.sampler)];
       const int width = ch.target_path == "rotation" ? 4 : ch.target_path == "weights" ? 1 : 3;
-      auto times = RawFloats(model, s.input, 1, where + " input");
-      auto values = RawFloats(model, s.output, width, where + " output");
+      auto times = exporters::ReadAccessorFloats(model, s.input, 1, where + " input");
+      auto values = exporters::ReadAccessorFloats(model, s.output, width, where + " output");
       if (!times.ok() || !values.ok()) {
         const Status& bad = !times.ok() ? times.status() : values.status();
         AddIssue(r, bad.code() == StatusCode::kUnsupported ? IssueSeverity::kWarning : IssueSeverity::kError, "structure", bad.message());

@@ -6,6 +6,7 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
+#include "percentile.h"
 
 namespace geomocap::pipeline {
 namespace {
@@ -14,12 +15,6 @@ const char* const kMiddleNames[ik::kNumLimbs] = {"left_elbow", "right_elbow", "l
 const char* const kAnchorNames[ik::kNumLimbs] = {"left_shoulder", "right_shoulder", "left_hip", "right_hip"};
 const char* const kTipNames[ik::kNumLimbs] = {"left_hand", "right_hand", "left_foot", "right_foot"};
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
 
 }  // namespace
 

@@ -10,6 +10,7 @@
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/rig/kinematics.h"
+#include "percentile.h"
 
 namespace geomocap::pipeline {
 namespace {
@@ -49,11 +50,6 @@ Eigen::Vector3d RolePosition(const rig::Skeleton& s, std::span<const Eigen::Isom
   return p.end_site ? Eigen::Vector3d(w * *s.joints[static_cast<size_t>(p.joint)].end_site) : Eigen::Vector3d(w.translation());
 }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
-}
 
 }  // namespace
 

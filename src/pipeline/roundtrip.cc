@@ -13,6 +13,7 @@
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/frame_source.h"
 #include "geomocap/rig/kinematics.h"
+#include "percentile.h"
 
 namespace geomocap::pipeline {
 
@@ -25,12 +26,6 @@ namespace fs = std::filesystem;
 constexpr R kEffectors[] = {R::kHeadTop, R::kLeftHandTip, R::kRightHandTip, R::kLeftToe, R::kRightToe};
 constexpr R kMiddles[] = {R::kLeftElbow, R::kRightElbow, R::kLeftKnee, R::kRightKnee};
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
 
 Pose3dEvalRow Row(const char* what, const char* unit, const std::vector<double>& v) {
   return {what, unit, static_cast<long>(v.size()), Percentile(v, 0.5), Percentile(v, 0.9)};
