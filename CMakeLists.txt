@@ -14,6 +14,7 @@ option(GEOMOCAP_BUILD_TESTS "Build the test suite" ON)
 option(GEOMOCAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GEOMOCAP_BUILD_EXAMPLES "Build the example programs" ON)
 option(GEOMOCAP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GEOMOCAP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see the fuzz preset)" OFF)
 
 # Public dependencies: Debian packages only (scripts/setup.sh installs them).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)
@@ -33,6 +34,8 @@ find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 include(cmake/GeomocapTargets.cmake)
 
 add_subdirectory(src)
@@ -43,6 +46,9 @@ if(GEOMOCAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(GEOMOCAP_FUZZ AND NOT GEOMOCAP_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
+endif()
 if(GEOMOCAP_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
@@ -50,3 +56,8 @@ endif()
 if(GEOMOCAP_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
+
+# Install: the module libraries as geomocap:: targets with geomocapConfig.cmake, the public
+# headers, rigs/ (to share/geomocap/rigs) and the CLI (src/cli). Tests, benchmarks and examples
+# are never installed; tests/package checks the result from an outside project.
+geomocap_install()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package geomocap needs to build, test and run its demo (chromium: the
-# clip viewer's test in a headless browser), and the npm packages of the glTF checks and the
+# clip viewer's test in a headless browser; clang and its runtime: the libFuzzer targets;
+# valgrind: the command line's end-to-end memory check), and the npm packages of the glTF checks and the
 # viewer's bundle and browser test in tests/js.
 # Idempotent: packages already present are skipped, so a second run does nothing.
 # Usage: scripts/setup.sh [--full]   (--full adds the optional heavy checks' tools: Blender, whose
@@ -21,6 +22,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg
   chromium
+  clang libclang-rt-14-dev valgrind
 )
 # Blender's glTF importer needs numpy, which Debian only recommends.
 if [ "$full" -eq 1 ]; then packages+=(blender python3-numpy); fi

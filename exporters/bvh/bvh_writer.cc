@@ -1,7 +1,6 @@
 #include "geomocap/exporters/bvh_writer.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -10,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/number_format.h"
 
 namespace geomocap::exporters {
 namespace {
@@ -33,15 +33,16 @@ const TargetPreset kPresets[] = {
 };
 
 // Fixed-point numbers with `decimals` digits after the point, without the locale.
+// StreamBvh hands its text over in pieces of about this size.
+constexpr size_t kFlushBytes = size_t{1} << 16;
+
 struct NumberFormat {
   explicit NumberFormat(int d) : decimals(d), zero(0.5 * std::pow(10.0, -d)) {}
   int decimals;
   double zero;  // below this in magnitude a number prints as 0, never "-0.000000"
   void Append(double v, std::string* out) const {
     if (std::abs(v) < zero) v = 0;
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-    out->append(buf, r.ptr);
+    AppendFixed(v, decimals, out);
   }
 };
 
@@ -114,6 +115,12 @@ bool ParseAxis(const std::string& text, Eigen::Vector3d* axis) {
 }
 
 StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& options) {
+  std::string text;
+  GEOMOCAP_RETURN_IF_ERROR(StreamBvh(clip, options, [&text](std::string_view bytes) { text.append(bytes); }));
+  return text;
+}
+
+Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const ByteSink& sink) {
   if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("BVH export: " + s.message());
   if (clip.poses.empty()) return InvalidArgumentError("BVH export: the clip has no frames");
   if (!ValidAxes(options.axes)) {
@@ -193,10 +200,15 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
       for (const int a : ax) number(e[a] * to_deg);
     }
     out += '\n';
+    if (out.size() >= kFlushBytes) {
+      sink(out);
+      out.clear();
+    }
   };
   if (options.tpose_first_frame) line(clip.poses.front(), true);
   for (const rig::Pose& pose : clip.poses) line(pose, false);
-  return out;
+  if (!out.empty()) sink(out);
+  return Status::Ok();
 }
 
 Status WriteBvh(const std::filesystem::path& path, const rig::Clip& clip, const BvhExportOptions& options) {

@@ -1,8 +1,7 @@
 #include "geomocap/exporters/confidence_csv.h"
 
-#include <charconv>
-
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/number_format.h"
 
 namespace geomocap::exporters {
 
@@ -16,11 +15,7 @@ StatusOr<std::string> FormatConfidenceCsv(const rig::Clip& clip, const std::vect
   std::string out = "frame,time_s";
   for (const std::string& name : names) out += "," + name;
   out += '\n';
-  char buf[64];
-  auto number = [&](double v, int decimals) {
-    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-    out.append(buf, r.ptr);
-  };
+  auto number = [&](double v, int decimals) { AppendFixed(v, decimals, &out); };
   for (int f = 0; f < clip.num_frames(); ++f) {
     out += std::to_string(f) + ",";
     number(f * clip.frame_time_s, 6);

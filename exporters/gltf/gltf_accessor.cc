@@ -5,8 +5,111 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
 
 namespace geomocap::exporters {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The folder external files must stay in, for the file-system callbacks.
+struct Confinement {
+  fs::path root;  // absolute, normalised
+  std::string refused;  // the first URI refused, for the message
+};
+
+// True when `file` (as tinygltf joined it to the base folder) is `root` or below it.
+bool Inside(const Confinement& c, const std::string& file) {
+  std::error_code ec;
+  const fs::path p = fs::absolute(fs::path(file), ec).lexically_normal();
+  if (ec) return false;
+  auto r = c.root.begin();
+  auto q = p.begin();
+  for (; r != c.root.end(); ++r, ++q) {
+    if (r->empty()) continue;  // the trailing "" of a folder path
+    if (q == p.end() || *q != *r) return false;
+  }
+  return true;
+}
+
+bool ConfinedExists(const std::string& file, void* user) {
+  auto* c = static_cast<Confinement*>(user);
+  if (!Inside(*c, file)) {
+    if (c->refused.empty()) c->refused = file;
+    return false;
+  }
+  std::error_code ec;
+  return fs::is_regular_file(file, ec);
+}
+
+std::string ConfinedExpand(const std::string& path, void*) { return path; }  // no "~" or $VAR expansion
+
+bool ConfinedRead(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+  auto* c = static_cast<Confinement*>(user);
+  if (!Inside(*c, file)) {
+    if (c->refused.empty()) c->refused = file;
+    if (err != nullptr) *err += "refused to read '" + file + "': outside the file's folder\n";
+    return false;
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    if (err != nullptr) *err += "cannot open '" + file + "'\n";
+    return false;
+  }
+  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return true;
+}
+
+bool RefuseWrite(std::string* err, const std::string& file, const std::vector<unsigned char>&, void*) {
+  if (err != nullptr) *err += "refused to write '" + file + "'\n";
+  return false;
+}
+
+// Keeps an image as its encoded bytes.
+bool KeepImageEncoded(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
+
+}  // namespace
+
+Status LoadGltfModel(std::string_view bytes, const std::string& name, const fs::path& base_dir, const GltfLoadOptions& options,
+                     tinygltf::Model* model, std::string* warnings) {
+  if (bytes.size() > std::numeric_limits<unsigned int>::max()) return UnsupportedError(name + ": larger than 4 GB");
+  std::error_code ec;
+  Confinement confinement{fs::absolute(base_dir.empty() ? fs::path(".") : base_dir, ec).lexically_normal(), {}};
+  if (ec) return IoError(name + ": cannot resolve its folder: " + ec.message());
+  tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks({&ConfinedExists, &ConfinedExpand, &ConfinedRead, &RefuseWrite, &confinement});
+  if (!options.decode_images) loader.SetImageLoader(KeepImageEncoded, nullptr);
+  std::string err, warn;
+  const std::string base = confinement.root.string();
+  const auto size = static_cast<unsigned int>(bytes.size());
+  const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  const bool ok = binary ? loader.LoadBinaryFromMemory(model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()), size, base)
+                         : loader.LoadASCIIFromString(model, &err, &warn, bytes.data(), size, base);
+  if (!ok) {
+    if (!confinement.refused.empty()) {
+      return DataError(name + ": names the file '" + confinement.refused + "', outside its folder (refused)");
+    }
+    std::string why = err.empty() ? warn : err;
+    while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+    return DataError(name + ": not a readable glTF: " + why);
+  }
+  if (warnings != nullptr) *warnings = warn;
+  return Status::Ok();
+}
+
+Status LoadGltfFile(const fs::path& path, const GltfLoadOptions& options, tinygltf::Model* model, std::string* warnings) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return NotFoundError(file + ": no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(file + ": cannot open");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return IoError(file + ": read error");
+  return LoadGltfModel(bytes, file, path.parent_path(), options, model, warnings);
+}
 
 StatusOr<std::vector<float>> ReadAccessorFloats(const tinygltf::Model& model, int index, int width, const std::string& what) {
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) return DataError(what + ": no accessor " + std::to_string(index));
@@ -25,10 +128,14 @@ StatusOr<std::vector<float>> ReadAccessorFloats(const tinygltf::Model& model, in
   if (component <= 0) return DataError(what + ": accessor " + std::to_string(index) + " has an unknown component type");
   const size_t element = static_cast<size_t>(component) * static_cast<size_t>(width);
   const size_t stride = view.byteStride > 0 ? view.byteStride : element;
+  // Every bound in subtractions of known-smaller values: a file's offsets and counts are
+  // 64-bit and may be chosen to wrap a sum around.
+  auto past = [&] { return DataError(what + ": accessor " + std::to_string(index) + " runs past its buffer"); };
+  if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset) return past();
+  if (a.byteOffset > view.byteLength) return past();
   const size_t start = view.byteOffset + a.byteOffset;
-  if (a.count > 0 && (start + (a.count - 1) * stride + element > data.size() || start + (a.count - 1) * stride + element > view.byteOffset + view.byteLength)) {
-    return DataError(what + ": accessor " + std::to_string(index) + " runs past its buffer");
-  }
+  const size_t room = view.byteLength - a.byteOffset;  // bytes from `start` to the view's end
+  if (a.count > 0 && (element > room || (a.count - 1) > (room - element) / stride)) return past();
   std::vector<float> out(a.count * static_cast<size_t>(width));
   for (size_t i = 0; i < a.count; ++i) {
     const unsigned char* p = data.data() + start + i * stride;

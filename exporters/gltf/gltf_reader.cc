@@ -87,17 +87,9 @@ void Sample(const Channel& c, double t, rig::Pose* pose) {
 
 StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfReadOptions& options) {
   const std::string file = path.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return NotFoundError(file + ": no such file");
   tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
   // Binary or JSON by the file's first bytes, not its name: .vrm and .vrma are GLBs.
-  char magic[4] = {};
-  std::ifstream(path, std::ios::binary).read(magic, 4);
-  const bool binary = std::string(magic, 4) == "glTF";
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file);
-  if (!ok) return DataError(file + ": not a readable glTF: " + (err.empty() ? warn : err));
+  GEOMOCAP_RETURN_IF_ERROR(LoadGltfFile(path, GltfLoadOptions{}, &model));
   GltfClip out;
   const auto nodes = static_cast<int>(model.nodes.size());
   std::vector<int> parent(static_cast<size_t>(nodes), -1);
@@ -105,6 +97,29 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
     for (int c : model.nodes[static_cast<size_t>(p)].children) {
       if (c < 0 || c >= nodes || parent[static_cast<size_t>(c)] >= 0) return DataError(file + ": node " + std::to_string(p) + " has an invalid or shared child");
       parent[static_cast<size_t>(c)] = p;
+    }
+  }
+  // One parent each still allows a cycle (a node its own ancestor), which every walk below
+  // would follow for ever; and the walks recurse, so the nesting is bounded as the BVH
+  // reader's is. Each node's depth is found once: linear in the nodes.
+  {
+    constexpr int kMaxDepth = 512;  // real rigs are < 100 deep
+    std::vector<int> depth(static_cast<size_t>(nodes), -1);  // -1 unknown, -2 on the chain being walked
+    std::vector<int> chain;
+    for (int n = 0; n < nodes; ++n) {
+      chain.clear();
+      int m = n;
+      while (m >= 0 && depth[static_cast<size_t>(m)] == -1) {
+        depth[static_cast<size_t>(m)] = -2;
+        chain.push_back(m);
+        m = parent[static_cast<size_t>(m)];
+      }
+      if (m >= 0 && depth[static_cast<size_t>(m)] == -2) return DataError(file + ": node " + std::to_string(m) + " is its own ancestor (the nodes form a cycle)");
+      int d = m < 0 ? 0 : depth[static_cast<size_t>(m)] + 1;
+      for (auto it = chain.rbegin(); it != chain.rend(); ++it, ++d) {
+        if (d > kMaxDepth) return DataError(file + ": node " + std::to_string(*it) + " is nested deeper than " + std::to_string(kMaxDepth) + " levels");
+        depth[static_cast<size_t>(*it)] = d;
+      }
     }
   }
   if (options.animation < 0 || (options.animation >= static_cast<int>(model.animations.size()) && !model.animations.empty())) {
@@ -242,6 +257,15 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
       if (!channel.rotation) {
         for (float& v : channel.values) v = static_cast<float>(static_cast<double>(v) * scale);
       }
+      // The spec's rule for an animation input (finite, not negative, increasing), checked:
+      // the times decide how many frames the clip gets.
+      for (size_t k = 0; k < channel.times.size(); ++k) {
+        const float t = channel.times[k];
+        if (!std::isfinite(t) || t < 0 || (k > 0 && t < channel.times[k - 1])) {
+          return DataError(what + " times: key " + std::to_string(k) + " at " + std::to_string(t) +
+                           " s is not a finite, non-negative, increasing time");
+        }
+      }
       if (channel.cubic) out.warnings.push_back(what + ": CUBICSPLINE read at its keys, tangents ignored");
       end = std::max(end, static_cast<double>(channel.times.back()));
       for (size_t k = 1; k < channel.times.size(); ++k) steps.push_back(channel.times[k] - channel.times[k - 1]);
@@ -260,7 +284,15 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
   }
   clip.frame_time_s = 1 / rate;
   // Frames on the rate's grid up to the last key (float times: within a thousandth of a frame).
-  const int frames = static_cast<int>(std::floor(end * rate + 1e-3)) + 1;
+  // Ten million frames is 46 hours at 60 Hz: more means key times or spacing no real clip has,
+  // and a clip that could not be held in memory.
+  constexpr double kMaxFrames = 1e7;
+  const double grid = std::floor(end * rate + 1e-3) + 1;
+  if (!(grid <= kMaxFrames)) {
+    return DataError(file + ": animation " + std::to_string(options.animation) + " would be " + std::to_string(grid) + " frames at " +
+                     std::to_string(rate) + " Hz (keys up to " + std::to_string(end) + " s): more than 10 million");
+  }
+  const int frames = static_cast<int>(grid);
   const bool moves_joints = std::any_of(channels.begin(), channels.end(), [](const Channel& c) { return !c.rotation && c.joint > 0; });
   const size_t n = clip.skeleton.joints.size();
   rig::Pose rest;
@@ -313,14 +345,12 @@ Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfCli
   GEOMOCAP_RETURN_IF_ERROR(clip.Validate().WithContext("glTF export: "));
   if (clip.poses.empty()) return InvalidArgumentError("glTF export: the clip has no frames");
   tinygltf::Model model;
+  // The images decoded: tinygltf writes a decoded image back as it read it, and the avatar's
+  // textures must survive.
+  GltfLoadOptions load;
+  load.decode_images = true;
+  GEOMOCAP_RETURN_IF_ERROR(LoadGltfFile(avatar, load, &model));
   tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  char magic[4] = {};
-  std::ifstream(avatar, std::ios::binary).read(magic, 4);
-  const bool binary = std::string(magic, 4) == "glTF";
-  if (!(binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file) : loader.LoadASCIIFromFile(&model, &err, &warn, file))) {
-    return DataError(file + ": not a readable glTF: " + (err.empty() ? warn : err));
-  }
   if (model.buffers.size() > 1) return UnsupportedError(file + ": " + std::to_string(model.buffers.size()) + " buffers; a GLB holds one");
   if (model.buffers.empty()) model.buffers.emplace_back();
   for (int node : read.joint_nodes) {

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -24,23 +26,45 @@ constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
 
 // One buffer; every accessor in a bufferView of its own, 4-byte aligned (the largest
 // component here is 4 bytes, and vertex attributes must start on a multiple of their size).
+// The bytes go into the model's buffer, or, given a sink, to the sink as they come (StreamGlb:
+// only their count is kept).
 class BufferBuilder {
  public:
-  explicit BufferBuilder(tinygltf::Model* model) : model_(model) {}
+  explicit BufferBuilder(tinygltf::Model* model, const ByteSink* sink = nullptr) : model_(model), sink_(sink) {}
 
   int Add(const void* data, size_t bytes, int target) {
-    std::vector<unsigned char>& buffer = model_->buffers[0].data;
-    while (buffer.size() % 4 != 0) buffer.push_back(0);
+    Pad();
     tinygltf::BufferView view;
     view.buffer = 0;
-    view.byteOffset = buffer.size();
+    view.byteOffset = size_;
     view.byteLength = bytes;
     if (target != 0) view.target = target;
     const auto* p = static_cast<const unsigned char*>(data);
-    buffer.insert(buffer.end(), p, p + bytes);
+    if (sink_ != nullptr) {
+      if (bytes > 0) (*sink_)(std::string_view(reinterpret_cast<const char*>(p), bytes));
+    } else {
+      std::vector<unsigned char>& buffer = model_->buffers[0].data;
+      buffer.insert(buffer.end(), p, p + bytes);
+    }
+    size_ += bytes;
     model_->bufferViews.push_back(view);
     return static_cast<int>(model_->bufferViews.size()) - 1;
   }
+
+  // Zeros up to a multiple of 4 bytes.
+  void Pad() {
+    static constexpr char kZeros[4] = {};
+    const size_t pad = (4 - size_ % 4) % 4;
+    if (pad == 0) return;
+    if (sink_ != nullptr) {
+      (*sink_)(std::string_view(kZeros, pad));
+    } else {
+      model_->buffers[0].data.insert(model_->buffers[0].data.end(), pad, 0);
+    }
+    size_ += pad;
+  }
+
+  size_t size() const { return size_; }
 
   // An accessor over `count` elements of `type` (TINYGLTF_TYPE_*) in a new bufferView.
   template <typename T>
@@ -59,6 +83,8 @@ class BufferBuilder {
 
  private:
   tinygltf::Model* model_;
+  const ByteSink* sink_;
+  size_t size_ = 0;
 };
 
 std::vector<double> Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
@@ -223,22 +249,31 @@ class AnimationBuilder {
   long keys_ = 0, every_frame_ = 0;
 };
 
-tinygltf::Value ConfidenceExtras(const rig::Clip& clip, const Layout& layout) {
+// Three decimals: the tracker's levels are coarse, and the JSON stays a few bytes a value.
+int ConfidenceMillis(const rig::Clip& clip, int frame, int joint) {
+  return static_cast<int>(std::round(1000.0 * static_cast<double>(clip.confidence_at(frame, joint))));
+}
+
+// `frames_placeholder` null: the table itself; else this string stands for its "frames".
+tinygltf::Value ConfidenceExtras(const rig::Clip& clip, const Layout& layout, const char* frames_placeholder) {
   tinygltf::Value::Array joints;
   for (const std::string& name : layout.names) joints.emplace_back(name);
-  tinygltf::Value::Array frames;
-  frames.reserve(clip.poses.size());
-  const int n = clip.skeleton.num_joints();
-  for (int f = 0; f < clip.num_frames(); ++f) {
-    tinygltf::Value::Array row;
-    row.reserve(static_cast<size_t>(n));
-    // Three decimals: the tracker's levels are coarse, and the JSON stays a few bytes a value.
-    for (int j = 0; j < n; ++j) row.emplace_back(std::round(1000.0 * static_cast<double>(clip.confidence_at(f, j))) / 1000.0);
-    frames.emplace_back(std::move(row));
-  }
   tinygltf::Value::Object confidence;
   confidence["joints"] = tinygltf::Value(std::move(joints));
-  confidence["frames"] = tinygltf::Value(std::move(frames));
+  if (frames_placeholder != nullptr) {
+    confidence["frames"] = tinygltf::Value(std::string(frames_placeholder));
+  } else {
+    tinygltf::Value::Array frames;
+    frames.reserve(clip.poses.size());
+    const int n = clip.skeleton.num_joints();
+    for (int f = 0; f < clip.num_frames(); ++f) {
+      tinygltf::Value::Array row;
+      row.reserve(static_cast<size_t>(n));
+      for (int j = 0; j < n; ++j) row.emplace_back(ConfidenceMillis(clip, f, j) / 1000.0);
+      frames.emplace_back(std::move(row));
+    }
+    confidence["frames"] = tinygltf::Value(std::move(frames));
+  }
   confidence["description"] = tinygltf::Value(std::string(
       "per frame, per joint (in the order of 'joints'), in [0, 1]: 1 seen in both views, 0.5 one view, 0.2 held by the "
       "tracker, 0 not seen"));
@@ -249,20 +284,21 @@ tinygltf::Value ConfidenceExtras(const rig::Clip& clip, const Layout& layout) {
   return tinygltf::Value(std::move(extras));
 }
 
-}  // namespace
-
-StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container,
-                              const std::string& bin_name) {
+Status CheckExport(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container, const std::string& bin_name) {
   if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("glTF export: " + s.message());
   if (clip.poses.empty()) return InvalidArgumentError("glTF export: the clip has no frames");
   if (!(options.rotation_tolerance_deg >= 0) || !(options.translation_tolerance_m >= 0)) {
     return InvalidArgumentError("glTF export: key reduction tolerances must be 0 or more");
   }
-  const rig::Skeleton& s = clip.skeleton;
-  const size_t n = s.joints.size();
+  const size_t n = clip.skeleton.joints.size();
   if (n > 65536) return InvalidArgumentError("glTF export: " + std::to_string(n) + " joints, more than 65536");
   if (container == GltfContainer::kGltf && bin_name.empty()) return InvalidArgumentError("glTF export: a .gltf needs its .bin's name");
+  return Status::Ok();
+}
 
+Layout MakeLayout(const rig::Clip& clip, const GltfExportOptions& options) {
+  const rig::Skeleton& s = clip.skeleton;
+  const size_t n = s.joints.size();
   Layout layout;
   layout.names = ExportJointNames(s, options.names, options.map, true);
   layout.rest_world.resize(n);
@@ -273,8 +309,23 @@ StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& op
   for (size_t j = 0; j < n; ++j) {
     if (s.joints[j].end_site) layout.rest_world.push_back(layout.rest_world[j] + *s.joints[j].end_site);
   }
+  return layout;
+}
 
+struct BuiltModel {
   tinygltf::Model model;
+  size_t buffer_bytes = 0;  // padded to 4
+  long keys = 0, keys_every_frame = 0;
+};
+
+// The model of a checked clip. The buffer's bytes stay in the model, or go to `sink`;
+// `frames_placeholder` as ConfidenceExtras.
+BuiltModel BuildModel(const rig::Clip& clip, const GltfExportOptions& options, const Layout& layout, const ByteSink* sink,
+                      const char* frames_placeholder) {
+  const rig::Skeleton& s = clip.skeleton;
+  const size_t n = s.joints.size();
+  BuiltModel built;
+  tinygltf::Model& model = built.model;
   model.asset.version = "2.0";
   model.asset.generator = std::string("geomocap ") + GEOMOCAP_VERSION;
   model.buffers.emplace_back();
@@ -303,7 +354,7 @@ StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& op
   }
   model.scenes[0].nodes.push_back(0);
 
-  BufferBuilder buffers(&model);
+  BufferBuilder buffers(&model, sink);
   // The skin even without a body: tools that build an armature from a skin (Blender) would
   // otherwise import the joints as empties.
   AddSkin(layout, &buffers, &model);
@@ -334,15 +385,63 @@ StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& op
       builder.Translation(static_cast<int>(j), translations, options.translation_tolerance_m);
     }
   }
-  if (!clip.confidence.empty()) animation.extras = ConfidenceExtras(clip, layout);
+  if (!clip.confidence.empty()) animation.extras = ConfidenceExtras(clip, layout, frames_placeholder);
   model.animations.push_back(std::move(animation));
 
   // The GLB's BIN chunk is padded to 4 bytes; the buffer says the same length.
-  while (model.buffers[0].data.size() % 4 != 0) model.buffers[0].data.push_back(0);
+  buffers.Pad();
+  built.buffer_bytes = buffers.size();
+  built.keys = builder.keys();
+  built.keys_every_frame = builder.keys_every_frame();
+  return built;
+}
 
+// What stands for the confidence table's "frames" in StreamGlb's JSON, quoted as the JSON
+// writes it.
+constexpr const char* kFramesPlaceholder = "geomocap:confidence-frames";
+
+void PutUint32(std::uint32_t v, std::string* out) {
+  for (int k = 0; k < 4; ++k) out->push_back(static_cast<char>((v >> (8 * k)) & 0xffu));  // little-endian, as GLB
+}
+
+// The confidence table's frames as tinygltf writes them through nlohmann::json:
+// [[c,c,...],...]. A value is k / 1000 for k in 0..1000 (ConfidenceMillis), so the numbers are
+// written once by nlohmann and looked up. Handed to `sink` in pieces; returns the byte count.
+size_t StreamConfidenceFrames(const rig::Clip& clip, const ByteSink* sink) {
+  std::vector<std::string> numbers(1001);
+  for (int k = 0; k <= 1000; ++k) numbers[static_cast<size_t>(k)] = nlohmann::json(k / 1000.0).dump();
+  const int n = clip.skeleton.num_joints();
+  std::string out = "[";
+  size_t total = 0;
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    out += f == 0 ? "[" : ",[";
+    for (int j = 0; j < n; ++j) {
+      if (j > 0) out += ',';
+      out += numbers[static_cast<size_t>(std::clamp(ConfidenceMillis(clip, f, j), 0, 1000))];
+    }
+    out += ']';
+    if (out.size() >= (size_t{1} << 16)) {
+      total += out.size();
+      if (sink != nullptr) (*sink)(out);
+      out.clear();
+    }
+  }
+  out += ']';
+  total += out.size();
+  if (sink != nullptr) (*sink)(out);
+  return total;
+}
+
+}  // namespace
+
+StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container,
+                              const std::string& bin_name) {
+  GEOMOCAP_RETURN_IF_ERROR(CheckExport(clip, options, container, bin_name));
+  BuiltModel built = BuildModel(clip, options, MakeLayout(clip, options), nullptr, nullptr);
+  tinygltf::Model& model = built.model;
   GltfFile file;
-  file.keys = builder.keys();
-  file.keys_every_frame = builder.keys_every_frame();
+  file.keys = built.keys;
+  file.keys_every_frame = built.keys_every_frame;
   tinygltf::TinyGLTF writer;
   std::ostringstream stream;
   if (container == GltfContainer::kGlb) {
@@ -360,6 +459,83 @@ StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& op
   json["buffers"][0] = {{"byteLength", file.bin.size()}, {"uri", bin_name}};
   file.main = json.dump(2);
   return file;
+}
+
+Status StreamGlb(const rig::Clip& clip, const GltfExportOptions& options, const ByteSink& sink, GltfFile* written) {
+  GEOMOCAP_RETURN_IF_ERROR(CheckExport(clip, options, GltfContainer::kGlb, ""));
+  const Layout layout = MakeLayout(clip, options);
+  // First the JSON, with the buffer measured but not kept and the confidence frames left out.
+  const ByteSink discard = [](std::string_view) {};
+  BuiltModel measured = BuildModel(clip, options, layout, &discard, kFramesPlaceholder);
+  tinygltf::TinyGLTF writer;
+  std::string json;
+  {
+    std::ostringstream stream;
+    if (!writer.WriteGltfSceneToStream(&measured.model, stream, false, true)) {
+      return InternalError("glTF export: tinygltf could not serialise the GLB");
+    }
+    const std::string glb = stream.str();  // a JSON chunk only: the model's buffer is empty
+    if (glb.size() < 20) return InternalError("glTF export: tinygltf wrote a GLB without a JSON chunk");
+    std::uint32_t length = 0;
+    for (int k = 0; k < 4; ++k) length |= static_cast<std::uint32_t>(static_cast<unsigned char>(glb[12 + static_cast<size_t>(k)])) << (8 * k);
+    json = glb.substr(20, length);
+    while (!json.empty() && json.back() == ' ') json.pop_back();  // the chunk's padding
+  }
+  auto replace_once = [&json](const std::string& from, const std::string& to) {
+    const size_t at = json.find(from);
+    if (at == std::string::npos || json.find(from, at + 1) != std::string::npos) return false;
+    json.replace(at, from.size(), to);
+    return true;
+  };
+  if (!replace_once("\"buffers\":[{\"byteLength\":0}]", "\"buffers\":[{\"byteLength\":" + std::to_string(measured.buffer_bytes) + "}]")) {
+    return InternalError("glTF export: the GLB's JSON does not give its buffer's length where expected");
+  }
+  // The JSON around the confidence frames, and their length.
+  std::string before = json, after;
+  size_t frames_bytes = 0;
+  if (!clip.confidence.empty()) {
+    const std::string token = std::string("\"") + kFramesPlaceholder + "\"";
+    const size_t at = json.find(token);
+    if (at == std::string::npos || json.find(token, at + 1) != std::string::npos) {
+      return InternalError("glTF export: the GLB's JSON does not hold the confidence table where expected");
+    }
+    before = json.substr(0, at);
+    after = json.substr(at + token.size());
+    frames_bytes = StreamConfidenceFrames(clip, nullptr);
+  }
+  json.clear();
+  json.shrink_to_fit();
+
+  // The GLB (as tinygltf's WriteBinaryGltfStream): header, JSON chunk padded with spaces, BIN
+  // chunk (already padded to 4).
+  const size_t content = before.size() + frames_bytes + after.size();
+  const size_t content_padding = (4 - content % 4) % 4;
+  const bool bin = measured.buffer_bytes > 0;  // tinygltf writes no BIN chunk for an empty buffer
+  const size_t total = 12 + 8 + content + content_padding + (bin ? 8 + measured.buffer_bytes : 0);
+  if (total > 0xffffffffu) return InvalidArgumentError("glTF export: the GLB would be " + std::to_string(total) + " bytes, more than 4 GB");
+  std::string head = "glTF";
+  PutUint32(2, &head);
+  PutUint32(static_cast<std::uint32_t>(total), &head);
+  PutUint32(static_cast<std::uint32_t>(content + content_padding), &head);
+  PutUint32(0x4E4F534Au, &head);  // "JSON"
+  sink(head);
+  sink(before);
+  if (!clip.confidence.empty()) StreamConfidenceFrames(clip, &sink);
+  std::string tail = after + std::string(content_padding, ' ');
+  if (bin) {
+    PutUint32(static_cast<std::uint32_t>(measured.buffer_bytes), &tail);
+    PutUint32(0x004E4942u, &tail);  // "BIN\0"
+  }
+  sink(tail);
+  // Then the same model again, its buffer's bytes to `sink`.
+  measured = BuiltModel{};
+  const BuiltModel emitted = BuildModel(clip, options, layout, &sink, kFramesPlaceholder);
+  if (written != nullptr) {
+    *written = GltfFile{};
+    written->keys = emitted.keys;
+    written->keys_every_frame = emitted.keys_every_frame;
+  }
+  return Status::Ok();
 }
 
 Status WriteGltf(const std::filesystem::path& path, const rig::Clip& clip, const GltfExportOptions& options, GltfFile* written) {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -254,7 +255,14 @@ int RunCapture(const CaptureArgs& args) {
   summary.input = args.input;
   summary.side_input = args.side;
   summary.fps = fps;
-  std::vector<pipeline::PoseFrame> poses, ready;
+  // The poses go into the clip as they are solved: an hour's are held once (CaptureClipBuilder).
+  pipeline::CaptureClipBuilder clip_builder(runner.poser().skeleton(), 1.0 / fps, options.residual_scale_m);
+  // Room for the frames the container announces, within reason (a bad header can announce
+  // anything): 2^18 frames is about three hours at 25 fps, some 55 MB of tables.
+  const long reserve = std::clamp(expected, 0L, 1L << 18);
+  clip_builder.Reserve(reserve);
+  summary.frames.reserve(static_cast<size_t>(reserve));
+  std::vector<pipeline::PoseFrame> ready;
   pipeline::OverlayProjection projection;
   Progress progress("capture", expected, args.quiet);
   cv::Mat f, s, picture;
@@ -299,13 +307,13 @@ int RunCapture(const CaptureArgs& args) {
         sheet.push_back(std::move(thumb));
       }
     }
-    for (pipeline::PoseFrame& p : ready) poses.push_back(std::move(p));
+    for (pipeline::PoseFrame& p : ready) clip_builder.Append(std::move(p));
     progress.Update(++done);
   }
   if (done == 0) return Fail(DataError("'" + args.input + "': no frame to capture" + (args.background_frames > 0 ? " after the background frames" : "")));
   ready.clear();
   if (Status st = runner.Finish(&ready); !st.ok()) return Fail(st);
-  for (pipeline::PoseFrame& p : ready) poses.push_back(std::move(p));
+  for (pipeline::PoseFrame& p : ready) clip_builder.Append(std::move(p));
   for (const std::string& w : front.source->warnings()) summary.warnings.push_back(w);
   if (two_views) {
     for (const std::string& w : side.source->warnings()) summary.warnings.push_back(w);
@@ -327,13 +335,13 @@ int RunCapture(const CaptureArgs& args) {
                                  (begin != q.front().frame && end != q.back().frame ? " and " : "") +
                                  (end != q.back().frame ? std::to_string(end + 1) + "-" + std::to_string(q.back().frame) : "") +
                                  ": the clip covers frames " + std::to_string(begin) + "-" + std::to_string(end));
-      std::erase_if(poses, [&](const pipeline::PoseFrame& p) { return p.frame < begin || p.frame > end; });
+      clip_builder.KeepFrames(begin, end);
     }
   }
 
   // The clip, cleaned up, on our rig; then retargeted when the target is a rig file.
   const pipeline::Pose3dRunner& poser = runner.poser();
-  rig::Clip clip = pipeline::MakeCaptureClip(poser, poses, 1.0 / fps, options.residual_scale_m);
+  rig::Clip clip = clip_builder.Release();
   auto character = retarget::MakeCharacter(clip.skeleton, rig::RestPose(clip.skeleton), *map);
   if (!character.ok()) return Fail(character.status());
   if (Status st = pipeline::CleanUpClip(*character, poser.limits(), cleanup, &clip, &summary.cleanup); !st.ok()) return Fail(st);
@@ -363,17 +371,14 @@ int RunCapture(const CaptureArgs& args) {
     bvh.axes = preset->axes;
     bvh.names = preset->names;
     bvh.map = &*map;
+    // Streamed into the files: an hour's text is never whole in memory.
     if (!args.bvh.empty()) {
-      auto text = exporters::FormatBvh(clip, bvh);
-      if (!text.ok()) return Fail(text.status());
-      bvh_file.Write(*text);
+      if (Status st = exporters::StreamBvh(clip, bvh, [&](std::string_view bytes) { bvh_file.Write(bytes); }); !st.ok()) return Fail(st);
     }
     if (!args.glb.empty()) {
       exporters::GltfExportOptions gltf;
       gltf.map = &*map;
-      auto file = exporters::FormatGltf(clip, gltf, exporters::GltfContainer::kGlb, "");
-      if (!file.ok()) return Fail(file.status());
-      glb_file.Write(file->main);
+      if (Status st = exporters::StreamGlb(clip, gltf, [&](std::string_view bytes) { glb_file.Write(bytes); }); !st.ok()) return Fail(st);
     }
   }
   if (!args.confidence.empty()) {
@@ -381,7 +386,20 @@ int RunCapture(const CaptureArgs& args) {
     if (!csv.ok()) return Fail(csv.status());
     confidence_file.Write(*csv);
   }
-  if (!args.report.empty()) report_file.Write(pipeline::FormatCaptureReportJson(summary));
+  if (!args.report.empty()) pipeline::StreamCaptureReportJson(summary, [&](std::string_view bytes) { report_file.Write(bytes); });
+
+  // A signal during the clean-up or the writing still means no output: the uncommitted files
+  // remove their temporaries, and a retargeted clip already in place goes too.
+  if (Interrupted()) {
+    std::error_code ec;
+    if (target_rig) {
+      for (const std::string& p : {args.bvh, args.glb}) {
+        if (!p.empty()) fs::remove(p, ec);
+      }
+    }
+    std::fprintf(stderr, "\ngeomocap capture: interrupted; no output written\n");
+    return kExitInterrupted;
+  }
 
   // Every output or none.
   std::vector<fs::path> committed;

@@ -48,6 +48,24 @@ int Fail(const Status& status) {
   return kExitFailure;
 }
 
+// Masks no segmentation of a person gives: too small for an outline to have extremities, or
+// person everywhere (an inverted mask, or a segmentation that lost its background), whose only
+// outline would be the image border.
+constexpr int kMinMaskSidePx = 16;
+
+Status CheckMaskHoldsASilhouette(const cv::Mat& mask, const fs::path& path) {
+  if (mask.cols < kMinMaskSidePx || mask.rows < kMinMaskSidePx) {
+    return DataError("mask '" + path.string() + "': " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                     " pixels is too small to hold a silhouette (at least " + std::to_string(kMinMaskSidePx) + "x" +
+                     std::to_string(kMinMaskSidePx) + ")");
+  }
+  if (cv::countNonZero(mask) == mask.cols * mask.rows) {
+    return DataError("mask '" + path.string() + "': every pixel is person, the silhouette fills the whole image (an inverted mask, "
+                     "or a segmentation that lost the background?)");
+  }
+  return Status::Ok();
+}
+
 int RunFeatures(const FeaturesArgs& args) {
   features::ExtractionOptions options;
   options.mode = args.mode;
@@ -88,6 +106,7 @@ int RunFeatures(const FeaturesArgs& args) {
       return kExitInterrupted;  // `csv` is abandoned: its temporary file goes away
     }
     if (Status s = sequence.Read(i, &mask); !s.ok()) return Fail(s);
+    if (Status s = CheckMaskHoldsASilhouette(mask, sequence.path(i)); !s.ok()) return Fail(s);
     if (Status s = extractor.Run(mask, &candidates); !s.ok()) {
       return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
     }
@@ -116,6 +135,12 @@ int RunFeatures(const FeaturesArgs& args) {
       if (Status s = media::WriteImageAtomically(fs::path(args.debug_dir) / name, panel); !s.ok()) return Fail(s);
     }
     progress.Update(static_cast<long>(i + 1));
+  }
+  // Empty masks are fine here and there (the person left), but a sequence with nobody in any
+  // mask is a wrong folder or a failed segmentation: say so rather than write an empty table.
+  if (frames_without_silhouette == static_cast<long>(sequence.size())) {
+    return Fail(DataError("masks '" + args.masks + "': no silhouette in any of its " + std::to_string(sequence.size()) +
+                          " masks (all empty: the wrong folder, or the person was not segmented)"));
   }
   if (Status s = csv.Commit(); !s.ok()) return Fail(s);
   if (!args.measures.empty()) {

@@ -9,6 +9,7 @@
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/pipeline/roundtrip.h"
 #include "geomocap/rig/rig_json.h"
+#include "interrupt.h"
 
 namespace geomocap::cli {
 namespace {
@@ -75,6 +76,12 @@ int RunRoundtrip(const RoundtripArgs& a) {
   auto map = rig::LoadBoneMapJson(a.rig_map);
   if (!map.ok()) return Fail(map.status());
   auto result = pipeline::RunRoundtrip(o, *rig, *map);
+  // pipeline::RunRoundtrip has no way to stop early yet: Ctrl-C or SIGTERM takes effect when it
+  // returns, and then nothing is written (its rendering folder is removed, --out abandoned).
+  if (Interrupted()) {
+    std::fprintf(stderr, "\ngeomocap roundtrip: interrupted; no output written\n");
+    return kExitInterrupted;
+  }
   if (!result.ok()) return Fail(result.status());
   const std::string title = (a.bvh.empty() ? a.motion : fs::path(a.bvh).filename().string()) + (a.side ? ", two views" : ", one view");
   const std::string text = a.format == "json" ? pipeline::FormatRoundtripJson(*result, title) : pipeline::FormatRoundtripMarkdown(*result, title);

@@ -75,6 +75,21 @@ void Preview(const cv::Mat& bgr, const cv::Mat& mask, cv::Mat* out) {
   cv::hconcat(left, right, *out);
 }
 
+// The masks of a folder output, all or none like every other output: a run that fails or is
+// interrupted removes the masks it wrote, and the folder when it made it.
+struct MaskFolder {
+  fs::path dir;
+  bool created = false;
+  bool keep = false;
+  std::vector<fs::path> masks;
+  ~MaskFolder() {
+    if (keep || dir.empty()) return;
+    std::error_code ec;
+    for (const fs::path& m : masks) fs::remove(m, ec);
+    if (created && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+  }
+};
+
 int RunSegment(const SegmentArgs& args) {
   segment::SegmentOptions options;
   if (!segment::ParseMethod(args.method, &options.method)) return Fail(InvalidArgumentError("unknown method '" + args.method + "'"));
@@ -129,10 +144,13 @@ int RunSegment(const SegmentArgs& args) {
   }
 
   const bool video_out = IsVideoPath(args.out);
+  MaskFolder written;
   if (!video_out) {
     std::error_code ec;
+    written.created = !fs::exists(args.out, ec);
     fs::create_directories(args.out, ec);
     if (ec) return Fail(IoError("cannot create output folder '" + args.out + "': " + ec.message()));
+    written.dir = args.out;
   }
   media::VideoWriter mask_video, preview_video;
   media::VideoWriterOptions vo;
@@ -180,6 +198,7 @@ int RunSegment(const SegmentArgs& args) {
       char name[64];
       std::snprintf(name, sizeof name, "mask_%05d.png", index);
       if (Status s = media::WriteImageAtomically(fs::path(args.out) / name, mask); !s.ok()) return Fail(s);
+      written.masks.push_back(fs::path(args.out) / name);
     }
     if (preview_video.is_open()) {
       Preview(frame, mask, &picture);
@@ -203,6 +222,7 @@ int RunSegment(const SegmentArgs& args) {
   if (!args.report.empty()) {
     if (Status s = report.Commit(); !s.ok()) return Fail(s);
   }
+  written.keep = true;
   progress.Finish(done);
   for (const std::string& w : source.warnings()) std::fprintf(stderr, "segment: warning: %s\n", w.c_str());
   if (!args.quiet) {

@@ -72,6 +72,7 @@ int RunSynth(const SynthArgs& a) {
     return s.code() == StatusCode::kCancelled ? kExitInterrupted : kExitFailure;
   };
   synth::SequenceOptions o;
+  o.rig_path = std::filesystem::path(DefaultRigsDir()) / "vitruvian.json";  // the installed data when installed
   if (a.motion.empty() == a.bvh.empty()) return fail(InvalidArgumentError("give exactly one of --motion and --bvh"));
   if (!a.motion.empty()) o.motion = a.motion;
   if (!a.bvh.empty()) {

@@ -26,11 +26,22 @@
 #ifndef GEOMOCAP_SOURCE_RIGS_DIR
 #define GEOMOCAP_SOURCE_RIGS_DIR "rigs"
 #endif
+#ifndef GEOMOCAP_INSTALL_RIGS_SUBDIR
+#define GEOMOCAP_INSTALL_RIGS_SUBDIR "share/geomocap/rigs"
+#endif
 
 namespace geomocap::cli {
 
 std::string DefaultRigsDir() {
   if (const char* env = std::getenv("GEOMOCAP_RIGS_DIR"); env != nullptr && *env != '\0') return env;
+  // An installed command finds the data beside it (cmake --install: bin/geomocap and
+  // share/geomocap/rigs under one prefix); a build-tree one, in the source tree.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const std::filesystem::path installed = exe.parent_path().parent_path() / GEOMOCAP_INSTALL_RIGS_SUBDIR;
+    if (std::filesystem::is_regular_file(installed / "vitruvian.json", ec)) return installed.string();
+  }
   return GEOMOCAP_SOURCE_RIGS_DIR;
 }
 

@@ -26,8 +26,9 @@ void AddRoundtripCommand(CLI::App& app, Runner* runner);
 void AddCheckCommand(CLI::App& app, Runner* runner);
 void AddViewCommand(CLI::App& app, Runner* runner);
 
-// Where rig data lives: $GEOMOCAP_RIGS_DIR when set, else the source tree's rigs/ (compiled in)
-// until an installed layout exists; the tracking profiles are in its profiles/.
+// Where rig data lives: $GEOMOCAP_RIGS_DIR when set, else an installed command's
+// <prefix>/share/geomocap/rigs, else the source tree's rigs/ (compiled in); the tracking
+// profiles are in its profiles/.
 std::string DefaultRigsDir();
 std::string DefaultProfilesDir();
 

@@ -1,3 +1,4 @@
+#include <csignal>
 #include <cstdio>
 
 #include <opencv2/core/utils/logger.hpp>
@@ -38,5 +39,9 @@ int main(int argc, char** argv) {
   // warnings about the same failures would only repeat them less clearly.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   geomocap::cli::InstallInterruptHandlers();
+  // A file-size limit (ulimit -f, a quota-like RLIMIT_FSIZE) must not kill us mid-write: with
+  // SIGXFSZ ignored the write fails with EFBIG, the output reports "disk full or file too large"
+  // naming the file, and its temporary file is removed like any failed output's.
+  std::signal(SIGXFSZ, SIG_IGN);
   return runner();
 }

@@ -10,7 +10,13 @@
 namespace geomocap {
 namespace {
 
-std::string ErrnoText() { return std::strerror(errno); }
+// What a failed create or write tells the user: a full disk and a file-size limit (ulimit -f,
+// RLIMIT_FSIZE with SIGXFSZ ignored) say so in words, as a quota does.
+std::string WriteErrorText(int err) {
+  const std::string text = std::strerror(err);
+  if (err == ENOSPC || err == EFBIG || err == EDQUOT) return "disk full or file too large (" + text + ")";
+  return text;
+}
 
 }  // namespace
 
@@ -47,9 +53,10 @@ Status AtomicFile::Open(const std::filesystem::path& final_path) {
   final_path_ = final_path;
   temp_path_ = TemporaryPathFor(final_path);
   write_failed_ = false;
+  write_errno_ = 0;
   file_ = std::fopen(temp_path_.c_str(), "wb");
   if (file_ == nullptr) {
-    const std::string why = ErrnoText();
+    const std::string why = WriteErrorText(errno);
     temp_path_.clear();
     return IoError("cannot create output file '" + final_path.string() + "': " + why);
   }
@@ -58,27 +65,23 @@ Status AtomicFile::Open(const std::filesystem::path& final_path) {
 
 void AtomicFile::Write(std::string_view bytes) {
   if (file_ == nullptr || write_failed_ || bytes.empty()) return;
-  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) write_failed_ = true;
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
+    write_failed_ = true;
+    write_errno_ = errno;  // read now: later calls may overwrite errno before Commit() reports it
+  }
 }
 
 Status AtomicFile::Commit() {
   if (file_ == nullptr) return InternalError("AtomicFile::Commit without a successful Open");
-  bool failed = write_failed_;
-  std::string why = failed ? ErrnoText() : "";
-  if (std::fflush(file_) != 0 && !failed) {
-    failed = true;
-    why = ErrnoText();
-  }
-  if (std::fclose(file_) != 0 && !failed) {
-    failed = true;
-    why = ErrnoText();
-  }
+  int err = write_failed_ ? (write_errno_ != 0 ? write_errno_ : EIO) : 0;
+  if (std::fflush(file_) != 0 && err == 0) err = errno;
+  if (std::fclose(file_) != 0 && err == 0) err = errno;
   file_ = nullptr;
-  if (failed) {
+  if (err != 0) {
     std::error_code ec;
     std::filesystem::remove(temp_path_, ec);
     temp_path_.clear();
-    return IoError("cannot write output file '" + final_path_.string() + "': " + why);
+    return IoError("cannot write output file '" + final_path_.string() + "': " + WriteErrorText(err));
   }
   Status status = CommitTemporary(temp_path_, final_path_);
   temp_path_.clear();

@@ -119,20 +119,18 @@ Status MaskSequence::Read(size_t i, cv::Mat* mask) {
 }
 
 Status WriteImageAtomically(const std::filesystem::path& path, const cv::Mat& image) {
-  const std::filesystem::path temp = TemporaryPathFor(path);
+  // Encoded in memory, then written through WriteFileAtomically, which checks every write:
+  // cv::imwrite reports success even when the disk is full and its file is empty.
+  std::vector<uchar> bytes;
   bool ok = false;
   std::string why;
   try {
-    ok = cv::imwrite(temp.string(), image);
+    ok = cv::imencode(path.extension().string(), image, bytes);
   } catch (const cv::Exception& e) {
     why = e.what();
   }
-  if (!ok) {
-    std::error_code ec;
-    std::filesystem::remove(temp, ec);
-    return IoError("cannot write image '" + path.string() + "'" + (why.empty() ? "" : ": " + why));
-  }
-  return CommitTemporary(temp, path);
+  if (!ok) return IoError("cannot encode image '" + path.string() + "'" + (why.empty() ? "" : ": " + why));
+  return WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace geomocap::media

@@ -165,7 +165,6 @@ Status CheckGlbContainer(const std::string& file, const std::string& b) {
   return Status::Ok();
 }
 
-bool SkipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
 
 std::string NodeName(const tinygltf::Model& model, int node) {
   if (node < 0 || node >= static_cast<int>(model.nodes.size())) return "node " + std::to_string(node);
@@ -580,20 +579,10 @@ StatusOr<ClipCheckReport> CheckGltf(const std::filesystem::path& path, const std
   r.file = path;
   r.format = binary ? "glb" : "gltf";
   if (binary) GEOMOCAP_RETURN_IF_ERROR(CheckGlbContainer(file, bytes));
-  if (bytes.size() > std::numeric_limits<unsigned int>::max()) return UnsupportedError(file + ": larger than 4 GB");
   tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(SkipImage, nullptr);  // textures are not the clip; decoding them costs time
-  std::string err, warn;
-  const std::string base = path.parent_path().string();
-  const auto size = static_cast<unsigned int>(bytes.size());
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()), size, base)
-                         : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), size, base);
-  if (!ok) {
-    std::string why = err.empty() ? warn : err;
-    while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
-    return DataError(file + ": not a readable glTF: " + why);
-  }
+  std::string warn;
+  // Textures are not the clip: they stay encoded (exporters::GltfLoadOptions).
+  GEOMOCAP_RETURN_IF_ERROR(exporters::LoadGltfModel(bytes, file, path.parent_path(), {}, &model, &warn));
   if (!warn.empty()) r.notes.push_back("tinygltf: " + warn);
   r.nodes = static_cast<int>(model.nodes.size());
   r.skins = static_cast<int>(model.skins.size());

@@ -45,6 +45,9 @@ Status ReadNumber(const json& v, const std::string& where, double* out) {
   return Status::Ok();
 }
 
+// The largest offset component a rig file may hold, in standing heights (rigs/README.md).
+constexpr double kMaxOffset = 10;
+
 Status ReadVector3(const json& v, const std::string& where, Eigen::Vector3d* out) {
   if (!v.is_array() || v.size() != 3) return DataError(where + ": expected an array of 3 numbers");
   for (int i = 0; i < 3; ++i)
@@ -110,6 +113,14 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
     const auto off = j.find("offset");
     if (off == j.end()) return DataError(where + ".offset: missing");
     GEOMOCAP_RETURN_IF_ERROR(ReadVector3(*off, where + ".offset", &joint.rest_offset));
+    // Offsets are fractions of the standing height: a bone longer than the body is a typo or a
+    // file in other units, and values near the double range overflow the pose arithmetic
+    // (the IK then fails every frame and the clip stays in the rest pose).
+    if (joint.rest_offset.cwiseAbs().maxCoeff() > kMaxOffset) {
+      return DataError(where + ".offset: " + std::to_string(joint.rest_offset.cwiseAbs().maxCoeff()) +
+                       " is beyond the plausible +-" + std::to_string(static_cast<int>(kMaxOffset)) +
+                       " (offsets are fractions of the standing height)");
+    }
     if (const auto o = j.find("rotation_order"); o != j.end()) {
       if (!o->is_string() || !ParseRotationOrder(o->get<std::string>(), &joint.rotation_order))
         return DataError(where + ".rotation_order: expected one of XYZ, XZY, YXZ, YZX, ZXY, ZYX");

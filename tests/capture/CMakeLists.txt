@@ -34,3 +34,26 @@ if(NODE_EXECUTABLE)
   set_tests_properties(capture_khronos_validator capture_three_bvh_loader PROPERTIES
     FIXTURES_REQUIRED capture_outputs SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+# The whole command, every output on, under a leak checker: LeakSanitizer in the sanitizer
+# build (with ASan: also no invalid access), Valgrind's memcheck in the plain build (also no use
+# of uninitialised memory). Through decoding, segmentation, tracking, IK, clean-up and every
+# writer: BVH, GLB, report, confidence CSV, overlay video and contact sheet.
+set(CAPTURE_LEAK_DIR ${CMAKE_CURRENT_BINARY_DIR}/leak_check)
+file(MAKE_DIRECTORY ${CAPTURE_LEAK_DIR})
+set(CAPTURE_ALL_OUTPUTS capture -q ${CAPTURE_SEQUENCE_DIR}/front/video.avi --side ${CAPTURE_SEQUENCE_DIR}/side/video.avi
+  --background ${CAPTURE_SEQUENCE_DIR}/front/background.png --side-background ${CAPTURE_SEQUENCE_DIR}/side/background.png
+  -o ${CAPTURE_LEAK_DIR}/clip.bvh --glb ${CAPTURE_LEAK_DIR}/clip.glb --report ${CAPTURE_LEAK_DIR}/report.json
+  --overlay ${CAPTURE_LEAK_DIR}/overlay.avi --contact-sheet ${CAPTURE_LEAK_DIR}/sheet.png --confidence ${CAPTURE_LEAK_DIR}/clip.csv)
+find_program(VALGRIND_EXECUTABLE valgrind)
+if(GEOMOCAP_SANITIZE)
+  add_test(NAME capture_leak_check COMMAND $<TARGET_FILE:geomocap> ${CAPTURE_ALL_OUTPUTS})
+  set_tests_properties(capture_leak_check PROPERTIES FIXTURES_REQUIRED capture_sequence TIMEOUT 600 LABELS memcheck
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1;LSAN_OPTIONS=report_objects=1")
+elseif(VALGRIND_EXECUTABLE)
+  add_test(NAME capture_leak_check
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_valgrind.sh ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.supp
+      $<TARGET_FILE:geomocap> ${CAPTURE_ALL_OUTPUTS})
+  set_tests_properties(capture_leak_check PROPERTIES FIXTURES_REQUIRED capture_sequence TIMEOUT 900 LABELS memcheck
+    SKIP_RETURN_CODE 77)
+endif()

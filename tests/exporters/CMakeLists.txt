@@ -3,7 +3,7 @@
 # assimp, key reduction, confidence. The real-clip tests read ../shared/data and
 # skip with a message without it.
 geomocap_test(exporters_test
-  SOURCES bvh_writer_test.cc gltf_writer_test.cc assimp_writer_test.cc test_clips.cc
+  SOURCES bvh_writer_test.cc gltf_writer_test.cc gltf_load_test.cc assimp_writer_test.cc test_clips.cc
   LIBS geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::rig assimp::assimp TinyGLTF::TinyGLTF)
 
 # The glTF files the outside readers check, with the clip's positions beside each.

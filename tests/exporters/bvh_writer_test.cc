@@ -328,3 +328,23 @@ TEST(BvhWriter, BadClipsAreRefusedAndLeaveNoFile) {
 
 }  // namespace
 }  // namespace geomocap::exporters
+
+namespace geomocap::exporters {
+namespace {
+
+// A finite value too long for a 64-byte fixed-point buffer (found by tests/fuzz/fuzz_bvh.cc,
+// tests/fuzz/regressions/bvh/): it used to be written as the buffer's uninitialised bytes.
+TEST(BvhWriter, HugeFiniteValuesAreWrittenInFull) {
+  rig::Clip clip = test_clips::Motion(test_clips::Vitruvian(), 2, 3);
+  clip.skeleton.joints[1].rest_offset.y() = 1.5e200;
+  clip.poses[1].root_translation.x() = -2.5e300;
+  auto text = FormatBvh(clip, BvhExportOptions{});
+  ASSERT_TRUE(text.ok()) << text.status().message();
+  auto read = rig::ParseBvh(*text, "huge.bvh");
+  ASSERT_TRUE(read.ok()) << read.status().message();
+  EXPECT_NEAR(read->clip.skeleton.joints[1].rest_offset.y() / 1.5e200, 1.0, 1e-12);
+  EXPECT_NEAR(read->clip.poses[1].root_translation.x() / -2.5e300, 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace geomocap::exporters

@@ -35,7 +35,9 @@ class AtomicFile {
   // Buffered writes; errors are sticky and reported by Commit().
   void Write(std::string_view bytes);
 
-  // Flushes, closes and renames into place. Reports write errors such as a full disk.
+  // Flushes, closes and renames into place. Reports write errors naming the file; a full disk
+  // or a file-size limit (ENOSPC, EFBIG, EDQUOT) as "disk full or file too large". On any
+  // error the temporary file is removed.
   Status Commit();
 
   // Closes and removes the temporary file; the destination is left untouched.
@@ -48,6 +50,7 @@ class AtomicFile {
   std::filesystem::path final_path_;
   std::filesystem::path temp_path_;
   bool write_failed_ = false;
+  int write_errno_ = 0;  // errno of the first failed write, reported by Commit()
 };
 
 // Writes `bytes` to `path` through an AtomicFile.

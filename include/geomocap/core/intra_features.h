@@ -2,6 +2,7 @@
 // plain data, no OpenCV, so that the classification of thesis 2.4.3 is tested on numbers.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "geomocap/core/candidates.h"

@@ -24,7 +24,9 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -71,6 +73,15 @@ struct BvhExportOptions {
 // a non-finite value, a duplicate joint name, ...), no frames, bad options (up and forward not
 // perpendicular unit axes, a unit that is not positive, decimals outside 1..9).
 StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& options);
+
+// Where a streaming writer puts its bytes, in order (an AtomicFile's Write, a string's append).
+using ByteSink = std::function<void(std::string_view)>;
+
+// FormatBvh's bytes handed to `sink` some 64 kB at a time instead of as one string, so that the
+// text of a long clip (an hour at 25 fps: about 50 MB) is never whole in memory
+// (docs/PERFORMANCE.md, "Long inputs"). The same bytes and errors as FormatBvh; on an error
+// nothing has been handed to `sink`.
+Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const ByteSink& sink);
 
 // FormatBvh written atomically to `path` (a temporary file renamed at the end): on any error
 // nothing is left at `path`.

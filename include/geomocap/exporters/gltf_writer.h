@@ -22,7 +22,9 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include "geomocap/core/status.h"
 #include "geomocap/exporters/body_mesh.h"
@@ -59,6 +61,17 @@ struct GltfFile {
 // refers to it (kGltf only).
 StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container,
                               const std::string& bin_name = "");
+
+// Where a streaming writer puts its bytes, in order (the same alias as bvh_writer.h's).
+using ByteSink = std::function<void(std::string_view)>;
+
+// FormatGltf(kGlb)'s bytes handed to `sink` in pieces, so that a long clip's GLB is never whole
+// in memory (docs/PERFORMANCE.md, "Long inputs"): the JSON chunk is serialised without the
+// per-frame confidence table, which is then written straight from the clip, and the model is
+// built twice, once to measure the binary chunk and once to write it (a GLB gives both chunks'
+// lengths before their bytes). The same bytes and errors as FormatGltf(kGlb); on an error
+// nothing has been handed to `sink`. `written`, when given, gets the key counts (`main` empty).
+Status StreamGlb(const rig::Clip& clip, const GltfExportOptions& options, const ByteSink& sink, GltfFile* written = nullptr);
 
 // FormatGltf written atomically to `path`: ".glb" (any case) a GLB, ".gltf" a .gltf with its
 // .bin beside it (`path` with the extension .bin); anything else InvalidArgument. On any error

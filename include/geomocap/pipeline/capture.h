@@ -5,8 +5,11 @@
 // animator expects: the ground plane, foot locking and smoothing.
 //
 // Streaming: frames go through one at a time and none is kept, so memory does not grow with
-// the video's length except by the poses themselves (one per frame, about 0.5 kB), which the
-// offline clean-up and the exporters need whole.
+// the video's length except by the clip (one pose and its confidences per frame, about 1 kB),
+// which the offline clean-up needs whole, and the per-frame quality flags (about 50 bytes). The
+// poses go into the clip as they are solved (CaptureClipBuilder), and the outputs are streamed
+// to their files (exporters::StreamBvh, StreamGlb, StreamCaptureReportJson), never built whole
+// in memory (docs/PERFORMANCE.md, "Long inputs").
 #pragma once
 
 #include <array>
@@ -17,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "geomocap/core/status.h"
+#include "geomocap/exporters/bvh_writer.h"  // ByteSink
 #include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/retarget/retarget.h"
@@ -98,6 +102,28 @@ class CaptureRunner {
 rig::Clip MakeCaptureClip(const Pose3dRunner& poser, const std::vector<PoseFrame>& poses, double frame_time_s,
                           double residual_scale_m);
 
+// MakeCaptureClip grown a pose at a time, as the poses are solved, so that they are not held
+// twice (a vector of PoseFrames, then the clip). Poses in increasing frame order.
+class CaptureClipBuilder {
+ public:
+  CaptureClipBuilder(const rig::Skeleton& skeleton, double frame_time_s, double residual_scale_m);
+  // Room for `frames` poses (the video's frame count when known): an hour's tables are then
+  // not doubled past their size as they grow.
+  void Reserve(long frames);
+  void Append(PoseFrame pose);
+  // Keeps the poses of frames begin..end (inclusive), as if those outside had never been
+  // appended.
+  void KeepFrames(int begin, int end);
+  // The clip: frame for frame MakeCaptureClip's on the same poses. Leaves the builder empty.
+  rig::Clip Release();
+
+ private:
+  rig::Clip clip_;
+  double residual_scale_m_;
+  bool confidence_ = true;       // every pose so far had one confidence per joint
+  std::vector<int> pose_frames_;  // the input frame of each appended pose (the clip fills gaps)
+};
+
 enum class FootLockMode { kAuto, kAlways, kNever };
 enum class Smoother { kNone, kButterworth, kOneEuro };
 
@@ -164,6 +190,9 @@ struct CaptureSummary {
 
 // The JSON report: the input, the per-frame quality flags, the clean-up's figures.
 std::string FormatCaptureReportJson(const CaptureSummary& summary);
+// FormatCaptureReportJson's bytes handed to `sink` a frame at a time, so that an hour's report
+// (90,000 frames) is never a JSON tree in memory. The same bytes.
+void StreamCaptureReportJson(const CaptureSummary& summary, const exporters::ByteSink& sink);
 // One paragraph for stderr: frames lost, merged, with an extremity inferred (by label), the
 // clean-up, and the first frames of each kind so that the user can look.
 std::string FormatCaptureSummary(const CaptureSummary& summary);
