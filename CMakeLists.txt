@@ -15,6 +15,7 @@ option(GEOMOCAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GEOMOCAP_BUILD_EXAMPLES "Build the example programs" ON)
 option(GEOMOCAP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GEOMOCAP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see the fuzz preset)" OFF)
+option(GEOMOCAP_LONG_TESTS "Register the long-input check of tests/pipeline (an hour of video, ctest -L long)" OFF)
 
 # Public dependencies: Debian packages only (scripts/setup.sh installs them).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video)

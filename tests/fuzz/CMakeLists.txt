@@ -50,7 +50,7 @@ function(geomocap_fuzz_target name)
        "corpora=${corpora}\nshared=${shared}\ndict=${dict}\nmax_len=${ARG_MAX_LEN}\n")
 
   if(NOT GEOMOCAP_FUZZ AND GEOMOCAP_BUILD_TESTS)
-    set(args --runs 3000 --max-seconds 8 --max-len ${ARG_MAX_LEN})
+    set(args --runs 20000 --max-seconds 8 --max-len ${ARG_MAX_LEN})
     if(dict)
       list(APPEND args --dict ${dict})
     endif()

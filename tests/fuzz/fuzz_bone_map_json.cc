@@ -4,25 +4,15 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_rigs.h"
 #include "fuzz_util.h"
 #include "geomocap/rig/rig_json.h"
-
-namespace {
-const geomocap::rig::RigDefinition& Vitruvian() {
-  static const geomocap::rig::RigDefinition rig = [] {
-    auto r = geomocap::rig::LoadRigJson(std::string(GEOMOCAP_SOURCE_DIR) + "/rigs/vitruvian.json");
-    if (!r.ok()) std::abort();
-    return *r;
-  }();
-  return rig;
-}
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace geomocap;
   auto map = rig::ParseBoneMapJson(fuzz::AsText(data, size), "fuzz-map.json");
   if (!map.ok()) return 0;
-  const rig::Skeleton& skeleton = Vitruvian().skeleton;
+  const rig::Skeleton& skeleton = fuzz::VitruvianRig().skeleton;
   auto resolved = rig::ResolveBoneMap(*map, skeleton);
   if (!resolved.ok()) return 0;
   for (const rig::ResolvedBonePoint& p : *resolved)

@@ -4,25 +4,15 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_rigs.h"
 #include "fuzz_util.h"
 #include "geomocap/ik/planar_body.h"
 #include "geomocap/rig/rig_json.h"
 
-namespace {
-const geomocap::rig::RigDefinition& Vitruvian() {
-  static const geomocap::rig::RigDefinition rig = [] {
-    auto r = geomocap::rig::LoadRigJson(std::string(GEOMOCAP_SOURCE_DIR) + "/rigs/vitruvian.json");
-    if (!r.ok()) std::abort();
-    return *r;
-  }();
-  return rig;
-}
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace geomocap;
   const std::string_view text = fuzz::AsText(data, size);
-  rig::RigDefinition rig = Vitruvian();
+  rig::RigDefinition rig = fuzz::VitruvianRig();
   const Status applied = rig::ApplyLimitsJson(text, "fuzz-limits.json", &rig);
   if (applied.ok()) {
     for (const rig::JointLimits& l : rig.limits)
@@ -30,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (!(l.min_deg[a] <= l.max_deg[a])) std::abort();  // the reader checks min <= max
   } else {
     for (size_t j = 0; j < rig.limits.size(); ++j)
-      if (rig.limits[j].min_deg != Vitruvian().limits[j].min_deg || rig.limits[j].max_deg != Vitruvian().limits[j].max_deg)
+      if (rig.limits[j].min_deg != fuzz::VitruvianRig().limits[j].min_deg || rig.limits[j].max_deg != fuzz::VitruvianRig().limits[j].max_deg)
         std::abort();  // "on error the rig is left unchanged"
   }
   (void)ik::ParsePlanarLimits(text, "fuzz-planar.json");
