@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <cstring>
 #include <system_error>
 
 #include <opencv2/imgcodecs.hpp>
@@ -90,8 +92,28 @@ StatusOr<std::vector<std::filesystem::path>> ListImageFiles(const std::string& d
   return files;
 }
 
+namespace {
+
+// The formats a mask comes in, by their first bytes. OpenCV would try every decoder it has
+// on anything (DICOM, JPEG 2000, OpenEXR, ...), and some of those libraries abort on a corrupt
+// file instead of failing (GDCM asserts: found by fuzzing): a file that is none of these is
+// refused before any decoder sees it.
+bool LooksLikeMaskImage(const std::string& path) {
+  unsigned char b[12] = {};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return true;  // let the decoder report why it cannot be read
+  const size_t n = std::fread(b, 1, sizeof b, f);
+  std::fclose(f);
+  auto starts = [&](const char* magic, size_t len, size_t at = 0) { return n >= at + len && std::memcmp(b + at, magic, len) == 0; };
+  return starts("\x89PNG\r\n\x1a\n", 8) || starts("\xff\xd8\xff", 3) || starts("BM", 2) || starts("II*\0", 4) ||
+         starts("MM\0*", 4) || (n >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') || (starts("RIFF", 4) && starts("WEBP", 4, 8));
+}
+
+}  // namespace
+
 Status MaskSequence::Read(size_t i, cv::Mat* mask) {
   const std::string name = files_[i].string();
+  if (!LooksLikeMaskImage(name)) return DataError("mask '" + name + "': not a readable image file (masks are PNG, JPEG, BMP, TIFF, PNM or WebP)");
   try {
     decoded_ = cv::imread(name, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {

@@ -355,6 +355,11 @@ class Parser {
       return Error(time_token.line,
                    "expected a positive number of seconds after 'Frame Time:', found " + Describe(time_token.text));
     }
+    // Below a microsecond (a million frames a second) no capture system records, and such a
+    // value cannot be written back in the writers' fixed 8 decimals (found by fuzzing).
+    if (frame_time < 1e-6) {
+      return Error(time_token.line, "frame time " + Describe(time_token.text) + " s is below a microsecond: not a real frame rate");
+    }
     const std::string_view rest = lexer_.RestOfLine();
     if (!std::all_of(rest.begin(), rest.end(), IsBlank)) {
       return Error(time_token.line, "expected the end of the line after the frame time, found " +

@@ -23,10 +23,10 @@
 //
 // Rejected, each with "<name>:<line>: <what was expected>": a missing HIERARCHY or MOTION
 // section, a truncated file, a channel count other than 3 or 6, an unknown or repeated channel
-// name, a token that is not a number, a non-finite value, a frame line with more or fewer
-// values than the channels declare, fewer frame lines than "Frames:" declares, nesting deeper
-// than BvhReadOptions::max_depth, more joints than BvhReadOptions::max_joints, a second ROOT
-// (unsupported), a duplicate joint name.
+// name, a token that is not a number, a non-finite value, a frame time below a microsecond, a
+// frame line with more or fewer values than the channels declare, fewer frame lines than
+// "Frames:" declares, nesting deeper than BvhReadOptions::max_depth, more joints than
+// BvhReadOptions::max_joints, a second ROOT (unsupported), a duplicate joint name.
 //
 // More frame lines than declared: assimp's own test file Boxing_Toes.bvh declares 3069 frames
 // and has 3070 lines, so such files exist and other tools load them. This reader keeps the
