@@ -5,11 +5,10 @@
 #include <nlohmann/json.hpp>
 
 #include "geomocap/pipeline/capture.h"
+#include "capture_report_json.h"
 
 namespace geomocap::pipeline {
 namespace {
-
-constexpr std::array<const char*, fusion::kNumLabels> kLabels = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
 
 // "12, 13, 40 and 7 more": the first frames of a kind, for the user to look at.
 template <typename Pred>
@@ -28,45 +27,9 @@ std::string FirstFrames(const CaptureSummary& s, Pred pred, int shown = 5) {
 }  // namespace
 
 std::string FormatCaptureReportJson(const CaptureSummary& s) {
-  nlohmann::ordered_json j;
-  j["version"] = 1;
-  j["input"] = s.input;
-  if (!s.side_input.empty()) j["side_input"] = s.side_input;
-  j["views"] = s.side_input.empty() ? 1 : 2;
-  j["fps"] = s.fps;
-  j["frames"] = s.frames.size();
-  nlohmann::ordered_json summary;
-  summary["silhouette_lost_frames"] = s.lost_frames();
-  summary["merged_frames"] = s.merged_frames();
-  summary["inferred_frames"] = s.inferred_frames();
-  const auto by_label = s.inferred_by_label();
-  for (size_t k = 0; k < kLabels.size(); ++k) summary["inferred_by_label"][kLabels[k]] = by_label[k];
-  j["summary"] = summary;
-  const CleanupReport& c = s.cleanup;
-  j["cleanup"] = {{"ground_shift_m", c.ground_shift_m},
-                  {"foot_contacts", c.contacts},
-                  {"foot_locked", c.foot_locked},
-                  {"slide_per_contact_before_m", c.slide_before_m},
-                  {"slide_per_contact_after_m", c.slide_after_m},
-                  {"lock_frames_clamped_to_limits", c.lock_frames_clamped},
-                  {"jitter_before_deg", c.jitter_before_deg},
-                  {"jitter_after_deg", c.jitter_after_deg}};
-  j["warnings"] = s.warnings;
+  nlohmann::ordered_json j = report_json::Header(s);
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
-  for (const CaptureFrameQuality& q : s.frames) {
-    nlohmann::ordered_json f;
-    f["frame"] = q.frame;
-    nlohmann::ordered_json flags = nlohmann::ordered_json::array();
-    if (q.front_lost) flags.push_back("front_silhouette_lost");
-    if (q.side_lost) flags.push_back("side_silhouette_lost");
-    if (q.merged) flags.push_back("silhouette_merged");
-    if (q.cut_by_border) flags.push_back("cut_by_border");
-    if (q.inferred()) flags.push_back("extremity_inferred");
-    f["flags"] = flags;
-    for (size_t k = 0; k < kLabels.size(); ++k) f["points"][kLabels[k]] = PointOriginName(q.origin[k]);
-    f["residual_cm"] = std::round(q.residual_m * 1000) / 10;
-    frames.push_back(f);
-  }
+  for (const CaptureFrameQuality& q : s.frames) frames.push_back(report_json::Frame(q));
   j["per_frame"] = frames;
   return j.dump(1) + "\n";
 }
@@ -82,8 +45,8 @@ std::string FormatCaptureSummary(const CaptureSummary& s) {
   if (s.inferred_frames() > 0) {
     const auto by_label = s.inferred_by_label();
     std::string parts;
-    for (size_t k = 0; k < kLabels.size(); ++k) {
-      if (by_label[k] > 0) parts += (parts.empty() ? "" : ", ") + std::string(kLabels[k]) + " " + std::to_string(by_label[k]);
+    for (size_t k = 0; k < report_json::kLabels.size(); ++k) {
+      if (by_label[k] > 0) parts += (parts.empty() ? "" : ", ") + std::string(report_json::kLabels[k]) + " " + std::to_string(by_label[k]);
     }
     out += "capture:   not seen (held or guessed): " + parts + " frames; first " +
            FirstFrames(s, [](const auto& q) { return q.inferred(); }) + "\n";

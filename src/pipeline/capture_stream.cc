@@ -9,31 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "geomocap/pipeline/capture.h"
+#include "capture_report_json.h"
 
 namespace geomocap::pipeline {
-namespace {
-
-// As capture_report.cc's: StreamCaptureReportJson writes FormatCaptureReportJson's report
-// (tests/pipeline/spool_test.cc checks the two byte for byte).
-constexpr std::array<const char*, fusion::kNumLabels> kLabels = {"head", "left_hand", "right_hand", "left_foot", "right_foot"};
-
-// One frame's entry of the report's "per_frame", as FormatCaptureReportJson builds it.
-nlohmann::ordered_json FrameJson(const CaptureFrameQuality& q) {
-  nlohmann::ordered_json f;
-  f["frame"] = q.frame;
-  nlohmann::ordered_json flags = nlohmann::ordered_json::array();
-  if (q.front_lost) flags.push_back("front_silhouette_lost");
-  if (q.side_lost) flags.push_back("side_silhouette_lost");
-  if (q.merged) flags.push_back("silhouette_merged");
-  if (q.cut_by_border) flags.push_back("cut_by_border");
-  if (q.inferred()) flags.push_back("extremity_inferred");
-  f["flags"] = flags;
-  for (size_t k = 0; k < kLabels.size(); ++k) f["points"][kLabels[k]] = PointOriginName(q.origin[k]);
-  f["residual_cm"] = std::round(q.residual_m * 1000) / 10;
-  return f;
-}
-
-}  // namespace
 
 CaptureClipBuilder::CaptureClipBuilder(const rig::Skeleton& skeleton, double frame_time_s, double residual_scale_m)
     : residual_scale_m_(residual_scale_m) {
@@ -109,30 +87,7 @@ rig::Clip CaptureClipBuilder::Release() {
 void StreamCaptureReportJson(const CaptureSummary& s, const exporters::ByteSink& sink) {
   // FormatCaptureReportJson's report with an empty "per_frame", then the frames one at a time,
   // indented as nlohmann's dump(1) indents them two levels down.
-  nlohmann::ordered_json j;
-  j["version"] = 1;
-  j["input"] = s.input;
-  if (!s.side_input.empty()) j["side_input"] = s.side_input;
-  j["views"] = s.side_input.empty() ? 1 : 2;
-  j["fps"] = s.fps;
-  j["frames"] = s.frames.size();
-  nlohmann::ordered_json summary;
-  summary["silhouette_lost_frames"] = s.lost_frames();
-  summary["merged_frames"] = s.merged_frames();
-  summary["inferred_frames"] = s.inferred_frames();
-  const auto by_label = s.inferred_by_label();
-  for (size_t k = 0; k < kLabels.size(); ++k) summary["inferred_by_label"][kLabels[k]] = by_label[k];
-  j["summary"] = summary;
-  const CleanupReport& c = s.cleanup;
-  j["cleanup"] = {{"ground_shift_m", c.ground_shift_m},
-                  {"foot_contacts", c.contacts},
-                  {"foot_locked", c.foot_locked},
-                  {"slide_per_contact_before_m", c.slide_before_m},
-                  {"slide_per_contact_after_m", c.slide_after_m},
-                  {"lock_frames_clamped_to_limits", c.lock_frames_clamped},
-                  {"jitter_before_deg", c.jitter_before_deg},
-                  {"jitter_after_deg", c.jitter_after_deg}};
-  j["warnings"] = s.warnings;
+  nlohmann::ordered_json j = report_json::Header(s);
   j["per_frame"] = nlohmann::ordered_json::array();
   std::string text = j.dump(1);  // ends in "[]\n}"
   if (s.frames.empty()) {
@@ -143,7 +98,7 @@ void StreamCaptureReportJson(const CaptureSummary& s, const exporters::ByteSink&
   text += '[';
   for (size_t i = 0; i < s.frames.size(); ++i) {
     text += i == 0 ? "\n  " : ",\n  ";
-    for (char ch : FrameJson(s.frames[i]).dump(1)) {
+    for (char ch : report_json::Frame(s.frames[i]).dump(1)) {
       text += ch;
       if (ch == '\n') text += "  ";
     }
