@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
   std::vector<Clip> clips;
   clips.reserve(std::size(kSizes));
   const std::pair<const char*, Method> methods[] = {
-      {"wht", Method::kWht}, {"naive", Method::kNaive}, {"mog2", Method::kMog2}, {"knn", Method::kKnn}};
+      {"gauss", Method::kGauss}, {"wht", Method::kWht}, {"naive", Method::kNaive}, {"mog2", Method::kMog2}, {"knn", Method::kKnn}};
   for (cv::Size s : kSizes) {
     clips.push_back(MakeClip(s));
     const Clip* clip = &clips.back();
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
       };
       const auto base = find("decode/" + tag);
       if (base == m.end()) continue;
-      for (const char* which : {"decode", "video_to_masks", "video_to_masks_serial", "wht", "naive", "mog2", "knn"}) {
+      for (const char* which : {"decode", "video_to_masks", "video_to_masks_serial", "gauss", "wht", "naive", "mog2", "knn"}) {
         const bool per_codec = std::string(which).rfind("decode", 0) == 0 || std::string(which).rfind("video", 0) == 0;
         const auto it = find(std::string(which) + "/" + (per_codec ? tag : SizeName(s)));
         if (it == m.end()) continue;

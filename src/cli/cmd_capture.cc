@@ -484,7 +484,7 @@ void AddCaptureCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::IsMember({"butterworth", "one-euro"}))
       ->capture_default_str();
   cmd->add_option("--method", a->method, "Segmentation: wht (Walsh-Hadamard blocks), naive, mog2 or knn")
-      ->check(CLI::IsMember({"wht", "naive", "mog2", "knn"}))
+      ->check(CLI::IsMember({"gauss", "wht", "naive", "mog2", "knn"}))
       ->capture_default_str();
   cmd->add_option("--background", a->background, "A plate of the empty scene (front view)");
   cmd->add_option("--side-background", a->side_background, "A plate of the empty scene (side view)");

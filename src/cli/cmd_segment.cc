@@ -240,7 +240,7 @@ void AddSegmentCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--input", args->input, "A video file, a folder or glob of images, or a camera index")->required();
   cmd->add_option("--out", args->out, "A folder for mask_NNNNN.png, or a lossless video (.avi .mkv)")->required();
   cmd->add_option("--method", args->method, "wht (Walsh-Hadamard blocks), naive, mog2 or knn")
-      ->check(CLI::IsMember({"wht", "naive", "mog2", "knn"}))
+      ->check(CLI::IsMember({"gauss", "wht", "naive", "mog2", "knn"}))
       ->capture_default_str();
   cmd->add_option("--background", args->background, "A plate of the empty scene (else the median of the first frames)");
   cmd->add_option("--background-frames", args->background_frames, "Frames whose median is the background without a plate")

@@ -131,7 +131,7 @@ void RunLabeller::Label(const cv::Mat& mask, bool value, int connectivity) {
   }
 }
 
-BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only) {
+BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only, double join_gap, double join_min_area) {
   Label(mask, true, 8);
   BlobStats out;
   int best = -1;
@@ -141,9 +141,39 @@ BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only) {
     if (area_[i] > out.area) out.area = area_[i], best = static_cast<int>(i);
   }
   if (best < 0) return out;
+  int y_top = mask.rows, y_bottom = 0;
+  for (const Run& run : runs_) {
+    if (run.parent == best) y_top = std::min(y_top, run.y), y_bottom = std::max(y_bottom, run.y + 1);
+  }
+  // flag_: 1 = kept. A component is joined when one of its runs lies within the gap of one of
+  // the largest's runs: rows within the gap, then the horizontal distance between the spans.
+  flag_[static_cast<size_t>(best)] = 1;
+  const int gap = static_cast<int>(join_gap * (y_bottom - y_top));
+  if (keep_only && gap > 0) {
+    const long min_area = std::max<long>(1, static_cast<long>(join_min_area * static_cast<double>(out.area)));
+    const long gap2 = static_cast<long>(gap) * gap;
+    for (const Run& run : runs_) {
+      const size_t root = static_cast<size_t>(run.parent);
+      if (flag_[root] || area_[root] < min_area || run.y < y_top - gap || run.y >= y_bottom + gap) continue;
+      for (int y = std::max(0, run.y - gap); y <= std::min(mask.rows - 1, run.y + gap) && !flag_[root]; ++y) {
+        const long dy = y - run.y;
+        for (int i = row_start_[static_cast<size_t>(y)]; i < row_start_[static_cast<size_t>(y) + 1]; ++i) {
+          const Run& m = runs_[static_cast<size_t>(i)];
+          if (m.parent != best) continue;
+          const long dx = std::max({0, m.x0 - (run.x1 - 1), run.x0 - (m.x1 - 1)});
+          if (dx * dx + dy * dy <= gap2) {
+            flag_[root] = 1;
+            ++out.joined;
+            out.area += area_[root];
+            break;
+          }
+        }
+      }
+    }
+  }
   int x0 = mask.cols, y0 = mask.rows, x1 = 0, y1 = 0;
   for (const Run& run : runs_) {
-    if (run.parent != best) {
+    if (!flag_[static_cast<size_t>(run.parent)]) {
       if (keep_only) std::memset(mask.ptr<uint8_t>(run.y) + run.x0, 0, static_cast<size_t>(run.x1 - run.x0));
       continue;
     }
@@ -154,20 +184,53 @@ BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only) {
   return out;
 }
 
-long RunLabeller::FillHoles(cv::Mat& mask, long max_area) {
+long RunLabeller::FillHoles(cv::Mat& mask, long max_area, const RunScore& score, double min_mean_score) {
   Label(mask, false, 4);
   const int w = mask.cols, h = mask.rows;
   for (const Run& run : runs_) {
     if (run.y == 0 || run.y == h - 1 || run.x0 == 0 || run.x1 == w) flag_[static_cast<size_t>(run.parent)] = 1;
   }
+  if (score) {
+    score_.assign(runs_.size(), 0.0);
+    for (const Run& run : runs_) {
+      const size_t root = static_cast<size_t>(run.parent);
+      if (!flag_[root] && area_[root] > max_area) score_[root] += score(run.y, run.x0, run.x1);
+    }
+  }
   long filled = 0;
   for (const Run& run : runs_) {
     const size_t root = static_cast<size_t>(run.parent);
-    if (flag_[root] || area_[root] > max_area) continue;
+    if (flag_[root]) continue;
+    if (area_[root] > max_area && !(score && score_[root] >= min_mean_score * static_cast<double>(area_[root]))) continue;
     std::memset(mask.ptr<uint8_t>(run.y) + run.x0, 255, static_cast<size_t>(run.x1 - run.x0));
     filled += run.x1 - run.x0;
   }
   return filled;
+}
+
+long RunLabeller::KeepSeeded(cv::Mat& mask, const cv::Mat& seeds) {
+  CV_Assert(seeds.type() == CV_8UC1 && seeds.size() == mask.size());
+  Label(mask, true, 8);
+  for (const Run& run : runs_) {
+    const size_t root = static_cast<size_t>(run.parent);
+    if (flag_[root]) continue;
+    const uint8_t* p = seeds.ptr<uint8_t>(run.y);
+    for (int x = run.x0; x < run.x1; ++x) {
+      if (p[x]) {
+        flag_[root] = 1;
+        break;
+      }
+    }
+  }
+  long kept = 0;
+  for (const Run& run : runs_) {
+    if (flag_[static_cast<size_t>(run.parent)]) {
+      kept += run.x1 - run.x0;
+    } else {
+      std::memset(mask.ptr<uint8_t>(run.y) + run.x0, 0, static_cast<size_t>(run.x1 - run.x0));
+    }
+  }
+  return kept;
 }
 
 }  // namespace geomocap::segment::detail

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -27,20 +28,29 @@ struct Run {
 };
 
 struct BlobStats {
-  long area = 0;
-  cv::Rect box;
+  long area = 0;       // the largest component's, plus the joined ones'
+  cv::Rect box;        // around all of them
   int components = 0;  // of the labelled kind, in the whole image
+  int joined = 0;      // components kept for being near the largest
 };
+
+// The sum of a per-pixel score over the pixels [x0, x1) of row y (of the mask given).
+using RunScore = std::function<double(int y, int x0, int x1)>;
 
 class RunLabeller {
  public:
   // The largest 8-connected component of non-zero pixels of `mask` (CV_8UC1, any ROI). With
-  // `keep_only` the other components are cleared. Returns its area and box (in the ROI's
-  // coordinates), area 0 when the mask is empty.
-  BlobStats LargestBlob(cv::Mat& mask, bool keep_only);
+  // `keep_only` the other components are cleared, except those of at least `join_min_area` x
+  // its area within `join_gap` x its height of it (Euclidean, pixel to pixel; 0: none). Returns
+  // the area and box of what is kept (in the ROI's coordinates), area 0 when the mask is empty.
+  BlobStats LargestBlob(cv::Mat& mask, bool keep_only, double join_gap = 0, double join_min_area = 0);
   // Fills the 4-connected zero regions of `mask` that do not touch the ROI's border and whose
-  // area is at most `max_area` (holes in a silhouette). Returns the pixels filled.
-  long FillHoles(cv::Mat& mask, long max_area);
+  // area is at most `max_area` (holes in a silhouette), and, when `score` is given, the larger
+  // ones whose mean score is at least `min_mean_score`. Returns the pixels filled.
+  long FillHoles(cv::Mat& mask, long max_area, const RunScore& score = {}, double min_mean_score = 0);
+  // Clears the 8-connected components of non-zero pixels of `mask` that hold no non-zero pixel
+  // of `seeds` (same size; hysteresis). Returns the pixels kept.
+  long KeepSeeded(cv::Mat& mask, const cv::Mat& seeds);
 
  private:
   // Runs of pixels that are non-zero (`value` true) or zero, row by row; connectivity 8 or 4.
@@ -51,6 +61,7 @@ class RunLabeller {
   std::vector<int> row_start_;  // index of each row's first run, plus one past the end
   std::vector<long> area_;      // per root run
   std::vector<uint8_t> flag_;   // per root run
+  std::vector<double> score_;   // per root run
 };
 
 }  // namespace geomocap::segment::detail

@@ -7,54 +7,20 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
-#include "mask_ops.h"
+#include "segmenter_impl.h"
 
 namespace geomocap::segment {
-namespace {
 
-constexpr int kBlock = 4;
-constexpr int kAdaptEvery = 4;
-
-// The per-pixel loops below are written for the vectoriser; on x86-64 they are also built for
-// AVX2 (8 floats a step instead of SSE2's 4) and the loader picks the version the CPU runs.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-#define GEOMOCAP_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define GEOMOCAP_VECTOR_CLONES
-#endif
-
-// One 4-point Hadamard butterfly in natural order: (a+b+c+d, a-b+c-d, a+b-c-d, a-b-c+d).
-inline void Butterfly(float a, float b, float c, float d, float* o0, float* o1, float* o2, float* o3) {
-  const float s0 = a + b, s1 = a - b, s2 = c + d, s3 = c - d;
-  *o0 = s0 + s2;
-  *o1 = s1 + s3;
-  *o2 = s0 - s2;
-  *o3 = s1 - s3;
-}
-
-// The unscaled 4x4 transform (4 x Wht4x4) of the three channels of a block of an interleaved
-// BGR image, in one pass over its 48 bytes: out[ch * 16 + k].
-inline void BlockWht3(const uint8_t* top_left, size_t step, float* out) {
-  float rows[48];
-  for (size_t r = 0; r < 4; ++r) {
-    const uint8_t* q = top_left + r * step;
-    for (size_t ch = 0; ch < 3; ++ch) {
-      float* o = rows + ch * 16 + r * 4;
-      Butterfly(q[ch], q[3 + ch], q[6 + ch], q[9 + ch], o, o + 1, o + 2, o + 3);
-    }
-  }
-  for (size_t ch = 0; ch < 3; ++ch) {
-    const float* in = rows + ch * 16;
-    float* o = out + ch * 16;
-    for (size_t c = 0; c < 4; ++c) Butterfly(in[c], in[4 + c], in[8 + c], in[12 + c], o + c, o + 4 + c, o + 8 + c, o + 12 + c);
-  }
-}
-
-
-}  // namespace
+using detail::kAdaptEvery;
+using detail::kBlock;
+using detail::ClearMat;
+using detail::MedianGain;
+using detail::PixelTest;
+using detail::ShadowPixels;
 
 std::string_view MethodName(Method m) {
   switch (m) {
+    case Method::kGauss: return "gauss";
     case Method::kWht: return "wht";
     case Method::kNaive: return "naive";
     case Method::kMog2: return "mog2";
@@ -64,7 +30,7 @@ std::string_view MethodName(Method m) {
 }
 
 bool ParseMethod(std::string_view name, Method* out) {
-  for (Method m : {Method::kWht, Method::kNaive, Method::kMog2, Method::kKnn}) {
+  for (Method m : {Method::kGauss, Method::kWht, Method::kNaive, Method::kMog2, Method::kKnn}) {
     if (MethodName(m) == name) {
       *out = m;
       return true;
@@ -96,37 +62,38 @@ bool SegmentOptions::IsValid(std::string* error) const {
   if (!(cleanup.max_hole_fraction >= 0 && cleanup.max_hole_fraction < 1)) return fail("cleanup.max_hole_fraction must be in [0, 1)");
   if (!(cleanup.min_area_fraction >= 0 && cleanup.min_area_fraction < 1)) return fail("cleanup.min_area_fraction must be in [0, 1)");
   if (!(cleanup.merge_factor > 1)) return fail("cleanup.merge_factor must be above 1");
+  if (!(cleanup.join_gap >= 0 && cleanup.join_gap <= 0.5)) return fail("cleanup.join_gap must be in [0, 0.5] (of the silhouette height)");
+  if (!(cleanup.join_min_area >= 0 && cleanup.join_min_area <= 1)) return fail("cleanup.join_min_area must be in [0, 1]");
+  std::string why;
+  if (!gauss.IsValid(&why)) {
+    if (error) *error = "gauss." + why;
+    return false;
+  }
   return true;
 }
 
-struct Segmenter::State {
-  cv::Size size;
-  bool ready = false;
-  cv::Mat plate;                   // CV_8UC3, as set (kMog2, kKnn: the gain's reference)
-  cv::Mat background8;             // CV_8UC3, the model the tests read (a quarter of the bytes)
-  cv::Mat background;              // CV_32FC3, where the slow adaptation accumulates
-  std::vector<float> vert;         // kWht: one block row's vertical butterflies, 4 rows of n
-  std::vector<uint8_t> block_fg;   // per block
-  std::vector<uint8_t> block_shadow;  // per block: darkened background (kWht)
-  std::vector<uint8_t> near_shadow;   // per block: a shadow block within one block
-  std::vector<uint8_t> any_fg, all_fg;  // per block: over its 3x3 neighbourhood
-  std::vector<float> ratios;       // gain estimation
-  cv::Ptr<cv::BackgroundSubtractor> model;  // kMog2, kKnn
-  cv::Mat raw, near, normalised;
-  detail::RunLabeller labeller;
-  std::vector<uint8_t> morph_scratch;
-  std::vector<long> areas;         // recent blob areas (ring)
-  std::vector<long> recent;        // their copy for the median
-  size_t area_next = 0;
-  int blocks_x = 0, blocks_y = 0;
-  int adapt_countdown = 0;
-};
-
-namespace {
-
-size_t BlockIndex(const Segmenter::State& s, int bx, int by) {
-  return static_cast<size_t>(by) * static_cast<size_t>(s.blocks_x) + static_cast<size_t>(bx);
+bool GaussOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!(grow_sigmas > 0 && grow_sigmas <= seed_sigmas && seed_sigmas < 1000)) {
+    return fail("thresholds must satisfy 0 < grow_sigmas <= seed_sigmas < 1000");
+  }
+  if (!(prior_sigmas > 0 && prior_sigmas <= seed_sigmas)) return fail("prior_sigmas must be in (0, seed_sigmas]");
+  if (prior_radius_px < 0 || prior_radius_px > 50) return fail("prior_radius_px must be in [0, 50]");
+  if (!(texture_weight >= 0 && texture_weight <= 10)) return fail("texture_weight must be in [0, 10]");
+  if (!(min_noise > 0 && min_noise < 100)) return fail("min_noise must be in (0, 100) grey levels");
+  if (!(edge_spread >= 0 && edge_spread <= 10)) return fail("edge_spread must be in [0, 10]");
+  if (!(hole_sigmas > 0 && std::isfinite(hole_sigmas))) return fail("hole_sigmas must be positive");
+  if (!(shadow_texture_sigmas > 0 && shadow_texture_sigmas < 1000)) return fail("shadow_texture_sigmas must be in (0, 1000)");
+  if (!(shadow_band >= 0 && shadow_band <= 1)) return fail("shadow_band must be in [0, 1]");
+  if (!(shadow_plain_max_ratio > 0 && shadow_plain_max_ratio <= 1)) return fail("shadow_plain_max_ratio must be in (0, 1]");
+  if (!(shake_tolerance >= 0 && shake_tolerance <= 1)) return fail("shake_tolerance must be in [0, 1]");
+  return true;
 }
+
+namespace detail {
 
 // The lighting gain, frame over `reference`, as the median ratio of sums over the first row of
 // every other block of every fourth block row: the median of those 1 / 8 of the blocks is the
@@ -163,6 +130,62 @@ void PixelTest(const cv::Mat& bgr, const cv::Mat& background8, float gain, float
   }
 }
 
+
+// Cast shadow at pixel level: darker than the background by a bounded ratio, same chromaticity.
+// Clears the shadow pixels of row y in [x0, x1) and returns how many.
+long ShadowPixels(const cv::Mat& bgr, const cv::Mat& background8, float gain, const ShadowOptions& so, int y, int x0, int x1,
+                  cv::Mat* raw, cv::Mat* shadowed) {
+  const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
+  const float chroma = static_cast<float>(so.max_chroma_change);
+  const uint8_t* f = bgr.ptr<uint8_t>(y);
+  const uint8_t* g = background8.ptr<uint8_t>(y);
+  uint8_t* m = raw->ptr<uint8_t>(y);
+  long shadows = 0;
+  for (int x = x0; x < x1; ++x) {
+    if (!m[x]) continue;
+    const float fb = f[x * 3], fg = f[x * 3 + 1], fr = f[x * 3 + 2];
+    const float bb = gain * static_cast<float>(g[x * 3]), bg = gain * static_cast<float>(g[x * 3 + 1]);
+    const float br = gain * static_cast<float>(g[x * 3 + 2]);
+    const float sf = fb + fg + fr, sb = bb + bg + br;
+    if (sb < 30.f || sf < 3.f) continue;
+    const float ratio = sf / sb;
+    if (ratio < lo || ratio > hi) continue;
+    const float d = std::max({std::abs(fb / sf - bb / sb), std::abs(fg / sf - bg / sb), std::abs(fr / sf - br / sb)});
+    if (d <= chroma) {
+      m[x] = 0;
+      if (shadowed) shadowed->ptr<uint8_t>(y)[x] = 255;
+      ++shadows;
+    }
+  }
+  return shadows;
+}
+
+void ClearMat(cv::Mat* m) {
+  // Mat::setTo allocates on every call; rows of a Mat are contiguous.
+  for (int y = 0; y < m->rows; ++y) std::memset(m->ptr<uint8_t>(y), 0, static_cast<size_t>(m->cols) * m->elemSize());
+}
+
+
+}  // namespace detail
+
+namespace {
+
+// One row of the background following the frame divided by the lighting gain at `rate`, except
+// where `near` is set. The model keeps the brightness it started with and the gain carries the
+// global drift: a model adapted to the drift everywhere except where the person stood would
+// disagree with the gain there (stale pixels flagged as person). Values are clamped to
+// [0, 255], so + 0.5 and a truncation round them.
+GEOMOCAP_VECTOR_CLONES void AdaptRow(const uint8_t* __restrict f, const uint8_t* __restrict near, float rate, float inv_gain,
+                                     int w, float* __restrict g, uint8_t* __restrict g8) {
+  for (int x = 0; x < w; ++x) {
+    const float r = near[x] ? 0.f : rate;  // branch-free, so that it vectorises
+    for (int ch = 0; ch < 3; ++ch) {
+      float& v = g[x * 3 + ch];
+      v += r * (std::min(255.f, static_cast<float>(f[x * 3 + ch]) * inv_gain) - v);
+      g8[x * 3 + ch] = static_cast<uint8_t>(v + 0.5f);
+    }
+  }
+}
 }  // namespace
 
 Segmenter::Segmenter(const SegmentOptions& options) : options_(options), state_(std::make_unique<State>()) {}
@@ -188,7 +211,8 @@ cv::Ptr<cv::BackgroundSubtractor> MakeModel(Method m) {
 }  // namespace
 
 namespace {
-void ResetState(const cv::Mat& plate, Method method, Segmenter::State* state) {
+void ResetState(const cv::Mat& plate, const SegmentOptions& options, Segmenter::State* state) {
+  const Method method = options.method;
   Segmenter::State& s = *state;
   s.size = plate.size();
   plate.copyTo(s.background8);
@@ -205,6 +229,7 @@ void ResetState(const cv::Mat& plate, Method method, Segmenter::State* state) {
   s.area_next = 0;
   s.adapt_countdown = 0;
   s.model = MakeModel(method);
+  if (method == Method::kGauss) detail::GaussReset(options.gauss, &s);
   s.ready = true;
 }
 }  // namespace
@@ -212,7 +237,7 @@ void ResetState(const cv::Mat& plate, Method method, Segmenter::State* state) {
 Status Segmenter::SetBackground(const cv::Mat& plate) {
   if (plate.empty() || plate.type() != CV_8UC3) return InvalidArgumentError("background: expected a colour (8-bit, 3 channels) image");
   State& s = *state_;
-  ResetState(plate, options_.method, &s);
+  ResetState(plate, options_, &s);
   if (s.model) {
     // One image is a sample without spread: a mixture trained on it alone takes every flicker
     // of sensor noise for a person. Copies with the nominal sensor noise teach it the spread.
@@ -249,7 +274,7 @@ Status Segmenter::LearnBackground(const std::vector<cv::Mat>& frames) {
       out[x] = values[mid];
     }
   }
-  ResetState(median, options_.method, state_.get());
+  ResetState(median, options_, state_.get());
   // The mixtures learn from the frames themselves, sensor noise and all.
   if (state_->model) {
     cv::Mat ignored;
@@ -257,175 +282,6 @@ Status Segmenter::LearnBackground(const std::vector<cv::Mat>& frames) {
   }
   return Status::Ok();
 }
-
-namespace {
-
-// The vertical half of the 4x4 transform of the difference frame - gain x background, over n
-// values of four rows (separate arrays: the vectoriser must know they do not overlap).
-GEOMOCAP_VECTOR_CLONES void VerticalButterflies(const uint8_t* __restrict f0, const uint8_t* __restrict f1,
-                                                const uint8_t* __restrict f2, const uint8_t* __restrict f3,
-                                                const uint8_t* __restrict b0, const uint8_t* __restrict b1,
-                                                const uint8_t* __restrict b2, const uint8_t* __restrict b3, float gain, size_t n,
-                                                float* __restrict v0, float* __restrict v1, float* __restrict v2,
-                                                float* __restrict v3) {
-  for (size_t i = 0; i < n; ++i) {
-    const float d0 = static_cast<float>(f0[i]) - gain * static_cast<float>(b0[i]);
-    const float d1 = static_cast<float>(f1[i]) - gain * static_cast<float>(b1[i]);
-    const float d2 = static_cast<float>(f2[i]) - gain * static_cast<float>(b2[i]);
-    const float d3 = static_cast<float>(f3[i]) - gain * static_cast<float>(b3[i]);
-    const float s01 = d0 + d1, t01 = d0 - d1, s23 = d2 + d3, t23 = d2 - d3;
-    v0[i] = s01 + s23;
-    v1[i] = t01 + t23;
-    v2[i] = s01 - s23;
-    v3[i] = t01 - t23;
-  }
-}
-
-// Four floats as one SIMD value (GCC and Clang vector extensions: SSE / AVX / NEON registers,
-// or plain scalar code where there are none).
-using F4 = float __attribute__((vector_size(16)));
-inline F4 Load4(const float* p) {
-  F4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline F4 Abs4(F4 v) { return v < 0 ? -v : v; }
-
-// kWht: each block's change score, the weighted sum of the magnitudes of its coefficients'
-// change, unscaled (16 x 3 x the per-channel score of WhtBlockScores). The transform is linear,
-// WHT(f) - g WHT(b) = WHT(f - g b), so it runs once on the difference: per block row, the
-// vertical butterflies over whole rows (vectorised), then each block's horizontal butterflies.
-template <class Sink>
-void ForEachBlockScore(const cv::Mat& bgr, const cv::Mat& background, float gain, float dc_weight, std::vector<float>* vert,
-                       Sink&& sink) {
-  const int blocks_x = bgr.cols / kBlock, blocks_y = bgr.rows / kBlock;
-  const size_t n = static_cast<size_t>(blocks_x) * kBlock * 3;
-  vert->resize(4 * n + 1);  // + 1: the last block's last 4-lane load reaches one value past
-  float* v0 = vert->data();
-  float* v1 = v0 + n;
-  float* v2 = v1 + n;
-  float* v3 = v2 + n;
-  for (int by = 0; by < blocks_y; ++by) {
-    const int y = by * kBlock;
-    VerticalButterflies(bgr.ptr<uint8_t>(y), bgr.ptr<uint8_t>(y + 1), bgr.ptr<uint8_t>(y + 2), bgr.ptr<uint8_t>(y + 3),
-                        background.ptr<uint8_t>(y), background.ptr<uint8_t>(y + 1), background.ptr<uint8_t>(y + 2),
-                        background.ptr<uint8_t>(y + 3), gain, n, v0, v1, v2, v3);
-    for (int bx = 0; bx < blocks_x; ++bx) {
-      // A block's 4 pixels of a row are 4 vectors of (B, G, R, next pixel's B): the butterflies
-      // run on all channels at once and the fourth lane is left out of the sum.
-      F4 acc = {0, 0, 0, 0};
-      for (int k = 0; k < 4; ++k) {
-        const float* v = (k == 0 ? v0 : k == 1 ? v1 : k == 2 ? v2 : v3) + bx * kBlock * 3;
-        const F4 a = Load4(v), b = Load4(v + 3), c = Load4(v + 6), d = Load4(v + 9);
-        const F4 s0 = a + b, s1 = a - b, s2 = c + d, s3 = c - d;
-        acc += (k == 0 ? dc_weight : 1.f) * Abs4(s0 + s2) + Abs4(s1 + s3) + Abs4(s0 - s2) + Abs4(s1 - s3);
-      }
-      const float score = acc[0] + acc[1] + acc[2];
-      sink(bx, by, score);
-    }
-  }
-}
-
-// Per block, whether any / all of its 3x3 neighbourhood (clipped at the grid's edge) is
-// foreground: separable, a row pass then a column pass.
-void BlockNeighbourhoods(const std::vector<uint8_t>& fg, int bw, int bh, std::vector<uint8_t>* any, std::vector<uint8_t>* all) {
-  const size_t n = fg.size(), w = static_cast<size_t>(bw);
-  any->resize(2 * n);  // the second half holds the row pass
-  all->resize(2 * n);
-  uint8_t *row_any = any->data() + n, *row_all = all->data() + n;
-  for (size_t y = 0; y < static_cast<size_t>(bh); ++y) {
-    const uint8_t* f = fg.data() + y * w;
-    for (size_t x = 0; x < w; ++x) {
-      const uint8_t l = x > 0 ? f[x - 1] : f[x], r = x + 1 < w ? f[x + 1] : f[x];
-      row_any[y * w + x] = f[x] | l | r;
-      row_all[y * w + x] = f[x] & l & r;
-    }
-  }
-  for (size_t y = 0; y < static_cast<size_t>(bh); ++y) {
-    const size_t up = y > 0 ? y - 1 : y, down = y + 1 < static_cast<size_t>(bh) ? y + 1 : y;
-    for (size_t x = 0; x < w; ++x) {
-      (*any)[y * w + x] = row_any[up * w + x] | row_any[y * w + x] | row_any[down * w + x];
-      (*all)[y * w + x] = row_all[up * w + x] & row_all[y * w + x] & row_all[down * w + x];
-    }
-  }
-}
-
-// kWht, a foreground block: a cast shadow darkens the floor by one ratio per channel and keeps
-// its texture, so the block is the background's block scaled. Clothing that is merely darker
-// than the floor changes the texture: this test, not a pixel's colour, tells them apart.
-bool ShadowBlock(const cv::Mat& bgr, const Segmenter::State& s, int bx, int by, float gain, float threshold,
-                 const ShadowOptions& so) {
-  float c[48], g[48];
-  BlockWht3(bgr.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3, bgr.step[0], c);
-  BlockWht3(s.background8.ptr<uint8_t>(by * kBlock) + bx * kBlock * 3, s.background8.step[0], g);
-  float ratio[3];
-  for (int ch = 0; ch < 3; ++ch) {
-    const float bdc = gain * g[ch * 16];
-    ratio[ch] = bdc > 16.f ? c[ch * 16] / bdc : 0.f;
-    if (ratio[ch] < static_cast<float>(so.min_ratio) || ratio[ch] > static_cast<float>(so.max_ratio)) return false;
-  }
-  if (std::max({ratio[0], ratio[1], ratio[2]}) - std::min({ratio[0], ratio[1], ratio[2]}) > static_cast<float>(so.max_ratio_spread)) {
-    return false;
-  }
-  float residual = 0;
-  for (int ch = 0; ch < 3; ++ch) {
-    for (int k = 1; k < 16; ++k) residual += std::abs(c[ch * 16 + k] - ratio[ch] * gain * g[ch * 16 + k]);
-  }
-  return residual <= threshold;
-}
-
-// Cast shadow at pixel level: darker than the background by a bounded ratio, same chromaticity.
-// Clears the shadow pixels of row y in [x0, x1) and returns how many.
-long ShadowPixels(const cv::Mat& bgr, const cv::Mat& background8, float gain, const ShadowOptions& so, int y, int x0, int x1,
-                  cv::Mat* raw, cv::Mat* shadowed) {
-  const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
-  const float chroma = static_cast<float>(so.max_chroma_change);
-  const uint8_t* f = bgr.ptr<uint8_t>(y);
-  const uint8_t* g = background8.ptr<uint8_t>(y);
-  uint8_t* m = raw->ptr<uint8_t>(y);
-  long shadows = 0;
-  for (int x = x0; x < x1; ++x) {
-    if (!m[x]) continue;
-    const float fb = f[x * 3], fg = f[x * 3 + 1], fr = f[x * 3 + 2];
-    const float bb = gain * static_cast<float>(g[x * 3]), bg = gain * static_cast<float>(g[x * 3 + 1]);
-    const float br = gain * static_cast<float>(g[x * 3 + 2]);
-    const float sf = fb + fg + fr, sb = bb + bg + br;
-    if (sb < 30.f || sf < 3.f) continue;
-    const float ratio = sf / sb;
-    if (ratio < lo || ratio > hi) continue;
-    const float d = std::max({std::abs(fb / sf - bb / sb), std::abs(fg / sf - bg / sb), std::abs(fr / sf - br / sb)});
-    if (d <= chroma) {
-      m[x] = 0;
-      if (shadowed) shadowed->ptr<uint8_t>(y)[x] = 255;
-      ++shadows;
-    }
-  }
-  return shadows;
-}
-
-// One row of the background following the frame divided by the lighting gain at `rate`, except
-// where `near` is set. The model keeps the brightness it started with and the gain carries the
-// global drift: a model adapted to the drift everywhere except where the person stood would
-// disagree with the gain there (stale pixels flagged as person). Values are clamped to
-// [0, 255], so + 0.5 and a truncation round them.
-GEOMOCAP_VECTOR_CLONES void AdaptRow(const uint8_t* __restrict f, const uint8_t* __restrict near, float rate, float inv_gain,
-                                     int w, float* __restrict g, uint8_t* __restrict g8) {
-  for (int x = 0; x < w; ++x) {
-    const float r = near[x] ? 0.f : rate;  // branch-free, so that it vectorises
-    for (int ch = 0; ch < 3; ++ch) {
-      float& v = g[x * 3 + ch];
-      v += r * (std::min(255.f, static_cast<float>(f[x * 3 + ch]) * inv_gain) - v);
-      g8[x * 3 + ch] = static_cast<uint8_t>(v + 0.5f);
-    }
-  }
-}
-
-void ClearMat(cv::Mat* m) {
-  // Mat::setTo allocates on every call; rows of a Mat are contiguous.
-  for (int y = 0; y < m->rows; ++y) std::memset(m->ptr<uint8_t>(y), 0, static_cast<size_t>(m->cols) * m->elemSize());
-}
-
-}  // namespace
 
 Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameReport* report) {
   State& s = *state_;
@@ -440,7 +296,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
   cv::Mat& raw = s.raw;
   raw.create(s.size, CV_8UC1);
   const int w = s.size.width, h = s.size.height;
-  const bool own_model = options_.method == Method::kWht || options_.method == Method::kNaive;
+  const bool own_model = options_.method == Method::kGauss || options_.method == Method::kWht || options_.method == Method::kNaive;
   const ShadowOptions& so = options_.shadow;
   double gain = 1;
   // Slow adaptation runs every kAdaptEvery-th frame at kAdaptEvery times the rate: the same time
@@ -455,70 +311,12 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     shadowed = &s.near;
   }
 
-  if (options_.method == Method::kWht) {
-    if (options_.compensate_gain) gain = MedianGain(bgr, s.background8, &s.ratios);
-    const float gf = static_cast<float>(gain);
-    // Coefficients are unscaled (4 x Wht4x4): 16 x the threshold on the summed score.
-    const float threshold = static_cast<float>(options_.wht.block_threshold * 3.0 * 16.0);
-    ForEachBlockScore(bgr, s.background8, gf, static_cast<float>(options_.wht.dc_weight), &s.vert,
-                      [&](int bx, int by, float score) { s.block_fg[BlockIndex(s, bx, by)] = score > threshold ? 1 : 0; });
-    std::fill(s.block_shadow.begin(), s.block_shadow.end(), uint8_t{0});
-    std::fill(s.near_shadow.begin(), s.near_shadow.end(), uint8_t{0});
-    if (so.enabled) {
-      for (int by = 0; by < s.blocks_y; ++by) {
-        for (int bx = 0; bx < s.blocks_x; ++bx) {
-          const size_t b = BlockIndex(s, bx, by);
-          if (!s.block_fg[b] || !ShadowBlock(bgr, s, bx, by, gf, threshold, so)) continue;
-          s.block_fg[b] = 0;
-          s.block_shadow[b] = 1;
-          report->shadow_pixels += kBlock * kBlock;
-          if (shadowed) {
-            for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) std::memset(shadowed->ptr<uint8_t>(y) + bx * kBlock, 255, kBlock);
-          }
-          for (int ny = std::max(0, by - 1); ny <= std::min(s.blocks_y - 1, by + 1); ++ny) {
-            for (int nx = std::max(0, bx - 1); nx <= std::min(s.blocks_x - 1, bx + 1); ++nx) s.near_shadow[BlockIndex(s, nx, ny)] = 1;
-          }
-        }
-      }
-    }
-    // Pixels: inside foreground blocks person, inside background blocks background, and on
-    // the border (a block whose 3x3 neighbourhood holds both kinds) decided one by one.
-    BlockNeighbourhoods(s.block_fg, s.blocks_x, s.blocks_y, &s.any_fg, &s.all_fg);
-    const float pixel_t = static_cast<float>(options_.wht.pixel_threshold);
-    for (int by = 0; by < s.blocks_y; ++by) {
-      const uint8_t* fg = s.block_fg.data() + BlockIndex(s, 0, by);
-      for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
-        uint8_t* out = raw.ptr<uint8_t>(y);
-        for (int bx = 0; bx < s.blocks_x; ++bx) {
-          const uint32_t v = fg[bx] ? 0xffffffffu : 0u;  // the block's 4 pixels in one store
-          std::memcpy(out + bx * kBlock, &v, sizeof v);
-        }
-      }
-      const uint8_t* any = s.any_fg.data() + BlockIndex(s, 0, by);
-      const uint8_t* all = s.all_fg.data() + BlockIndex(s, 0, by);
-      for (int bx = 0; bx < s.blocks_x; ++bx) {
-        if (any[bx] == all[bx]) continue;
-        for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
-          PixelTest(bgr, s.background8, gf, pixel_t, y, bx * kBlock, bx * kBlock + kBlock, &raw);
-        }
-      }
-    }
-    // Columns and rows beyond the last whole block: pixel by pixel.
-    for (int y = 0; y < h; ++y) {
-      const int x0 = y < s.blocks_y * kBlock ? s.blocks_x * kBlock : 0;
-      PixelTest(bgr, s.background8, gf, pixel_t, y, x0, w, &raw);
-    }
-    // The pixels of blocks next to a shadow block (the blocks themselves were decided by their
-    // texture above), where the shadow's edge is.
-    if (so.enabled) {
-      for (int by = 0; by < s.blocks_y; ++by) {
-        for (int bx = 0; bx < s.blocks_x; ++bx) {
-          if (!s.near_shadow[BlockIndex(s, bx, by)]) continue;
-          for (int y = by * kBlock; y < by * kBlock + kBlock; ++y) {
-            report->shadow_pixels += ShadowPixels(bgr, s.background8, gf, so, y, bx * kBlock, bx * kBlock + kBlock, &raw, shadowed);
-          }
-        }
-      }
+  if (options_.method == Method::kWht || options_.method == Method::kGauss) {
+    if (options_.compensate_gain) gain = detail::MedianGain(bgr, s.background8, &s.ratios);
+    if (options_.method == Method::kWht) {
+      detail::WhtDecide(bgr, options_, static_cast<float>(gain), shadowed, &s, &raw, report);
+    } else {
+      detail::GaussDecide(bgr, options_, static_cast<float>(gain), shadowed, &s, &raw, report);
     }
   } else if (options_.method == Method::kNaive) {
     // Gain from the mean brightness ratio of the whole frame (the naive method's only help).
@@ -574,17 +372,29 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     detail::DilateRect(r, co.open_radius_px, &s.morph_scratch);
     detail::DilateRect(r, co.close_radius_px, &s.morph_scratch);  // close: cracks shut
     detail::ErodeRect(r, co.close_radius_px, &s.morph_scratch);
-    blob = s.labeller.LargestBlob(r, co.keep_largest);
+    blob = s.labeller.LargestBlob(r, co.keep_largest, co.join_gap, co.join_min_area);
     r.copyTo((*mask)(work));
   }
   cv::Rect box;
   if (blob.area > 0) {
     box = blob.box + work.tl();
-    report->dropped_blobs = co.keep_largest ? blob.components - 1 : 0;
+    report->dropped_blobs = co.keep_largest ? blob.components - 1 - blob.joined : 0;
+    report->joined_blobs = blob.joined;
     // Holes: background regions inside the box (grown by one) that do not reach its frame.
     const cv::Rect grown = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(0, 0, w, h);
     cv::Mat inside = (*mask)(grown);
-    const long filled = s.labeller.FillHoles(inside, static_cast<long>(co.max_hole_fraction * static_cast<double>(box.area())));
+    const long max_hole = static_cast<long>(co.max_hole_fraction * static_cast<double>(box.area()));
+    long filled = 0;
+    if (options_.method == Method::kGauss) {
+      const State& cs = s;
+      const cv::Rect& at = grown;
+      const detail::RunScore evidence = [&cs, &at](int y, int x0, int x1) {
+        return detail::GaussEvidenceSum(cs, y + at.y, x0 + at.x, x1 + at.x);
+      };
+      filled = s.labeller.FillHoles(inside, max_hole, evidence, options_.gauss.hole_sigmas);
+    } else {
+      filled = s.labeller.FillHoles(inside, max_hole);
+    }
     report->area = co.keep_largest ? blob.area + filled : cv::countNonZero((*mask)(work));
     report->box = box;
     report->cut_by_border = box.x == 0 || box.y == 0 || box.x + box.width == w || box.y + box.height == h;
@@ -624,33 +434,12 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
       AdaptRow(bgr.ptr<uint8_t>(y), s.near.ptr<uint8_t>(y), a, static_cast<float>(1.0 / gain), w, s.background.ptr<float>(y),
                s.background8.ptr<uint8_t>(y));
     }
+    if (options_.method == Method::kGauss) detail::GaussAdapt(bgr, s.near, options_.gauss, static_cast<float>(gain), a, &s);
   }
+  if (options_.method == Method::kGauss) detail::GaussRemember(*mask, options_.gauss, &s);
   return Status::Ok();
 }
 
-Status WhtBlockScores(const cv::Mat& bgr, const cv::Mat& background, double gain, double dc_weight, cv::Mat* scores) {
-  if (bgr.type() != CV_8UC3 || background.type() != CV_8UC3 || bgr.size() != background.size()) {
-    return InvalidArgumentError("WhtBlockScores: expected two colour images of one size");
-  }
-  scores->create(bgr.rows / kBlock, bgr.cols / kBlock, CV_32FC1);
-  std::vector<float> vert;
-  ForEachBlockScore(bgr, background, static_cast<float>(gain), static_cast<float>(dc_weight), &vert,
-                    [&](int bx, int by, float score) { scores->at<float>(by, bx) = score / (3.f * 16.f); });
-  return Status::Ok();
-}
-
-void Wht4x4(const std::array<float, 16>& in, std::array<float, 16>* out) {
-  float rows[16];
-  for (int r = 0; r < 4; ++r) {
-    Butterfly(in[static_cast<size_t>(r * 4)], in[static_cast<size_t>(r * 4 + 1)], in[static_cast<size_t>(r * 4 + 2)],
-              in[static_cast<size_t>(r * 4 + 3)], &rows[r * 4], &rows[r * 4 + 1], &rows[r * 4 + 2], &rows[r * 4 + 3]);
-  }
-  for (int c = 0; c < 4; ++c) {
-    Butterfly(rows[c], rows[4 + c], rows[8 + c], rows[12 + c], &(*out)[static_cast<size_t>(c)], &(*out)[static_cast<size_t>(4 + c)],
-              &(*out)[static_cast<size_t>(8 + c)], &(*out)[static_cast<size_t>(12 + c)]);
-  }
-  for (float& v : *out) v *= 0.25f;
-}
 
 double MaskIoU(const cv::Mat& a, const cv::Mat& b) {
   CV_Assert(a.size() == b.size() && a.type() == CV_8UC1 && b.type() == CV_8UC1);

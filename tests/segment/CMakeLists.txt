@@ -1,4 +1,4 @@
-geomocap_test(segment_test SOURCES segmenter_test.cc mask_ops_test.cc LIBS geomocap::segment opencv_imgproc)
+geomocap_test(segment_test SOURCES segmenter_test.cc gauss_test.cc mask_ops_test.cc LIBS geomocap::segment opencv_imgproc)
 target_include_directories(segment_test PRIVATE ${PROJECT_SOURCE_DIR}/src/segment)  # mask_ops.h is private
 
 # Its own binary: it replaces the global allocation functions.

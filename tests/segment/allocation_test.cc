@@ -65,6 +65,7 @@ void ExpectNoAllocationOnceWarm(Method method) {
 
 TEST(SegmenterAllocation, WhtAllocatesNothingOnceWarm) { ExpectNoAllocationOnceWarm(Method::kWht); }
 TEST(SegmenterAllocation, NaiveAllocatesNothingOnceWarm) { ExpectNoAllocationOnceWarm(Method::kNaive); }
+TEST(SegmenterAllocation, GaussAllocatesNothingOnceWarm) { ExpectNoAllocationOnceWarm(Method::kGauss); }
 
 }  // namespace
 }  // namespace geomocap::segment

@@ -98,5 +98,77 @@ TEST(MaskOps, FillHolesFillsSmallEnclosedRegionsOnly) {
   }
 }
 
+// Hysteresis: a component is kept whole when any of its pixels is a seed, cleared otherwise.
+TEST(MaskOps, KeepSeededKeepsWholeComponentsThatHoldASeed) {
+  RunLabeller labeller;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    cv::Mat m = RandomMask(50, 70, 0.03 * seed, seed * 11);
+    cv::Mat seeds = RandomMask(50, 70, 0.004, seed * 13) & m;
+    cv::Mat labels;
+    const int n = cv::connectedComponents(m, labels, 8, CV_32S);
+    std::vector<uint8_t> seeded(static_cast<size_t>(n), 0);
+    for (int y = 0; y < m.rows; ++y) {
+      for (int x = 0; x < m.cols; ++x) {
+        if (seeds.at<uint8_t>(y, x)) seeded[static_cast<size_t>(labels.at<int>(y, x))] = 1;
+      }
+    }
+    cv::Mat want = cv::Mat::zeros(m.size(), CV_8UC1);
+    for (int y = 0; y < m.rows; ++y) {
+      for (int x = 0; x < m.cols; ++x) {
+        const int l = labels.at<int>(y, x);
+        if (l > 0 && seeded[static_cast<size_t>(l)]) want.at<uint8_t>(y, x) = 255;
+      }
+    }
+    cv::Mat got = m.clone();
+    const long kept = labeller.KeepSeeded(got, seeds);
+    EXPECT_EQ(Differences(got, want), 0) << "seed " << seed;
+    EXPECT_EQ(kept, cv::countNonZero(want));
+  }
+}
+
+// The largest blob keeps the blobs within the gap (a fraction of its height) and above the
+// minimum area; farther or smaller ones go.
+TEST(MaskOps, LargestBlobJoinsNearBlobs) {
+  RunLabeller labeller;
+  cv::Mat m = cv::Mat::zeros(120, 120, CV_8UC1);
+  m(cv::Rect(40, 10, 20, 100)).setTo(255);  // the body, 100 px tall
+  m(cv::Rect(63, 30, 8, 8)).setTo(255);     // 3 px gap: joined (gap 0.04 x 100 = 4 px)
+  m(cv::Rect(20, 50, 6, 6)).setTo(255);     // 14 px gap: dropped
+  m(cv::Rect(62, 90, 1, 1)).setTo(255);     // 2 px away but 1 pixel: below the minimum area
+  cv::Mat got = m.clone();
+  const BlobStats b = labeller.LargestBlob(got, true, 0.04, 0.01);
+  EXPECT_EQ(b.joined, 1);
+  EXPECT_EQ(b.components, 4);
+  EXPECT_EQ(b.area, 20 * 100 + 64);
+  EXPECT_EQ(b.box, cv::Rect(40, 10, 31, 100));
+  EXPECT_EQ(cv::countNonZero(got), 20 * 100 + 64);
+  EXPECT_EQ(got.at<uint8_t>(50, 22), 0);
+  // The gap is Euclidean: a blob 3 px right and 3 px below the body's corner is 4.2 px away.
+  cv::Mat corner = cv::Mat::zeros(120, 120, CV_8UC1);
+  corner(cv::Rect(40, 10, 20, 100)).setTo(255);
+  corner(cv::Rect(62, 111, 5, 5)).setTo(255);  // dx 3, dy 2 from (59, 109): 3.6 px
+  corner(cv::Rect(62, 112, 5, 5)).setTo(0);
+  got = corner.clone();
+  EXPECT_EQ(labeller.LargestBlob(got, true, 0.04, 0.001).joined, 1);
+  got = corner.clone();
+  EXPECT_EQ(labeller.LargestBlob(got, true, 0.03, 0.001).joined, 0);
+}
+
+// A hole above the size limit is filled when its mean score is high enough.
+TEST(MaskOps, FillHolesBySizeOrByScore) {
+  RunLabeller labeller;
+  cv::Mat m(60, 60, CV_8UC1, cv::Scalar(255));
+  m(cv::Rect(10, 10, 10, 10)).setTo(0);  // 100 px, scored 3 per pixel
+  m(cv::Rect(35, 35, 10, 10)).setTo(0);  // 100 px, scored 1 per pixel
+  m(cv::Rect(5, 45, 2, 2)).setTo(0);     // 4 px: small enough whatever its score
+  const RunScore score = [](int y, int x0, int x1) { return (y < 30 ? 3.0 : 1.0) * (x1 - x0); };
+  cv::Mat got = m.clone();
+  EXPECT_EQ(labeller.FillHoles(got, 10, score, 2.0), 104);
+  EXPECT_EQ(got.at<uint8_t>(15, 15), 255);
+  EXPECT_EQ(got.at<uint8_t>(40, 40), 0);
+  got = m.clone();
+  EXPECT_EQ(labeller.FillHoles(got, 10), 4);
+}
+
 }  // namespace
 }  // namespace geomocap::segment::detail

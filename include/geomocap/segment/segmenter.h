@@ -2,7 +2,17 @@
 //
 //   background model  a plate of the empty scene, or the per-pixel median of the first frames
 //                     (a moving person does not stay on one pixel for half of them)
-//   decision          kWht: 4x4 Walsh-Hadamard transform of every block of frame and background
+//   decision          kGauss: a Gaussian per pixel, as Pfinder [Wren et al. 1997],
+//                     the model the thesis's segmentation is compared with: the mean adapts
+//                     where no one is, and so does the deviation, which starts from the sensor
+//                     noise measured on every frame plus an excess at the plate's edges (a
+//                     camera shaking by a pixel, a codec blurring them). A pixel's evidence is
+//                     its colour change and its texture change (luma gradients), in deviations,
+//                     over 3x3; pixels far above the noise seed the silhouette, which then grows
+//                     through pixels only a little above it (hysteresis: a forearm the colour of
+//                     the wall is kept because it is attached to the body), and more easily
+//                     where the previous frame had the person (temporal coherence).
+//                     kWht: 4x4 Walsh-Hadamard transform of every block of frame and background
 //                     (per channel); a block is foreground when its coefficients changed by more
 //                     than a threshold (thesis Fig. 2.2, [Marichal et al. 2003]); then the
 //                     pixels of blocks on the silhouette's border are decided one by one, so the
@@ -12,11 +22,15 @@
 //                     compensates uniform changes (kMog2, kKnn see the frame divided by it);
 //                     background pixels adapt slowly (rate per frame) so that gradual changes
 //                     are absorbed, never where the person is
-//   shadows           darker than the background by a bounded ratio, with its colour and (kWht)
-//                     its texture: cast shadow, not person (kMog2, kKnn: their own shadow label)
+//   shadows           darker than the background by a bounded ratio, with its colour and (kWht,
+//                     kGauss) its texture: cast shadow, not person (kMog2, kKnn: their own
+//                     shadow label); kGauss grows the shadow from such pixels into its penumbra
 //   clean-up          open, close, fill holes below a size (a hole between an arm and the body
-//                     is real and stays), keep the largest blob; a per-frame report says whether
-//                     the person is missing, cut by the image border, or merged with something
+//                     is real and stays; kGauss also fills a larger one whose pixels changed
+//                     clearly: the camouflaged middle of a limb), keep the largest blob and the
+//                     blobs within a narrow gap of it (a hand cut off at the wrist); a per-frame
+//                     report says whether the person is missing, cut by the image border, or
+//                     merged with something, and how many blobs were joined
 #pragma once
 
 #include <array>
@@ -31,7 +45,7 @@
 
 namespace geomocap::segment {
 
-enum class Method { kWht, kNaive, kMog2, kKnn };
+enum class Method { kGauss, kWht, kNaive, kMog2, kKnn };
 std::string_view MethodName(Method m);
 bool ParseMethod(std::string_view name, Method* out);
 
@@ -47,6 +61,48 @@ struct WhtOptions {
   // Border refinement: a pixel of a border block is person when some channel differs from the
   // (gain-compensated) background by more than this many grey levels.
   double pixel_threshold = 28.0;
+};
+
+// kGauss. Thresholds are in deviations of the per-pixel model: sqrt(noise^2 + excess^2), the
+// noise measured on each frame (the median change of background pixels), the excess learnt per
+// pixel (starting at the plate's edges).
+struct GaussOptions {
+  // Seeds: a pixel this far above the noise (3x3 mean of its evidence) is person. Sensor noise
+  // alone reaches 4 deviations at about one pixel in 10^4 after the 3x3 mean.
+  double seed_sigmas = 7.0;
+  // Growth: a pixel connected to a seed through pixels at least this far above the noise is
+  // person too; within prior_radius_px of the previous frame's silhouette, prior_sigmas.
+  double grow_sigmas = 3.2;
+  double prior_sigmas = 2.5;
+  int prior_radius_px = 4;
+  // Texture: the luma gradient's change counts this much against the colour change (both in
+  // grey levels): it finds a plain limb over a textured wall and a patterned one over a plain wall.
+  double texture_weight = 0.7;
+  // Sensor noise floor (grey levels): a lossless, noise-free video still gets this deviation.
+  double min_noise = 1.0;
+  // Colour changes are measured from the model's value widened toward its 3x3 range (per
+  // channel, min to max) by this share: a camera that moved by a pixel or a codec that blurred an
+  // edge lands inside the range; the whole range (1) would also hide a garment of the floor's
+  // colour across a tile joint.
+  double shake_tolerance = 0.5;
+  // The deviation at an edge starts at this share of the model's 3x3 range (a codec's ringing,
+  // the other half of a shake) and adapts.
+  double edge_spread = 0.15;
+  // An enclosed hole larger than the clean-up's hole size is filled when the mean evidence of
+  // its pixels is above this (the camouflaged middle of a limb: between arm and body, the
+  // background behind is unchanged and scores the noise, about 1).
+  double hole_sigmas = 2.0;
+  // A shadow keeps the floor's texture: at a shadow seed the frame's luma gradient is the
+  // model's times the darkening ratio, within this many deviations of the gradients' noise.
+  double shadow_texture_sigmas = 3.0;
+  // Where the model is plain, shadows are sought only in this bottom share of the last
+  // silhouette's height (and below it): a cast shadow lies on the floor about the feet, while
+  // shading makes a plain garment of the wall's colour look like one anywhere.
+  double shadow_band = 0.12;
+  // ... and darker than this: a plain garment shaded toward its edges darkens less.
+  double shadow_plain_max_ratio = 0.8;
+
+  bool IsValid(std::string* error) const;
 };
 
 struct ShadowOptions {
@@ -72,6 +128,11 @@ struct CleanupOptions {
   // (between an arm and the body) stay.
   double max_hole_fraction = 0.004;
   bool keep_largest = true;
+  // With keep_largest: other blobs of at least join_min_area of the largest's area whose gap to
+  // it is at most join_gap of its height are kept too (a hand cut off at the wrist by a
+  // camouflaged band; 0 = off).
+  double join_gap = 0.04;
+  double join_min_area = 0.002;
   // Report thresholds.
   double min_area_fraction = 0.002;  // of the image: below, the person is missing
   double merge_factor = 1.6;         // area above this times the recent median: merged
@@ -90,6 +151,7 @@ struct SegmentOptions {
   // kMog2, kKnn trained on a plate: the sensor noise (grey levels) of the copies they learn
   // from, as one noise-free image has no spread to learn.
   double plate_noise_sigma = 2.5;
+  GaussOptions gauss;
   WhtOptions wht;
   ShadowOptions shadow;
   CleanupOptions cleanup;
@@ -105,6 +167,8 @@ struct FrameReport {
   bool cut_by_border = false;     // the blob touches the image border
   bool merged = false;            // the blob grew past merge_factor x the recent median area
   long dropped_blobs = 0;         // other blobs removed by keep_largest
+  long joined_blobs = 0;          // other blobs kept for being near the largest (CleanupOptions::join_gap)
+  double noise_sigma = 0;         // kGauss: the sensor noise measured, grey levels
   double gain = 1;                // lighting gain measured
   long shadow_pixels = 0;         // foreground pixels relabelled as shadow
 };

@@ -1,0 +1,446 @@
+// kGauss: a Gaussian per pixel (mean and deviation), colour and texture evidence, hysteresis
+// with a temporal prior, shadows grown from texture-preserving seeds. segmenter.h says why.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+#include "segmenter_impl.h"
+
+namespace geomocap::segment::detail {
+namespace {
+
+// For a noise of deviation s per channel, the median of the largest of the three channels'
+// absolute changes is 1.265 s: (2 Phi(t / s) - 1)^3 = 1/2.
+constexpr float kNoiseOfMedian = 1.265f;
+// Saturated channels say nothing: a brighter frame clips where the model did not.
+constexpr float kSaturated = 250.f;
+// The deviation, range and luma of the model adapt a row in this many per adaptation step.
+constexpr int kAdaptRowGroups = 4;
+// How far a shadow reaches past its texture-preserving core: a soft edge's width, pixels.
+constexpr int kPenumbraPx = 3;
+
+// (B + 2G + R) / 4 of a row.
+GEOMOCAP_VECTOR_CLONES void LumaRow(const uint8_t* __restrict bgr, int w, float* __restrict out) {
+  for (int x = 0; x < w; ++x) {
+    out[x] = 0.25f * (static_cast<float>(bgr[3 * x]) + 2.f * static_cast<float>(bgr[3 * x + 1]) + static_cast<float>(bgr[3 * x + 2]));
+  }
+}
+
+// The colour change of a row: the largest channel's distance from f to the model's value m
+// widened toward its 3x3 range [lo, hi] by `tolerance` (0: m itself, 1: the whole range), all
+// times the gain: a camera that moved by a pixel or a codec that blurred an edge changes little.
+// A channel saturated in both frame and model counts 0.
+GEOMOCAP_VECTOR_CLONES void ColourRow(const uint8_t* __restrict f, const uint8_t* __restrict m, const uint8_t* __restrict lo,
+                                      const uint8_t* __restrict hi, float gain, float tolerance, int w, float* __restrict out) {
+  for (int x = 0; x < w; ++x) {
+    float d = 0;
+    for (int ch = 0; ch < 3; ++ch) {
+      const float fv = static_cast<float>(f[3 * x + ch]), mv = static_cast<float>(m[3 * x + ch]);
+      const float l = gain * (mv - tolerance * (mv - static_cast<float>(lo[3 * x + ch])));
+      const float u = gain * (mv + tolerance * (static_cast<float>(hi[3 * x + ch]) - mv));
+      const float c = std::max({0.f, l - fv, fv - u});
+      d = std::max(d, fv >= kSaturated && u >= kSaturated ? 0.f : c);
+    }
+    out[x] = d;
+  }
+}
+
+// Range3x3 of one row y.
+void RangeRow(const cv::Mat& in, int y, cv::Mat* lo, cv::Mat* hi) {
+  const int n = 3 * in.cols;
+  const uint8_t* rows[3] = {in.ptr<uint8_t>(std::max(0, y - 1)), in.ptr<uint8_t>(y), in.ptr<uint8_t>(std::min(in.rows - 1, y + 1))};
+  uint8_t* a = lo->ptr<uint8_t>(y);
+  uint8_t* b = hi->ptr<uint8_t>(y);
+  for (int i = 0; i < n; ++i) {
+    const int l = i >= 3 ? i - 3 : i, r = i + 3 < n ? i + 3 : i;
+    uint8_t mn = 255, mx = 0;
+    for (const uint8_t* p : rows) {
+      mn = std::min({mn, p[l], p[i], p[r]});
+      mx = std::max({mx, p[l], p[i], p[r]});
+    }
+    a[i] = mn;
+    b[i] = mx;
+  }
+}
+
+// ColourRow's value at one pixel (a call through the vector clones' dispatch per pixel costs more
+// than the pixel).
+inline float ColourAt(const uint8_t* f, const uint8_t* m, const uint8_t* lo, const uint8_t* hi, float gain, float tolerance) {
+  float d = 0;
+  for (int ch = 0; ch < 3; ++ch) {
+    const float fv = static_cast<float>(f[ch]), mv = static_cast<float>(m[ch]);
+    const float l = gain * (mv - tolerance * (mv - static_cast<float>(lo[ch])));
+    const float u = gain * (mv + tolerance * (static_cast<float>(hi[ch]) - mv));
+    const float c = std::max({0.f, l - fv, fv - u});
+    d = std::max(d, fv >= kSaturated && u >= kSaturated ? 0.f : c);
+  }
+  return d;
+}
+
+// Per channel, the min and max of the 3x3 neighbourhood of a CV_8UC3 image (clipped at the
+// borders), separable: rows into `scratch`, then columns.
+void Range3x3(const cv::Mat& in, cv::Mat* lo, cv::Mat* hi, std::vector<uint8_t>* scratch) {
+  const int w = in.cols, h = in.rows, n = 3 * w;
+  lo->create(in.size(), CV_8UC3);
+  hi->create(in.size(), CV_8UC3);
+  scratch->resize(2 * static_cast<size_t>(n) * static_cast<size_t>(h));
+  uint8_t* rmin = scratch->data();
+  uint8_t* rmax = rmin + static_cast<size_t>(n) * static_cast<size_t>(h);
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* p = in.ptr<uint8_t>(y);
+    uint8_t* a = rmin + static_cast<size_t>(y) * static_cast<size_t>(n);
+    uint8_t* b = rmax + static_cast<size_t>(y) * static_cast<size_t>(n);
+    for (int i = 0; i < n; ++i) {
+      const uint8_t l = i >= 3 ? p[i - 3] : p[i], r = i + 3 < n ? p[i + 3] : p[i];
+      a[i] = std::min({l, p[i], r});
+      b[i] = std::max({l, p[i], r});
+    }
+  }
+  for (int y = 0; y < h; ++y) {
+    const size_t up = static_cast<size_t>(std::max(0, y - 1)) * static_cast<size_t>(n);
+    const size_t mid = static_cast<size_t>(y) * static_cast<size_t>(n);
+    const size_t down = static_cast<size_t>(std::min(h - 1, y + 1)) * static_cast<size_t>(n);
+    uint8_t* a = lo->ptr<uint8_t>(y);
+    uint8_t* b = hi->ptr<uint8_t>(y);
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      a[i] = std::min({rmin[up + i], rmin[mid + i], rmin[down + i]});
+      b[i] = std::max({rmax[up + i], rmax[mid + i], rmax[down + i]});
+    }
+  }
+}
+
+// The texture change of row y: the mean of the two central-difference luma gradients' changes,
+// frame against gain x model, times `weight`, for the pixels [x0, x1) into `out` (0 at x0, x1 - 1
+// and on the image's border rows).
+void TextureRow(const cv::Mat& luma, const cv::Mat& luma_bg, float gain, float weight, int y, int x0, int x1, float* out) {
+  const int h = luma.rows;
+  std::fill(out + x0, out + x1, 0.f);
+  if (y == 0 || y == h - 1) return;
+  const float* f = luma.ptr<float>(y);
+  const float* fu = luma.ptr<float>(y - 1);
+  const float* fd = luma.ptr<float>(y + 1);
+  const float* b = luma_bg.ptr<float>(y);
+  const float* bu = luma_bg.ptr<float>(y - 1);
+  const float* bd = luma_bg.ptr<float>(y + 1);
+  const float k = 0.25f * weight;  // central differences are 2 x the gradient; two of them averaged
+  for (int x = x0 + 1; x < x1 - 1; ++x) {
+    const float gx = (f[x + 1] - f[x - 1]) - gain * (b[x + 1] - b[x - 1]);
+    const float gy = (fd[x] - fu[x]) - gain * (bd[x] - bu[x]);
+    out[x] = k * (std::abs(gx) + std::abs(gy));
+  }
+}
+
+// Seeds: the 3x3 mean of the colour change, or the texture change, far above the noise.
+// Growth: the pixel's own change and its 3x3 mean both above it, so that the mean does not carry
+// a strong edge's change onto the background pixels next to it (a halo), nor one noisy pixel
+// onto a plain patch; where the last silhouette was (`prev`), a lower threshold. Thresholds are
+// squared deviations; the deviation is sqrt(noise2 + excess).
+GEOMOCAP_VECTOR_CLONES void ClassifyRow(const float* __restrict own, const float* __restrict mean, const float* __restrict texture,
+                                        const float* __restrict excess, const uint8_t* __restrict prev, float noise2, float seed2,
+                                        float grow2, float prior2, int n, uint8_t* __restrict weak, uint8_t* __restrict strong) {
+  for (int x = 0; x < n; ++x) {
+    const float dev2 = noise2 + excess[x];
+    const float seed_ev = std::max(mean[x], texture[x]);
+    const float grow_ev = std::min(own[x], mean[x]);
+    const float k2 = prev[x] ? prior2 : grow2;
+    strong[x] = seed_ev * seed_ev > seed2 * dev2 ? 255 : 0;
+    weak[x] = grow_ev * grow_ev > k2 * dev2 ? 255 : 0;
+  }
+}
+
+// 3x3 box mean of a CV_32FC1 image (clipped at the borders of `rect`: the mean of the pixels
+// inside), in `rect` only, into the same pixels of `out`. `scratch` is reused.
+void BoxMean3(const cv::Mat& in, cv::Rect rect, cv::Mat* out, std::vector<float>* scratch) {
+  const int w = rect.width, h = rect.height;
+  if (w <= 0 || h <= 0) return;
+  scratch->resize(static_cast<size_t>(w) * static_cast<size_t>(h));
+  // Row sums of three (two at the ends, scaled to three), then column sums of three, / 9.
+  for (int y = 0; y < h; ++y) {
+    const float* p = in.ptr<float>(rect.y + y) + rect.x;
+    float* o = scratch->data() + static_cast<size_t>(y) * static_cast<size_t>(w);
+    if (w == 1) {
+      o[0] = 3 * p[0];
+      continue;
+    }
+    o[0] = 1.5f * (p[0] + p[1]);
+    for (int x = 1; x < w - 1; ++x) o[x] = p[x - 1] + p[x] + p[x + 1];
+    o[w - 1] = 1.5f * (p[w - 2] + p[w - 1]);
+  }
+  const float k = 1.f / 9.f;
+  for (int y = 0; y < h; ++y) {
+    const float* mid = scratch->data() + static_cast<size_t>(y) * static_cast<size_t>(w);
+    const float* up = y > 0 ? mid - w : nullptr;
+    const float* down = y + 1 < h ? mid + w : nullptr;
+    float* o = out->ptr<float>(rect.y + y) + rect.x;
+    if (up != nullptr && down != nullptr) {
+      for (int x = 0; x < w; ++x) o[x] = k * (up[x] + mid[x] + down[x]);
+    } else if (up != nullptr || down != nullptr) {
+      const float* other = up != nullptr ? up : down;
+      for (int x = 0; x < w; ++x) o[x] = 1.5f * k * (mid[x] + other[x]);
+    } else {
+      for (int x = 0; x < w; ++x) o[x] = 3.f * k * mid[x];
+    }
+  }
+}
+
+// The bounding box of the non-zero pixels of a CV_8UC1 mask, grown by `grow` within the image.
+cv::Rect GrownBox(const cv::Mat& mask, int grow) {
+  const cv::Rect b = cv::boundingRect(mask);
+  if (b.empty()) return b;
+  return cv::Rect(b.x - grow, b.y - grow, b.width + 2 * grow, b.height + 2 * grow) & cv::Rect(0, 0, mask.cols, mask.rows);
+}
+
+// Clears the pixels of `rect` of a CV_8UC1 image (Mat::setTo allocates).
+void ClearRect(cv::Mat* m, cv::Rect rect) {
+  for (int y = rect.y; y < rect.y + rect.height; ++y) std::memset(m->ptr<uint8_t>(y) + rect.x, 0, static_cast<size_t>(rect.width));
+}
+
+// Where the person can be: the pixels of a 4x4 grid whose colour change reaches 0.7 of the
+// growth threshold (`grow2`: squared, in deviations), and the last silhouette, each grown by a
+// margin (a limb moving fast, a camouflaged one whose grid pixels changed less). The rest of the
+// frame is background without a look.
+cv::Rect Region(const cv::Mat& bgr, const Segmenter::State& s, float gain, float tolerance, float noise2, float grow2) {
+  constexpr int kStep = 4, kMargin = 16;
+  int x0 = bgr.cols, y0 = bgr.rows, x1 = -1, y1 = -1;
+  for (int y = kStep / 2; y < bgr.rows; y += kStep) {
+    const uint8_t* f = bgr.ptr<uint8_t>(y);
+    const uint8_t* m = s.background8.ptr<uint8_t>(y);
+    const uint8_t* lo = s.lo8.ptr<uint8_t>(y);
+    const uint8_t* hi = s.hi8.ptr<uint8_t>(y);
+    const float* x2 = s.excess.ptr<float>(y);
+    for (int x = kStep / 2; x < bgr.cols; x += kStep) {
+      const float d = ColourAt(f + 3 * x, m + 3 * x, lo + 3 * x, hi + 3 * x, gain, tolerance);
+      if (d * d <= 0.5f * grow2 * (noise2 + x2[x])) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  }
+  cv::Rect r;
+  if (x1 >= 0) r = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  if (s.has_previous && !s.previous_box.empty()) r = r.empty() ? s.previous_box : (r | s.previous_box);
+  if (r.empty()) return r;
+  return cv::Rect(r.x - kMargin, r.y - kMargin, r.width + 2 * kMargin, r.height + 2 * kMargin) & cv::Rect(cv::Point(0, 0), s.size);
+}
+
+// The sensor noise of this frame (grey levels, one channel): from the colour change of a sparse
+// grid of pixels away from the previous silhouette, whose median is 1.265 deviations.
+float MeasureNoise(const cv::Mat& bgr, const Segmenter::State& s, float gain, float floor, std::vector<float>* samples) {
+  samples->clear();
+  for (int y = 2; y < bgr.rows; y += 4) {
+    const uint8_t* f = bgr.ptr<uint8_t>(y);
+    const uint8_t* m = s.background8.ptr<uint8_t>(y);
+    const uint8_t* prev = s.has_previous ? s.previous.ptr<uint8_t>(y) : nullptr;
+    for (int x = 2; x < bgr.cols; x += 4) {
+      if (prev != nullptr && prev[x]) continue;
+      float d = 0;
+      for (int ch = 0; ch < 3; ++ch) {
+        d = std::max(d, std::abs(static_cast<float>(f[3 * x + ch]) - gain * static_cast<float>(m[3 * x + ch])));
+      }
+      samples->push_back(d);
+    }
+  }
+  if (samples->empty()) return floor;
+  const auto mid = samples->begin() + static_cast<long>(samples->size() / 2);
+  std::nth_element(samples->begin(), mid, samples->end());
+  return std::max(floor, *mid / kNoiseOfMedian);
+}
+
+// Shadow on the floor, among the person pixels of `raw` (CV_8UC1): darker than the model by a
+// ratio in [min_ratio, max_ratio] with the same chromaticity, and, to seed a shadow, the model's
+// texture kept at the pixel: the frame's luma gradient is the model's scaled by the ratio (a
+// garment hides the floor's texture, a patterned one adds its own). Where the model is plain
+// that cannot tell a shadow from a plain garment of the floor's colour, shaded; there a seed is
+// sought only where cast shadows lie, about the feet: the bottom of the last silhouette. Seeds
+// that survive an opening (a pixel matching by chance seeds nothing) grow by a penumbra's width
+// into dark pixels, not further, or a garment of the floor's colour beside them would follow.
+long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain, cv::Rect roi, Segmenter::State* state,
+                   cv::Mat* raw, cv::Mat* shadowed) {
+  Segmenter::State& s = *state;
+  const ShadowOptions& so = options.shadow;
+  const int w = bgr.cols, h = bgr.rows;
+  s.dark.create(bgr.size(), CV_8UC1);
+  s.shadow.create(bgr.size(), CV_8UC1);
+  ClearRect(&s.dark, roi);
+  ClearRect(&s.shadow, roi);
+  const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
+  const float penumbra_hi = std::min(0.98f, hi + 0.5f * (1.f - hi));  // a penumbra is lighter than the core
+  const float chroma = static_cast<float>(so.max_chroma_change);
+  // The first frame has no silhouette yet: its own change, shadow included, stands in.
+  const cv::Rect person = s.has_previous && !s.previous_box.empty() ? s.previous_box : cv::boundingRect(*raw);
+  const int plain_from_y = person.y + person.height - static_cast<int>(options.gauss.shadow_band * static_cast<double>(person.height));
+  // Luma gradients by central differences: the noise of one difference is about 0.86 of the
+  // sensor's (luma (B + 2G + R) / 4 has 0.61 of it, times sqrt 2), of the two summed about 1.4.
+  const float texture_tol = static_cast<float>(options.gauss.shadow_texture_sigmas) * 1.4f * s.noise_sigma;
+  const float textured = 4.f * s.noise_sigma;
+  const float plain_hi = static_cast<float>(options.gauss.shadow_plain_max_ratio);
+  for (int y = std::max(1, roi.y); y < std::min(h - 1, roi.y + roi.height); ++y) {
+    const uint8_t* f = bgr.ptr<uint8_t>(y);
+    const uint8_t* g = s.background8.ptr<uint8_t>(y);
+    const uint8_t* m = raw->ptr<uint8_t>(y);
+    const float* lf = s.luma.ptr<float>(y);
+    const float* lfu = s.luma.ptr<float>(y - 1);
+    const float* lfd = s.luma.ptr<float>(y + 1);
+    const float* lb = s.luma_bg.ptr<float>(y);
+    const float* lbu = s.luma_bg.ptr<float>(y - 1);
+    const float* lbd = s.luma_bg.ptr<float>(y + 1);
+    uint8_t* d = s.dark.ptr<uint8_t>(y);
+    uint8_t* seed = s.shadow.ptr<uint8_t>(y);
+    for (int x = std::max(1, roi.x); x < std::min(w - 1, roi.x + roi.width); ++x) {
+      if (!m[x]) continue;
+      const float fb = f[3 * x], fg = f[3 * x + 1], fr = f[3 * x + 2];
+      const float bb = gain * static_cast<float>(g[3 * x]), bg = gain * static_cast<float>(g[3 * x + 1]);
+      const float br = gain * static_cast<float>(g[3 * x + 2]);
+      const float sf = fb + fg + fr, sb = bb + bg + br;
+      // Ratio and chromaticity without a division, most person pixels failing the first test.
+      if (sb < 30.f || sf < 3.f || sf < lo * sb || sf > penumbra_hi * sb) continue;
+      const float c = std::max({std::abs(fb * sb - bb * sf), std::abs(fg * sb - bg * sf), std::abs(fr * sb - br * sf)});
+      if (c > chroma * sf * sb) continue;
+      const float ratio = sf / sb;
+      d[x] = 255;
+      if (ratio > hi) continue;
+      const float mgx = gain * (lb[x + 1] - lb[x - 1]), mgy = gain * (lbd[x] - lbu[x]);
+      const float residual = std::abs(lf[x + 1] - lf[x - 1] - ratio * mgx) + std::abs(lfd[x] - lfu[x] - ratio * mgy);
+      const float model_texture = std::abs(mgx) + std::abs(mgy);
+      const bool kept = residual <= texture_tol + 0.1f * model_texture;
+      seed[x] = kept && (model_texture > textured || (y >= plain_from_y && ratio <= plain_hi)) ? 255 : 0;
+    }
+  }
+  cv::Rect box = GrownBox(s.dark(roi), 1 + kPenumbraPx);
+  box = (box + roi.tl()) & roi;
+  if (box.empty()) return 0;
+  cv::Mat seed_box = s.shadow(box);
+  ErodeRect(seed_box, 1, &s.morph_scratch);
+  DilateRect(seed_box, 1 + kPenumbraPx, &s.morph_scratch);
+  long shadows = 0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const uint8_t* d = s.dark.ptr<uint8_t>(y);
+    const uint8_t* grown = s.shadow.ptr<uint8_t>(y);
+    uint8_t* m = raw->ptr<uint8_t>(y);
+    uint8_t* st = s.strong.ptr<uint8_t>(y);
+    uint8_t* sh = shadowed != nullptr ? shadowed->ptr<uint8_t>(y) : nullptr;
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (!d[x] || !grown[x]) continue;
+      m[x] = 0;
+      st[x] = 0;
+      if (sh != nullptr) sh[x] = 255;
+      ++shadows;
+    }
+  }
+  return shadows;
+}
+
+}  // namespace
+
+void GaussReset(const GaussOptions& options, Segmenter::State* state) {
+  Segmenter::State& s = *state;
+  Range3x3(s.background8, &s.lo8, &s.hi8, &s.range_scratch);
+  s.excess.create(s.size, CV_32FC1);
+  const float k = static_cast<float>(options.edge_spread);
+  for (int y = 0; y < s.size.height; ++y) {
+    const uint8_t* a = s.lo8.ptr<uint8_t>(y);
+    const uint8_t* b = s.hi8.ptr<uint8_t>(y);
+    float* e = s.excess.ptr<float>(y);
+    for (int x = 0; x < s.size.width; ++x) {
+      const int range = std::max({b[3 * x] - a[3 * x], b[3 * x + 1] - a[3 * x + 1], b[3 * x + 2] - a[3 * x + 2]});
+      const float dev = k * static_cast<float>(range);
+      e[x] = dev * dev;
+    }
+  }
+  s.luma_bg.create(s.size, CV_32FC1);
+  for (int y = 0; y < s.size.height; ++y) LumaRow(s.background8.ptr<uint8_t>(y), s.size.width, s.luma_bg.ptr<float>(y));
+  s.previous.create(s.size, CV_8UC1);
+  ClearMat(&s.previous);
+  s.has_previous = false;
+  s.adapt_phase = 0;
+}
+
+void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, cv::Mat* shadowed, Segmenter::State* state,
+                 cv::Mat* raw, FrameReport* report) {
+  Segmenter::State& s = *state;
+  const GaussOptions& go = options.gauss;
+  const float tolerance = static_cast<float>(go.shake_tolerance);
+  s.noise_sigma = MeasureNoise(bgr, s, gain, static_cast<float>(go.min_noise), &s.samples);
+  report->noise_sigma = s.noise_sigma;
+  s.luma.create(s.size, CV_32FC1);
+  s.evidence.create(s.size, CV_32FC1);
+  s.smooth.create(s.size, CV_32FC1);
+  s.strong.create(s.size, CV_8UC1);
+  ClearMat(raw);
+  const float noise2 = s.noise_sigma * s.noise_sigma;
+  const float grow2 = static_cast<float>(go.grow_sigmas * go.grow_sigmas);
+  const cv::Rect roi = Region(bgr, s, gain, tolerance, noise2, grow2);
+  if (roi.empty()) return;
+  // Luma one pixel beyond the region, for the gradients at its edge.
+  const cv::Rect wide = cv::Rect(roi.x - 1, roi.y - 1, roi.width + 2, roi.height + 2) & cv::Rect(cv::Point(0, 0), s.size);
+  for (int y = wide.y; y < wide.y + wide.height; ++y) {
+    LumaRow(bgr.ptr<uint8_t>(y) + 3 * wide.x, wide.width, s.luma.ptr<float>(y) + wide.x);
+  }
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const int o = 3 * roi.x;
+    ColourRow(bgr.ptr<uint8_t>(y) + o, s.background8.ptr<uint8_t>(y) + o, s.lo8.ptr<uint8_t>(y) + o, s.hi8.ptr<uint8_t>(y) + o,
+              gain, tolerance, roi.width, s.evidence.ptr<float>(y) + roi.x);
+  }
+  BoxMean3(s.evidence, roi, &s.smooth, &s.box_scratch);
+  const float tw = static_cast<float>(go.texture_weight);
+  s.texture_row.resize(static_cast<size_t>(s.size.width));
+  float* texture = s.texture_row.data();
+  const float seed2 = static_cast<float>(go.seed_sigmas * go.seed_sigmas);
+  const float prior2 = static_cast<float>(go.prior_sigmas * go.prior_sigmas);
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    TextureRow(s.luma, s.luma_bg, gain, tw, y, wide.x, wide.x + wide.width, texture);
+    const int x = roi.x;
+    ClassifyRow(s.evidence.ptr<float>(y) + x, s.smooth.ptr<float>(y) + x, texture + x, s.excess.ptr<float>(y) + x,
+                s.previous.ptr<uint8_t>(y) + x, noise2, seed2, grow2, prior2, roi.width, raw->ptr<uint8_t>(y) + x,
+                s.strong.ptr<uint8_t>(y) + x);
+  }
+  if (options.shadow.enabled) report->shadow_pixels = RemoveShadows(bgr, options, gain, roi, &s, raw, shadowed);
+  cv::Mat weak_roi = (*raw)(roi);
+  s.labeller.KeepSeeded(weak_roi, s.strong(roi));
+}
+
+double GaussEvidenceSum(const Segmenter::State& s, int y, int x0, int x1) {
+  // The growth's evidence (the smaller of a pixel's change and its 3x3 mean): the mean alone
+  // would carry the legs' edges into the narrow background between them.
+  const float* own = s.evidence.ptr<float>(y);
+  const float* mean = s.smooth.ptr<float>(y);
+  const float* x2 = s.excess.ptr<float>(y);
+  const float noise2 = s.noise_sigma * s.noise_sigma;
+  double sum = 0;
+  for (int x = x0; x < x1; ++x) sum += static_cast<double>(std::min(own[x], mean[x]) / std::sqrt(noise2 + x2[x]));
+  return sum;
+}
+
+void GaussRemember(const cv::Mat& mask, const GaussOptions& options, Segmenter::State* state) {
+  Segmenter::State& s = *state;
+  mask.copyTo(s.previous);
+  s.previous_box = cv::boundingRect(mask);
+  DilateRect(s.previous, options.prior_radius_px, &s.morph_scratch);
+  s.has_previous = true;
+}
+
+void GaussAdapt(const cv::Mat& bgr, const cv::Mat& near, const GaussOptions& options, float gain, float rate,
+                Segmenter::State* state) {
+  // A quarter of the rows per step, in turn (the mean itself adapts everywhere, AdaptRow): the
+  // deviation and the model's range and luma follow the slow changes a step later.
+  Segmenter::State& s = *state;
+  const float noise2 = s.noise_sigma * s.noise_sigma;
+  const int w = s.size.width, h = s.size.height;
+  std::vector<float>& row = s.texture_row;
+  row.resize(static_cast<size_t>(w));
+  s.adapt_phase = (s.adapt_phase + 1) % kAdaptRowGroups;
+  for (int y = s.adapt_phase; y < h; y += kAdaptRowGroups) {
+    ColourRow(bgr.ptr<uint8_t>(y), s.background8.ptr<uint8_t>(y), s.lo8.ptr<uint8_t>(y), s.hi8.ptr<uint8_t>(y), gain,
+              static_cast<float>(options.shake_tolerance), w, row.data());
+    const uint8_t* n = near.ptr<uint8_t>(y);
+    float* e = s.excess.ptr<float>(y);
+    const float r = kAdaptRowGroups * rate;
+    for (int x = 0; x < w; ++x) {
+      if (!n[x]) e[x] += std::min(1.f, r) * (std::max(0.f, row[static_cast<size_t>(x)] * row[static_cast<size_t>(x)] - noise2) - e[x]);
+    }
+    RangeRow(s.background8, y, &s.lo8, &s.hi8);
+    LumaRow(s.background8.ptr<uint8_t>(y), w, s.luma_bg.ptr<float>(y));
+  }
+}
+
+}  // namespace geomocap::segment::detail
