@@ -93,7 +93,7 @@ void Truth(benchmark::State& state, const Scene* scene) {
   for (auto _ : state) {
     synth::ProjectBody(scene->bodies[static_cast<size_t>(k)], synth::CameraAt(scene->rig, k, n), &p);
     synth::RasteriseMask(p, scene->size, 0, &mask);
-    synth::ComputeRegionsAndVisibility(p, mask, &ctx, &regions, &truth);
+    synth::ComputeRegionsAndVisibility(p, mask, 0.03 * scene->size.height, &ctx, &regions, &truth);
     benchmark::DoNotOptimize(regions.data);
     k = (k + 1) % n;
   }

@@ -111,6 +111,7 @@ struct EvalRow {
   std::string view;
   eval::CandidateReport report;
   double ms_per_frame = 0;
+  bool noisy = false;  // the sequence has segmentation noise models
 };
 
 std::string Percent(double v) {
@@ -120,25 +121,85 @@ std::string Percent(double v) {
   return b;
 }
 
+// The mean rows under a table: per group (clean views, noisy views, all), the mean of each
+// numeric column over the views that have it (NaN cells, such as a profile's unlabelled feet,
+// are left out). `lead` holds the cells before the numbers (sequence, view, ...); `format` of
+// column k prints it; frames are summed.
+struct MeanInput {
+  bool noisy = false;
+  int frames = 0;
+  std::vector<double> values;
+};
+std::string MeanRows(const std::vector<MeanInput>& rows, int lead_cells,
+                     const std::function<std::string(size_t column, double value)>& format) {
+  std::string md;
+  for (const int group : {0, 1, 2}) {  // clean, noisy, all
+    std::vector<double> sum;
+    std::vector<int> count;
+    int views = 0, frames = 0;
+    for (const MeanInput& r : rows) {
+      if ((group == 0 && r.noisy) || (group == 1 && !r.noisy)) continue;
+      ++views;
+      frames += r.frames;
+      sum.resize(r.values.size(), 0);
+      count.resize(r.values.size(), 0);
+      for (size_t k = 0; k < r.values.size(); ++k) {
+        if (std::isnan(r.values[k])) continue;
+        sum[k] += r.values[k];
+        ++count[k];
+      }
+    }
+    if (views == 0) continue;
+    md += std::string("| **mean, ") + (group == 0 ? "clean" : group == 1 ? "noisy" : "all") + " (" + std::to_string(views) +
+          " views)** |";
+    for (int c = 1; c < lead_cells; ++c) md += " |";
+    md += " " + std::to_string(frames) + " |";
+    for (size_t k = 0; k < sum.size(); ++k) {
+      md += " " + (count[k] > 0 ? format(k, sum[k] / count[k]) : std::string("-")) + " |";
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+// A candidate dump as io::ReadCandidatesCsv reads it.
+std::string CandidatesCsv(const std::vector<FrameCandidates>& frames) {
+  std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
+  for (const FrameCandidates& f : frames) io::AppendCandidateRows(f, &csv);
+  return csv;
+}
+
 std::string SummaryMarkdown(const std::vector<EvalRow>& rows, const BatchArgs& a) {
   std::string md;
   char line[512];
   std::snprintf(line, sizeof line,
                 "Extraction (%s mode, H = %.3g x silhouette height, region tolerance %.3g px): share of "
-                "visible extremities reached by a candidate inside their region, %%.\n\n",
+                "visible extremities reached by a candidate inside their region, %%; oracle: the error rate %% of "
+                "the best labelling of these candidates given the truth (the floor of any labeller).\n\n",
                 a.mode == features::ExtractionMode::kIntra ? "intra" : "candidates", static_cast<double>(a.h_fraction), a.tolerance);
   md += line;
-  md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | all | candidates outside regions % | candidates / frame | ms / frame |\n";
-  md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | all | candidates outside regions % | candidates / frame | oracle error % | ms / frame |\n";
+  md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  std::vector<MeanInput> means;
   for (const EvalRow& r : rows) {
-    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %.3f |\n",
+    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %.3f |\n",
                   r.sequence.c_str(), r.view.c_str(), r.report.frames, Percent(r.report.labels[0].detected_percent).c_str(),
                   Percent(r.report.labels[1].detected_percent).c_str(), Percent(r.report.labels[2].detected_percent).c_str(),
                   Percent(r.report.labels[3].detected_percent).c_str(), Percent(r.report.labels[4].detected_percent).c_str(),
                   Percent(r.report.detected_percent).c_str(), Percent(r.report.outside_percent).c_str(),
-                  r.report.mean_candidates_per_frame, r.ms_per_frame);
+                  r.report.mean_candidates_per_frame, Percent(r.report.oracle.average_error_rate_percent).c_str(), r.ms_per_frame);
     md += line;
+    MeanInput m{r.noisy, r.report.frames, {}};
+    for (const auto& l : r.report.labels) m.values.push_back(l.detected_percent);
+    m.values.insert(m.values.end(), {r.report.detected_percent, r.report.outside_percent, r.report.mean_candidates_per_frame,
+                                     r.report.oracle.average_error_rate_percent, r.ms_per_frame});
+    means.push_back(std::move(m));
   }
+  md += MeanRows(means, 2, [](size_t k, double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, k == 7 ? "%.2f" : k == 9 ? "%.3f" : "%.1f", v);
+    return std::string(b);
+  });
   return md;
 }
 
@@ -151,29 +212,62 @@ struct IntraRow {
   double mean_reliability = 0;
   double extraction_ms = 0;
   double skeleton_ms = 0;
+  bool noisy = false;
 };
+
+// The per-view columns every labelling table shares, after the five label rates: average,
+// oracle, loss, swaps per 100 frames, class average.
+std::string LabellerCells(const eval::EvalReport& r) {
+  char b[160];
+  std::snprintf(b, sizeof b, "%s | %s | %s | %.1f | %s", Percent(r.average_error_rate_percent).c_str(),
+                Percent(r.average_oracle_error_rate_percent).c_str(), Percent(r.average_loss_percent).c_str(),
+                r.swaps.per_100_frames, Percent(r.average_class_error_rate_percent).c_str());
+  return b;
+}
+std::vector<double> LabellerValues(const eval::EvalReport& r) {
+  std::vector<double> v;
+  for (const auto& l : r.labels) v.push_back(l.error_rate_percent);
+  v.insert(v.end(), {r.average_error_rate_percent, r.average_oracle_error_rate_percent, r.average_loss_percent,
+                     r.swaps.per_100_frames, r.average_class_error_rate_percent});
+  return v;
+}
+constexpr const char* kLabellerHeader =
+    "head | left hand | right hand | left foot | right foot | average | oracle | loss | swaps / 100 frames | class average";
+constexpr const char* kLabellerRule = "---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---:";
+constexpr const char* kLabellerNote =
+    "oracle = the error rate of the best labelling of the same candidates given the truth (eval/oracle.h), "
+    "the floor of any labeller on them; loss = average - oracle, what the labeller itself loses; swaps = "
+    "left/right exchanges relative to the truth per 100 frames.";
 
 std::string IntraSummaryMarkdown(const std::vector<IntraRow>& rows, const BatchArgs& a) {
   std::string md;
   char line[640];
   std::snprintf(line, sizeof line,
                 "Intra-image labelling (thesis 2.4; H = %.3g x silhouette height, adaptive; region tolerance %.3g px): "
-                "error rate %% = (label errors + missed detections) / frames.\n\n",
+                "error rate %% = (label errors + missed detections) / frames; ",
                 static_cast<double>(a.h_fraction), a.tolerance);
   md += line;
-  md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | average | class average | mean RC | extraction ms | skeleton ms |\n";
-  md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  md += std::string(kLabellerNote) + "\n\n";
+  md += std::string("| sequence | view | frames | ") + kLabellerHeader + " | mean RC | extraction ms | skeleton ms |\n";
+  md += std::string("| --- | --- | ---: | ") + kLabellerRule + " | ---: | ---: | ---: |\n";
+  std::vector<MeanInput> means;
   for (const IntraRow& r : rows) {
     const auto& l = r.report.labels;
-    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %.3f | %.3f |\n",
+    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %.2f | %.3f | %.3f |\n",
                   r.sequence.c_str(), r.view.c_str(), r.report.frames, Percent(l[0].error_rate_percent).c_str(),
                   Percent(l[1].error_rate_percent).c_str(), Percent(l[2].error_rate_percent).c_str(),
                   Percent(l[3].error_rate_percent).c_str(), Percent(l[4].error_rate_percent).c_str(),
-                  Percent(r.report.average_error_rate_percent).c_str(),
-                  Percent(r.report.average_class_error_rate_percent).c_str(), r.mean_reliability, r.extraction_ms,
-                  r.skeleton_ms);
+                  LabellerCells(r.report).c_str(), r.mean_reliability, r.extraction_ms, r.skeleton_ms);
     md += line;
+    MeanInput m{r.noisy, r.report.frames, LabellerValues(r.report)};
+    m.values.insert(m.values.end(), {r.mean_reliability, r.extraction_ms, r.skeleton_ms});
+    means.push_back(std::move(m));
   }
+  md += MeanRows(means, 2, [](size_t k, double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, k == 10 ? "%.2f" : k > 10 ? "%.3f" : "%.1f", v);
+    return std::string(b);
+  });
   return md;
 }
 
@@ -231,8 +325,10 @@ int RunBatchEvalIntra(const BatchArgs& a) {
       [&](const pipeline::SequenceSpec& spec, const fs::path& view_dir, const std::string& view) -> StatusOr<IntraRow> {
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::IntraEvalResult r, pipeline::EvaluateIntraLabelling(view_dir, options, scoring));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra.csv", r.track_csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra.candidates.csv", CandidatesCsv(r.candidates)));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_intra_eval.json", eval::FormatJson(r.report)));
-        return IntraRow{spec.name, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame};
+        return IntraRow{spec.name, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame,
+                        !spec.options.noise.IsIdentity()};
       },
       [&](const std::vector<IntraRow>& rows) { return IntraSummaryMarkdown(rows, a); },
       [](const IntraRow& r) {
@@ -247,7 +343,8 @@ struct TrackRow {
   std::string view;
   std::string profile;
   eval::EvalReport report;
-  pipeline::TrackEvalResult timing;  // without the track text
+  pipeline::TrackEvalResult timing;  // without the track text and candidates
+  bool noisy = false;
 };
 
 std::string TrackSummaryMarkdown(const std::vector<TrackRow>& rows, const BatchArgs& a) {
@@ -256,24 +353,32 @@ std::string TrackSummaryMarkdown(const std::vector<TrackRow>& rows, const BatchA
   std::snprintf(line, sizeof line,
                 "Bayesian tracking (thesis 3; H = %.3g x silhouette height, every maximum; region tolerance %.3g px; "
                 "hold %d frames, joined feet %s, swap repair %s, One Euro %s): error rate %% = (label errors + missed "
-                "detections) / frames; '-' = not labelled by the profile.\n\n",
+                "detections) / frames; '-' = not labelled by the profile; ",
                 static_cast<double>(a.h_fraction), a.tolerance, a.hold_frames, a.no_joined_feet ? "off" : "on",
                 a.no_swap_repair ? "off" : "on", a.smooth ? "on" : "off");
   md += line;
-  md += "| sequence | view | profile | frames | head | left hand | right hand | left foot | right foot | average | class average | "
-        "extraction ms | measures ms | tracker ms |\n";
-  md += "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  md += std::string(kLabellerNote) + "\n\n";
+  md += std::string("| sequence | view | profile | frames | ") + kLabellerHeader + " | extraction ms | measures ms | tracker ms |\n";
+  md += std::string("| --- | --- | --- | ---: | ") + kLabellerRule + " | ---: | ---: | ---: |\n";
+  std::vector<MeanInput> means;
   for (const TrackRow& r : rows) {
     const auto& l = r.report.labels;
-    std::snprintf(line, sizeof line, "| %s | %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3f | %.4f |\n",
+    std::snprintf(line, sizeof line, "| %s | %s | %s | %d | %s | %s | %s | %s | %s | %s | %.3f | %.3f | %.4f |\n",
                   r.sequence.c_str(), r.view.c_str(), r.profile.c_str(), r.report.frames,
                   Percent(l[0].error_rate_percent).c_str(), Percent(l[1].error_rate_percent).c_str(),
                   Percent(l[2].error_rate_percent).c_str(), Percent(l[3].error_rate_percent).c_str(),
-                  Percent(l[4].error_rate_percent).c_str(), Percent(r.report.average_error_rate_percent).c_str(),
-                  Percent(r.report.average_class_error_rate_percent).c_str(), r.timing.extraction_ms_per_frame,
+                  Percent(l[4].error_rate_percent).c_str(), LabellerCells(r.report).c_str(), r.timing.extraction_ms_per_frame,
                   r.timing.measure_ms_per_frame, r.timing.tracker_ms_per_frame);
     md += line;
+    MeanInput m{r.noisy, r.report.frames, LabellerValues(r.report)};
+    m.values.insert(m.values.end(), {r.timing.extraction_ms_per_frame, r.timing.measure_ms_per_frame, r.timing.tracker_ms_per_frame});
+    means.push_back(std::move(m));
   }
+  md += MeanRows(means, 3, [](size_t k, double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, k >= 12 ? "%.4f" : k >= 10 ? "%.3f" : "%.1f", v);
+    return std::string(b);
+  });
   return md;
 }
 
@@ -305,9 +410,11 @@ int RunBatchEvalTrack(const BatchArgs& a) {
         options.tracker.smoothing.enabled = a.smooth;
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::TrackEvalResult r, pipeline::EvaluateTracking(view_dir, options, scoring));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.csv", r.track_csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.candidates.csv", CandidatesCsv(r.candidates)));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes_eval.json", eval::FormatJson(r.report)));
         r.track_csv.clear();
-        return TrackRow{spec.name, view, name, r.report, std::move(r)};
+        r.candidates.clear();
+        return TrackRow{spec.name, view, name, r.report, std::move(r), !spec.options.noise.IsIdentity()};
       },
       [&](const std::vector<TrackRow>& rows) { return TrackSummaryMarkdown(rows, a); },
       [](const TrackRow& r) {
@@ -329,11 +436,9 @@ int RunBatchEval(const BatchArgs& a) {
       a,
       [&](const pipeline::SequenceSpec& spec, const fs::path& view_dir, const std::string& view) -> StatusOr<EvalRow> {
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::ExtractionEvalResult r, pipeline::EvaluateExtraction(view_dir, extraction, scoring));
-        std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
-        for (const FrameCandidates& f : r.candidates) io::AppendCandidateRows(f, &csv);
-        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates.csv", csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates.csv", CandidatesCsv(r.candidates)));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates_eval.json", eval::FormatJson(r.report)));
-        return EvalRow{spec.name, view, r.report, r.extraction_ms_per_frame};
+        return EvalRow{spec.name, view, r.report, r.extraction_ms_per_frame, !spec.options.noise.IsIdentity()};
       },
       [&](const std::vector<EvalRow>& rows) { return SummaryMarkdown(rows, a); },
       [](const EvalRow& r) {

@@ -39,8 +39,16 @@ struct EvalArgs {
   std::string out;
   std::string format = "md";  // md or json
   double tolerance_px = eval::EvalOptions{}.tolerance_px;
+  bool oracle = false;  // score against the oracle on the candidates (eval/oracle.h)
   bool quiet = false;
 };
+
+// Where a track's candidate dump lives by convention: X.csv -> X.candidates.csv (what
+// `geomocap track --candidates-out` suggests and `batch eval` writes).
+std::filesystem::path SiblingCandidates(const std::string& track) {
+  std::filesystem::path p(track);
+  return p.replace_extension().string() + ".candidates.csv";
+}
 
 int Fail(const Status& status) {
   std::fprintf(stderr, "geomocap eval: error: %s\n", status.message().c_str());
@@ -216,19 +224,50 @@ int RunEval(const EvalArgs& args) {
   options.tolerance_px = args.tolerance_px;
   std::string text;
   std::vector<std::string> warnings;
+  std::string candidates_path = args.candidates;
+  if (args.oracle && candidates_path.empty()) {
+    // --oracle --track X.csv: the dump the track came from, by the naming convention.
+    const std::filesystem::path sibling = SiblingCandidates(args.track);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(sibling, ec)) {
+      return Fail(NotFoundError("--oracle: no candidate dump for '" + args.track + "': give --candidates FILE, or write '" +
+                                sibling.string() + "' beside the track (geomocap track --candidates-out, or geomocap "
+                                "features --mode candidates on the same masks)"));
+    }
+    candidates_path = sibling.string();
+  }
   if (!args.track.empty()) {
     auto track = eval::ReadTrackCsv(args.track);
     if (!track.ok()) return Fail(track.status());
-    auto report = eval::EvaluateTrack(args.truth, *track, options);
+    StatusOr<eval::EvalReport> report = Status::Ok();
+    if (candidates_path.empty()) {
+      report = eval::EvaluateTrack(args.truth, *track, options);
+    } else {
+      auto candidates = io::ReadCandidatesCsv(candidates_path);
+      if (!candidates.ok()) return Fail(candidates.status());
+      report = eval::EvaluateTrackWithOracle(args.truth, *track, *candidates, options, candidates_path);
+    }
     if (!report.ok()) return Fail(report.status());
     text = args.format == "json" ? eval::FormatJson(*report) : eval::FormatMarkdown(*report);
     warnings = report->warnings;
+  } else if (args.oracle) {
+    // The oracle labelling of the candidates on its own: the floor any labeller reaches on them.
+    auto candidates = io::ReadCandidatesCsv(candidates_path);
+    if (!candidates.ok()) return Fail(candidates.status());
+    auto report = eval::EvaluateCandidates(args.truth, *candidates, options, candidates_path);
+    if (!report.ok()) return Fail(report.status());
+    eval::EvalReport floor = report->oracle;
+    floor.warnings.insert(floor.warnings.begin(), "the oracle labelling of " + candidates_path +
+                                                      " (the best any labeller reaches on these candidates)");
+    text = args.format == "json" ? eval::FormatJson(floor) : eval::FormatMarkdown(floor);
+    warnings = report->oracle.warnings;
   } else {
     auto candidates = io::ReadCandidatesCsv(args.candidates);
     if (!candidates.ok()) return Fail(candidates.status());
     auto report = eval::EvaluateCandidates(args.truth, *candidates, options, args.candidates);
     if (!report.ok()) return Fail(report.status());
     text = args.format == "json" ? eval::FormatJson(*report) : eval::FormatMarkdown(*report);
+    warnings = report->oracle.warnings;
   }
   if (const int code = Emit(args, text); code != kExitOk) return code;
   if (!args.quiet) {
@@ -245,8 +284,15 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
       "eval", "Error rates of a track (label errors, missed detections; thesis 2.3.4, 3.5) or candidate scores");
   cmd->add_option("--truth", args->truth, "View folder of a synthetic sequence: truth.json and regions/")->required();
   CLI::Option* track = cmd->add_option("--track", args->track, "Track CSV: frame,label,x,y[,intensity,...]");
-  CLI::Option* candidates =
-      cmd->add_option("--candidates", args->candidates, "Candidate CSV from `geomocap features`");
+  CLI::Option* candidates = cmd->add_option(
+      "--candidates", args->candidates,
+      "Candidate CSV from `geomocap features` (or `track --candidates-out`): scored alone, or with --track the "
+      "candidates the labeller saw, for the oracle and loss columns");
+  CLI::Option* oracle = cmd->add_flag(
+      "--oracle", args->oracle,
+      "Score against the oracle: the best labelling of the candidates given the truth, the floor of any labeller "
+      "(with --track: oracle and loss columns, the candidates from --candidates or the track's X.candidates.csv; "
+      "with --candidates alone: the oracle's own table)");
   CLI::Option* masks = cmd->add_option("--masks", args->masks,
                                        "Segmented masks (folder or glob) to score against the view's perfect ones: IoU, boundary F");
   CLI::Option* pose2d = cmd->add_option("--pose2d", args->pose2d,
@@ -278,8 +324,10 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   pose2d->excludes(track);
   pose2d->excludes(candidates);
   pose2d->excludes(masks);
-  track->excludes(candidates);
-  candidates->excludes(track);
+  oracle->excludes(masks);
+  oracle->excludes(pose2d);
+  oracle->excludes(track3d);
+  oracle->excludes(pose3d);
   masks->excludes(track);
   masks->excludes(candidates);
   cmd->add_option("--format", args->format, "Output format: md (Markdown table) or json")
@@ -298,10 +346,15 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   cmd->callback([args, runner] {
     // --pose3d with --track3d is one input (two views).
     const bool side_only = !args->track3d.empty() && args->pose3d.empty();
-    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() + !side_only + args->pose3d.empty() != 5) {
+    // --track with --candidates is one input (the track and what its labeller saw).
+    const bool scored = !args->track.empty() || !args->candidates.empty();
+    if (args->oracle && args->track.empty() && args->candidates.empty()) {
+      throw CLI::ValidationError("eval", "--oracle needs --candidates FILE, or --track FILE with its X.candidates.csv beside it");
+    }
+    if (!scored + args->masks.empty() + args->pose2d.empty() + !side_only + args->pose3d.empty() != 4) {
       throw CLI::ValidationError("eval",
-                                 "give exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth, "
-                                 "--track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]");
+                                 "give exactly one of --track FILE [--candidates FILE], --candidates FILE, --masks DIR, "
+                                 "--pose2d track|truth, --track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]");
     }
     *runner = [args] { return RunEval(*args); };
   });

@@ -28,6 +28,9 @@ struct SynthArgs {
   int frames = 0;
   int max_frames = 0;
   uint64_t seed = 0;
+  int start_frame = 0;
+  double yaw_deg = 0, pitch_deg = 0;
+  double visibility_margin = synth::kDefaultVisibilityMargin;
   bool rgb = false;
   bool video = false;
   bool quiet = false;
@@ -97,6 +100,10 @@ int RunSynth(const SynthArgs& a) {
   o.num_frames = a.frames;
   o.max_frames = a.max_frames;
   o.seed = a.seed;
+  o.start_frame = a.start_frame;
+  o.yaw_deg = a.yaw_deg;
+  o.pitch_deg = a.pitch_deg;
+  o.visibility_margin = a.visibility_margin;
   o.rgb = a.rgb;
   o.video = a.video;
   if (!a.noise.empty()) {
@@ -136,6 +143,13 @@ void AddSynthCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--frames", a->frames, "Frames to render (0 = the whole motion)");
   cmd->add_option("--max-frames", a->max_frames, "Cap on the frame count (0 = none)");
   cmd->add_option("--seed", a->seed, "Seed of motion variations and noise")->capture_default_str();
+  cmd->add_option("--start-frame", a->start_frame, "Output frames skipped at the motion's start")->capture_default_str();
+  cmd->add_option("--yaw", a->yaw_deg, "Turn every view about the subject, degrees (> 0 toward its left)")->capture_default_str();
+  cmd->add_option("--pitch", a->pitch_deg, "Tilt every view, degrees (> 0 looks down)")->capture_default_str();
+  cmd->add_option("--visibility-margin", a->visibility_margin,
+                  "truth.json visibility: an extremity is visible when its tip stands this share of the subject's "
+                  "height off the rest of the body (0: the overlap rule)")
+      ->capture_default_str();
   cmd->add_flag("--rgb", a->rgb, "Also write RGB frames (textured person over a textured background)");
   cmd->add_flag("--video", a->video, "Also write each view as a video (FFV1 .avi, read back by OpenCV)");
   cmd->add_option("--out", a->out, "Output folder")->required();

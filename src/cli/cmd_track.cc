@@ -15,6 +15,7 @@
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/ik/planar_body.h"
+#include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/media/video.h"
 #include "geomocap/pipeline/capture_overlay.h"
@@ -59,6 +60,7 @@ struct TrackArgs {
   std::string profile = "biped_standing";
   std::string profiles_dir = DefaultProfilesDir();
   std::string overlay;
+  std::string candidates_out;  // the candidates the tracker saw (geomocap eval --oracle)
   float h_fraction = features::ExtractionOptions{}.h_fraction;
   int hold_frames = label::TrackerOptions{}.hold_frames;
   bool no_joined_feet = false;
@@ -213,6 +215,12 @@ int RunTrack(const TrackArgs& args) {
     pose_csv.Write(std::string(pipeline::kPose2dCsvHeader) + "\n");
   }
   ik::PlanarBodyPose body_pose;
+  AtomicFile candidates_csv;
+  if (!args.candidates_out.empty()) {
+    if (Status s = candidates_csv.Open(args.candidates_out); !s.ok()) return Fail(s);
+    candidates_csv.Write(std::string(io::kCandidatesCsvHeader) + "\n");
+  }
+  FrameCandidates seen;
 
   const bool overlay_video = !args.overlay.empty() && IsVideoPath(args.overlay);
   MaskRun run;
@@ -240,6 +248,13 @@ int RunTrack(const TrackArgs& args) {
     text.clear();
     label::AppendTrackRows(frame, &text);
     run.csv.Write(text);
+    if (!args.candidates_out.empty()) {
+      seen.frame = static_cast<int>(i);
+      seen.candidates = labeller.observation().candidates;
+      text.clear();
+      io::AppendCandidateRows(seen, &text);
+      candidates_csv.Write(text);
+    }
     bool fitted = false;
     if (fitter && labeller.observation().has_silhouette) {
       if (Status s = fitter->Fit(pipeline::ToPlanarFrame(labeller.observation(), frame), static_cast<int>(i), &body_pose); !s.ok()) {
@@ -269,6 +284,9 @@ int RunTrack(const TrackArgs& args) {
     progress.Update(static_cast<long>(i + 1));
   }
   if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
+  if (!args.candidates_out.empty()) {
+    if (Status s = candidates_csv.Commit(); !s.ok()) return Fail(s);
+  }
   if (fitter) {
     if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
   }
@@ -294,6 +312,10 @@ void AddTrackCommand(CLI::App& app, Runner* runner) {
   candidates->needs(measures);
   measures->needs(candidates);
   cmd->add_option("--out", args->out, "Output track CSV: frame,label,x,y,intensity,state")->required();
+  cmd->add_option("--candidates-out", args->candidates_out,
+                  "Also write the candidates the tracker saw (frame,index,x,y,intensity,contour_index); named "
+                  "X.candidates.csv beside --out X.csv, `geomocap eval --oracle` finds it")
+      ->excludes(candidates);
   cmd->add_option("--profile", args->profile, "Tracking profile: a name in --profiles-dir (biped_standing, wheelchair, tennis) or a .json file")
       ->capture_default_str();
   cmd->add_option("--profiles-dir", args->profiles_dir, "Where profiles <name>.json live")->capture_default_str();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -66,7 +67,26 @@ Status ReadNames(const json& doc, const char* key, const std::string& name, std:
   return Status::Ok();
 }
 
-Status ParseFrame(const json& j, const std::string& where, size_t num_joints, size_t num_roles, TruthFrame* frame) {
+// j[key]: an object with a value for every label that `read` accepts, when present.
+template <typename Read>
+Status ReadPerLabel(const json& j, const char* key, const std::string& where, const char* expected, bool* present,
+                    const Read& read) {
+  *present = false;
+  const auto field = j.find(key);
+  if (field == j.end()) return Status::Ok();
+  if (!field->is_object()) return DataError(where + "." + key + ": expected an object");
+  for (int k = 0; k < kNumLabels; ++k) {
+    const std::string label(kLabelNames[static_cast<size_t>(k)]);
+    const auto v = field->find(label);
+    if (v == field->end()) return DataError(where + "." + key + "." + label + ": missing");
+    if (!read(*v, k)) return DataError(where + "." + key + "." + label + ": expected " + expected);
+  }
+  *present = true;
+  return Status::Ok();
+}
+
+Status ParseFrame(const json& j, const std::string& where, size_t num_joints, size_t num_roles, TruthFrame* frame,
+                  bool* has_overlap) {
   if (!j.is_object()) return DataError(where + ": expected an object");
   const auto f = j.find("frame");
   if (f == j.end() || !ReadInt(*f, &frame->frame) || frame->frame < 0) {
@@ -87,6 +107,25 @@ Status ParseFrame(const json& j, const std::string& where, size_t num_joints, si
     if (v == visible->end()) return DataError(where + ".visible." + label + ": missing");
     if (!v->is_boolean()) return DataError(where + ".visible." + label + ": expected true or false");
     frame->visible[static_cast<size_t>(k)] = v->get<bool>();
+  }
+  GEOMOCAP_RETURN_IF_ERROR(ReadPerLabel(j, "visible_overlap", where, "true or false", has_overlap, [&](const json& v, int k) {
+    if (!v.is_boolean()) return false;
+    frame->visible_overlap[static_cast<size_t>(k)] = v.get<bool>();
+    return true;
+  }));
+  if (!*has_overlap) frame->visible_overlap = frame->visible;
+  bool has_clearance = false;
+  GEOMOCAP_RETURN_IF_ERROR(ReadPerLabel(j, "clearance_px", where, "a non-negative number", &has_clearance, [&](const json& v, int k) {
+    if (!v.is_number() || !(v.get<double>() >= 0) || !std::isfinite(v.get<double>())) return false;
+    frame->clearance_px[static_cast<size_t>(k)] = v.get<double>();
+    return true;
+  }));
+  if (!has_clearance) frame->clearance_px.fill(std::numeric_limits<double>::quiet_NaN());
+  if (const auto h = j.find("body_height_px"); h != j.end()) {
+    if (!h->is_number() || !(h->get<double>() > 0) || !std::isfinite(h->get<double>())) {
+      return DataError(where + ".body_height_px: expected a positive number");
+    }
+    frame->body_height_px = h->get<double>();
   }
   if (const auto joints = j.find("joints_2d"); joints != j.end() && num_joints > 0) {
     if (!joints->is_array() || joints->size() != num_joints) {
@@ -110,7 +149,25 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
   const auto version = doc.find("version");
   int v = 0;
   if (version == doc.end() || !ReadInt(*version, &v)) return DataError(name + ": version: expected an integer");
-  if (v != 1) return UnsupportedError(name + ": version: " + std::to_string(v) + " is not supported (expected 1)");
+  if (v != 1 && v != 2) {
+    return UnsupportedError(name + ": version: " + std::to_string(v) + " is not supported (expected 1 or 2)");
+  }
+  truth.version = v;
+  truth.visibility = v == 1 ? VisibilityRule::kOverlap : VisibilityRule::kProtrusion;
+  if (const auto vis = doc.find("visibility"); vis != doc.end() && v >= 2) {
+    if (!vis->is_object()) return DataError(name + ": visibility: expected an object");
+    if (const auto rule = vis->find("rule"); rule != vis->end()) {
+      if (!rule->is_string() || rule->get<std::string>() != "protrusion") {
+        return DataError(name + ": visibility.rule: expected \"protrusion\" (the rule of version 2)");
+      }
+    }
+    if (const auto margin = vis->find("margin"); margin != vis->end()) {
+      if (!margin->is_number() || !(margin->get<double>() >= 0 && margin->get<double>() <= 0.5)) {
+        return DataError(name + ": visibility.margin: expected a number in [0, 0.5]");
+      }
+      truth.visibility_margin = margin->get<double>();
+    }
+  }
 
   if (const auto view = doc.find("view"); view != doc.end()) {
     if (!view->is_string()) return DataError(name + ": view: expected a string");
@@ -147,7 +204,18 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
   for (size_t i = 0; i < frames->size(); ++i) {
     const std::string where = name + ": frames[" + std::to_string(i) + "]";
     TruthFrame frame;
-    GEOMOCAP_RETURN_IF_ERROR(ParseFrame((*frames)[i], where, truth.joint_names.size(), truth.role_names.size(), &frame));
+    bool has_overlap = false;
+    GEOMOCAP_RETURN_IF_ERROR(
+        ParseFrame((*frames)[i], where, truth.joint_names.size(), truth.role_names.size(), &frame, &has_overlap));
+    if (v == 1 && has_overlap) {
+      return DataError(where + ".visible_overlap: not a version 1 field (version 1's \"visible\" is the overlap rule)");
+    }
+    // One answer for the whole file: a file whose frames disagree is an error, not a mix.
+    if (i == 0) truth.has_visible_overlap = has_overlap || v == 1;
+    if (v == 2 && has_overlap != truth.has_visible_overlap) {
+      return DataError(where + ".visible_overlap: " + (has_overlap ? "present" : "missing") +
+                       ", unlike frames[0]: every frame or none");
+    }
     if (!truth.frames.empty() && frame.frame <= truth.frames.back().frame) {
       return DataError(where + ".frame: " + std::to_string(frame.frame) + " does not follow frame " +
                        std::to_string(truth.frames.back().frame) + ": frames must increase");
@@ -158,6 +226,10 @@ StatusOr<GroundTruth> ParseDocument(const json& doc, const std::string& name) {
 }
 
 }  // namespace
+
+const char* VisibilityRuleName(VisibilityRule rule) {
+  return rule == VisibilityRule::kOverlap ? "overlap" : "protrusion";
+}
 
 int LabelIndex(std::string_view name) {
   for (int k = 0; k < kNumLabels; ++k) {

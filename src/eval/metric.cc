@@ -1,8 +1,11 @@
 #include "geomocap/eval/metric.h"
 
+#include "geomocap/eval/oracle.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 namespace geomocap::eval {
@@ -130,6 +133,21 @@ FrameOutcome ScoreFrame(const TruthFrame& truth, const RegionMask& regions, cons
   return out;
 }
 
+int PairOrientation(const RegionMask& regions, const TrackFrame* track, int left, int right, double tolerance_px) {
+  if (track == nullptr) return 0;
+  // +1: the label is on its own side only; -1: on its partner's only; 0: neither or both.
+  const auto vote = [&](int label, int own, int other) {
+    if (!track->present[static_cast<size_t>(label)]) return 0;
+    const ImagePoint p = track->position[static_cast<size_t>(label)];
+    const bool in_own = InsideRegion(regions, own, p, tolerance_px);
+    const bool in_other = InsideRegion(regions, other, p, tolerance_px);
+    return in_own == in_other ? 0 : (in_own ? 1 : -1);
+  };
+  const int a = vote(left, left, right), b = vote(right, right, left);
+  if (a != 0 && b != 0 && a != b) return 0;
+  return a != 0 ? a : b;
+}
+
 TrackScorer::TrackScorer(const EvalOptions& options) : options_(options) {
   report_.tolerance_px = options.tolerance_px;
 }
@@ -148,6 +166,13 @@ void TrackScorer::Add(const TruthFrame& truth, const RegionMask& regions, const 
     if (outcome.class_level[k] == Outcome::kLabelError) ++s.class_label_errors;
     if (outcome.class_level[k] == Outcome::kMissedDetection) ++s.class_missed_detections;
     if (!std::isnan(outcome.distance_px[k])) distances_[k].push_back(outcome.distance_px[k]);
+  }
+  constexpr std::array<std::array<int, 2>, 2> kPairs = {{{kLeftHand, kRightHand}, {kLeftFoot, kRightFoot}}};
+  for (size_t pair = 0; pair < kPairs.size(); ++pair) {
+    const int o = PairOrientation(regions, track, kPairs[pair][0], kPairs[pair][1], options_.tolerance_px);
+    if (o == 0) continue;
+    if (last_orientation_[pair] != 0 && o != last_orientation_[pair]) ++(pair == 0 ? report_.swaps.hands : report_.swaps.feet);
+    last_orientation_[pair] = o;
   }
 }
 
@@ -180,10 +205,30 @@ EvalReport TrackScorer::Finish() const {
   r.average_error_rate_percent = scored > 0 ? sum / scored : kNaN;
   r.average_class_error_rate_percent = scored > 0 ? class_sum / scored : kNaN;
   r.median_distance_px = Median(std::move(all));
+  SwapScore& w = r.swaps;
+  w.hands_scored = options_.scored[kLeftHand] && options_.scored[kRightHand];
+  w.feet_scored = options_.scored[kLeftFoot] && options_.scored[kRightFoot];
+  if (!w.hands_scored) w.hands = 0;
+  if (!w.feet_scored) w.feet = 0;
+  w.per_100_frames = r.frames > 0 ? 100.0 * (w.hands + w.feet) / r.frames : 0;
   return r;
 }
 
-CandidateScorer::CandidateScorer(const EvalOptions& options) : options_(options) {
+void AttachOracle(const EvalReport& oracle, const std::string& source, EvalReport* report) {
+  report->has_oracle = true;
+  report->oracle_source = source;
+  for (size_t k = 0; k < kNumLabels; ++k) {
+    LabelScore& s = report->labels[k];
+    s.oracle_error_rate_percent = s.scored ? oracle.labels[k].error_rate_percent : kNaN;
+    s.oracle_class_error_rate_percent = s.scored ? oracle.labels[k].class_error_rate_percent : kNaN;
+    s.loss_percent = s.error_rate_percent - s.oracle_error_rate_percent;
+  }
+  report->average_oracle_error_rate_percent = oracle.average_error_rate_percent;
+  report->average_oracle_class_error_rate_percent = oracle.average_class_error_rate_percent;
+  report->average_loss_percent = report->average_error_rate_percent - oracle.average_error_rate_percent;
+}
+
+CandidateScorer::CandidateScorer(const EvalOptions& options) : options_(options), oracle_(options) {
   report_.tolerance_px = options.tolerance_px;
 }
 
@@ -207,6 +252,8 @@ void CandidateScorer::Add(const TruthFrame& truth, const RegionMask& regions, co
     for (int k = 0; k < kNumLabels && !in_any; ++k) in_any = InsideRegion(regions, k, c.position, options_.tolerance_px);
     if (!in_any) ++report_.candidates_outside;
   }
+  const TrackFrame best = OracleFrame(truth, regions, candidates, options_);
+  oracle_.Add(truth, regions, &best);
 }
 
 CandidateReport CandidateScorer::Finish() const {
@@ -219,18 +266,39 @@ CandidateReport CandidateScorer::Finish() const {
   r.detected_percent = Percent(r.detected_total, r.visible_total);
   r.outside_percent = r.candidates > 0 ? 100.0 * static_cast<double>(r.candidates_outside) / static_cast<double>(r.candidates) : kNaN;
   r.mean_candidates_per_frame = r.frames > 0 ? static_cast<double>(r.candidates) / r.frames : 0;
+  r.oracle = oracle_.Finish();
   return r;
 }
 
-StatusOr<EvalReport> EvaluateTrack(const std::filesystem::path& view_dir, const Track& track,
-                                   const EvalOptions& options) {
+namespace {
+
+// The truth's rule in the report, and a warning when it is version 1's.
+void NoteTruth(const GroundTruth& truth, const std::filesystem::path& view_dir, EvalReport* report) {
+  report->truth_version = truth.version;
+  report->visibility_rule = VisibilityRuleName(truth.visibility);
+  if (truth.visibility == VisibilityRule::kOverlap) {
+    report->warnings.push_back((view_dir / "truth.json").string() +
+                               ": version 1: 'visible' is the overlap rule (a hand laid against the body counts as "
+                               "visible); render it again for the protrusion rule");
+  }
+}
+
+// EvaluateTrack, and with `candidates` the oracle beside it.
+StatusOr<EvalReport> ScoreTrack(const std::filesystem::path& view_dir, const Track& track,
+                                const std::vector<FrameCandidates>* candidates, const EvalOptions& options,
+                                const std::string& candidates_source) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError(why);
   GEOMOCAP_RETURN_IF_ERROR(CheckSorted(track.frames, track.source, "track"));
+  if (candidates != nullptr) GEOMOCAP_RETURN_IF_ERROR(CheckSorted(*candidates, candidates_source, "candidate"));
   GEOMOCAP_ASSIGN_OR_RETURN(const GroundTruth truth, ReadTruthJson(view_dir));
   GEOMOCAP_RETURN_IF_ERROR(CheckFramesInTruth(truth, view_dir, track.frames, track.source, "track"));
-  TrackScorer scorer(options);
-  size_t next = 0;
+  if (candidates != nullptr) {
+    GEOMOCAP_RETURN_IF_ERROR(CheckFramesInTruth(truth, view_dir, *candidates, candidates_source, "candidate"));
+  }
+  TrackScorer scorer(options), oracle(options);
+  size_t next = 0, next_candidates = 0;
+  long labels = 0, on_candidates = 0;
   for (const TruthFrame& frame : truth.frames) {
     GEOMOCAP_ASSIGN_OR_RETURN(const RegionMask regions,
                               ReadRegionMask(RegionMaskPath(view_dir, frame.frame), truth.image_width,
@@ -238,11 +306,53 @@ StatusOr<EvalReport> EvaluateTrack(const std::filesystem::path& view_dir, const 
     const TrackFrame* rows = nullptr;
     if (next < track.frames.size() && track.frames[next].frame == frame.frame) rows = &track.frames[next++];
     scorer.Add(frame, regions, rows);
+    if (candidates == nullptr) continue;
+    const FrameCandidates* seen = nullptr;
+    if (next_candidates < candidates->size() && (*candidates)[next_candidates].frame == frame.frame) {
+      seen = &(*candidates)[next_candidates++];
+    }
+    const TrackFrame best = OracleFrame(frame, regions, seen, options);
+    oracle.Add(frame, regions, &best);
+    for (int k = 0; rows != nullptr && k < kNumLabels; ++k) {
+      if (!rows->present[static_cast<size_t>(k)]) continue;
+      ++labels;
+      const ImagePoint p = rows->position[static_cast<size_t>(k)];
+      const bool hit = seen != nullptr && std::any_of(seen->candidates.begin(), seen->candidates.end(), [&](const Candidate& c) {
+        return std::hypot(static_cast<double>(c.position.x) - static_cast<double>(p.x),
+                          static_cast<double>(c.position.y) - static_cast<double>(p.y)) <= 1.0;
+      });
+      on_candidates += hit ? 1 : 0;
+    }
   }
   EvalReport report = scorer.Finish();
   report.view = truth.view;
   report.warnings = track.warnings;
+  NoteTruth(truth, view_dir, &report);
+  if (candidates != nullptr) {
+    AttachOracle(oracle.Finish(), candidates_source, &report);
+    if (labels >= 10 && 2 * on_candidates < labels) {
+      char share[32];
+      std::snprintf(share, sizeof share, "%.0f", 100.0 * static_cast<double>(on_candidates) / static_cast<double>(labels));
+      report.warnings.push_back((track.source.empty() ? std::string("the track") : track.source) + ": only " + share +
+                                " % of its labels lie on a candidate of " +
+                                (candidates_source.empty() ? std::string("the dump") : candidates_source) +
+                                ": is it the dump the track was labelled from?");
+    }
+  }
   return report;
+}
+
+}  // namespace
+
+StatusOr<EvalReport> EvaluateTrack(const std::filesystem::path& view_dir, const Track& track,
+                                   const EvalOptions& options) {
+  return ScoreTrack(view_dir, track, nullptr, options, "");
+}
+
+StatusOr<EvalReport> EvaluateTrackWithOracle(const std::filesystem::path& view_dir, const Track& track,
+                                             const std::vector<FrameCandidates>& candidates, const EvalOptions& options,
+                                             const std::string& candidates_source) {
+  return ScoreTrack(view_dir, track, &candidates, options, candidates_source);
 }
 
 StatusOr<CandidateReport> EvaluateCandidates(const std::filesystem::path& view_dir,
@@ -265,6 +375,8 @@ StatusOr<CandidateReport> EvaluateCandidates(const std::filesystem::path& view_d
   }
   CandidateReport report = scorer.Finish();
   report.view = truth.view;
+  report.oracle.view = truth.view;
+  NoteTruth(truth, view_dir, &report.oracle);
   return report;
 }
 

@@ -29,19 +29,34 @@ std::string Title(const std::string& what, const std::string& view, int frames, 
 
 std::string FormatMarkdown(const EvalReport& r) {
   std::string s = Title("Error rates", r.view, r.frames, r.tolerance_px);
-  s += "| label | label errors | missed detections | error rate (%) | class-level rate (%) | median px |\n";
-  s += "| --- | ---: | ---: | ---: | ---: | ---: |\n";
+  if (!r.visibility_rule.empty()) {
+    s += "Visibility: the " + r.visibility_rule + " rule (truth.json version " + std::to_string(r.truth_version) + ").";
+    s += r.has_oracle ? " Oracle: the best labelling of the candidates in " + r.oracle_source +
+                            " given the truth; loss = error rate - oracle rate.\n\n"
+                      : "\n\n";
+  }
+  const bool o = r.has_oracle;
+  s += std::string("| label | label errors | missed detections | error rate (%) |") + (o ? " oracle (%) | loss (%) |" : "") +
+       " class-level rate (%) | median px |\n";
+  s += std::string("| --- | ---: | ---: | ---: |") + (o ? " ---: | ---: |" : "") + " ---: | ---: |\n";
   for (size_t k = 0; k < kNumLabels; ++k) {
     const LabelScore& l = r.labels[k];
     s += "| " + std::string(kLabelNames[k]) + " | " + std::to_string(l.label_errors) + " | " +
          std::to_string(l.missed_detections) + " | " + Fixed(l.error_rate_percent) + " | " +
+         (o ? Fixed(l.oracle_error_rate_percent) + " | " + Fixed(l.loss_percent) + " | " : "") +
          Fixed(l.class_error_rate_percent) + " | " + Fixed(l.median_distance_px) + " |\n";
   }
   s += "| **average** | " + std::to_string(r.label_errors) + " | " + std::to_string(r.missed_detections) + " | **" +
-       Fixed(r.average_error_rate_percent) + "** | " + Fixed(r.average_class_error_rate_percent) + " | " +
-       Fixed(r.median_distance_px) + " |\n\n";
+       Fixed(r.average_error_rate_percent) + "** | " +
+       (o ? Fixed(r.average_oracle_error_rate_percent) + " | **" + Fixed(r.average_loss_percent) + "** | " : "") +
+       Fixed(r.average_class_error_rate_percent) + " | " + Fixed(r.median_distance_px) + " |\n\n";
   s += "Average error rate: **" + Fixed(r.average_error_rate_percent) + " %** (class level " +
-       Fixed(r.average_class_error_rate_percent) + " %).\n";
+       Fixed(r.average_class_error_rate_percent) + " %)";
+  if (o) {
+    s += "; oracle " + Fixed(r.average_oracle_error_rate_percent) + " %, loss **" + Fixed(r.average_loss_percent) + " %**";
+  }
+  s += ".\nSwap events: " + std::to_string(r.swaps.hands) + " hands, " + std::to_string(r.swaps.feet) + " feet (" +
+       Fixed(r.swaps.per_100_frames) + " per 100 frames).\n";
   for (const std::string& w : r.warnings) s += "\n> warning: " + w + "\n";
   return s;
 }
@@ -59,6 +74,10 @@ std::string FormatMarkdown(const CandidateReport& r) {
        Fixed(r.detected_percent) + "** |\n\n";
   s += std::to_string(r.candidates) + " candidates, " + Fixed(r.mean_candidates_per_frame) + " per frame; " +
        std::to_string(r.candidates_outside) + " (" + Fixed(r.outside_percent) + " %) in no region.\n";
+  s += "Oracle labelling of these candidates (the floor of any labeller): average error rate **" +
+       Fixed(r.oracle.average_error_rate_percent) + " %** (class level " + Fixed(r.oracle.average_class_error_rate_percent) +
+       " %)" + (r.oracle.visibility_rule.empty() ? "" : ", " + r.oracle.visibility_rule + " rule") + ".\n";
+  for (const std::string& w : r.oracle.warnings) s += "\n> warning: " + w + "\n";
   return s;
 }
 
@@ -84,6 +103,9 @@ std::string FormatJson(const EvalReport& r) {
         {"class_error_rate_percent", Number(l.class_error_rate_percent)},
         {"distance_samples", l.distance_samples},
         {"median_distance_px", Number(l.median_distance_px)},
+        {"oracle_error_rate_percent", Number(l.oracle_error_rate_percent)},
+        {"oracle_class_error_rate_percent", Number(l.oracle_class_error_rate_percent)},
+        {"loss_percent", Number(l.loss_percent)},
     };
   }
   j["labels"] = std::move(labels);
@@ -93,7 +115,17 @@ std::string FormatJson(const EvalReport& r) {
       {"error_rate_percent", Number(r.average_error_rate_percent)},
       {"class_error_rate_percent", Number(r.average_class_error_rate_percent)},
       {"median_distance_px", Number(r.median_distance_px)},
+      {"oracle_error_rate_percent", Number(r.average_oracle_error_rate_percent)},
+      {"oracle_class_error_rate_percent", Number(r.average_oracle_class_error_rate_percent)},
+      {"loss_percent", Number(r.average_loss_percent)},
   };
+  j["swaps"] = {
+      {"hands", r.swaps.hands_scored ? ordered_json(r.swaps.hands) : ordered_json(nullptr)},
+      {"feet", r.swaps.feet_scored ? ordered_json(r.swaps.feet) : ordered_json(nullptr)},
+      {"per_100_frames", r.swaps.per_100_frames},
+  };
+  j["oracle"] = r.has_oracle ? ordered_json{{"candidates", r.oracle_source}} : ordered_json(nullptr);
+  j["truth"] = {{"version", r.truth_version}, {"visibility", r.visibility_rule}};
   j["warnings"] = r.warnings;
   return j.dump(2, ' ', false, ordered_json::error_handler_t::replace) + "\n";
 }
@@ -122,7 +154,10 @@ std::string FormatJson(const CandidateReport& r) {
       {"candidates_outside", r.candidates_outside},
       {"outside_percent", Number(r.outside_percent)},
       {"mean_candidates_per_frame", r.mean_candidates_per_frame},
+      {"oracle_error_rate_percent", Number(r.oracle.average_error_rate_percent)},
+      {"oracle_class_error_rate_percent", Number(r.oracle.average_class_error_rate_percent)},
   };
+  j["oracle"] = ordered_json::parse(FormatJson(r.oracle));
   return j.dump(2, ' ', false, ordered_json::error_handler_t::replace) + "\n";
 }
 

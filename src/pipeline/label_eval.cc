@@ -46,13 +46,18 @@ StatusOr<IntraEvalResult> EvaluateIntraLabelling(const std::filesystem::path& vi
       ++with_silhouette;
     }
     label::AppendTrackRows(frame, &result.track_csv);
+    FrameCandidates seen;
+    seen.frame = static_cast<int>(i);
+    seen.candidates = labeller.features().points;
+    result.candidates.push_back(std::move(seen));
   }
   const double n = static_cast<double>(masks.size());
   result.extraction_ms_per_frame = n > 0 ? extraction_ms / n : 0;
   result.skeleton_ms_per_frame = n > 0 ? skeleton_ms / n : 0;
   result.mean_reliability = with_silhouette > 0 ? reliability / static_cast<double>(with_silhouette) : 0;
   GEOMOCAP_ASSIGN_OR_RETURN(eval::Track track, eval::ParseTrackCsv(result.track_csv, (view_dir / "track.csv").string()));
-  GEOMOCAP_ASSIGN_OR_RETURN(result.report, eval::EvaluateTrack(view_dir, track, scoring));
+  GEOMOCAP_ASSIGN_OR_RETURN(result.report, eval::EvaluateTrackWithOracle(view_dir, track, result.candidates, scoring,
+                                                                        "the candidates of " + (view_dir / "masks").string()));
   return result;
 }
 

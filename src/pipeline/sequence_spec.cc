@@ -98,7 +98,8 @@ Status ParseOne(const json& j, const std::string& where, const fs::path& base, S
   if (!j.is_object()) return DataError((where.empty() ? std::string("sequence") : where) + ": expected an object");
   const Reader r(j, where);
   GEOMOCAP_RETURN_IF_ERROR(r.Unknown({"name", "motion", "bvh", "map", "views", "size", "projection", "fps", "frames",
-                                      "max_frames", "seed", "body", "camera", "noise", "rgb", "video", "profile", "comment"}));
+                                      "max_frames", "seed", "body", "camera", "noise", "rgb", "video", "profile", "comment",
+                                      "start_frame", "visibility_margin"}));
   synth::SequenceOptions& o = spec->options;
   if (!r.Has("name")) return DataError(r.Where("name") + ": missing");
   GEOMOCAP_RETURN_IF_ERROR(r.String("name", &spec->name));
@@ -143,6 +144,10 @@ Status ParseOne(const json& j, const std::string& where, const fs::path& base, S
   o.num_frames = static_cast<int>(frames);
   o.max_frames = static_cast<int>(max_frames);
   o.seed = static_cast<uint64_t>(seed);
+  long start = 0;
+  GEOMOCAP_RETURN_IF_ERROR(r.Integer("start_frame", 0, 1000000, &start));
+  o.start_frame = static_cast<int>(start);
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("visibility_margin", 0, 0.5, &o.visibility_margin));
   if (r.Has("body")) {
     const json& b = j["body"];
     if (!b.is_object()) return DataError(r.Where("body") + ": expected an object");
@@ -163,10 +168,11 @@ Status ParseOne(const json& j, const std::string& where, const fs::path& base, S
     const json& c = j["camera"];
     if (!c.is_object()) return DataError(r.Where("camera") + ": expected an object");
     const Reader cr(c, r.Where("camera"));
-    GEOMOCAP_RETURN_IF_ERROR(cr.Unknown({"fill", "distance_start", "distance_end", "fov_y_deg", "pitch_deg"}));
+    GEOMOCAP_RETURN_IF_ERROR(cr.Unknown({"fill", "distance_start", "distance_end", "fov_y_deg", "pitch_deg", "yaw_deg"}));
     GEOMOCAP_RETURN_IF_ERROR(cr.Number("fill", 0.05, 1, &o.camera.fill));
     GEOMOCAP_RETURN_IF_ERROR(cr.Number("fov_y_deg", 1, 170, &o.camera.fov_y_deg));
     GEOMOCAP_RETURN_IF_ERROR(cr.Number("pitch_deg", -80, 80, &o.pitch_deg));
+    GEOMOCAP_RETURN_IF_ERROR(cr.Number("yaw_deg", -180, 180, &o.yaw_deg));
     if (cr.Has("distance_start") || cr.Has("distance_end")) {
       o.motion_camera_schedule = false;
       GEOMOCAP_RETURN_IF_ERROR(cr.Number("distance_start", 0.05, 20, &o.camera.distance_factor_start));
@@ -189,8 +195,9 @@ StatusOr<json> CsvToJson(const std::string& text, const std::string& name) {
   json rows = json::array();
   int line_no = 0;
   static const std::set<std::string> kNumbers = {"width", "height", "fps", "frames", "max_frames", "seed",
-                                                 "height_m", "shadow", "blocks", "speckle", "fragment"};
-  static const std::set<std::string> kIntegers = {"width", "height", "frames", "max_frames", "seed"};
+                                                 "height_m", "shadow", "blocks", "speckle", "fragment",
+                                                 "start_frame", "visibility_margin"};
+  static const std::set<std::string> kIntegers = {"width", "height", "frames", "max_frames", "seed", "start_frame"};
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();

@@ -93,6 +93,10 @@ StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir
       result.inferred += l.state == label::LabelState::kInferred ? 1 : 0;
     }
     label::AppendTrackRows(frame, &result.track_csv);
+    FrameCandidates seen;
+    seen.frame = static_cast<int>(i);
+    seen.candidates = labeller.observation().candidates;
+    result.candidates.push_back(std::move(seen));
   }
   const double n = static_cast<double>(masks.size());
   result.extraction_ms_per_frame = n > 0 ? extraction_ms / n : 0;
@@ -103,7 +107,8 @@ StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir
     if (!options.tracker.profile.classes[static_cast<size_t>(k)].enabled) s.scored[static_cast<size_t>(k)] = false;
   }
   GEOMOCAP_ASSIGN_OR_RETURN(eval::Track track, eval::ParseTrackCsv(result.track_csv, (view_dir / "track.csv").string()));
-  GEOMOCAP_ASSIGN_OR_RETURN(result.report, eval::EvaluateTrack(view_dir, track, s));
+  GEOMOCAP_ASSIGN_OR_RETURN(result.report, eval::EvaluateTrackWithOracle(view_dir, track, result.candidates, s,
+                                                                        "the candidates of " + (view_dir / "masks").string()));
   return result;
 }
 

@@ -64,6 +64,10 @@ uint32_t LimbParts(Label label) {
   return 0;
 }
 
+uint32_t ProtrusionParts(Label label) {
+  return label == Label::kHead ? LimbParts(label) | PartBit(BodyPart::kNeck) : LimbParts(label);
+}
+
 int ExtremityPrimitive(Label label) {
   switch (label) {
     case Label::kHead: return kIHead;

@@ -53,6 +53,11 @@ bool Camera::Project(const Eigen::Vector3d& world, Eigen::Vector2d* pixel) const
   return c.z() > 1e-9;
 }
 
+double Camera::ProjectLength(double length_m, double depth_m) const {
+  if (projection == Projection::kOrthographic) return focal_px * length_m;
+  return depth_m > 1e-9 ? focal_px * length_m / depth_m : 0.0;
+}
+
 double Camera::ProjectRadius(double radius_m, double depth_m) const {
   if (projection == Projection::kOrthographic) return focal_px * radius_m;
   // The half-angle of the cone tangent to the sphere: slightly more than f r / z up close.

@@ -80,8 +80,46 @@ std::array<Eigen::Vector2d, kNumLabels> ProjectedTips(std::span<const Primitive2
   return tips;
 }
 
-void ComputeRegionsAndVisibility(std::span<const Primitive2D> body, const cv::Mat& mask, TruthContext* context,
-                                 cv::Mat* regions, FrameTruth* truth) {
+double DistanceToMask(const cv::Mat& mask, const Eigen::Vector2d& p, double cap) {
+  if (mask.empty() || !std::isfinite(p.x()) || !std::isfinite(p.y())) return cap;
+  double best2 = cap * cap;
+  // Along a row, |x - p.x| never decreases walking away from the column nearest to p (clamped
+  // into the image), and so on across rows: the first hit of each walk is its nearest, and a
+  // walk ends once it cannot beat the best.
+  const int x0 = static_cast<int>(std::lround(std::clamp(p.x(), 0.0, mask.cols - 1.0)));
+  const int y0 = static_cast<int>(std::lround(std::clamp(p.y(), 0.0, mask.rows - 1.0)));
+  const auto scan_row = [&](int y) {
+    const double dy2 = (y - p.y()) * (y - p.y());
+    if (dy2 >= best2) return false;
+    const uint8_t* row = mask.ptr<uint8_t>(y);
+    for (int x = x0; x >= 0; --x) {
+      const double d2 = (x - p.x()) * (x - p.x()) + dy2;
+      if (d2 >= best2) break;
+      if (row[x]) {
+        best2 = d2;
+        break;
+      }
+    }
+    for (int x = x0 + 1; x < mask.cols; ++x) {
+      const double d2 = (x - p.x()) * (x - p.x()) + dy2;
+      if (d2 >= best2) break;
+      if (row[x]) {
+        best2 = d2;
+        break;
+      }
+    }
+    return true;
+  };
+  scan_row(y0);
+  for (int y = y0 - 1; y >= 0 && scan_row(y); --y) {
+  }
+  for (int y = y0 + 1; y < mask.rows && scan_row(y); ++y) {
+  }
+  return std::sqrt(best2);
+}
+
+void ComputeRegionsAndVisibility(std::span<const Primitive2D> body, const cv::Mat& mask, double margin_px,
+                                 TruthContext* context, cv::Mat* regions, FrameTruth* truth) {
   const cv::Size size = mask.size();
   regions->create(size, CV_8UC1);
   regions->setTo(cv::Scalar(0));
@@ -97,7 +135,7 @@ void ComputeRegionsAndVisibility(std::span<const Primitive2D> body, const cv::Ma
     cv::bitwise_or(*regions, context->scratch, *regions);
 
     // Visibility: region pixels within one extremity radius of the tip, outside the body drawn
-    // without the limb.
+    // without the limb; then the tip's distance to that body.
     RasteriseMask(body, size, LimbParts(label), &context->without_limb);
     const Primitive2D& ext = body[static_cast<size_t>(ExtremityPrimitive(label))];
     const Eigen::Vector2d& tip = truth->tips[static_cast<size_t>(k)];
@@ -117,7 +155,14 @@ void ComputeRegionsAndVisibility(std::span<const Primitive2D> body, const cv::Ma
         if (!rest[x]) ++outside;
       }
     }
-    truth->visible[static_cast<size_t>(k)] = inside > 0 && 2 * outside >= inside;
+    const size_t ku = static_cast<size_t>(k);
+    truth->visible_overlap[ku] = inside > 0 && 2 * outside >= inside;
+    // Protrusion: how far the tip stands from the rest of the body (capped at the image's
+    // diagonal, which a tip in the image never exceeds).
+    const double diagonal = std::hypot(static_cast<double>(size.width), static_cast<double>(size.height));
+    if (ProtrusionParts(label) != LimbParts(label)) RasteriseMask(body, size, ProtrusionParts(label), &context->without_limb);
+    truth->clearance_px[ku] = DistanceToMask(context->without_limb, tip, diagonal);
+    truth->visible[ku] = truth->visible_overlap[ku] && truth->clearance_px[ku] >= margin_px;
   }
 }
 

@@ -122,6 +122,11 @@ Status SequenceOptions::Validate() const {
     return InvalidArgumentError("bone_map_path: required with bvh_path (" + bvh_path.string() + "); see rigs/maps/");
   }
   if (!std::isfinite(pitch_deg) || std::abs(pitch_deg) >= 89) return InvalidArgumentError("pitch_deg must be in (-89, 89)");
+  if (!std::isfinite(yaw_deg) || std::abs(yaw_deg) > 180) return InvalidArgumentError("yaw_deg must be in [-180, 180]");
+  if (start_frame < 0 || start_frame > 1000000) return InvalidArgumentError("start_frame must be in [0, 1000000]");
+  if (!(visibility_margin >= 0 && visibility_margin <= 0.5)) {
+    return InvalidArgumentError("visibility_margin must be in [0, 0.5] (a share of the subject's height)");
+  }
   std::string why;
   if (!noise.IsValid(&why)) return InvalidArgumentError("noise: " + why);
   if (rgb && !appearance.IsValid(&why)) return InvalidArgumentError("appearance: " + why);
@@ -150,6 +155,15 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       const int natural = mo.num_frames > 0 ? mo.num_frames : DefaultFrames(options.motion, mo.frame_rate_hz);
       mo.num_frames = std::min(natural, options.max_frames);
     }
+    if (options.start_frame > 0) {
+      if (mo.num_frames == 0) mo.num_frames = DefaultFrames(options.motion, mo.frame_rate_hz) - options.start_frame;
+      if (mo.num_frames < 1) {
+        return InvalidArgumentError("start_frame " + std::to_string(options.start_frame) + ": past the end of '" +
+                                    options.motion + "' (" + std::to_string(DefaultFrames(options.motion, mo.frame_rate_hz)) +
+                                    " frames)");
+      }
+      mo.num_frames += options.start_frame;
+    }
     GEOMOCAP_ASSIGN_OR_RETURN(clip, MakeProceduralMotion(options.motion, rig, mo));
     map = VitruvianMap();
     facing = Facing::kFileAxes;  // authored in the world frame (walk crosses the frame sideways)
@@ -170,24 +184,29 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
   if (!prepared_or.ok()) return prepared_or.status().WithContext(source + ": ");
   const PreparedMotion& motion = *prepared_or;
 
+  const int start = options.start_frame;
   int n = options.num_frames > 0
               ? options.num_frames
-              : static_cast<int>(std::floor(motion.clip.duration_s() * options.frame_rate_hz + 1e-9)) + 1;
+              : static_cast<int>(std::floor(motion.clip.duration_s() * options.frame_rate_hz + 1e-9)) + 1 - start;
   if (options.max_frames > 0) n = std::min(n, options.max_frames);
-  if (!options.bvh_path.empty() && options.num_frames == 0 && motion.clip.num_frames() < 2) n = 1;
+  if (!options.bvh_path.empty() && options.num_frames == 0 && motion.clip.num_frames() < 2) n = 1 - start;
+  if (n < 1) {
+    return InvalidArgumentError(source + ": start_frame " + std::to_string(start) + " is past the clip's end (" +
+                                std::to_string(n + start) + " frames at " + std::to_string(options.frame_rate_hz) + " Hz)");
+  }
 
   // Every frame's subject and body first: auto-framing sees the whole motion.
   std::vector<SubjectFrame> subjects(static_cast<size_t>(n));
   std::vector<std::vector<Primitive>> bodies(static_cast<size_t>(n));
   SubjectContext sctx;
   for (int k = 0; k < n; ++k) {
-    SubjectAt(motion, k / options.frame_rate_hz, &sctx, &subjects[static_cast<size_t>(k)]);
+    SubjectAt(motion, (k + start) / options.frame_rate_hz, &sctx, &subjects[static_cast<size_t>(k)]);
     BuildBody(subjects[static_cast<size_t>(k)].roles, options.body, &bodies[static_cast<size_t>(k)]);
   }
 
   std::vector<ViewOptions> view_list;
-  if (options.views != ViewSet::kSide) view_list.push_back({"front", 0, options.pitch_deg});
-  if (options.views != ViewSet::kFront) view_list.push_back({"side", 90, options.pitch_deg});
+  if (options.views != ViewSet::kSide) view_list.push_back({"front", options.yaw_deg, options.pitch_deg});
+  if (options.views != ViewSet::kFront) view_list.push_back({"side", 90 + options.yaw_deg, options.pitch_deg});
   std::vector<ViewState> views;
   for (const ViewOptions& v : view_list) {
     ViewState s;
@@ -233,7 +252,11 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       const Camera cam = CameraAt(view.rig, k, n);
       ProjectBody(bodies[static_cast<size_t>(k)], cam, &projected);
       RasteriseMask(projected, cam.image_size, 0, &mask);
-      ComputeRegionsAndVisibility(projected, mask, &tctx, &regions, &truth);
+      // The margin scales with the subject as the camera sees it: the standing height
+      // projected at the hips' depth (constant under orthographic cameras).
+      const double body_height_px = cam.ProjectLength(
+          options.body.height_m, cam.ToCamera(subject.roles[static_cast<size_t>(rig::BoneRole::kHips)]).z());
+      ComputeRegionsAndVisibility(projected, mask, options.visibility_margin * body_height_px, &tctx, &regions, &truth);
       if (&view == &views.front() && std::find(key_frames.begin(), key_frames.end(), k) != key_frames.end()) {
         ContactSheetFrame f{mask.clone(), k, {}};
         for (int l = 0; l < kNumLabels; ++l) {
@@ -285,13 +308,19 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       json f;
       f["frame"] = k;
       f["silhouette_area"] = truth.silhouette_area;
-      json tips = json::object(), visible = json::object();
+      json tips = json::object(), visible = json::object(), overlap = json::object(), clearance = json::object();
       for (int l = 0; l < kNumLabels; ++l) {
-        tips[LabelName(static_cast<Label>(l))] = Point2(truth.tips[static_cast<size_t>(l)]);
-        visible[LabelName(static_cast<Label>(l))] = truth.visible[static_cast<size_t>(l)];
+        const size_t lu = static_cast<size_t>(l);
+        tips[LabelName(static_cast<Label>(l))] = Point2(truth.tips[lu]);
+        visible[LabelName(static_cast<Label>(l))] = truth.visible[lu];
+        overlap[LabelName(static_cast<Label>(l))] = truth.visible_overlap[lu];
+        clearance[LabelName(static_cast<Label>(l))] = Round(truth.clearance_px[lu], 0.01);
       }
       f["tips"] = std::move(tips);
       f["visible"] = std::move(visible);
+      f["visible_overlap"] = std::move(overlap);
+      f["clearance_px"] = std::move(clearance);
+      f["body_height_px"] = Round(body_height_px, 0.01);
       json j2 = json::array(), j3 = json::array();
       for (const Eigen::Vector3d& p : subject.joints) {
         Eigen::Vector2d px;
@@ -320,8 +349,9 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
   json cameras = json::array();
   for (ViewState& view : views) {
     json t;
-    t["version"] = 1;
+    t["version"] = 2;
     t["view"] = view.rig.view.name;
+    t["visibility"] = {{"rule", "protrusion"}, {"margin", options.visibility_margin}};
     t["image_size"] = {camera.image_size.width, camera.image_size.height};
     t["frame_rate_hz"] = options.frame_rate_hz;
     t["labels"] = labels;
@@ -369,6 +399,8 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
   seq["frame_rate_hz"] = options.frame_rate_hz;
   seq["num_frames"] = n;
   seq["seed"] = options.seed;
+  seq["start_frame"] = options.start_frame;
+  seq["visibility_margin"] = options.visibility_margin;
   seq["noise"] = noisy ? json{{"shadow", options.noise.shadow.strength},
                                {"blocks", options.noise.blocks.strength},
                                {"speckle", options.noise.speckle.strength},

@@ -91,6 +91,41 @@ TEST_F(EvalCli, CandidatesAndWarnings) {
   EXPECT_TRUE(quiet.output.empty()) << quiet.output;
 }
 
+TEST_F(EvalCli, OracleFromTheTrackSiblingDumpOrAlone) {
+  // Candidates on every region centre in frames 0-2 (frame 3 has none): the oracle misses the
+  // four visible labels of frame 3 only, 20 % on average; the track's 40 % is 20 points of loss.
+  std::string text = std::string(io::kCandidatesCsvHeader) + "\n";
+  for (int frame = 0; frame < 3; ++frame) {
+    FrameCandidates f;
+    f.frame = frame;
+    for (int k = 0; k < eval::kNumLabels; ++k) f.candidates.push_back({eval::test::Centre(k), 10, k});
+    io::AppendCandidateRows(f, &text);
+  }
+  std::ofstream(dir_ / "track.candidates.csv") << text;
+  const std::string expected_row = "| left_hand | 1 | 2 | 75.00 | 25.00 | 50.00 | 50.00 | 15.00 |";
+  const std::string expected_average = "| **average** | 3 | 5 | **40.00** | 20.00 | **20.00** | 30.00 |";
+  // --oracle finds X.candidates.csv beside the track X.csv.
+  const auto found = test::RunCli("eval --oracle --truth " + view_.string() + " --track " + track_.string());
+  ASSERT_EQ(found.exit_code, 0) << found.output;
+  EXPECT_NE(found.output.find(expected_row), std::string::npos) << found.output;
+  EXPECT_NE(found.output.find(expected_average), std::string::npos) << found.output;
+  EXPECT_NE(found.output.find("Swap events: 1 hands, 0 feet (25.00 per 100 frames)"), std::string::npos) << found.output;
+  // --track with --candidates names the dump; the same table.
+  fs::rename(dir_ / "track.candidates.csv", dir_ / "seen.csv");
+  const auto named = test::RunCli("eval --truth " + view_.string() + " --track " + track_.string() + " --candidates " +
+                                  (dir_ / "seen.csv").string() + " --format json");
+  ASSERT_EQ(named.exit_code, 0) << named.output;
+  const auto j = nlohmann::json::parse(named.output.substr(named.output.find('{')));
+  EXPECT_DOUBLE_EQ(j["average"]["oracle_error_rate_percent"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(j["average"]["loss_percent"].get<double>(), 20.0);
+  EXPECT_EQ(j["oracle"]["candidates"], (dir_ / "seen.csv").string());
+  // --oracle with the candidates alone: the oracle's own table.
+  const auto alone = test::RunCli("eval --oracle --truth " + view_.string() + " --candidates " + (dir_ / "seen.csv").string());
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  EXPECT_NE(alone.output.find("| **average** | 0 | 4 | **20.00** |"), std::string::npos) << alone.output;
+  EXPECT_NE(alone.output.find("the oracle labelling of " + (dir_ / "seen.csv").string()), std::string::npos) << alone.output;
+}
+
 struct BadRun {
   std::string name;
   std::string args;
@@ -113,7 +148,14 @@ TEST_F(EvalCli, BadInputsFailClearlyAndWriteNothing) {
   eval::test::WriteView(no_regions, eval::test::ScenarioTruth());
   fs::remove(eval::RegionMaskPath(no_regions, 3));
   const std::string out = " --out " + (out_ / "r.md").string();
+  const fs::path far_seen = dir_ / "far_seen.csv";
+  std::ofstream(far_seen) << io::kCandidatesCsvHeader << "\n0,0,20,3,3,4\n7,0,1,2,3,4\n";
   const BadRun runs[] = {
+      {"oracle without candidates", "--oracle --truth " + view_.string() + " --track " + track_.string(),
+       "--oracle: no candidate dump for '" + track_.string() + "'"},
+      {"oracle candidate frame not in truth",
+       "--truth " + view_.string() + " --track " + track_.string() + " --candidates " + far_seen.string(),
+       far_seen.string() + ": candidate frame 7 is not in the ground truth"},
       {"missing truth.json", "--truth " + (dir_ / "nope").string() + " --track " + track_.string(),
        (dir_ / "nope" / "truth.json").string()},
       {"broken truth.json", "--truth " + broken_view.string() + " --track " + track_.string(),
@@ -143,14 +185,16 @@ TEST_F(EvalCli, BadCommandLinesAreUsageErrors) {
   const std::string out = " --out " + (out_ / "r.md").string();
   const std::pair<std::string, std::string> runs[] = {
       {"eval --track " + track_.string(), "--truth"},
-      {"eval" + truth, "exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth, --track3d SIDE_VIEW or "
-                       "--pose3d track|truth [--track3d SIDE_VIEW]"},
+      {"eval" + truth, "exactly one of --track FILE [--candidates FILE], --candidates FILE, --masks DIR, --pose2d track|truth, "
+                       "--track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]"},
+      {"eval" + truth + " --oracle", "--oracle needs --candidates FILE"},
+      {"eval" + truth + " --oracle --pose2d track", "excludes"},
       {"eval" + truth + " --pose2d sideways", "--pose2d"},
       {"eval" + truth + " --pose3d sideways", "--pose3d"},
       {"eval" + truth + " --pose3d track --pose2d track", "excludes"},
       {"eval" + truth + " --pose3d track --height 9", "--height"},
       {"eval" + truth + " --pose2d track --track " + track_.string(), "excludes"},
-      {"eval" + truth + " --track " + track_.string() + " --candidates " + track_.string(), "excludes"},
+      {"eval" + truth + " --masks " + track_.string() + " --candidates " + track_.string(), "excludes"},
       {"eval" + truth + " --track " + track_.string() + " --tolerance -1", "--tolerance"},
       {"eval" + truth + " --track " + track_.string() + " --format csv", "--format"},
   };

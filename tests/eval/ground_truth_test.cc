@@ -2,6 +2,7 @@
 // the file and the field or pixel).
 #include "geomocap/eval/ground_truth.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -53,6 +54,64 @@ TEST(GroundTruth, ParsesTheDocumentedLayout) {
   EXPECT_DOUBLE_EQ(truth->frames[1].roles_3d[1][1], 1.75);
 }
 
+TEST(GroundTruth, Version2CarriesBothRulesAndTheClearance) {
+  std::vector<TruthFrame> frames = {test::StandardTruth(0), test::StandardTruth(1)};
+  frames[1].visible[kLeftHand] = false;
+  frames[1].visible_overlap[kLeftHand] = true;  // laid against the body: overlap-visible only
+  auto truth = ParseTruthJson(test::TruthJson(frames, 2).dump(), "truth.json");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  EXPECT_EQ(truth->version, 2);
+  EXPECT_EQ(truth->visibility, VisibilityRule::kProtrusion);
+  EXPECT_STREQ(VisibilityRuleName(truth->visibility), "protrusion");
+  EXPECT_DOUBLE_EQ(truth->visibility_margin, 0.03);
+  EXPECT_TRUE(truth->has_visible_overlap);
+  EXPECT_FALSE(truth->frames[1].visible[kLeftHand]);
+  EXPECT_TRUE(truth->frames[1].visible_overlap[kLeftHand]);
+  EXPECT_DOUBLE_EQ(truth->frames[1].clearance_px[kLeftHand], 0.0);
+  EXPECT_DOUBLE_EQ(truth->frames[1].clearance_px[kHead], 10.0);
+  EXPECT_DOUBLE_EQ(truth->frames[0].body_height_px, 30.0);
+
+  // The new fields are optional: without them the overlap rule is unknown, so it mirrors
+  // `visible`, and the clearance is NaN.
+  nlohmann::json bare = test::TruthJson(frames, 2);
+  bare.erase("visibility");
+  for (auto& f : bare["frames"]) {
+    f.erase("visible_overlap");
+    f.erase("clearance_px");
+    f.erase("body_height_px");
+  }
+  auto plain = ParseTruthJson(bare.dump(), "truth.json");
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  EXPECT_EQ(plain->visibility, VisibilityRule::kProtrusion);
+  EXPECT_FALSE(plain->has_visible_overlap);
+  EXPECT_FALSE(plain->frames[1].visible_overlap[kLeftHand]);
+  EXPECT_TRUE(std::isnan(plain->frames[1].clearance_px[kLeftHand]));
+  EXPECT_EQ(plain->frames[1].body_height_px, 0.0);
+}
+
+TEST(GroundTruth, Version1StillLoadsWithTheOverlapRule) {
+  std::vector<TruthFrame> frames = {test::StandardTruth(0), test::StandardTruth(1)};
+  frames[1].visible[kRightFoot] = false;
+  auto truth = ParseTruthJson(test::TruthJson(frames, 1).dump(), "truth.json");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  EXPECT_EQ(truth->version, 1);
+  EXPECT_EQ(truth->visibility, VisibilityRule::kOverlap);
+  EXPECT_STREQ(VisibilityRuleName(truth->visibility), "overlap");
+  EXPECT_TRUE(truth->has_visible_overlap);
+  // Version 1's "visible" is the overlap rule: both fields hold it.
+  EXPECT_FALSE(truth->frames[1].visible[kRightFoot]);
+  EXPECT_FALSE(truth->frames[1].visible_overlap[kRightFoot]);
+  EXPECT_TRUE(truth->frames[1].visible_overlap[kHead]);
+  EXPECT_TRUE(std::isnan(truth->frames[0].clearance_px[kHead]));
+  // A version 1 header's "visibility" key (never written) is ignored rather than trusted.
+  nlohmann::json j = test::TruthJson(frames, 1);
+  j["visibility"] = {{"rule", "protrusion"}, {"margin", 0.2}};
+  auto odd = ParseTruthJson(j.dump(), "truth.json");
+  ASSERT_TRUE(odd.ok()) << odd.status().message();
+  EXPECT_EQ(odd->visibility, VisibilityRule::kOverlap);
+  EXPECT_EQ(odd->visibility_margin, 0.0);
+}
+
 TEST(GroundTruth, OptionalFieldsMayBeAbsentAndFramesMaySkip) {
   json j = test::TruthJson({test::StandardTruth(0), test::StandardTruth(5)});
   j.erase("view");
@@ -75,7 +134,25 @@ TEST(GroundTruth, EveryErrorNamesTheFileAndTheField) {
   const std::vector<BadTruth> cases = {
       {"top level", [](json* j) { *j = json::array(); }, "expected a JSON object"},
       {"no version", [](json* j) { j->erase("version"); }, "version: expected an integer"},
-      {"version 2", [](json* j) { (*j)["version"] = 2; }, "version: 2 is not supported"},
+      {"version 3", [](json* j) { (*j)["version"] = 3; }, "version: 3 is not supported (expected 1 or 2)"},
+      {"visibility", [](json* j) { (*j)["visibility"] = 0.03; }, "visibility: expected an object"},
+      {"visibility rule", [](json* j) { (*j)["visibility"]["rule"] = "overlap"; }, "visibility.rule: expected \"protrusion\""},
+      {"visibility margin", [](json* j) { (*j)["visibility"]["margin"] = 0.9; }, "visibility.margin: expected a number in [0, 0.5]"},
+      {"overlap type", [](json* j) { (*j)["frames"][1]["visible_overlap"]["head"] = "yes"; },
+       "frames[1].visible_overlap.head: expected true or false"},
+      {"overlap missing", [](json* j) { (*j)["frames"][2]["visible_overlap"].erase("right_hand"); },
+       "frames[2].visible_overlap.right_hand: missing"},
+      {"overlap in some frames", [](json* j) { (*j)["frames"][1].erase("visible_overlap"); },
+       "frames[1].visible_overlap: missing, unlike frames[0]"},
+      {"clearance", [](json* j) { (*j)["frames"][0]["clearance_px"]["left_foot"] = -1; },
+       "frames[0].clearance_px.left_foot: expected a non-negative number"},
+      {"body height", [](json* j) { (*j)["frames"][2]["body_height_px"] = 0; }, "frames[2].body_height_px: expected a positive number"},
+      {"overlap in version 1",
+       [](json* j) {
+         (*j)["version"] = 1;
+         j->erase("visibility");
+       },
+       "frames[0].visible_overlap: not a version 1 field"},
       {"size", [](json* j) { (*j)["image_size"] = {40}; }, "image_size: expected [width, height]"},
       {"size zero", [](json* j) { (*j)["image_size"] = {0, 30}; }, "image_size"},
       {"rate", [](json* j) { (*j)["frame_rate_hz"] = "fast"; }, "frame_rate_hz: expected a positive number"},

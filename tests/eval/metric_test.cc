@@ -374,3 +374,55 @@ TEST(EvaluateCandidates, ReadsTheFolderAndRejectsUnknownFrames) {
 
 }  // namespace
 }  // namespace geomocap::eval
+
+namespace geomocap::eval {
+namespace {
+
+TEST(PairOrientation, OwnSidesExchangedOrUndetermined) {
+  const RegionMask regions = test::StandardRegions();
+  const auto orient = [&](std::initializer_list<std::pair<int, ImagePoint>> labels) {
+    TrackFrame f = test::EmptyTrackFrame(0);
+    for (const auto& [k, p] : labels) Place(&f, k, p);
+    return PairOrientation(regions, &f, kLeftHand, kRightHand, kTol);
+  };
+  EXPECT_EQ(orient({{kLeftHand, Centre(kLeftHand)}, {kRightHand, Centre(kRightHand)}}), 1);
+  EXPECT_EQ(orient({{kLeftHand, Centre(kRightHand)}, {kRightHand, Centre(kLeftHand)}}), -1);
+  EXPECT_EQ(orient({{kRightHand, Centre(kLeftHand)}}), -1);          // one label tells
+  EXPECT_EQ(orient({{kLeftHand, Centre(kLeftHand)}, {kRightHand, {20, 15}}}), 1);  // the other is nowhere
+  EXPECT_EQ(orient({{kLeftHand, Centre(kLeftHand)}, {kRightHand, Centre(kLeftHand)}}), 0);  // contradicting
+  EXPECT_EQ(orient({{kLeftHand, {20, 15}}}), 0);
+  EXPECT_EQ(orient({}), 0);
+  EXPECT_EQ(PairOrientation(regions, nullptr, kLeftHand, kRightHand, kTol), 0);
+}
+
+TEST(TrackScorer, SwapEventsAcrossUndeterminedFrames) {
+  const RegionMask regions = test::StandardRegions();
+  // Hands: +, -, (absent), -, +, (both on the left hand): events at frames 1 and 4.
+  // Feet: +, (absent), (absent), - (the left label alone, on the right foot), +, +: events at 3 and 4.
+  std::vector<TrackFrame> frames(6);
+  for (int f = 0; f < 6; ++f) frames[static_cast<size_t>(f)] = test::EmptyTrackFrame(f);
+  const auto put = [&](int f, int k, int on) { Place(&frames[static_cast<size_t>(f)], k, Centre(on)); };
+  put(0, kLeftHand, kLeftHand), put(0, kRightHand, kRightHand), put(0, kLeftFoot, kLeftFoot), put(0, kRightFoot, kRightFoot);
+  put(1, kLeftHand, kRightHand), put(1, kRightHand, kLeftHand);
+  put(3, kLeftHand, kRightHand), put(3, kLeftFoot, kRightFoot);
+  put(4, kLeftHand, kLeftHand), put(4, kRightFoot, kRightFoot);
+  put(5, kLeftHand, kLeftHand), put(5, kRightHand, kLeftHand), put(5, kLeftFoot, kLeftFoot);
+  TrackScorer scorer{EvalOptions{}};
+  for (int f = 0; f < 6; ++f) scorer.Add(test::StandardTruth(f), regions, f == 2 ? nullptr : &frames[static_cast<size_t>(f)]);
+  const EvalReport r = scorer.Finish();
+  EXPECT_EQ(r.swaps.hands, 2);
+  EXPECT_EQ(r.swaps.feet, 2);
+  EXPECT_DOUBLE_EQ(r.swaps.per_100_frames, 100.0 * 4 / 6);
+  // A pair the options leave out is not counted.
+  EvalOptions no_feet;
+  no_feet.scored[kLeftFoot] = false;
+  TrackScorer partial{no_feet};
+  for (int f = 0; f < 6; ++f) partial.Add(test::StandardTruth(f), regions, f == 2 ? nullptr : &frames[static_cast<size_t>(f)]);
+  const EvalReport p = partial.Finish();
+  EXPECT_FALSE(p.swaps.feet_scored);
+  EXPECT_EQ(p.swaps.feet, 0);
+  EXPECT_DOUBLE_EQ(p.swaps.per_100_frames, 100.0 * 2 / 6);
+}
+
+}  // namespace
+}  // namespace geomocap::eval

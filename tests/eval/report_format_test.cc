@@ -51,6 +51,45 @@ TEST(FormatMarkdown, TrackReportIsTheThesisTable) {
   for (const char* line : lines) EXPECT_NE(md.find(line), std::string::npos) << "missing: " << line << "\nin:\n" << md;
 }
 
+TEST(FormatMarkdown, OracleAndLossColumnsWhenTheCandidatesAreKnown) {
+  EvalReport r = ScenarioReport();
+  EvalReport oracle = ScenarioReport();
+  for (LabelScore& l : oracle.labels) l.error_rate_percent = 10;
+  oracle.average_error_rate_percent = 10;
+  oracle.average_class_error_rate_percent = 5;
+  AttachOracle(oracle, "c.csv", &r);
+  r.truth_version = 2;
+  r.visibility_rule = "protrusion";
+  const std::string md = FormatMarkdown(r);
+  const char* lines[] = {
+      "Visibility: the protrusion rule (truth.json version 2). Oracle: the best labelling of the candidates in c.csv",
+      "| label | label errors | missed detections | error rate (%) | oracle (%) | loss (%) | class-level rate (%) | median px |\n",
+      "| left_hand | 1 | 2 | 75.00 | 10.00 | 65.00 | 50.00 | 15.00 |\n",
+      "| **average** | 3 | 5 | **40.00** | 10.00 | **30.00** | 30.00 | 0.00 |\n",
+      "; oracle 10.00 %, loss **30.00 %**.\n",
+      "Swap events: 1 hands, 0 feet (25.00 per 100 frames).\n",
+  };
+  for (const char* line : lines) EXPECT_NE(md.find(line), std::string::npos) << "missing: " << line << "\nin:\n" << md;
+  const json j = json::parse(FormatJson(r));
+  EXPECT_DOUBLE_EQ(j["labels"]["left_hand"]["oracle_error_rate_percent"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(j["labels"]["left_hand"]["loss_percent"].get<double>(), 65.0);
+  EXPECT_DOUBLE_EQ(j["average"]["oracle_error_rate_percent"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(j["average"]["oracle_class_error_rate_percent"].get<double>(), 5.0);
+  EXPECT_DOUBLE_EQ(j["average"]["loss_percent"].get<double>(), 30.0);
+  EXPECT_EQ(j["oracle"]["candidates"], "c.csv");
+  EXPECT_EQ(j["swaps"]["hands"], 1);
+  EXPECT_EQ(j["swaps"]["feet"], 0);
+  EXPECT_DOUBLE_EQ(j["swaps"]["per_100_frames"].get<double>(), 25.0);
+  EXPECT_EQ(j["truth"]["version"], 2);
+  EXPECT_EQ(j["truth"]["visibility"], "protrusion");
+  // Without an oracle: no such columns, nulls in JSON.
+  const EvalReport plain = ScenarioReport();
+  EXPECT_EQ(FormatMarkdown(plain).find("oracle"), std::string::npos);
+  const json p = json::parse(FormatJson(plain));
+  EXPECT_TRUE(p["oracle"].is_null());
+  EXPECT_TRUE(p["average"]["loss_percent"].is_null());
+}
+
 TEST(FormatMarkdown, MissingMedianIsADash) {
   EvalReport r = ScenarioReport();
   r.labels[kHead].median_distance_px = std::nan("");
@@ -116,6 +155,7 @@ TEST(FormatMarkdown, CandidateReport) {
       "| left_foot | 0 | 0 | - |\n",
       "| **overall** | 4 | 1 | **25.00** |\n",
       "2 candidates, 2.00 per frame; 1 (50.00 %) in no region.\n",
+      "Oracle labelling of these candidates (the floor of any labeller): average error rate **60.00 %**",
   };
   for (const char* line : lines) EXPECT_NE(md.find(line), std::string::npos) << "missing: " << line << "\nin:\n" << md;
 }
@@ -135,6 +175,10 @@ TEST(FormatJson, CandidateReportParsesBack) {
   EXPECT_EQ(j["overall"]["candidates_outside"], 1);
   EXPECT_DOUBLE_EQ(j["overall"]["outside_percent"].get<double>(), 50.0);
   EXPECT_DOUBLE_EQ(j["overall"]["mean_candidates_per_frame"].get<double>(), 2.0);
+  // The oracle on these candidates: the head reached, the other three visible labels missed.
+  EXPECT_DOUBLE_EQ(j["overall"]["oracle_error_rate_percent"].get<double>(), 60.0);
+  EXPECT_EQ(j["oracle"]["kind"], "track");
+  EXPECT_EQ(j["oracle"]["average"]["missed_detections"], 3);
 }
 
 TEST(FormatJson, InvalidUtf8InAViewNameDoesNotThrow) {

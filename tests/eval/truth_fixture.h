@@ -78,9 +78,12 @@ inline void Place(TrackFrame* f, int label, ImagePoint p) {
   f->position[static_cast<size_t>(label)] = p;
 }
 
-inline nlohmann::json TruthJson(const std::vector<TruthFrame>& frames) {
+// truth.json as `geomocap synth` writes it: version 2 (the protrusion rule, with the overlap
+// rule beside it: a visible extremity is overlap-visible too) or version 1 (no such fields).
+inline nlohmann::json TruthJson(const std::vector<TruthFrame>& frames, int version = 2) {
   nlohmann::json j;
-  j["version"] = 1;
+  j["version"] = version;
+  if (version >= 2) j["visibility"] = {{"rule", "protrusion"}, {"margin", 0.03}};
   j["view"] = "front";
   j["image_size"] = {kWidth, kHeight};
   j["frame_rate_hz"] = 30.0;
@@ -96,7 +99,12 @@ inline nlohmann::json TruthJson(const std::vector<TruthFrame>& frames) {
       const std::string name(kLabelNames[k]);
       jf["tips"][name] = {f.tips[k].x, f.tips[k].y};
       jf["visible"][name] = f.visible[k];
+      if (version >= 2) {
+        jf["visible_overlap"][name] = f.visible[k] || f.visible_overlap[k];
+        jf["clearance_px"][name] = f.visible[k] ? 10.0 : 0.0;
+      }
     }
+    if (version >= 2) jf["body_height_px"] = 30.0;
     jf["joints_2d"] = {{20.0, 15.0}};
     jf["joints_3d"] = {{0.0, 0.95, 0.01}};
     jf["roles_3d"] = {{0.0, 0.93, 0.0}, {0.01, 1.75, 0.02}};

@@ -19,7 +19,8 @@ TEST(SequenceSpec, OneObjectWithEveryKey) {
   auto specs = Parse(R"({"name": "d1", "motion": "dodge", "views": "both", "size": [160, 120],
     "projection": "orthographic", "fps": 25, "frames": 50, "max_frames": 40, "seed": 7,
     "body": {"shape": "thin", "clothing": "loose", "height_m": 1.6},
-    "camera": {"fill": 0.7, "distance_start": 1.0, "distance_end": 0.8, "fov_y_deg": 50, "pitch_deg": 5},
+    "camera": {"fill": 0.7, "distance_start": 1.0, "distance_end": 0.8, "fov_y_deg": 50, "pitch_deg": 5, "yaw_deg": -25},
+    "start_frame": 12, "visibility_margin": 0.05,
     "noise": {"shadow": 0.5, "blocks": 1, "speckle": 0.2, "fragment": 0.1}, "rgb": true, "video": false})");
   ASSERT_TRUE(specs.ok()) << specs.status().message();
   ASSERT_EQ(specs->size(), 1u);
@@ -39,6 +40,9 @@ TEST(SequenceSpec, OneObjectWithEveryKey) {
   EXPECT_FALSE(o.motion_camera_schedule);
   EXPECT_DOUBLE_EQ(o.camera.distance_factor_end, 0.8);
   EXPECT_DOUBLE_EQ(o.pitch_deg, 5);
+  EXPECT_DOUBLE_EQ(o.yaw_deg, -25);
+  EXPECT_EQ(o.start_frame, 12);
+  EXPECT_DOUBLE_EQ(o.visibility_margin, 0.05);
   EXPECT_DOUBLE_EQ(o.noise.shadow.strength, 0.5);
   EXPECT_DOUBLE_EQ(o.noise.fragment.strength, 0.1);
   EXPECT_TRUE(o.rgb);
@@ -53,15 +57,19 @@ TEST(SequenceSpec, ArraysSequencesKeyAndRelativePaths) {
   EXPECT_EQ((*specs)[1].options.bvh_path, fs::path("/base/clips/x.bvh"));
   EXPECT_EQ((*specs)[1].options.bone_map_path, fs::path("/abs/map.json"));
   EXPECT_EQ((*specs)[0].options.camera.image_size, cv::Size(320, 240));  // default size
+  EXPECT_DOUBLE_EQ((*specs)[0].options.visibility_margin, synth::kDefaultVisibilityMargin);
+  EXPECT_EQ((*specs)[0].options.start_frame, 0);
 }
 
 TEST(SequenceSpec, CsvManifest) {
-  auto specs = Parse("name,motion,width,height,shadow,rgb\nw1,wave,200,150,0.4,true\nw2,walk,,,,\n", "m.csv");
+  auto specs = Parse("name,motion,width,height,shadow,rgb,start_frame,visibility_margin\nw1,wave,200,150,0.4,true,5,0.02\nw2,walk,,,,,,\n", "m.csv");
   ASSERT_TRUE(specs.ok()) << specs.status().message();
   ASSERT_EQ(specs->size(), 2u);
   EXPECT_EQ((*specs)[0].options.camera.image_size, cv::Size(200, 150));
   EXPECT_DOUBLE_EQ((*specs)[0].options.noise.shadow.strength, 0.4);
   EXPECT_TRUE((*specs)[0].options.rgb);
+  EXPECT_EQ((*specs)[0].options.start_frame, 5);
+  EXPECT_DOUBLE_EQ((*specs)[0].options.visibility_margin, 0.02);
   EXPECT_EQ((*specs)[1].options.motion, "walk");
   auto bad = Parse("name,motion,width\nw1,wave,wide\n", "m.csv");
   ASSERT_FALSE(bad.ok());
@@ -84,6 +92,9 @@ TEST(SequenceSpec, ErrorsNameManifestAndField) {
       {R"({"name": "a", "motion": "wave", "body": {"shape": "round"}})", "body.shape: 'round'"},
       {"{not json", "m.json: not valid JSON"},
       {R"({"name": "a", "motion": "wave", "profile": "../x"})", "profile: '../x' is not a profile name"},
+      {R"({"name": "a", "motion": "wave", "visibility_margin": 0.7})", "visibility_margin: 0.700000 is outside [0"},
+      {R"({"name": "a", "motion": "wave", "start_frame": -1})", "start_frame: -1 is outside [0"},
+      {R"({"name": "a", "motion": "wave", "camera": {"yaw_deg": 200}})", "camera.yaw_deg: 200.000000 is outside"},
   };
   for (const auto& [text, expected] : cases) {
     auto r = Parse(text);

@@ -2,7 +2,9 @@
 // symmetry, projections, and the sequence folder of docs/GROUND_TRUTH.md.
 #include "geomocap/synth/render.h"
 
+#include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -105,11 +107,91 @@ TEST(Render, TPoseVisibilityFrontAndSide) {
   for (int k = 0; k < kNumLabels; ++k)
     EXPECT_TRUE(front.truth.visible[static_cast<size_t>(k)]) << LabelName(static_cast<Label>(k));
   // From the side the arms point at and away from the camera: the hands are foreshortened
-  // onto the shoulder and do not stick out; head and feet still do.
+  // onto the shoulder and do not stick out; the head does. The feet lie one over the other:
+  // neither stands out of the rest of the body, which holds the other foot (the overlap rule
+  // called both visible).
   const auto side = test::RenderOne(test::Posed({}), kSide);
   EXPECT_FALSE(side.truth.visible[L(Label::kLeftHand)]);
   EXPECT_FALSE(side.truth.visible[L(Label::kRightHand)]);
-  for (Label l : {Label::kHead, Label::kLeftFoot, Label::kRightFoot}) EXPECT_TRUE(side.truth.visible[L(l)]) << LabelName(l);
+  EXPECT_TRUE(side.truth.visible[L(Label::kHead)]);
+  for (Label l : {Label::kLeftFoot, Label::kRightFoot}) {
+    EXPECT_TRUE(side.truth.visible_overlap[L(l)]) << LabelName(l);
+    EXPECT_FALSE(side.truth.visible[L(l)]) << LabelName(l);
+    EXPECT_LT(side.truth.clearance_px[L(l)], kDefaultVisibilityMargin * side.body_height_px) << LabelName(l);
+  }
+}
+
+TEST(Render, HandAgainstTheHipIsNotVisibleARaisedHandIs) {
+  // Left arm hanging straight down: the hand lies against the hip and thigh, off them by
+  // less than 1 % of the height. Half its region near the tip is off the rest of the body,
+  // so the overlap rule calls it visible; it does not protrude.
+  const auto down = test::RenderOne(test::Posed({{"left_shoulder", {0, 0, -90}}}), kFront);
+  const size_t left = L(Label::kLeftHand);
+  EXPECT_TRUE(down.truth.visible_overlap[left]);
+  EXPECT_FALSE(down.truth.visible[left]);
+  EXPECT_LT(down.truth.clearance_px[left], 0.01 * down.body_height_px);
+  // The same arm 20 degrees out from the body: the hand hangs clear of the thigh.
+  const auto out = test::RenderOne(test::Posed({{"left_shoulder", {0, 0, -70}}}), kFront);
+  EXPECT_TRUE(out.truth.visible_overlap[left]);
+  EXPECT_TRUE(out.truth.visible[left]);
+  EXPECT_GT(out.truth.clearance_px[left], 0.1 * out.body_height_px);
+  // Raised 60 degrees above the horizontal: visible by both rules, far from the body.
+  const auto up = test::RenderOne(test::Posed({{"left_shoulder", {0, 0, 60}}}), kFront);
+  EXPECT_TRUE(up.truth.visible_overlap[left]);
+  EXPECT_TRUE(up.truth.visible[left]);
+  EXPECT_GT(up.truth.clearance_px[left], 0.2 * up.body_height_px);
+  // The margin decides between them: the hanging hand is visible under a zero margin, and a
+  // margin above the raised hand's clearance hides it.
+  const auto loose = test::RenderOne(test::Posed({{"left_shoulder", {0, 0, -90}}}), kFront, {}, {}, 0.0);
+  EXPECT_TRUE(loose.truth.visible[left]);
+  const auto strict = test::RenderOne(test::Posed({{"left_shoulder", {0, 0, 60}}}), kFront, {}, {}, 0.45);
+  EXPECT_FALSE(strict.truth.visible[left]);
+}
+
+TEST(Render, ZeroMarginIsTheOverlapRuleAndProtrusionImpliesOverlap) {
+  const Angles poses[] = {{},
+                          kArmsDown,
+                          {{"left_shoulder", {0, 0, 60}}, {"right_shoulder", {90, 30, 70}}, {"right_elbow", {0, 140, 0}}},
+                          {{"left_shoulder", {0, 0, 130}}},
+                          {{"left_hip", {0, 0, -20}}, {"right_hip", {0, 0, 20}}}};
+  for (const Angles& pose : poses) {
+    for (const ViewOptions& view : {kFront, kSide}) {
+      const auto zero = test::RenderOne(test::Posed(pose), view, {}, {}, 0.0);
+      const auto standard = test::RenderOne(test::Posed(pose), view);
+      for (int k = 0; k < kNumLabels; ++k) {
+        const size_t ku = static_cast<size_t>(k);
+        EXPECT_EQ(zero.truth.visible[ku], zero.truth.visible_overlap[ku]) << view.name << " " << LabelName(static_cast<Label>(k));
+        EXPECT_EQ(standard.truth.visible_overlap[ku], zero.truth.visible_overlap[ku]);
+        if (standard.truth.visible[ku]) EXPECT_TRUE(standard.truth.visible_overlap[ku]);
+        EXPECT_GE(standard.truth.clearance_px[ku], 0.0);
+      }
+    }
+  }
+}
+
+TEST(Render, DistanceToMaskMatchesBruteForce) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-20, 80), uy(-20, 60);
+  for (int trial = 0; trial < 40; ++trial) {
+    cv::Mat mask = cv::Mat::zeros(40, 60, CV_8UC1);
+    const int blobs = std::uniform_int_distribution<int>(0, 3)(rng);
+    for (int b = 0; b < blobs; ++b) {
+      cv::circle(mask, cv::Point(std::uniform_int_distribution<int>(0, 59)(rng), std::uniform_int_distribution<int>(0, 39)(rng)),
+                 std::uniform_int_distribution<int>(0, 6)(rng), cv::Scalar(255), cv::FILLED);
+    }
+    for (int i = 0; i < 25; ++i) {
+      const Eigen::Vector2d p(ux(rng), uy(rng));
+      double expected = 500;
+      for (int y = 0; y < mask.rows; ++y) {
+        for (int x = 0; x < mask.cols; ++x) {
+          if (mask.at<uint8_t>(y, x)) expected = std::min(expected, std::hypot(x - p.x(), y - p.y()));
+        }
+      }
+      EXPECT_NEAR(DistanceToMask(mask, p, 500), expected, 1e-9) << p.transpose() << " trial " << trial;
+    }
+  }
+  EXPECT_EQ(DistanceToMask(cv::Mat(), {1, 1}, 7), 7);
+  EXPECT_EQ(DistanceToMask(cv::Mat::zeros(5, 5, CV_8UC1), {std::nan(""), 1}, 7), 7);
 }
 
 TEST(Render, RaisedHandIsVisibleHandInFrontOfTheChestIsNot) {
@@ -232,8 +314,10 @@ TEST(Sequence, WritesTheDocumentedLayoutAndTruthFields) {
     }
     EXPECT_FALSE(std::filesystem::exists(dir / view / "masks" / "mask_00004.png"));
     const auto t = nlohmann::json::parse(ReadAll(dir / view / "truth.json"));
-    EXPECT_EQ(t["version"], 1);
+    EXPECT_EQ(t["version"], 2);
     EXPECT_EQ(t["view"], view);
+    EXPECT_EQ(t["visibility"]["rule"], "protrusion");
+    EXPECT_DOUBLE_EQ(t["visibility"]["margin"].get<double>(), kDefaultVisibilityMargin);
     EXPECT_EQ(t["image_size"], nlohmann::json::array({160, 120}));
     EXPECT_DOUBLE_EQ(t["frame_rate_hz"].get<double>(), 30.0);
     EXPECT_EQ(t["labels"], nlohmann::json::array({"head", "left_hand", "right_hand", "left_foot", "right_foot"}));
@@ -247,7 +331,18 @@ TEST(Sequence, WritesTheDocumentedLayoutAndTruthFields) {
       for (const char* label : {"head", "left_hand", "right_hand", "left_foot", "right_foot"}) {
         ASSERT_EQ(f["tips"][label].size(), 2u) << label;
         ASSERT_TRUE(f["visible"][label].is_boolean()) << label;
+        ASSERT_TRUE(f["visible_overlap"][label].is_boolean()) << label;
+        ASSERT_TRUE(f["clearance_px"][label].is_number()) << label;
+        // Protrusion-visible implies overlap-visible, and a clearance of at least the margin.
+        if (f["visible"][label].get<bool>()) {
+          EXPECT_TRUE(f["visible_overlap"][label].get<bool>()) << label;
+          EXPECT_GE(f["clearance_px"][label].get<double>(),
+                    kDefaultVisibilityMargin * f["body_height_px"].get<double>() - 0.01) << label;
+        }
       }
+      // The standing height in the image: the framing fills about 0.8 of 120 px at most.
+      EXPECT_GT(f["body_height_px"].get<double>(), 40);
+      EXPECT_LT(f["body_height_px"].get<double>(), 120);
       ASSERT_EQ(f["joints_2d"].size(), rig.skeleton.joints.size());
       ASSERT_EQ(f["joints_3d"].size(), rig.skeleton.joints.size());
       // Metres, Y up: the head top of a 1.75 m subject is about 1.75 m up, the hips near 0.93 m.
@@ -288,6 +383,40 @@ TEST(Sequence, SameSeedSameOutput) {
   std::filesystem::remove_all(b);
 }
 
+TEST(Sequence, StartFrameAndYawShiftTheMotionAndTheCameras) {
+  const auto a = geomocap::test::MakeTempDir("synth_start_a");
+  const auto b = geomocap::test::MakeTempDir("synth_start_b");
+  SequenceOptions o = SmallSequence();
+  ASSERT_TRUE(RenderSequence(o, a).ok());
+  o.start_frame = 2;
+  o.max_frames = 2;
+  o.yaw_deg = 25;
+  ASSERT_TRUE(RenderSequence(o, b).ok());
+  const auto ta = nlohmann::json::parse(ReadAll(a / "front/truth.json"));
+  const auto tb = nlohmann::json::parse(ReadAll(b / "front/truth.json"));
+  ASSERT_EQ(tb["frames"].size(), 2u);
+  // Frame 0 of the shifted render is frame 2 of the first, in the world.
+  const auto& ja = ta["frames"][2]["joints_3d"];
+  const auto& jb = tb["frames"][0]["joints_3d"];
+  ASSERT_EQ(ja.size(), jb.size());
+  for (size_t j = 0; j < ja.size(); ++j) {
+    for (size_t c = 0; c < 3; ++c) EXPECT_NEAR(ja[j][c].get<double>(), jb[j][c].get<double>(), 1e-3) << j;
+  }
+  const auto sb = nlohmann::json::parse(ReadAll(b / "sequence.json"));
+  EXPECT_EQ(sb["start_frame"], 2);
+  EXPECT_DOUBLE_EQ(sb["cameras"][0]["yaw_deg"].get<double>(), 25);
+  EXPECT_DOUBLE_EQ(sb["cameras"][1]["yaw_deg"].get<double>(), 115);
+  EXPECT_DOUBLE_EQ(sb["visibility_margin"].get<double>(), kDefaultVisibilityMargin);
+  // Past the motion's end (the whole motion asked for): an error naming the option.
+  o.max_frames = 0;
+  o.start_frame = 100000;
+  const Status s = RenderSequence(o, geomocap::test::MakeTempDir("synth_start_c"));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("start_frame"), std::string::npos) << s.message();
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+}
+
 TEST(Sequence, ProgressCanCancel) {
   const auto dir = geomocap::test::MakeTempDir("synth_cancel");
   const Status s = RenderSequence(SmallSequence(), dir, [](int done, int) { return done < 2; });
@@ -309,6 +438,12 @@ TEST(Sequence, BadOptionsNameTheField) {
   o = SmallSequence();
   o.camera.fill = 1.5;
   EXPECT_NE(o.Validate().message().find("camera.fill"), std::string::npos);
+  o = SmallSequence();
+  o.visibility_margin = 0.7;
+  EXPECT_NE(o.Validate().message().find("visibility_margin"), std::string::npos);
+  o = SmallSequence();
+  o.yaw_deg = 181;
+  EXPECT_NE(o.Validate().message().find("yaw_deg"), std::string::npos);
   o = SmallSequence();
   o.bvh_path = "/nonexistent/x.bvh";
   o.bone_map_path = geomocap::test::SourceDir() / "rigs/maps/cmu.json";
@@ -346,3 +481,4 @@ TEST(Sequence, RendersRealBvhClipsThroughTheirBoneMaps) {
 
 }  // namespace
 }  // namespace geomocap::synth
+

@@ -15,6 +15,7 @@
 #include "geomocap/synth/camera.h"
 #include "geomocap/synth/motions.h"
 #include "geomocap/synth/render.h"
+#include "geomocap/synth/sequence.h"
 #include "support/test_paths.h"
 
 namespace geomocap::synth::test {
@@ -62,10 +63,13 @@ struct Rendered {
   cv::Mat mask, regions;
   FrameTruth truth;
   SubjectFrame subject;
+  double body_height_px = 0;  // the standing height projected at the hips' depth
 };
 
+// `margin` is the visibility margin as a share of the standing height in the image, as
+// SequenceOptions::visibility_margin.
 inline Rendered RenderOne(const PreparedMotion& motion, const ViewOptions& view, const CameraOptions& camera = {},
-                          const BodyOptions& body = {}) {
+                          const BodyOptions& body = {}, double margin = kDefaultVisibilityMargin) {
   Rendered r;
   SubjectContext ctx;
   SubjectAt(motion, 0.0, &ctx, &r.subject);
@@ -76,7 +80,9 @@ inline Rendered RenderOne(const PreparedMotion& motion, const ViewOptions& view,
   ProjectBody(frames[0], r.camera, &r.projected);
   RasteriseMask(r.projected, r.camera.image_size, 0, &r.mask);
   TruthContext tctx;
-  ComputeRegionsAndVisibility(r.projected, r.mask, &tctx, &r.regions, &r.truth);
+  const Eigen::Vector3d& hips = r.subject.roles[static_cast<size_t>(rig::BoneRole::kHips)];
+  r.body_height_px = r.camera.ProjectLength(body.height_m, r.camera.ToCamera(hips).z());
+  ComputeRegionsAndVisibility(r.projected, r.mask, margin * r.body_height_px, &tctx, &r.regions, &r.truth);
   return r;
 }
 

@@ -24,6 +24,17 @@
 // detection (one hand is not found), not a label error. Every class-level error is also a
 // label-level error of the same label and frame, so the class rate never exceeds the label rate.
 //
+// Swap events (left/right identity flips, relative to the truth): for each pair (hands, feet)
+// and frame, the pair's orientation is +1 when its labels sit on their own sides (a label in
+// its own region and not its partner's, and no label contradicting it), -1 when they sit on
+// the opposite sides, and undetermined otherwise (labels absent, outside both regions, in both,
+// or contradicting each other). A swap event is a frame whose orientation is determined and
+// opposite to the pair's previous determined one: an exchange between consecutive frames, or
+// across frames where the pair could not be told. Reported per 100 truth frames (hands + feet).
+//
+// The oracle (eval/oracle.h) gives the floor a labeller reaches on the candidates it was
+// given; with it, every rate has an oracle rate and a loss = rate - oracle rate beside it.
+//
 // "Inside a region with tolerance t" means: the label's position rounded to the nearest pixel is
 // within Euclidean distance t of a pixel carrying the region's bit, i.e. inside the region
 // dilated by a disc of radius t. Positions outside the image can still be within t of it.
@@ -85,6 +96,20 @@ struct LabelScore {
   double class_error_rate_percent = 0;
   int distance_samples = 0;         // present labels of visible extremities
   double median_distance_px = std::numeric_limits<double>::quiet_NaN();  // NaN without samples
+  // With an oracle (EvaluateTrackWithOracle), else NaN: the oracle's rates on the same
+  // candidates and the labeller's loss, error_rate_percent - oracle_error_rate_percent.
+  double oracle_error_rate_percent = std::numeric_limits<double>::quiet_NaN();
+  double oracle_class_error_rate_percent = std::numeric_limits<double>::quiet_NaN();
+  double loss_percent = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Left/right identity flips of the two pairs (the rule above).
+struct SwapScore {
+  int hands = 0;                    // swap events of left_hand / right_hand
+  int feet = 0;                     // of left_foot / right_foot
+  bool hands_scored = true;         // false when a label of the pair is not scored
+  bool feet_scored = true;
+  double per_100_frames = 0;        // 100 * (hands + feet) / frames (scored pairs only)
 };
 
 struct EvalReport {
@@ -98,8 +123,22 @@ struct EvalReport {
   double average_error_rate_percent = 0;        // mean of the scored label rates (thesis tables)
   double average_class_error_rate_percent = 0;  // mean of the scored class-level rates
   double median_distance_px = std::numeric_limits<double>::quiet_NaN();  // over all labels' samples
+  SwapScore swaps;
+  // Which truth scored it (GroundTruth::version, VisibilityRuleName).
+  int truth_version = 0;
+  std::string visibility_rule;
+  // The oracle on the candidates the labeller saw (EvaluateTrackWithOracle), else false/NaN.
+  bool has_oracle = false;
+  std::string oracle_source;        // the candidate dump, for reports
+  double average_oracle_error_rate_percent = std::numeric_limits<double>::quiet_NaN();
+  double average_oracle_class_error_rate_percent = std::numeric_limits<double>::quiet_NaN();
+  double average_loss_percent = std::numeric_limits<double>::quiet_NaN();  // average - oracle average
   std::vector<std::string> warnings;
 };
+
+// Fills `report`'s oracle fields from `oracle`, the oracle track's report on the same truth
+// and options (loss = report's rate - oracle's, per label and on average).
+void AttachOracle(const EvalReport& oracle, const std::string& source, EvalReport* report);
 
 // Accumulates frames one at a time, so that a long sequence never holds all its region masks.
 class TrackScorer {
@@ -112,7 +151,12 @@ class TrackScorer {
   EvalOptions options_;
   EvalReport report_;
   std::array<std::vector<double>, kNumLabels> distances_;
+  std::array<int, 2> last_orientation_{};  // hands, feet: the last determined orientation (0: none yet)
 };
+
+// A pair's orientation in one frame (the swap rule above): +1 own sides, -1 exchanged, 0
+// undetermined. `left` and `right` are kLeftHand/kRightHand or kLeftFoot/kRightFoot.
+int PairOrientation(const RegionMask& regions, const TrackFrame* track, int left, int right, double tolerance_px);
 
 struct CandidateLabelScore {
   int visible_frames = 0;           // frames where the extremity is visible
@@ -134,6 +178,9 @@ struct CandidateReport {
   long candidates_outside = 0;      // candidates in no region (any of the five bits)
   double outside_percent = std::numeric_limits<double>::quiet_NaN();  // NaN without candidates
   double mean_candidates_per_frame = 0;  // candidates / frames
+  // The oracle labelling of these candidates (eval/oracle.h) scored as a track: its error
+  // rates are the floor of any labeller given them (oracle.average_error_rate_percent).
+  EvalReport oracle;
 };
 
 class CandidateScorer {
@@ -146,6 +193,7 @@ class CandidateScorer {
  private:
   EvalOptions options_;
   CandidateReport report_;
+  TrackScorer oracle_;
 };
 
 // Scores `track` against the view folder `view_dir` (truth.json + regions/), reading one region
@@ -159,5 +207,14 @@ StatusOr<EvalReport> EvaluateTrack(const std::filesystem::path& view_dir, const 
 StatusOr<CandidateReport> EvaluateCandidates(const std::filesystem::path& view_dir,
                                              const std::vector<FrameCandidates>& candidates,
                                              const EvalOptions& options, const std::string& source = "");
+
+// EvaluateTrack with the oracle on `candidates`, the candidates the labeller saw (the same
+// frames; a frame without rows has none): the report's oracle rates and losses are filled.
+// Errors: those of EvaluateTrack, and candidate frames the truth does not have (named by
+// `candidates_source`). A warning when fewer than half of the track's labels sit on a
+// candidate (within 1 px): the dump is probably not the one the track came from.
+StatusOr<EvalReport> EvaluateTrackWithOracle(const std::filesystem::path& view_dir, const Track& track,
+                                             const std::vector<FrameCandidates>& candidates, const EvalOptions& options,
+                                             const std::string& candidates_source);
 
 }  // namespace geomocap::eval

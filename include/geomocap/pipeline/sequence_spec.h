@@ -14,15 +14,19 @@
 //   frames      frame count (0 = the whole motion)               default 0
 //   max_frames  cap after that (0 = none)                        default 0
 //   seed        variation and noise seed                         default 0
+//   start_frame output frames skipped at the motion's start      default 0
+//   visibility_margin  truth.json's protrusion margin, share of the subject's height in the
+//               image (0 = the overlap rule; docs/GROUND_TRUTH.md)  default synth::kDefaultVisibilityMargin
 //   body        {"shape": average|thin|broad|child, "clothing": tight|loose|skirt, "height_m": 1.75}
-//   camera      {"fill": 0.8, "distance_start": 1, "distance_end": 1, "fov_y_deg": 40, "pitch_deg": 0}
+//   camera      {"fill": 0.8, "distance_start": 1, "distance_end": 1, "fov_y_deg": 40, "pitch_deg": 0,
+//                "yaw_deg": 0 (every view turned about the subject, > 0 toward its left)}
 //   noise       {"shadow": s, "blocks": s, "speckle": s, "fragment": s}, strengths in [0, 1]
 //   rgb, video  booleans                                         default false
 //   profile     the tracking profile (rigs/profiles/<name>.json) that `batch eval --stage track`
 //               labels it with                                   default "biped_standing"
 // CSV: a header naming any of the flat keys above (name, motion, bvh, map, views, width,
-// height, projection, fps, frames, max_frames, seed, shape, clothing, height_m, shadow,
-// blocks, speckle, fragment, rgb, video, profile), one sequence per row.
+// height, projection, fps, frames, max_frames, seed, start_frame, visibility_margin, shape,
+// clothing, height_m, shadow, blocks, speckle, fragment, rgb, video, profile), one sequence per row.
 #pragma once
 
 #include <filesystem>

@@ -79,8 +79,9 @@ class TrackLabeller {
 };
 
 struct TrackEvalResult {
-  eval::EvalReport report;
+  eval::EvalReport report;               // with the oracle on `candidates` (eval/oracle.h)
   std::string track_csv;                 // label::kBayesTrackCsvHeader and every frame's rows
+  std::vector<FrameCandidates> candidates;  // what the tracker saw, every frame (io::AppendCandidateRows)
   double extraction_ms_per_frame = 0;
   double measure_ms_per_frame = 0;       // rasterising + torso axis + head limit
   double tracker_ms_per_frame = 0;       // prior maps + tracking + detection
@@ -88,7 +89,8 @@ struct TrackEvalResult {
 };
 
 // Tracks <view_dir>/masks/*.png and scores the track against <view_dir>/truth.json and
-// regions/ (eval::EvaluateTrack); labels whose class the profile disables are not scored.
+// regions/ with the oracle on the same candidates (eval::EvaluateTrackWithOracle); labels
+// whose class the profile disables are not scored.
 StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir, const TrackLabelOptions& options,
                                            const eval::EvalOptions& scoring);
 

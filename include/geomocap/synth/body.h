@@ -43,6 +43,11 @@ BodyPart RegionPart(Label label);
 // The parts left out to decide whether a label is visible (GROUND_TRUTH.md): the head; the
 // forearm and hand; the shin and foot.
 uint32_t LimbParts(Label label);
+// The parts left out to measure how far a label's tip stands from the rest of the body
+// (FrameTruth::clearance_px): LimbParts, and the neck with the head, whose capsule reaches up
+// into the head on some skeletons (CMU: the head top 4 % of the height from the neck, however
+// upright the head).
+uint32_t ProtrusionParts(Label label);
 
 // A capsule with linearly varying radius (the convex hull of two spheres); a sphere when a == b.
 struct Primitive {

@@ -38,6 +38,9 @@ struct Camera {
   // Pixels spanned by a sphere of `radius_m` whose centre projects at camera depth `depth_m`:
   // f r / z for a pinhole (exact for the outline's size to first order), s r orthographic.
   double ProjectRadius(double radius_m, double depth_m) const;
+  // Pixels spanned by a segment of `length_m` parallel to the image plane at camera depth
+  // `depth_m`: f l / z for a pinhole (0 behind the camera), s l orthographic.
+  double ProjectLength(double length_m, double depth_m) const;
 };
 
 // Where a view looks from. Yaw turns the camera about the world Y axis around the subject:

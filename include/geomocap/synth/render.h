@@ -44,7 +44,16 @@ void DrawPrimitive(const Primitive2D& p, uint8_t value, cv::Mat* image);
 struct FrameTruth {
   int silhouette_area = 0;                            // mask pixels
   std::array<Eigen::Vector2d, kNumLabels> tips;       // pixels: the end of each extremity
-  std::array<bool, kNumLabels> visible{};             // GROUND_TRUTH.md's rule
+  // GROUND_TRUTH.md's rule (truth.json version 2): the extremity protrudes, i.e. it is
+  // visible_overlap and its tip lies at least the margin away from the rest of the body.
+  std::array<bool, kNumLabels> visible{};
+  // The version 1 rule alone: at least half of the region within one extremity radius of the
+  // tip lies outside the body drawn without the limb (a hand laid against the hip passes).
+  std::array<bool, kNumLabels> visible_overlap{};
+  // Pixels from the tip to the nearest pixel of the body drawn without the limb
+  // (ProtrusionParts): how far the extremity stands out; 0 when the tip lies on the rest of
+  // the body.
+  std::array<double, kNumLabels> clearance_px{};
   std::vector<Eigen::Vector2d> joints_2d;             // pixels, one per skeleton joint
 };
 
@@ -54,6 +63,12 @@ struct TruthContext {
   cv::Mat scratch;       // one region at a time
 };
 
+// Pixels from `p` (image pixels; pixel (x, y) is centred on integer x, y) to the nearest
+// non-zero pixel of `mask` (CV_8UC1), or `cap` when none is nearer. Searches rows outward from
+// `p` and stops once a row is farther than the best distance: cost grows with the answer, not
+// the image.
+double DistanceToMask(const cv::Mat& mask, const Eigen::Vector2d& p, double cap);
+
 // The 2D tip of each label: the point of the extremity's far disc farthest along the projected
 // axis of its primitive (the end of the round cap), i.e. a point of the silhouette's outline
 // unless something else covers it. Falls back to the projected end centre when the extremity
@@ -62,9 +77,12 @@ std::array<Eigen::Vector2d, kNumLabels> ProjectedTips(std::span<const Primitive2
 
 // Regions (bit 1 << label, GROUND_TRUTH.md), tips and visibility of the frame whose projected
 // body is `body` and whose mask is `mask` (from RasteriseMask with no exclusion). `regions` is
-// created as CV_8UC1 of the mask's size. Visibility: at least half of the label region's pixels
-// within one extremity radius of the tip lie outside the body drawn without the label's limb.
-void ComputeRegionsAndVisibility(std::span<const Primitive2D> body, const cv::Mat& mask, TruthContext* context,
-                                 cv::Mat* regions, FrameTruth* truth);
+// created as CV_8UC1 of the mask's size. Visibility by protrusion (thesis 3.5: a missed
+// detection is an extremity "distinguishable by visual inspection"): visible_overlap (at least
+// half of the label region's pixels within one extremity radius of the tip lie outside the body
+// drawn without the label's limb) and clearance_px >= `margin_px`. With `margin_px` = 0 the two
+// rules agree; sequence.h sets the margin as a share of the subject's height in the image.
+void ComputeRegionsAndVisibility(std::span<const Primitive2D> body, const cv::Mat& mask, double margin_px,
+                                 TruthContext* context, cv::Mat* regions, FrameTruth* truth);
 
 }  // namespace geomocap::synth

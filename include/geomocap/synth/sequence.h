@@ -20,6 +20,10 @@ enum class ViewSet { kFront, kSide, kBoth };
 const char* ViewSetName(ViewSet views);  // "front", "side", "both"
 bool ParseViewSet(const std::string& name, ViewSet* views);
 
+// The default visibility margin, share of the standing height: measured on the benchmark
+// suites (docs/GROUND_TRUTH.md, "Choosing the margin").
+inline constexpr double kDefaultVisibilityMargin = 0.03;
+
 struct SequenceOptions {
   // What moves. A procedural motion (ProceduralMotionNames()) on the vitruvian rig, unless
   // `bvh_path` is set: then that clip, whose roles `bone_map_path` names (rigs/maps/*.json).
@@ -36,6 +40,9 @@ struct SequenceOptions {
   double frame_rate_hz = 30;
   int num_frames = 0;
   int max_frames = 0;
+  // Output frames skipped at the motion's start: frame k shows the motion at (k + start_frame)
+  // / frame_rate_hz; `num_frames` = 0 then renders from there to the end.
+  int start_frame = 0;
   // Seeds the procedural motions' variations (MotionOptions::seed); recorded in sequence.json.
   uint64_t seed = 0;
 
@@ -45,13 +52,20 @@ struct SequenceOptions {
 
   // How it is seen. `camera` sets the projection, image size, fill and distance schedule for
   // every view; `views` picks front (yaw 0), side (yaw +90, camera on the subject's left) or
-  // both; `pitch_deg` tilts every view (> 0 looks down).
+  // both; `pitch_deg` tilts every view (> 0 looks down); `yaw_deg` turns every view about
+  // the subject (> 0 toward the subject's left: front at yaw_deg, side at 90 + yaw_deg).
   ViewSet views = ViewSet::kFront;
   CameraOptions camera;
   double pitch_deg = 0;
+  double yaw_deg = 0;
   // true: the motion's own distance schedule (DefaultDistanceSchedule: ballet comes closer)
   // replaces camera.distance_factor_start/end for procedural motions.
   bool motion_camera_schedule = true;
+
+  // The ground truth's visibility (docs/GROUND_TRUTH.md): an extremity is visible when its tip
+  // stands at least this share of the subject's standing height in the image (projected at the
+  // hips' depth) away from the rest of the body. 0 gives version 1's overlap rule. In [0, 0.5].
+  double visibility_margin = kDefaultVisibilityMargin;
 
   // "Real conditions" (noise.h): when any strength is > 0, <view>/masks holds the noisy
   // segmentation and <view>/clean the perfect one; truth and regions always come from the
