@@ -335,6 +335,35 @@ TEST(TrackCli, FromCandidatesAndMeasuresFilesLikeFromMasks) {
   fs::remove_all(out);
 }
 
+// --candidates-out writes what the tracker saw: the candidate dump `features` writes for the
+// same masks, which `eval --oracle` then finds beside the track by its name.
+TEST(TrackCli, CandidatesOutFeedsTheOracle) {
+  const fs::path out = test::MakeTempDir("track-cli-oracle");
+  ASSERT_EQ(test::RunCli("synth -q --motion wave --max-frames 12 --size 160x120 --out " + (out / "seq").string()).exit_code, 0);
+  const std::string masks = (out / "seq" / "front" / "masks").string();
+  const auto t = test::RunCli("track -q --masks " + masks + " --out " + (out / "t.csv").string() + " --candidates-out " +
+                              (out / "t.candidates.csv").string());
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  ASSERT_EQ(test::RunCli("features -q --masks " + masks + " --out " + (out / "f.csv").string()).exit_code, 0);
+  const auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  EXPECT_EQ(slurp(out / "t.candidates.csv"), slurp(out / "f.csv"));
+  const auto e = test::RunCli("eval --oracle --truth " + (out / "seq" / "front").string() + " --track " + (out / "t.csv").string());
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("| oracle (%) | loss (%) |"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find((out / "t.candidates.csv").string()), std::string::npos) << e.output;
+  // From a dump, there is nothing more to write.
+  EXPECT_EQ(test::RunCli("track -q --candidates " + (out / "f.csv").string() + " --measures " + (out / "m.csv").string() +
+                         " --out " + (out / "x.csv").string() + " --candidates-out " + (out / "y.csv").string())
+                .exit_code,
+            2);
+  fs::remove_all(out);
+}
+
 TEST(TrackCli, BadInputsFailClearlyAndWriteNothing) {
   const fs::path dir = test::MakeTempDir("track-cli-bad");
   const fs::path text_file = dir / "text" / "frame_000.png";

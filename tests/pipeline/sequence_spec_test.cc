@@ -1,5 +1,6 @@
 #include "geomocap/pipeline/sequence_spec.h"
 
+#include <cmath>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -135,6 +136,20 @@ TEST(SequenceSpec, ShippedBenchmarkManifestsParse) {
   auto all = LoadSequenceSpecs({(test::SourceDir() / "bench" / "sequences").string()});
   ASSERT_TRUE(all.ok()) << all.status().message();
   EXPECT_GE(all->size(), 8u);
+  // The harder suite: at least 24 views, every one clean or noisy, cameras within 30 degrees.
+  auto hard = LoadSequenceSpecs({(test::SourceDir() / "bench" / "sequences_hard").string()});
+  ASSERT_TRUE(hard.ok()) << hard.status().message();
+  int views = 0, noisy = 0;
+  for (const SequenceSpec& s : *hard) {
+    const int n = s.options.views == synth::ViewSet::kBoth ? 2 : 1;
+    views += n;
+    noisy += s.options.noise.IsIdentity() ? 0 : n;
+    EXPECT_LE(std::abs(s.options.yaw_deg), 30) << s.name;
+    EXPECT_LE(std::abs(s.options.pitch_deg), 30) << s.name;
+  }
+  EXPECT_GE(views, 24);
+  EXPECT_GT(noisy, 0);
+  EXPECT_LT(noisy, views);
 }
 
 }  // namespace
