@@ -28,85 +28,72 @@ GEOMOCAP_VECTOR_CLONES void LumaRow(const uint8_t* __restrict bgr, int w, float*
   }
 }
 
-// The colour change of a row: the largest channel's distance from f to the model's value m
-// widened toward its 3x3 range [lo, hi] by `tolerance` (0: m itself, 1: the whole range), all
-// times the gain: a camera that moved by a pixel or a codec that blurred an edge changes little.
-// A channel saturated in both frame and model counts 0.
-GEOMOCAP_VECTOR_CLONES void ColourRow(const uint8_t* __restrict f, const uint8_t* __restrict m, const uint8_t* __restrict lo,
-                                      const uint8_t* __restrict hi, float gain, float tolerance, int w, float* __restrict out) {
-  for (int x = 0; x < w; ++x) {
-    float d = 0;
-    for (int ch = 0; ch < 3; ++ch) {
-      const float fv = static_cast<float>(f[3 * x + ch]), mv = static_cast<float>(m[3 * x + ch]);
-      const float l = gain * (mv - tolerance * (mv - static_cast<float>(lo[3 * x + ch])));
-      const float u = gain * (mv + tolerance * (static_cast<float>(hi[3 * x + ch]) - mv));
-      const float c = std::max({0.f, l - fv, fv - u});
-      d = std::max(d, fv >= kSaturated && u >= kSaturated ? 0.f : c);
-    }
-    out[x] = d;
-  }
-}
-
-// Range3x3 of one row y.
-void RangeRow(const cv::Mat& in, int y, cv::Mat* lo, cv::Mat* hi) {
-  const int n = 3 * in.cols;
-  const uint8_t* rows[3] = {in.ptr<uint8_t>(std::max(0, y - 1)), in.ptr<uint8_t>(y), in.ptr<uint8_t>(std::min(in.rows - 1, y + 1))};
-  uint8_t* a = lo->ptr<uint8_t>(y);
-  uint8_t* b = hi->ptr<uint8_t>(y);
+// The colour change of a row: the largest channel's distance from f to [g lo, g hi], the
+// model's bounds (Bounds: its value widened toward its 3x3 range, so that a camera that moved by
+// a pixel or a codec that blurred an edge changes little). A frame channel saturated where the
+// bound is bright says nothing above it. Channel by channel over the interleaved row (so that it
+// vectorises), then the largest of each pixel's three; `scratch` holds 3 w values.
+GEOMOCAP_VECTOR_CLONES void ChannelDistances(const uint8_t* __restrict f, const uint8_t* __restrict lo, const uint8_t* __restrict hi,
+                                             float gain, int n, float* __restrict out) {
   for (int i = 0; i < n; ++i) {
-    const int l = i >= 3 ? i - 3 : i, r = i + 3 < n ? i + 3 : i;
-    uint8_t mn = 255, mx = 0;
-    for (const uint8_t* p : rows) {
-      mn = std::min({mn, p[l], p[i], p[r]});
-      mx = std::max({mx, p[l], p[i], p[r]});
-    }
-    a[i] = mn;
-    b[i] = mx;
+    const float fv = static_cast<float>(f[i]);
+    const float l = gain * static_cast<float>(lo[i]), u = gain * static_cast<float>(hi[i]);
+    const float above = fv >= kSaturated && u >= kSaturated ? 0.f : fv - u;
+    out[i] = std::max(l - fv, above);
   }
 }
 
-// ColourRow's value at one pixel (a call through the vector clones' dispatch per pixel costs more
-// than the pixel).
-inline float ColourAt(const uint8_t* f, const uint8_t* m, const uint8_t* lo, const uint8_t* hi, float gain, float tolerance) {
-  float d = 0;
-  for (int ch = 0; ch < 3; ++ch) {
-    const float fv = static_cast<float>(f[ch]), mv = static_cast<float>(m[ch]);
-    const float l = gain * (mv - tolerance * (mv - static_cast<float>(lo[ch])));
-    const float u = gain * (mv + tolerance * (static_cast<float>(hi[ch]) - mv));
-    const float c = std::max({0.f, l - fv, fv - u});
-    d = std::max(d, fv >= kSaturated && u >= kSaturated ? 0.f : c);
-  }
-  return d;
+void ColourRow(const uint8_t* f, const uint8_t* lo, const uint8_t* hi, float gain, int w, float* scratch, float* out) {
+  ChannelDistances(f, lo, hi, gain, 3 * w, scratch);
+  for (int x = 0; x < w; ++x) out[x] = std::max({0.f, scratch[3 * x], scratch[3 * x + 1], scratch[3 * x + 2]});
 }
 
-// Per channel, the min and max of the 3x3 neighbourhood of a CV_8UC3 image (clipped at the
-// borders), separable: rows into `scratch`, then columns.
-void Range3x3(const cv::Mat& in, cv::Mat* lo, cv::Mat* hi, std::vector<uint8_t>* scratch) {
-  const int w = in.cols, h = in.rows, n = 3 * w;
-  lo->create(in.size(), CV_8UC3);
-  hi->create(in.size(), CV_8UC3);
-  scratch->resize(2 * static_cast<size_t>(n) * static_cast<size_t>(h));
-  uint8_t* rmin = scratch->data();
-  uint8_t* rmax = rmin + static_cast<size_t>(n) * static_cast<size_t>(h);
-  for (int y = 0; y < h; ++y) {
-    const uint8_t* p = in.ptr<uint8_t>(y);
-    uint8_t* a = rmin + static_cast<size_t>(y) * static_cast<size_t>(n);
-    uint8_t* b = rmax + static_cast<size_t>(y) * static_cast<size_t>(n);
-    for (int i = 0; i < n; ++i) {
-      const uint8_t l = i >= 3 ? p[i - 3] : p[i], r = i + 3 < n ? p[i + 3] : p[i];
-      a[i] = std::min({l, p[i], r});
-      b[i] = std::max({l, p[i], r});
+// The model's bounds, rows [y0, y1) (reading the rows next to them): per channel its value
+// widened toward the min and max of its 3x3 neighbourhood (clipped at the image's border) by
+// `tolerance`; and, when `excess` is given, the excess deviation of an edge: `spread` x the
+// widest channel's range, squared. `scratch` holds 6 rows of 3 w bytes.
+void Bounds(const cv::Mat& model, float tolerance, int y0, int y1, cv::Mat* lo, cv::Mat* hi, float spread, cv::Mat* excess,
+            std::vector<uint8_t>* scratch) {
+  const int w = model.cols, h = model.rows, n = 3 * w;
+  scratch->resize(6 * static_cast<size_t>(n));
+  uint8_t* rmin = scratch->data();         // three rows' horizontal min ...
+  uint8_t* rmax = rmin + 3 * static_cast<size_t>(n);  // ... and max
+  for (int y = y0; y < y1; ++y) {
+    for (int k = 0; k < 3; ++k) {
+      const uint8_t* p = model.ptr<uint8_t>(std::clamp(y - 1 + k, 0, h - 1));
+      uint8_t* a = rmin + static_cast<size_t>(k) * static_cast<size_t>(n);
+      uint8_t* b = rmax + static_cast<size_t>(k) * static_cast<size_t>(n);
+      auto clipped = [&](int i) {  // the first and last pixel: the neighbour beyond the border is left out
+        const int l = i >= 3 ? i - 3 : i, r = i + 3 < n ? i + 3 : i;
+        a[i] = std::min({p[l], p[i], p[r]});
+        b[i] = std::max({p[l], p[i], p[r]});
+      };
+      for (int i = 0; i < std::min(3, n); ++i) clipped(i);
+      for (int i = 3; i < n - 3; ++i) {
+        a[i] = std::min({p[i - 3], p[i], p[i + 3]});
+        b[i] = std::max({p[i - 3], p[i], p[i + 3]});
+      }
+      for (int i = std::max(3, n - 3); i < n; ++i) clipped(i);
     }
-  }
-  for (int y = 0; y < h; ++y) {
-    const size_t up = static_cast<size_t>(std::max(0, y - 1)) * static_cast<size_t>(n);
-    const size_t mid = static_cast<size_t>(y) * static_cast<size_t>(n);
-    const size_t down = static_cast<size_t>(std::min(h - 1, y + 1)) * static_cast<size_t>(n);
+    const uint8_t* m = model.ptr<uint8_t>(y);
     uint8_t* a = lo->ptr<uint8_t>(y);
     uint8_t* b = hi->ptr<uint8_t>(y);
-    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-      a[i] = std::min({rmin[up + i], rmin[mid + i], rmin[down + i]});
-      b[i] = std::max({rmax[up + i], rmax[mid + i], rmax[down + i]});
+    float* e = excess != nullptr ? excess->ptr<float>(y) : nullptr;
+    const size_t n2 = static_cast<size_t>(n);
+    for (size_t i = 0; i < n2; ++i) {
+      const uint8_t mn = std::min({rmin[i], rmin[n2 + i], rmin[2 * n2 + i]});
+      const uint8_t mx = std::max({rmax[i], rmax[n2 + i], rmax[2 * n2 + i]});
+      const float v = m[i];
+      a[i] = static_cast<uint8_t>(v - tolerance * (v - static_cast<float>(mn)) + 0.5f);
+      b[i] = static_cast<uint8_t>(v + tolerance * (static_cast<float>(mx) - v) + 0.5f);
+      rmin[i] = static_cast<uint8_t>(mx - mn);  // the range, for the excess below (the first row is not read again)
+    }
+    if (e != nullptr) {
+      for (int x = 0; x < w; ++x) {
+        const int widest = std::max({rmin[3 * x], rmin[3 * x + 1], rmin[3 * x + 2]});
+        const float dev = spread * static_cast<float>(widest);
+        e[x] = dev * dev;
+      }
     }
   }
 }
@@ -197,22 +184,44 @@ void ClearRect(cv::Mat* m, cv::Rect rect) {
   for (int y = rect.y; y < rect.y + rect.height; ++y) std::memset(m->ptr<uint8_t>(y) + rect.x, 0, static_cast<size_t>(rect.width));
 }
 
-// Where the person can be: the pixels of a 4x4 grid whose colour change reaches 0.7 of the
-// growth threshold (`grow2`: squared, in deviations), and the last silhouette, each grown by a
-// margin (a limb moving fast, a camouflaged one whose grid pixels changed less). The rest of the
-// frame is background without a look.
-cv::Rect Region(const cv::Mat& bgr, const Segmenter::State& s, float gain, float tolerance, float noise2, float grow2) {
+// One look at a 4x4 grid of the frame: the sensor noise (grey levels, one channel), from the
+// change of the grid pixels away from the previous silhouette (the median of the largest of three
+// channels' absolute changes is 1.265 deviations), and where the person can be: the grid pixels
+// whose change reaches 0.7 of the growth threshold (`grow2`: squared deviations) and the last
+// silhouette, each grown by a margin (a limb moving fast, a camouflaged one whose grid pixels
+// changed less). The rest of the frame is background without a closer look.
+cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float floor, float grow2) {
   constexpr int kStep = 4, kMargin = 16;
-  int x0 = bgr.cols, y0 = bgr.rows, x1 = -1, y1 = -1;
+  Segmenter::State& s = *state;
+  s.grid.clear();
+  s.samples.clear();
   for (int y = kStep / 2; y < bgr.rows; y += kStep) {
     const uint8_t* f = bgr.ptr<uint8_t>(y);
     const uint8_t* m = s.background8.ptr<uint8_t>(y);
-    const uint8_t* lo = s.lo8.ptr<uint8_t>(y);
-    const uint8_t* hi = s.hi8.ptr<uint8_t>(y);
-    const float* x2 = s.excess.ptr<float>(y);
+    const uint8_t* prev = s.has_previous ? s.previous.ptr<uint8_t>(y) : nullptr;
     for (int x = kStep / 2; x < bgr.cols; x += kStep) {
-      const float d = ColourAt(f + 3 * x, m + 3 * x, lo + 3 * x, hi + 3 * x, gain, tolerance);
-      if (d * d <= 0.5f * grow2 * (noise2 + x2[x])) continue;
+      float d = 0;
+      for (int ch = 0; ch < 3; ++ch) {
+        d = std::max(d, std::abs(static_cast<float>(f[3 * x + ch]) - gain * static_cast<float>(m[3 * x + ch])));
+      }
+      s.grid.push_back(d);
+      if (prev == nullptr || !prev[x]) s.samples.push_back(d);
+    }
+  }
+  s.noise_sigma = floor;
+  if (!s.samples.empty()) {
+    const auto mid = s.samples.begin() + static_cast<long>(s.samples.size() / 2);
+    std::nth_element(s.samples.begin(), mid, s.samples.end());
+    s.noise_sigma = std::max(floor, *mid / kNoiseOfMedian);
+  }
+  const float noise2 = s.noise_sigma * s.noise_sigma, k2 = 0.5f * grow2;
+  int x0 = bgr.cols, y0 = bgr.rows, x1 = -1, y1 = -1;
+  size_t i = 0;
+  for (int y = kStep / 2; y < bgr.rows; y += kStep) {
+    const float* x2 = s.excess.ptr<float>(y);
+    for (int x = kStep / 2; x < bgr.cols; x += kStep, ++i) {
+      const float d = s.grid[i];
+      if (d * d <= k2 * (noise2 + x2[x])) continue;
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
   }
@@ -221,29 +230,6 @@ cv::Rect Region(const cv::Mat& bgr, const Segmenter::State& s, float gain, float
   if (s.has_previous && !s.previous_box.empty()) r = r.empty() ? s.previous_box : (r | s.previous_box);
   if (r.empty()) return r;
   return cv::Rect(r.x - kMargin, r.y - kMargin, r.width + 2 * kMargin, r.height + 2 * kMargin) & cv::Rect(cv::Point(0, 0), s.size);
-}
-
-// The sensor noise of this frame (grey levels, one channel): from the colour change of a sparse
-// grid of pixels away from the previous silhouette, whose median is 1.265 deviations.
-float MeasureNoise(const cv::Mat& bgr, const Segmenter::State& s, float gain, float floor, std::vector<float>* samples) {
-  samples->clear();
-  for (int y = 2; y < bgr.rows; y += 4) {
-    const uint8_t* f = bgr.ptr<uint8_t>(y);
-    const uint8_t* m = s.background8.ptr<uint8_t>(y);
-    const uint8_t* prev = s.has_previous ? s.previous.ptr<uint8_t>(y) : nullptr;
-    for (int x = 2; x < bgr.cols; x += 4) {
-      if (prev != nullptr && prev[x]) continue;
-      float d = 0;
-      for (int ch = 0; ch < 3; ++ch) {
-        d = std::max(d, std::abs(static_cast<float>(f[3 * x + ch]) - gain * static_cast<float>(m[3 * x + ch])));
-      }
-      samples->push_back(d);
-    }
-  }
-  if (samples->empty()) return floor;
-  const auto mid = samples->begin() + static_cast<long>(samples->size() / 2);
-  std::nth_element(samples->begin(), mid, samples->end());
-  return std::max(floor, *mid / kNoiseOfMedian);
 }
 
 // Shadow on the floor, among the person pixels of `raw` (CV_8UC1): darker than the model by a
@@ -334,19 +320,11 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
 
 void GaussReset(const GaussOptions& options, Segmenter::State* state) {
   Segmenter::State& s = *state;
-  Range3x3(s.background8, &s.lo8, &s.hi8, &s.range_scratch);
+  s.lo8.create(s.size, CV_8UC3);
+  s.hi8.create(s.size, CV_8UC3);
   s.excess.create(s.size, CV_32FC1);
-  const float k = static_cast<float>(options.edge_spread);
-  for (int y = 0; y < s.size.height; ++y) {
-    const uint8_t* a = s.lo8.ptr<uint8_t>(y);
-    const uint8_t* b = s.hi8.ptr<uint8_t>(y);
-    float* e = s.excess.ptr<float>(y);
-    for (int x = 0; x < s.size.width; ++x) {
-      const int range = std::max({b[3 * x] - a[3 * x], b[3 * x + 1] - a[3 * x + 1], b[3 * x + 2] - a[3 * x + 2]});
-      const float dev = k * static_cast<float>(range);
-      e[x] = dev * dev;
-    }
-  }
+  Bounds(s.background8, static_cast<float>(options.shake_tolerance), 0, s.size.height, &s.lo8, &s.hi8,
+         static_cast<float>(options.edge_spread), &s.excess, &s.bytes_scratch);
   s.luma_bg.create(s.size, CV_32FC1);
   for (int y = 0; y < s.size.height; ++y) LumaRow(s.background8.ptr<uint8_t>(y), s.size.width, s.luma_bg.ptr<float>(y));
   s.previous.create(s.size, CV_8UC1);
@@ -359,8 +337,8 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
                  cv::Mat* raw, FrameReport* report) {
   Segmenter::State& s = *state;
   const GaussOptions& go = options.gauss;
-  const float tolerance = static_cast<float>(go.shake_tolerance);
-  s.noise_sigma = MeasureNoise(bgr, s, gain, static_cast<float>(go.min_noise), &s.samples);
+  const float grow2 = static_cast<float>(go.grow_sigmas * go.grow_sigmas);
+  const cv::Rect roi = Sample(bgr, &s, gain, static_cast<float>(go.min_noise), grow2);
   report->noise_sigma = s.noise_sigma;
   s.luma.create(s.size, CV_32FC1);
   s.evidence.create(s.size, CV_32FC1);
@@ -368,18 +346,17 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
   s.strong.create(s.size, CV_8UC1);
   ClearMat(raw);
   const float noise2 = s.noise_sigma * s.noise_sigma;
-  const float grow2 = static_cast<float>(go.grow_sigmas * go.grow_sigmas);
-  const cv::Rect roi = Region(bgr, s, gain, tolerance, noise2, grow2);
   if (roi.empty()) return;
   // Luma one pixel beyond the region, for the gradients at its edge.
   const cv::Rect wide = cv::Rect(roi.x - 1, roi.y - 1, roi.width + 2, roi.height + 2) & cv::Rect(cv::Point(0, 0), s.size);
   for (int y = wide.y; y < wide.y + wide.height; ++y) {
     LumaRow(bgr.ptr<uint8_t>(y) + 3 * wide.x, wide.width, s.luma.ptr<float>(y) + wide.x);
   }
+  s.channel_row.resize(3 * static_cast<size_t>(s.size.width));
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const int o = 3 * roi.x;
-    ColourRow(bgr.ptr<uint8_t>(y) + o, s.background8.ptr<uint8_t>(y) + o, s.lo8.ptr<uint8_t>(y) + o, s.hi8.ptr<uint8_t>(y) + o,
-              gain, tolerance, roi.width, s.evidence.ptr<float>(y) + roi.x);
+    ColourRow(bgr.ptr<uint8_t>(y) + o, s.lo8.ptr<uint8_t>(y) + o, s.hi8.ptr<uint8_t>(y) + o, gain, roi.width,
+              s.channel_row.data(), s.evidence.ptr<float>(y) + roi.x);
   }
   BoxMean3(s.evidence, roi, &s.smooth, &s.box_scratch);
   const float tw = static_cast<float>(go.texture_weight);
@@ -413,10 +390,18 @@ double GaussEvidenceSum(const Segmenter::State& s, int y, int x0, int x1) {
 
 void GaussRemember(const cv::Mat& mask, const GaussOptions& options, Segmenter::State* state) {
   Segmenter::State& s = *state;
-  mask.copyTo(s.previous);
+  // Grown only about the silhouette: elsewhere the mask is empty.
+  const cv::Rect old = s.has_previous ? GrownBox(s.previous, 0) : cv::Rect();
+  if (!old.empty()) ClearRect(&s.previous, old);
   s.previous_box = cv::boundingRect(mask);
-  DilateRect(s.previous, options.prior_radius_px, &s.morph_scratch);
   s.has_previous = true;
+  if (s.previous_box.empty()) return;
+  const int r = options.prior_radius_px;
+  const cv::Rect grown = cv::Rect(s.previous_box.x - r, s.previous_box.y - r, s.previous_box.width + 2 * r,
+                                  s.previous_box.height + 2 * r) & cv::Rect(cv::Point(0, 0), s.size);
+  mask(grown).copyTo(s.previous(grown));
+  cv::Mat roi = s.previous(grown);
+  DilateRect(roi, r, &s.morph_scratch);
 }
 
 void GaussAdapt(const cv::Mat& bgr, const cv::Mat& near, const GaussOptions& options, float gain, float rate,
@@ -428,17 +413,17 @@ void GaussAdapt(const cv::Mat& bgr, const cv::Mat& near, const GaussOptions& opt
   const int w = s.size.width, h = s.size.height;
   std::vector<float>& row = s.texture_row;
   row.resize(static_cast<size_t>(w));
+  s.channel_row.resize(3 * static_cast<size_t>(w));
   s.adapt_phase = (s.adapt_phase + 1) % kAdaptRowGroups;
   for (int y = s.adapt_phase; y < h; y += kAdaptRowGroups) {
-    ColourRow(bgr.ptr<uint8_t>(y), s.background8.ptr<uint8_t>(y), s.lo8.ptr<uint8_t>(y), s.hi8.ptr<uint8_t>(y), gain,
-              static_cast<float>(options.shake_tolerance), w, row.data());
+    ColourRow(bgr.ptr<uint8_t>(y), s.lo8.ptr<uint8_t>(y), s.hi8.ptr<uint8_t>(y), gain, w, s.channel_row.data(), row.data());
     const uint8_t* n = near.ptr<uint8_t>(y);
     float* e = s.excess.ptr<float>(y);
     const float r = kAdaptRowGroups * rate;
     for (int x = 0; x < w; ++x) {
       if (!n[x]) e[x] += std::min(1.f, r) * (std::max(0.f, row[static_cast<size_t>(x)] * row[static_cast<size_t>(x)] - noise2) - e[x]);
     }
-    RangeRow(s.background8, y, &s.lo8, &s.hi8);
+    Bounds(s.background8, static_cast<float>(options.shake_tolerance), y, y + 1, &s.lo8, &s.hi8, 0, nullptr, &s.bytes_scratch);
     LumaRow(s.background8.ptr<uint8_t>(y), w, s.luma_bg.ptr<float>(y));
   }
 }

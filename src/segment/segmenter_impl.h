@@ -43,16 +43,16 @@ struct Segmenter::State {
   // kGauss (gauss.cc)
   cv::Mat excess;                  // CV_32FC1: per pixel, variance beyond the sensor noise (grey levels^2)
   cv::Mat luma_bg;                 // CV_32FC1: the background model's luma, refreshed as it adapts
-  cv::Mat lo8, hi8;                // CV_8UC3: per channel, the model's 3x3 min and max
-  std::vector<uint8_t> range_scratch;
+  cv::Mat lo8, hi8;                // CV_8UC3: per channel, the model's bounds (gauss.cc, Bounds)
   cv::Mat luma, evidence, smooth;  // CV_32FC1 scratch
   cv::Mat strong, shadow, dark;    // CV_8UC1 scratch
   cv::Mat previous;                // CV_8UC1: the last frame's silhouette grown by the prior radius
   bool has_previous = false;
   cv::Rect previous_box;           // the last frame's silhouette (not grown)
-  std::vector<float> samples;      // noise estimation
+  std::vector<float> grid, samples;  // the sparse look at a frame: every grid pixel, those for the noise
   std::vector<float> box_scratch;
-  std::vector<float> texture_row;
+  std::vector<float> texture_row, channel_row;
+  std::vector<uint8_t> bytes_scratch;
   float noise_sigma = 0;           // this frame's sensor noise, grey levels
   int adapt_phase = 0;             // the rows the next adaptation step refreshes
   // kMog2, kKnn
