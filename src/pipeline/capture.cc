@@ -115,6 +115,7 @@ const CaptureViewFrame& CaptureRunner::front() const { return state_->front; }
 const CaptureViewFrame& CaptureRunner::side() const { return state_->side; }
 const TrackLabeller& CaptureRunner::front_labeller() const { return state_->track.front(); }
 const label::TrackedFrame& CaptureRunner::front_labels() const { return state_->track.front_labels(); }
+const label::TrackedFrame& CaptureRunner::side_labels() const { return state_->track.side_labels(); }
 const fusion::TrackedFrame3d& CaptureRunner::points() const { return state_->points; }
 const Pose3dRunner& CaptureRunner::poser() const { return state_->poser; }
 const CaptureOptions& CaptureRunner::options() const { return state_->options; }
@@ -231,6 +232,31 @@ Status CleanUpClip(const retarget::Character& character, const std::vector<rig::
   }
   report->jitter_after_deg = rig::RotationJitterDeg(*clip);
   return Status::Ok();
+}
+
+bool ParseSmoothLevel(std::string_view name, SmoothLevel* level) {
+  constexpr std::pair<std::string_view, SmoothLevel> kNames[] = {
+      {"off", SmoothLevel::kOff}, {"low", SmoothLevel::kLow}, {"medium", SmoothLevel::kMedium}, {"high", SmoothLevel::kHigh}};
+  for (const auto& [n, l] : kNames) {
+    if (name != n) continue;
+    *level = l;
+    return true;
+  }
+  return false;
+}
+
+void SetSmoothing(SmoothLevel level, Smoother smoother, double fps, CleanupOptions* o) {
+  if (level == SmoothLevel::kOff) {
+    o->smoother = Smoother::kNone;
+    return;
+  }
+  // Butterworth cut-off and One Euro minimum cut-off per level, Hz.
+  const double butterworth_hz = level == SmoothLevel::kLow ? 10.0 : level == SmoothLevel::kMedium ? 6.0 : 3.0;
+  const double one_euro_min_hz = level == SmoothLevel::kLow ? 3.0 : level == SmoothLevel::kMedium ? 1.5 : 0.7;
+  o->smoother = smoother;
+  o->butterworth.cutoff_hz = std::min(butterworth_hz, 0.4 * fps);
+  o->one_euro.min_cutoff_hz = std::min(one_euro_min_hz, 0.4 * fps);
+  o->one_euro.d_cutoff_hz = std::min(o->one_euro.d_cutoff_hz, 0.4 * fps);
 }
 
 long CaptureSummary::lost_frames() const {

@@ -12,6 +12,7 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/frame_source.h"
+#include "geomocap/pipeline/capture_session.h"
 #include "geomocap/rig/kinematics.h"
 #include "percentile.h"
 
@@ -96,73 +97,66 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
     temp.path = fs::temp_directory_path() / ("geomocap-roundtrip-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
     dir = temp.path;
   }
-  GEOMOCAP_RETURN_IF_ERROR(synth::RenderSequence(render, dir).WithContext("roundtrip: rendering: "));
+  const synth::SequenceProgress keep_going = [&](int, int) { return !(options.cancelled && options.cancelled()); };
+  GEOMOCAP_RETURN_IF_ERROR(synth::RenderSequence(render, dir, keep_going).WithContext("roundtrip: rendering: "));
 
-  CaptureOptions co = options.capture;
-  co.pose.height_m = render.body.height_m;
-  GEOMOCAP_ASSIGN_OR_RETURN(CaptureRunner runner, CaptureRunner::Create(rig, map, co, two_views));
+  // The capture as `geomocap capture` runs it, on the rendered video against the rendered
+  // plates; the foot lock measured both ways on the same solved clip.
   std::unique_ptr<media::FrameSource> sources[2];
+  CaptureJob job;
   const char* views[2] = {"front", "side"};
   for (int v = 0; v < (two_views ? 2 : 1); ++v) {
     media::FrameSourceOptions so;
     so.prefetch = 2;
-    GEOMOCAP_ASSIGN_OR_RETURN(sources[v], media::FrameSource::Open((dir / views[v] / "video.avi").string(), so));
-    const fs::path plate_path = dir / views[v] / "background.png";
-    const cv::Mat plate = cv::imread(plate_path.string(), cv::IMREAD_COLOR);
-    if (plate.empty()) return DataError("roundtrip: '" + plate_path.string() + "' is not readable");
-    GEOMOCAP_RETURN_IF_ERROR(runner.SetBackground(v, plate));
+    CaptureView& view = v == 0 ? job.front : job.side;
+    view.name = (dir / views[v] / "video.avi").string();
+    GEOMOCAP_ASSIGN_OR_RETURN(sources[v], media::FrameSource::Open(view.name, so));
+    view.source = sources[v].get();
+    view.plate_name = (dir / views[v] / "background.png").string();
+    view.plate = cv::imread(view.plate_name, cv::IMREAD_COLOR);
+    if (view.plate.empty()) return DataError("roundtrip: '" + view.plate_name + "' is not readable");
   }
-
+  job.rig = &rig;
+  job.map = &map;
+  job.options = options.capture;
+  job.options.pose.height_m = render.body.height_m;
+  job.cleanup = options.cleanup;
+  job.cleanup.foot_lock = FootLockMode::kNever;
+  job.fps = render.frame_rate_hz;
+  job.keep_solved_clip = true;
+  job.cancelled = options.cancelled;
+  const auto start = std::chrono::steady_clock::now();
+  CaptureResult captured;
+  GEOMOCAP_RETURN_IF_ERROR(Capture(job, nullptr, &captured).WithContext("roundtrip: capture: "));
+  rig::Clip& clip = captured.clip;
+  const retarget::Character& character = captured.character;
+  rig::Clip locked = std::move(captured.solved_clip);
+  CleanupOptions cleanup = job.cleanup;
+  CleanupReport report;
+  cleanup.foot_lock = FootLockMode::kAlways;
+  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, captured.limits, cleanup, &locked, &report));
   RoundtripResult result;
   result.two_views = two_views;
-  std::vector<PoseFrame> poses, ready;
-  cv::Mat frames[2];
-  int index = 0, side_index = 0;
-  const auto start = std::chrono::steady_clock::now();
-  for (;;) {
-    GEOMOCAP_ASSIGN_OR_RETURN(bool more, sources[0]->Next(&frames[0], &index));
-    if (!more) break;
-    if (two_views) {
-      GEOMOCAP_ASSIGN_OR_RETURN(bool side_more, sources[1]->Next(&frames[1], &side_index));
-      if (!side_more) break;
-    }
-    CaptureFrameQuality q;
-    ready.clear();
-    GEOMOCAP_RETURN_IF_ERROR(runner.Push(index, frames[0], two_views ? frames[1] : cv::Mat(), &ready, &q).WithContext("roundtrip: capture: "));
-    result.frames_lost += q.lost() ? 1 : 0;
-    result.frames_inferred += q.inferred() ? 1 : 0;
-    for (PoseFrame& p : ready) poses.push_back(std::move(p));
-  }
-  ready.clear();
-  GEOMOCAP_RETURN_IF_ERROR(runner.Finish(&ready));
-  for (PoseFrame& p : ready) poses.push_back(std::move(p));
-  if (poses.empty()) return DataError("roundtrip: the rendered video has no frame");
-
-  const Pose3dRunner& poser = runner.poser();
-  rig::Clip clip = MakeCaptureClip(poser, poses, 1.0 / render.frame_rate_hz, co.residual_scale_m);
-  GEOMOCAP_ASSIGN_OR_RETURN(const retarget::Character character, retarget::MakeCharacter(clip.skeleton, rig::RestPose(clip.skeleton), map));
-  rig::Clip locked = clip;
-  CleanupOptions cleanup = options.cleanup;
-  CleanupReport report;
-  cleanup.foot_lock = FootLockMode::kNever;
-  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, poser.limits(), cleanup, &clip, &report));
-  cleanup.foot_lock = FootLockMode::kAlways;
-  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, poser.limits(), cleanup, &locked, &report));
-  result.capture_fps = static_cast<double>(poses.size()) /
+  result.frames_lost = captured.summary.lost_frames();
+  result.frames_inferred = captured.summary.inferred_frames();
+  result.warnings = captured.summary.warnings;
+  result.capture_fps = static_cast<double>(captured.summary.frames.size()) /
                        std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 
   GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(dir / "front"));
   std::vector<R> wanted(std::begin(kEffectors), std::end(kEffectors));
   wanted.insert(wanted.end(), std::begin(kMiddles), std::end(kMiddles));
   GEOMOCAP_ASSIGN_OR_RETURN(const std::vector<int> truth_index, TruthRoleIndices(truth, wanted, dir / "front"));
-  const size_t n = std::min(static_cast<size_t>(clip.num_frames()), truth.frames.size());
+  // The clip starts at the first frame with a person (Capture trims the others).
+  const size_t first = static_cast<size_t>(captured.first_frame);
+  const size_t n = std::min(static_cast<size_t>(clip.num_frames()), truth.frames.size() - std::min(first, truth.frames.size()));
   std::vector<double> effector_2d, effector_3d, middle_3d;
   std::vector<Eigen::Isometry3d> w(clip.skeleton.joints.size());
   Toes true_toes;
   const double h = render.body.height_m;
   for (size_t f = 0; f < n; ++f) {
-    const eval::TruthFrame& t = truth.frames[f];
-    if (t.roles_3d.size() != truth.role_names.size()) return DataError("roundtrip: truth.json frames[" + std::to_string(f) + "] has no roles_3d");
+    const eval::TruthFrame& t = truth.frames[first + f];
+    if (t.roles_3d.size() != truth.role_names.size()) return DataError("roundtrip: truth.json frames[" + std::to_string(first + f) + "] has no roles_3d");
     auto truth_at = [&](size_t i) {
       const auto& p = t.roles_3d[static_cast<size_t>(truth_index[i])];
       return Eigen::Vector3d(p[0], p[1], p[2]);
@@ -193,6 +187,7 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
   result.truth = MeasureSkating(true_toes, options.contact_height_m, options.skate_distance_m);
   result.unlocked = MeasureSkating(ClipToes(clip, character), options.contact_height_m, options.skate_distance_m);
   result.locked = MeasureSkating(ClipToes(locked, character), options.contact_height_m, options.skate_distance_m);
+  result.clip = std::move(clip);
   return result;
 }
 

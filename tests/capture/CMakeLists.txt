@@ -18,6 +18,14 @@ target_compile_definitions(capture_test PRIVATE
 add_dependencies(capture_test geomocap)
 gtest_discover_tests(capture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED capture_sequence)
 
+# pipeline::Capture as a library call on the same sequence: the sink, cancellation, a side video
+# that ends early, a person entering late, the background policies.
+add_executable(capture_session_test capture_session_test.cc)
+target_link_libraries(capture_session_test PRIVATE geomocap::pipeline geomocap::media geomocap::rig opencv_imgcodecs
+  geomocap_test_support GTest::gtest_main geomocap_warnings geomocap_sanitize)
+target_compile_definitions(capture_session_test PRIVATE CAPTURE_SEQUENCE_DIR="${CAPTURE_SEQUENCE_DIR}")
+gtest_discover_tests(capture_session_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED capture_sequence)
+
 # The files the outside readers check: one capture of the sequence, two views.
 set(CAPTURE_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/out)
 file(MAKE_DIRECTORY ${CAPTURE_OUT_DIR})

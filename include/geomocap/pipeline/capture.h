@@ -15,6 +15,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -88,6 +89,7 @@ class CaptureRunner {
   const CaptureViewFrame& side() const;
   const TrackLabeller& front_labeller() const;
   const label::TrackedFrame& front_labels() const;
+  const label::TrackedFrame& side_labels() const;  // empty with one camera
   const fusion::TrackedFrame3d& points() const;
   const Pose3dRunner& poser() const;
   const CaptureOptions& options() const;
@@ -152,6 +154,15 @@ struct CleanupOptions {
   rig::ButterworthOptions butterworth;
   rig::OneEuroClipOptions one_euro;
 };
+
+// The smoothing levels users pick (`--smooth`): Butterworth cut-off 10, 6, 3 Hz and One Euro
+// minimum cut-off 3, 1.5, 0.7 Hz for low, medium, high; kOff: no smoothing.
+enum class SmoothLevel { kOff, kLow, kMedium, kHigh };
+// "off", "low", "medium", "high"; false for anything else.
+bool ParseSmoothLevel(std::string_view name, SmoothLevel* level);
+// Sets options->smoother (kNone for kOff) and the level's cut-offs for a clip at `fps`: each at
+// most 40 % of the frame rate, which a slow video cannot hold otherwise.
+void SetSmoothing(SmoothLevel level, Smoother smoother, double fps, CleanupOptions* options);
 
 // What the clean-up did and measured, before and after.
 struct CleanupReport {

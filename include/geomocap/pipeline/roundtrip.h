@@ -1,8 +1,10 @@
 // The self-test users can run on their own motion (`geomocap roundtrip`): a BVH clip (or a
 // procedural motion) rendered by our synthesiser to colour video, front and optionally side,
-// captured back from that video through the whole chain (pipeline/capture.h, real decoding),
-// and compared with the rendered body's true points: a number for how well capture works on
-// that kind of motion.
+// captured back from that video by pipeline::Capture, the chain `geomocap capture` runs (real
+// decoding, the rendered plates as backgrounds), and compared with the rendered body's true
+// points: a number for how well capture works on that kind of motion. Frames without a person
+// at either end are trimmed from the clip as by capture; the truth is compared frame for frame
+// from the clip's first.
 //
 // The cameras of a capture are uncalibrated, so each frame is aligned by the mean offset of
 // the compared points before distances are taken (as EvaluatePose3d does): the figures say
@@ -17,6 +19,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -35,6 +38,8 @@ struct RoundtripOptions {
   std::filesystem::path work_dir;
   double contact_height_m = 0.05;
   double skate_distance_m = 0.025;
+  // Polled while rendering and, through the capture, per frame: true stops with Cancelled.
+  std::function<bool()> cancelled;
 };
 
 struct FootSkating {
@@ -51,6 +56,10 @@ struct RoundtripResult {
   FootSkating truth, unlocked, locked;
   long frames_lost = 0, frames_inferred = 0;  // the capture's own quality flags
   double capture_fps = 0;  // frames per second of the capture (decoding included), wall time
+  // The captured clip without foot locking: what `geomocap capture` makes of the rendered video
+  // with the same options (frame for frame; tests/capture checks the BVH bytes).
+  rig::Clip clip;
+  std::vector<std::string> warnings;  // the capture's (CaptureSummary::warnings)
 };
 
 // Renders, captures and compares. `rig` and `map`: the rig the capture poses
