@@ -4,9 +4,12 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <string_view>
 
+#include "capture_command.h"
 #include "commands.h"
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/pipeline/roundtrip.h"
 #include "geomocap/rig/rig_json.h"
 #include "interrupt.h"
@@ -28,6 +31,7 @@ struct RoundtripArgs {
   std::string keep;
   std::string format = "md";
   std::string out;
+  std::string clip;  // the captured clip as BVH
   int ik_iterations = pipeline::Pose3dOptions{}.solver.max_iterations;
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
@@ -60,37 +64,52 @@ int RunRoundtrip(const RoundtripArgs& a) {
   o.render.frame_rate_hz = a.fps;
   o.render.body.height_m = a.height_m;
   if (Status s = o.render.Validate(); !s.ok()) return Fail(s);
-  if (a.smooth == "off") {
-    o.cleanup.smoother = pipeline::Smoother::kNone;
-  } else {
-    o.cleanup.butterworth.cutoff_hz = std::min(a.smooth == "low" ? 10.0 : a.smooth == "high" ? 3.0 : 6.0, 0.4 * a.fps);
-  }
+  pipeline::SmoothLevel level = pipeline::SmoothLevel::kMedium;
+  pipeline::ParseSmoothLevel(a.smooth, &level);  // CLI11 checked it
+  pipeline::SetSmoothing(level, pipeline::Smoother::kButterworth, a.fps, &o.cleanup);  // as capture's defaults
   o.work_dir = a.keep;
   o.capture.pose.solver.max_iterations = a.ik_iterations;
-  AtomicFile out;
+  o.cancelled = [] { return Interrupted(); };
+  AtomicFile out, clip;
   if (!a.out.empty()) {
     if (Status s = out.Open(a.out); !s.ok()) return Fail(s);
+  }
+  if (!a.clip.empty()) {
+    if (Status s = clip.Open(a.clip); !s.ok()) return Fail(s);
   }
   auto rig = rig::LoadRigJson(a.rig);
   if (!rig.ok()) return Fail(rig.status());
   auto map = rig::LoadBoneMapJson(a.rig_map);
   if (!map.ok()) return Fail(map.status());
   auto result = pipeline::RunRoundtrip(o, *rig, *map);
-  // pipeline::RunRoundtrip has no way to stop early yet: Ctrl-C or SIGTERM takes effect when it
-  // returns, and then nothing is written (its rendering folder is removed, --out abandoned).
-  if (Interrupted()) {
+  // Ctrl-C or SIGTERM stop the rendering or the capture between frames; nothing is written then
+  // (the rendering folder is removed, the outputs abandoned).
+  if (Interrupted() || result.status().code() == StatusCode::kCancelled) {
     std::fprintf(stderr, "\ngeomocap roundtrip: interrupted; no output written\n");
     return kExitInterrupted;
   }
   if (!result.ok()) return Fail(result.status());
+  for (const std::string& warning : result->warnings) std::fprintf(stderr, "roundtrip: warning: %s\n", warning.c_str());
+  if (!a.clip.empty()) {
+    // As `geomocap capture -o` writes it with its default target.
+    const Status s = exporters::StreamBvh(result->clip, PresetBvhOptions(*exporters::FindTargetPreset("blender"), *map),
+                                          [&](std::string_view bytes) { clip.Write(bytes); });
+    if (!s.ok()) return Fail(s);
+  }
   const std::string title = (a.bvh.empty() ? a.motion : fs::path(a.bvh).filename().string()) + (a.side ? ", two views" : ", one view");
   const std::string text = a.format == "json" ? pipeline::FormatRoundtripJson(*result, title) : pipeline::FormatRoundtripMarkdown(*result, title);
   if (a.out.empty()) {
     std::fputs(text.c_str(), stdout);
-    return kExitOk;
+  } else {
+    out.Write(text);
   }
-  out.Write(text);
-  if (Status s = out.Commit(); !s.ok()) return Fail(s);
+  for (AtomicFile* file : {&clip, &out}) {
+    if (file->final_path().empty()) continue;
+    if (Status s = file->Commit(); !s.ok()) {
+      if (file == &out && !a.clip.empty()) fs::remove(a.clip);  // both or neither
+      return Fail(s);
+    }
+  }
   return kExitOk;
 }
 
@@ -114,6 +133,8 @@ void AddRoundtripCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--keep", a->keep, "Render into this folder and keep it (video, masks, truth)");
   cmd->add_option("--format", a->format, "md (tables) or json")->check(CLI::IsMember({"md", "json"}))->capture_default_str();
   cmd->add_option("--out", a->out, "Write the tables to this file instead of stdout");
+  cmd->add_option("--clip", a->clip,
+                  "Also write the captured clip (no foot lock) as BVH, as geomocap capture -o writes it from the rendered video with its defaults");
   cmd->add_option("--ik-iterations", a->ik_iterations, "Most solver iterations a frame (speed against accuracy)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

@@ -1,7 +1,8 @@
 # geomocap capture end to end, on a sequence our renderer makes (a textured person walking in
 # a textured room, two views, as colour video): the clip's files read back by our readers,
 # assimp, the Khronos validator and three.js; every target preset upright at the subject's
-# height; a corrupt video, a video with no one in it, a person who leaves midway, bad paths.
+# height; a corrupt video, a video with no one in it, a person who leaves midway, bad paths;
+# roundtrip's clip byte for byte the capture's of the same video.
 set(CAPTURE_SEQUENCE_DIR ${CMAKE_CURRENT_BINARY_DIR}/sequence)
 add_test(NAME capture_sequence_make
   COMMAND $<TARGET_FILE:geomocap> synth -q --motion walk --view both --size 320x240 --frames 90 --rgb --video

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -307,6 +308,36 @@ TEST(Roundtrip, JumpingJacksComeBackWithinTheirMeasuredError) {
   EXPECT_GT(r->rows[1].median, 0.0);
   const std::string md = pipeline::FormatRoundtripMarkdown(*r, "jumping jacks");
   EXPECT_NE(md.find("| end effectors 3D | cm |"), std::string::npos) << md;
+}
+
+std::string ReadBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
+TEST(Roundtrip, ClipIsByteForByteWhatCaptureMakesOfTheSameVideo) {
+  // roundtrip renders, then captures its video with pipeline::Capture, as capture does: the two
+  // commands on the same video and plates, with the same options, give the same BVH bytes.
+  for (const bool side : {false, true}) {
+    SCOPED_TRACE(side ? "two views" : "one view");
+    const fs::path dir = test::MakeTempDir("roundtrip_is_capture");
+    const fs::path render = dir / "render";
+    auto r = RunCli(std::string("roundtrip --motion jumping_jacks --size 160x120 --frames 40 --fps 25 --smooth low") + (side ? " --side" : "") +
+                    " --keep " + render.string() + " --clip " + (dir / "roundtrip.bvh").string() + " --out " + (dir / "table.md").string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::string views = (render / "front/video.avi").string() + " --background " + (render / "front/background.png").string();
+    if (side) views += " --side " + (render / "side/video.avi").string() + " --side-background " + (render / "side/background.png").string();
+    r = RunCli("capture -q " + views + " --smooth low -o " + (dir / "capture.bvh").string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::string a = ReadBytes(dir / "roundtrip.bvh"), b = ReadBytes(dir / "capture.bvh");
+    EXPECT_NE(a.find("Frames: 40"), std::string::npos);
+    EXPECT_NE(a.find("Frame Time: 0.04"), std::string::npos);
+    EXPECT_TRUE(a == b) << "the roundtrip's clip differs from the capture's (" << a.size() << " and " << b.size() << " bytes)";
+    EXPECT_TRUE(fs::exists(dir / "table.md"));
+    fs::remove_all(dir);
+  }
 }
 
 TEST(Roundtrip, CommandLineNeedsOneMotion) {
