@@ -1,11 +1,7 @@
 // geomocap batch synth|eval: many benchmark sequences from manifests, in parallel on all cores;
-// geomocap batch capture: many videos, each captured by a child process, resumable and
-// shardable. One sequence's or video's failure is reported and the others carry on; the exit
-// code says whether all succeeded.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
+// geomocap batch capture: many videos, each captured in-process by the capture command's own
+// code (pipeline::Capture) on a pool of workers, resumable and shardable. One sequence's or
+// video's failure is reported and the others carry on; the exit code says whether all succeeded.
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture_command.h"
 #include "commands.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
@@ -343,9 +340,9 @@ int RunBatchEval(const BatchArgs& a) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// batch capture: many videos, each captured by a child process of this binary (so that a crash
-// is one clip's failure), resumable through a content-hash stamp per clip, shardable across
-// array jobs by sorted index.
+// batch capture: many videos, each captured in-process (RunCapture, the command's own code, on
+// a worker of a pool: an error or an exception is that clip's failure and the others go on),
+// resumable through a content-hash stamp per clip, shardable across array jobs by sorted index.
 
 // The manifest's format, shown in --help and the README.
 constexpr const char* kCaptureManifestHelp =
@@ -670,9 +667,9 @@ struct ClipOutcome {
   double seconds = -1;  // wall time of the job; -1 when not run
 };
 
-// One clip's plan: the child's command line, the stamp it must match.
+// One clip's plan: its capture command line, the stamp it must match.
 struct ClipPlan {
-  std::vector<std::string> argv;
+  std::vector<std::string> args;  // geomocap capture's, without the program and subcommand names
   std::string hash;  // hex XXH64 over the version, the videos' bytes and the options (and their files)
   nlohmann::json stamp;
   long expected_frames = 0;  // the container's count, for the progress line
@@ -685,20 +682,6 @@ struct ClipPaths {
 
 ClipPaths PathsFor(const fs::path& out, const std::string& name) {
   return {out / (name + ".bvh"), out / (name + ".glb"), out / (name + ".report.json"), out / (name + ".log"), out / (name + ".done")};
-}
-
-// The first line of a capture log that says what went wrong ("... error: MESSAGE" -> MESSAGE;
-// else the first line that is not the command echo).
-std::string FirstErrorLine(const fs::path& log) {
-  std::ifstream in(log);
-  std::string line, first;
-  while (std::getline(in, line)) {
-    if (line.rfind("$ ", 0) == 0) continue;
-    const size_t at = line.find("error: ");
-    if (at != std::string::npos) return Trim(line.substr(at + 7));
-    if (first.empty() && !Trim(line).empty()) first = Trim(line);
-  }
-  return first;
 }
 
 void ReadReportFigures(const fs::path& report, ClipOutcome* o) {
@@ -716,9 +699,11 @@ void ReadReportFigures(const fs::path& report, ClipOutcome* o) {
   }
 }
 
-// Removes what a failed or interrupted job may have left: its outputs and the temporary files
-// of the child `pid` (TemporaryPathFor's ".STEM.tmp-PID-N.EXT", left when it was killed).
-void RemoveJobLeftovers(const fs::path& out, const std::string& name, pid_t pid) {
+// Removes what a failed or interrupted job may have left: its outputs (the earlier run's too,
+// no longer vouched for) and any temporary file of this process for them (TemporaryPathFor's
+// ".STEM.tmp-PID-N.EXT"; the capture removes its own, this catches any it could not).
+void RemoveJobLeftovers(const fs::path& out, const std::string& name) {
+  const pid_t pid = ::getpid();
   const ClipPaths p = PathsFor(out, name);
   std::error_code ec;
   for (const fs::path& f : {p.bvh, p.glb, p.report, p.done}) fs::remove(f, ec);
@@ -732,8 +717,7 @@ void RemoveJobLeftovers(const fs::path& out, const std::string& name, pid_t pid)
   }
 }
 
-// This binary's path, for the logs; the jobs run /proc/self/exe itself, which stays this very
-// binary (the stamp's version) even while a build replaces the file.
+// This binary's path, for the command line each log starts with.
 std::string ExecutablePath() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
@@ -747,45 +731,25 @@ std::string ShellQuote(const std::string& s) {
   return q + "'";
 }
 
-// Runs this binary with `argv` (argv[0] only names it), with stdin from /dev/null and stdout and stderr appended to `log`, in a process
-// group of its own (a terminal's Ctrl-C reaches only us; we forward it once). Polls the
-// interrupt flag while it runs and sends SIGTERM once it is set. Returns the wait status.
-StatusOr<int> RunChild(const std::vector<std::string>& argv, const fs::path& log, pid_t* pid, bool* forwarded) {
-  std::vector<char*> cargv;
-  for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-  cargv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawnattr_t attr;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawnattr_init(&attr);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  sigset_t defaults, empty;
-  sigemptyset(&defaults);
-  sigaddset(&defaults, SIGINT);
-  sigaddset(&defaults, SIGTERM);
-  sigaddset(&defaults, SIGPIPE);
-  sigemptyset(&empty);
-  posix_spawnattr_setsigdefault(&attr, &defaults);
-  posix_spawnattr_setsigmask(&attr, &empty);
-  posix_spawnattr_setpgroup(&attr, 0);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
-  const int err = ::posix_spawn(pid, "/proc/self/exe", &actions, &attr, cargv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attr);
-  if (err != 0) return IoError("cannot start '" + argv[0] + "': " + std::strerror(err));
-  *forwarded = false;
-  for (;;) {
-    int status = 0;
-    const pid_t r = ::waitpid(*pid, &status, WNOHANG);
-    if (r == *pid) return status;
-    if (r < 0 && errno != EINTR) return IoError(std::string("waitpid: ") + std::strerror(errno));
-    if (Interrupted() && !*forwarded) {
-      ::kill(*pid, SIGTERM);  // the capture abandons its temporary files and exits 130
-      *forwarded = true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+// One clip's capture on the calling thread, as `geomocap capture TOKENS` runs it, its messages
+// into `log`; Ctrl-C or SIGTERM stop it between frames. Returns the command's exit code and,
+// on a failure, its message in `error` (an exception is one: reported, not fatal to the batch).
+int CaptureInProcess(const std::vector<std::string>& tokens, std::FILE* log, std::string* error) {
+  auto fail = [&](const std::string& message, int code) {
+    *error = message;
+    std::fprintf(log, "geomocap capture: error: %s\n", message.c_str());
+    return code;
+  };
+  try {
+    auto args = ParseCaptureArgs(tokens);
+    if (!args.ok()) return fail(args.status().message(), kExitUsage);
+    CaptureConsole console;
+    console.out = log;
+    console.cancelled = [] { return Interrupted(); };
+    console.error = error;
+    return RunCapture(*args, console);
+  } catch (const std::exception& e) {
+    return fail(std::string("exception: ") + e.what(), kExitFailure);
   }
 }
 
@@ -832,6 +796,109 @@ std::string CaptureTable(const std::vector<CaptureItem>& items, const std::vecto
   return md;
 }
 
+// One clip's plan: its videos there, its options merged with the shared ones, its stamp (an
+// XXH64 of the version, the videos' bytes, the options and the files they name), its capture
+// command line; skipped (`*outcome`) when its stamp and outputs are there already.
+Status PlanClip(const CaptureItem& item, const std::vector<std::vector<std::string>>& shared, const fs::path& out, bool force,
+                ClipPlan* plan_out, ClipOutcome* outcome) {
+  const std::string version = GEOMOCAP_VERSION;
+  std::error_code fe;
+  ClipPlan& plan = *plan_out;
+  for (const fs::path& v : {item.front, item.side}) {
+    if (!v.empty() && !fs::is_regular_file(v)) return NotFoundError("video '" + v.string() + "' not found (" + item.origin + ")");
+  }
+  auto groups = GroupOptions(item.options);
+  if (!groups.ok()) return groups.status();
+  const std::vector<std::string> options = MergeOptions(shared, *groups);
+  Xxh64 h;
+  h.Update("geomocap batch capture stamp 1\n");
+  h.Update(version + "\n");
+  nlohmann::json inputs = nlohmann::json::object();
+  for (const auto& [role, video] : {std::pair{"front", item.front}, {"side", item.side}}) {
+    if (video.empty()) continue;
+    GEOMOCAP_ASSIGN_OR_RETURN(uint64_t v, HashFile(video));
+    h.Update(std::string(role) + " " + Hex64(v) + "\n");
+    inputs[role] = {{"path", video.string()}, {"xxh64", Hex64(v)}};
+  }
+  nlohmann::json files = nlohmann::json::object();
+  for (const std::string& o : options) {
+    h.Update(o);
+    h.Update("\0", 1);
+    // An option naming a file (a background plate, a target rig): its bytes count too.
+    const std::string value = LooksLikeOption(o) ? (o.find('=') != std::string::npos ? o.substr(o.find('=') + 1) : "") : o;
+    if (!value.empty() && fs::is_regular_file(value, fe)) {
+      GEOMOCAP_ASSIGN_OR_RETURN(uint64_t v, HashFile(value));
+      h.Update(Hex64(v));
+      files[value] = Hex64(v);
+    }
+  }
+  plan.hash = Hex64(h.Digest());
+  plan.stamp = {{"version", 1}, {"geomocap", version}, {"hash", plan.hash}, {"inputs", inputs}, {"options", options}, {"option_files", files}};
+  const ClipPaths paths = PathsFor(out, item.name);
+  plan.args = {item.front.string()};
+  if (!item.side.empty()) plan.args.insert(plan.args.end(), {"--side", item.side.string()});
+  plan.args.insert(plan.args.end(), options.begin(), options.end());
+  plan.args.insert(plan.args.end(), {"-o", paths.bvh.string(), "--glb", paths.glb.string(), "--report", paths.report.string()});
+  if (!force) {
+    std::ifstream in(paths.done);
+    const nlohmann::json stamp = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    const bool outputs = fs::is_regular_file(paths.bvh, fe) && fs::is_regular_file(paths.glb, fe) && fs::is_regular_file(paths.report, fe);
+    if (outputs && stamp.is_object() && stamp.value("hash", "") == plan.hash) {
+      outcome->state = ClipOutcome::State::kSkipped;
+      ReadReportFigures(paths.report, outcome);
+      return Status::Ok();
+    }
+  }
+  plan.run = true;
+  media::FrameSourceOptions so;
+  if (auto source = media::FrameSource::Open(item.front.string(), so); source.ok()) plan.expected_frames = std::max(0L, (*source)->info().frame_count);
+  return Status::Ok();
+}
+
+// Captures one clip in-process (its log NAME.log: the command line, then the capture's
+// messages); on success writes its stamp NAME.done, on failure or interruption leaves only the
+// log. `*outcome` says which.
+Status CaptureClip(const CaptureItem& item, const ClipPlan& plan, const fs::path& out, const std::string& exe, ClipOutcome* outcome) {
+  ClipOutcome& o = *outcome;
+  const ClipPaths paths = PathsFor(out, item.name);
+  std::error_code e;
+  fs::remove(paths.done, e);  // from here on the old outputs are no longer vouched for
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> log(std::fopen(paths.log.c_str(), "we"), &std::fclose);
+  if (!log) return IoError("'" + paths.log.string() + "': cannot write the log");
+  std::string echo = "$ " + ShellQuote(exe) + " capture";
+  for (const std::string& arg : plan.args) echo += " " + ShellQuote(arg);
+  std::fprintf(log.get(), "%s\n", echo.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code = CaptureInProcess(plan.args, log.get(), &o.error);
+  log.reset();
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (code == kExitOk) {
+    if (!fs::is_regular_file(paths.bvh, e) || !fs::is_regular_file(paths.glb, e) || !fs::is_regular_file(paths.report, e)) {
+      o.state = ClipOutcome::State::kFailed;
+      o.error = "the capture succeeded but did not write all of " + paths.bvh.filename().string() + ", .glb, .report.json";
+    } else {
+      ReadReportFigures(paths.report, &o);
+      nlohmann::json stamp = plan.stamp;
+      stamp["frames"] = o.frames;
+      stamp["seconds"] = o.seconds;
+      if (Status s = WriteFileAtomically(paths.done, stamp.dump(1) + "\n"); !s.ok()) {
+        o.state = ClipOutcome::State::kFailed;
+        o.error = s.message();
+      } else {
+        o.state = ClipOutcome::State::kDone;
+        return Status::Ok();
+      }
+    }
+  } else if (code == kExitInterrupted) {
+    o.state = ClipOutcome::State::kInterrupted;
+  } else {
+    o.state = ClipOutcome::State::kFailed;
+    if (o.error.empty()) o.error = "exit code " + std::to_string(code) + ", no message";
+  }
+  RemoveJobLeftovers(out, item.name);
+  return o.state == ClipOutcome::State::kInterrupted ? CancelledError("interrupted") : DataError(o.error);
+}
+
 int BatchCaptureUsage(const std::string& message) {
   std::fprintf(stderr, "geomocap batch capture: error: %s\n", message.c_str());
   return kExitUsage;
@@ -865,65 +932,11 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
 
   // Plan (in parallel: hashing reads every video): which clips are done already.
   const std::string exe = ExecutablePath();
-  const std::string version = GEOMOCAP_VERSION;
   std::vector<ClipOutcome> outcomes(items.size());
   std::vector<ClipPlan> plans(items.size());
   pipeline::ParallelOptions po;
   po.jobs = a.jobs;
-  auto plan_one = [&](size_t i) -> Status {
-    std::error_code fe;
-    const CaptureItem& item = items[i];
-    ClipPlan& plan = plans[i];
-    for (const fs::path& v : {item.front, item.side}) {
-      if (!v.empty() && !fs::is_regular_file(v)) return NotFoundError("video '" + v.string() + "' not found (" + item.origin + ")");
-    }
-    auto groups = GroupOptions(item.options);
-    if (!groups.ok()) return groups.status();
-    const std::vector<std::string> options = MergeOptions(*shared, *groups);
-    Xxh64 h;
-    h.Update("geomocap batch capture stamp 1\n");
-    h.Update(version + "\n");
-    nlohmann::json inputs = nlohmann::json::object();
-    for (const auto& [role, video] : {std::pair{"front", item.front}, {"side", item.side}}) {
-      if (video.empty()) continue;
-      GEOMOCAP_ASSIGN_OR_RETURN(uint64_t v, HashFile(video));
-      h.Update(std::string(role) + " " + Hex64(v) + "\n");
-      inputs[role] = {{"path", video.string()}, {"xxh64", Hex64(v)}};
-    }
-    nlohmann::json files = nlohmann::json::object();
-    for (const std::string& o : options) {
-      h.Update(o);
-      h.Update("\0", 1);
-      // An option naming a file (a background plate, a target rig): its bytes count too.
-      const std::string value = LooksLikeOption(o) ? (o.find('=') != std::string::npos ? o.substr(o.find('=') + 1) : "") : o;
-      if (!value.empty() && fs::is_regular_file(value, fe)) {
-        GEOMOCAP_ASSIGN_OR_RETURN(uint64_t v, HashFile(value));
-        h.Update(Hex64(v));
-        files[value] = Hex64(v);
-      }
-    }
-    plan.hash = Hex64(h.Digest());
-    plan.stamp = {{"version", 1}, {"geomocap", version}, {"hash", plan.hash}, {"inputs", inputs}, {"options", options}, {"option_files", files}};
-    const ClipPaths paths = PathsFor(out, item.name);
-    plan.argv = {exe, "capture", item.front.string()};
-    if (!item.side.empty()) plan.argv.insert(plan.argv.end(), {"--side", item.side.string()});
-    plan.argv.insert(plan.argv.end(), options.begin(), options.end());
-    plan.argv.insert(plan.argv.end(), {"-o", paths.bvh.string(), "--glb", paths.glb.string(), "--report", paths.report.string()});
-    if (!a.force) {
-      std::ifstream in(paths.done);
-      const nlohmann::json stamp = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-      const bool outputs = fs::is_regular_file(paths.bvh, fe) && fs::is_regular_file(paths.glb, fe) && fs::is_regular_file(paths.report, fe);
-      if (outputs && stamp.is_object() && stamp.value("hash", "") == plan.hash) {
-        outcomes[i].state = ClipOutcome::State::kSkipped;
-        ReadReportFigures(paths.report, &outcomes[i]);
-        return Status::Ok();
-      }
-    }
-    plan.run = true;
-    media::FrameSourceOptions so;
-    if (auto source = media::FrameSource::Open(item.front.string(), so); source.ok()) plan.expected_frames = std::max(0L, (*source)->info().frame_count);
-    return Status::Ok();
-  };
+  auto plan_one = [&](size_t i) { return PlanClip(items[i], *shared, out, a.force, &plans[i], &outcomes[i]); };
   const std::vector<Status> planned = pipeline::RunParallel(items.size(), plan_one, po, {}, [] { return Interrupted(); });
   long total_frames = 0;
   size_t to_run = 0;
@@ -944,7 +957,7 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
                  shards > 1 ? (" in shard " + a.shard + " of " + std::to_string(all.size())).c_str() : "", to_run, skipped);
   }
 
-  // Run: one child process per clip, `jobs` at once.
+  // Run: one capture per clip on this process's workers, `jobs` at once.
   std::vector<size_t> run_index;
   for (size_t i = 0; i < items.size(); ++i) {
     if (plans[i].run) run_index.push_back(i);
@@ -953,63 +966,7 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
   Progress progress("batch capture", total_frames, a.quiet);
   long frames_done = 0;
   const auto start = std::chrono::steady_clock::now();
-  auto run_one = [&](size_t r) -> Status {
-    const size_t i = run_index[r];
-    const CaptureItem& item = items[i];
-    ClipOutcome& o = outcomes[i];
-    const ClipPaths paths = PathsFor(out, item.name);
-    std::error_code e;
-    fs::remove(paths.done, e);  // from here on the old outputs are no longer vouched for
-    {
-      std::string echo = "$";
-      for (const std::string& arg : plans[i].argv) echo += " " + ShellQuote(arg);
-      std::ofstream log(paths.log, std::ios::trunc);
-      log << echo << "\n";
-      if (!log) return IoError("'" + paths.log.string() + "': cannot write the log");
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    pid_t pid = -1;
-    bool forwarded = false;
-    auto waited = RunChild(plans[i].argv, paths.log, &pid, &forwarded);
-    o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!waited.ok()) {
-      o.state = ClipOutcome::State::kFailed;
-      o.error = waited.status().message();
-      return waited.status();
-    }
-    const int ws = *waited;
-    if (WIFEXITED(ws) && WEXITSTATUS(ws) == kExitOk) {
-      if (!fs::is_regular_file(paths.bvh, e) || !fs::is_regular_file(paths.glb, e) || !fs::is_regular_file(paths.report, e)) {
-        o.state = ClipOutcome::State::kFailed;
-        o.error = "the capture exited 0 but did not write all of " + paths.bvh.filename().string() + ", .glb, .report.json";
-      } else {
-        ReadReportFigures(paths.report, &o);
-        nlohmann::json stamp = plans[i].stamp;
-        stamp["frames"] = o.frames;
-        stamp["seconds"] = o.seconds;
-        if (Status s = WriteFileAtomically(paths.done, stamp.dump(1) + "\n"); !s.ok()) {
-          o.state = ClipOutcome::State::kFailed;
-          o.error = s.message();
-        } else {
-          o.state = ClipOutcome::State::kDone;
-          return Status::Ok();
-        }
-      }
-    } else if (forwarded || (WIFEXITED(ws) && WEXITSTATUS(ws) == kExitInterrupted)) {
-      o.state = ClipOutcome::State::kInterrupted;
-    } else {
-      o.state = ClipOutcome::State::kFailed;
-      o.error = FirstErrorLine(paths.log);
-      if (WIFSIGNALED(ws)) {
-        o.error = std::string("crashed (signal ") + std::to_string(WTERMSIG(ws)) + ", " + strsignal(WTERMSIG(ws)) + ")" +
-                  (o.error.empty() ? "" : ": " + o.error);
-      } else if (o.error.empty()) {
-        o.error = "exit code " + std::to_string(WEXITSTATUS(ws)) + ", no message";
-      }
-    }
-    RemoveJobLeftovers(out, item.name, pid);
-    return o.state == ClipOutcome::State::kInterrupted ? CancelledError("interrupted") : DataError(o.error);
-  };
+  auto run_one = [&](size_t r) { return CaptureClip(items[run_index[r]], plans[run_index[r]], out, exe, &outcomes[run_index[r]]); };
   pipeline::RunParallel(
       run_index.size(), run_one, po,
       [&](size_t done, size_t total, size_t r, const Status& s) {
@@ -1088,7 +1045,7 @@ void AddBatchCommand(CLI::App& app, Runner* runner) {
 
   auto c = std::make_shared<CaptureBatchArgs>();
   CLI::App* capture_cmd = batch->add_subcommand(
-      "capture", "Capture many videos (geomocap capture each, as a child process), resumable and shardable");
+      "capture", "Capture many videos (geomocap capture each, in-process, --jobs at once), resumable and shardable");
   capture_cmd->footer(std::string(kCaptureManifestHelp) +
                       "\nExit status: 0 all clips of this shard done or skipped, 1 any FAILED, 2 usage, 130 interrupted.\n"
                       "Example: geomocap batch capture --folder takes --out clips --jobs 4 -- --target unity --height 1.8");

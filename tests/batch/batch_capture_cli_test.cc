@@ -1,5 +1,6 @@
-// `geomocap batch capture` end to end: many videos captured by child processes, a corrupt one
-// reported while the others go on, resuming by content hash, shards, Ctrl-C, usage errors.
+// `geomocap batch capture` end to end: many videos captured in-process by worker threads, a
+// corrupt one reported while the others go on, resuming by content hash, shards, Ctrl-C and
+// SIGTERM, usage errors.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -271,7 +272,7 @@ pid_t Spawn(const std::string& args, const fs::path& log) {
   return pid;
 }
 
-// The children of process `pid`, whichever of its threads started them.
+// The child processes of `pid`, whichever of its threads started them.
 std::vector<pid_t> Children(pid_t pid) {
   std::vector<pid_t> children;
   std::error_code ec;
@@ -282,12 +283,12 @@ std::vector<pid_t> Children(pid_t pid) {
   return children;
 }
 
-// Ctrl-C on a terminal reaches geomocap only (its captures run in their own process group) and
-// is forwarded once; a cluster's SIGTERM reaches every process at once, so each capture gets it
-// twice and dies without cleaning up: either way nothing partial is left.
-TEST(BatchCaptureCli, InterruptStopsTheChildrenAndLeavesNoPartialOutput) {
-  for (const bool to_all : {false, true}) {
-    SCOPED_TRACE(to_all ? "SIGTERM to every process" : "SIGINT to geomocap");
+// Ctrl-C on a terminal (SIGINT) and a cluster's SIGTERM before its time limit both stop the
+// captures between frames, in-process: the two running clips are interrupted and leave their logs
+// only, the third never starts, and the batch exits 130.
+TEST(BatchCaptureCli, InterruptStopsTheCapturesAndLeavesNoPartialOutput) {
+  for (const int signal_number : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(signal_number == SIGINT ? "SIGINT" : "SIGTERM");
     const fs::path dir = test::MakeTempDir("batch-interrupt");
     const fs::path in = dir / "takes", out = dir / "clips";
     fs::create_directories(in);
@@ -300,14 +301,8 @@ TEST(BatchCaptureCli, InterruptStopsTheChildrenAndLeavesNoPartialOutput) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     ASSERT_GE(HiddenFiles(out), 6u) << "the captures did not start";
-    if (to_all) {
-      const std::vector<pid_t> children = Children(pid);
-      EXPECT_EQ(children.size(), 2u);
-      ::kill(pid, SIGTERM);
-      for (pid_t child : children) ::kill(child, SIGTERM);
-    } else {
-      ::kill(pid, SIGINT);
-    }
+    EXPECT_TRUE(Children(pid).empty()) << "the captures run in-process";
+    ::kill(pid, signal_number);
     int status = 0;
     ASSERT_EQ(::waitpid(pid, &status, 0), pid);
     const std::string output = ReadText(dir / "run.txt");
@@ -316,6 +311,7 @@ TEST(BatchCaptureCli, InterruptStopsTheChildrenAndLeavesNoPartialOutput) {
     EXPECT_EQ(Status(output, "a"), "interrupted") << output;
     EXPECT_EQ(Status(output, "b"), "interrupted") << output;
     EXPECT_EQ(Status(output, "c"), "not started") << output;
+    EXPECT_NE(ReadText(out / "a.log").find("interrupted after"), std::string::npos) << ReadText(out / "a.log");
     // Only the two logs: no clip, no stamp, no temporary file.
     std::set<std::string> left;
     for (const auto& e : fs::directory_iterator(out)) left.insert(e.path().filename().string());
