@@ -2,7 +2,10 @@
 // IK) against decoding the same video, measured in the same run: a walk rendered by our
 // synthesiser (textured person, textured room) at 640x480 and 320x240, encoded as H.264.
 //   decode/<size>            FrameSource::Next of one frame (no read-ahead)
-//   capture/<size>           decode read ahead on a second thread (as the CLI does) + CaptureRunner::Push
+//   capture/<size>           pipeline::Capture, as the CLI runs it, one frame per iteration: decode
+//                            read ahead on a second thread, segment, label, fuse, pose, the pose into
+//                            the clip (the set-up before the first frame and the clean-up after the
+//                            last are not timed)
 //   capture_serial/<size>    the same on one thread: one core's figure
 //   ik8_serial/<size>        capture_serial with at most 8 IK iterations a frame instead of 20
 //   no_ik_serial/<size>      capture_serial without the pose: segment, extract, track, fuse
@@ -23,6 +26,7 @@
 #include "bench_report.h"
 #include "geomocap/media/frame_source.h"
 #include "geomocap/pipeline/capture.h"
+#include "geomocap/pipeline/capture_session.h"
 #include "geomocap/rig/rig_json.h"
 #include "geomocap/synth/sequence.h"
 
@@ -74,7 +78,30 @@ void Decode(benchmark::State& state, const Clip* clip) {
   }
 }
 
-void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose, int ik_iterations) {
+// The benchmark's frames as Capture's front source: one frame per iteration, for as long as the
+// benchmark runs (the video read again from its start, untimed, at its end).
+class BenchSource : public media::FrameSource {
+ public:
+  BenchSource(benchmark::State& state, const Clip& clip, int prefetch) : state_(state), reader_(clip.video, prefetch) {
+    info_.kind = "video";
+    info_.name = clip.video.string();
+    info_.fps = kRealTimeFps;
+    info_.size = clip.background.size();
+  }
+  StatusOr<bool> Next(cv::Mat* bgr, int* index) override {
+    if (!state_.KeepRunning()) return false;
+    if (!reader_.Next(state_, bgr)) return DataError("decode failed");
+    *index = frame_++;
+    return true;
+  }
+
+ private:
+  benchmark::State& state_;
+  LoopingReader reader_;
+  int frame_ = 0;
+};
+
+void Capture(benchmark::State& state, const Clip* clip, int prefetch, int ik_iterations) {
   const fs::path rigs = fs::path(GEOMOCAP_SOURCE_DIR) / "rigs";
   auto rig = rig::LoadRigJson(rigs / "vitruvian.json");
   auto map = rig::LoadBoneMapJson(rigs / "maps/vitruvian.json");
@@ -82,14 +109,19 @@ void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose,
     state.SkipWithError("rig");
     return;
   }
-  pipeline::CaptureOptions options;
-  if (ik_iterations > 0) options.pose.solver.max_iterations = ik_iterations;
-  auto runner = pipeline::CaptureRunner::Create(*rig, *map, options, false);
-  if (!runner.ok() || !runner->SetBackground(0, clip->background).ok()) {
-    state.SkipWithError("capture set-up");
-    return;
-  }
-  // Without the pose: the same chain up to the 3D points (Track3dRunner on the masks).
+  BenchSource source(state, *clip, prefetch);
+  pipeline::CaptureJob job;
+  job.front = {&source, clip->video.string(), clip->background, "background"};
+  job.rig = &*rig;
+  job.map = &*map;
+  if (ik_iterations > 0) job.options.pose.solver.max_iterations = ik_iterations;
+  pipeline::CaptureResult result;
+  if (Status s = pipeline::Capture(job, nullptr, &result); !s.ok()) state.SkipWithError(s.message().c_str());
+  benchmark::DoNotOptimize(result.clip.poses.data());
+}
+
+// Without the pose: the same chain up to the 3D points (Track3dRunner on the masks).
+void CaptureWithoutPose(benchmark::State& state, const Clip* clip, int prefetch) {
   pipeline::Track3dRunner track{pipeline::Track3dOptions{}};
   segment::Segmenter segmenter{segment::SegmentOptions{}};
   if (!segmenter.SetBackground(clip->background).ok()) state.SkipWithError("background");
@@ -97,19 +129,12 @@ void Capture(benchmark::State& state, const Clip* clip, int prefetch, bool pose,
   cv::Mat f, mask;
   segment::FrameReport report;
   fusion::TrackedFrame3d points;
-  std::vector<pipeline::PoseFrame> ready;
-  pipeline::CaptureFrameQuality quality;
   int k = 0;
   for (auto _ : state) {
     if (!reader.Next(state, &f)) state.SkipWithError("decode failed");
-    ready.clear();
-    if (pose) {
-      if (!runner->Push(k, f, cv::Mat(), &ready, &quality).ok()) state.SkipWithError("capture failed");
-    } else {
-      if (!segmenter.Apply(f, k, &mask, &report).ok() || !track.Run(mask, cv::Mat(), k, &points).ok()) state.SkipWithError("track failed");
-    }
+    if (!segmenter.Apply(f, k, &mask, &report).ok() || !track.Run(mask, cv::Mat(), k, &points).ok()) state.SkipWithError("track failed");
     ++k;
-    benchmark::DoNotOptimize(ready.data());
+    benchmark::DoNotOptimize(points.points.data());
   }
 }
 
@@ -130,10 +155,10 @@ int main(int argc, char** argv) {
     }
     const std::string tag = SizeName(s);
     benchmark::RegisterBenchmark(("decode/" + tag).c_str(), Decode, clip)->UseRealTime();
-    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, true, 0)->UseRealTime();
-    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, true, 0)->UseRealTime();
-    benchmark::RegisterBenchmark(("ik8_serial/" + tag).c_str(), Capture, clip, 0, true, 8)->UseRealTime();
-    benchmark::RegisterBenchmark(("no_ik_serial/" + tag).c_str(), Capture, clip, 0, false, 0)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, 0)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, 0)->UseRealTime();
+    benchmark::RegisterBenchmark(("ik8_serial/" + tag).c_str(), Capture, clip, 0, 8)->UseRealTime();
+    benchmark::RegisterBenchmark(("no_ik_serial/" + tag).c_str(), CaptureWithoutPose, clip, 0)->UseRealTime();
   }
   const Medians m = RunAll(argc, argv);
   for (const Clip& c : clips) std::filesystem::remove(c.video);
