@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "geomocap/media/frame_source.h"
@@ -248,6 +249,20 @@ TEST(CaptureSession, PersonEnteringLateGivesTheFramesWithThemAndSaysSo) {
   fs::remove_all(dir);
 }
 
+// Keeps the first frame it is shown: its index and the side view's picture.
+class FirstFrames : public pipeline::CaptureSink {
+ public:
+  Status OnFrame(const CaptureFrame& f) override {
+    if (frame < 0) {
+      frame = f.frame;
+      if (f.side != nullptr) f.side->copyTo(side);
+    }
+    return Status::Ok();
+  }
+  int frame = -1;
+  cv::Mat side;
+};
+
 TEST(CaptureSession, BackgroundsFromTheVideoItself) {
   {
     // Learnt from the first 25 frames (the person walks through them), which are captured too.
@@ -272,6 +287,22 @@ TEST(CaptureSession, BackgroundsFromTheVideoItself) {
     EXPECT_EQ(r.first_frame, 30);
     EXPECT_EQ(r.clip.num_frames(), kFrames - 30);
     EXPECT_TRUE(HasWarning(r, "no person in frames 20-29"));
+    fs::remove_all(dir);
+  }
+  {
+    // A view with a plate skips the empty frames too: the views stay paired.
+    const fs::path dir = test::MakeTempDir("capture_session_paired");
+    Session s(MakeSequence(dir / "front", "front", kFrames, 30), SideVideo(), true);
+    s.job.front.plate = cv::Mat();  // the front learns from its empty first frames
+    s.job.background.empty_frames = 20;
+    FirstFrames sink;
+    CaptureResult r;
+    const Status st = pipeline::Capture(s.job, &sink, &r);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_EQ(sink.frame, 20);
+    const cv::Mat side_20 = cv::imread((Sequence() / "side/frames" / FrameName(20)).string(), cv::IMREAD_COLOR);
+    ASSERT_EQ(sink.side.size(), side_20.size());
+    EXPECT_EQ(cv::norm(sink.side, side_20, cv::NORM_INF), 0) << "the side frame shown with front frame 20 is not the side's frame 20";
     fs::remove_all(dir);
   }
 }
