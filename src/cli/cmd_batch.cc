@@ -65,6 +65,7 @@ struct BatchArgs {
   bool no_joined_feet = false;
   bool no_swap_repair = false;
   bool smooth = false;
+  bool sequence = false;  // --stage track: the whole sequence at once instead of frame by frame
 };
 
 int Fail(const char* what, const Status& s) {
@@ -347,12 +348,20 @@ struct TrackRow {
 std::string TrackSummaryMarkdown(const std::vector<TrackRow>& rows, const BatchArgs& a) {
   std::string md;
   char line[720];
-  std::snprintf(line, sizeof line,
-                "Bayesian tracking (thesis 3; H = %.3g x silhouette height, every maximum; region tolerance %.3g px; "
-                "hold %d frames, joined feet %s, swap repair %s, One Euro %s): error rate %% = (label errors + missed "
-                "detections) / frames; '-' = not labelled by the profile; ",
-                static_cast<double>(a.h_fraction), a.tolerance, a.hold_frames, a.no_joined_feet ? "off" : "on",
-                a.no_swap_repair ? "off" : "on", a.smooth ? "on" : "off");
+  if (!a.sequence) {
+    std::snprintf(line, sizeof line,
+                  "Bayesian tracking, frame by frame (thesis 3; H = %.3g x silhouette height, every maximum; region tolerance "
+                  "%.3g px; hold %d frames, joined feet %s, swap repair %s, One Euro %s): error rate %% = (label errors + "
+                  "missed detections) / frames; '-' = not labelled by the profile; ",
+                  static_cast<double>(a.h_fraction), a.tolerance, a.hold_frames, a.no_joined_feet ? "off" : "on",
+                  a.no_swap_repair ? "off" : "on", a.smooth ? "on" : "off");
+  } else {
+    std::snprintf(line, sizeof line,
+                  "Sequence labelling (label/sequence.h: tracklets, min-cost paths on the thesis 3 prior maps, sides "
+                  "per path; H = %.3g x silhouette height, every maximum; region tolerance %.3g px; joined feet %s): "
+                  "error rate %% = (label errors + missed detections) / frames; '-' = not labelled by the profile; ",
+                  static_cast<double>(a.h_fraction), a.tolerance, a.no_joined_feet ? "off" : "on");
+  }
   md += line;
   md += std::string(kLabellerNote) + "\n\n";
   md += std::string("| sequence | view | profile | frames | ") + kLabellerHeader + " | extraction ms | measures ms | tracker ms |\n";
@@ -405,6 +414,8 @@ int RunBatchEvalTrack(const BatchArgs& a) {
         options.tracker.joined_feet = !a.no_joined_feet;
         options.tracker.swap_repair = !a.no_swap_repair;
         options.tracker.smoothing.enabled = a.smooth;
+        options.sequence = a.sequence;
+        if (a.no_joined_feet) options.sequence_options.joined_feet = 0;
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::TrackEvalResult r, pipeline::EvaluateTracking(view_dir, options, scoring));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.csv", r.track_csv));
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.candidates.csv", CandidatesCsv(r.candidates)));
@@ -1140,12 +1151,13 @@ void AddBatchCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::IsMember({"extraction", "intra", "track"}));
   eval_cmd->add_option("--profiles-dir", e->profiles_dir, "Where tracking profiles <name>.json live (--stage track)")
       ->capture_default_str();
-  eval_cmd->add_option("--hold", e->hold_frames, "--stage track: hold a lost label up to N frames, flagged inferred")
+  eval_cmd->add_option("--hold", e->hold_frames, "--stage track, frame by frame: hold a lost label up to N frames, flagged inferred")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   eval_cmd->add_flag("--no-joined-feet", e->no_joined_feet, "--stage track: never label both feet at one point");
-  eval_cmd->add_flag("--no-swap-repair", e->no_swap_repair, "--stage track: no left/right repair after fusion");
-  eval_cmd->add_flag("--smooth", e->smooth, "--stage track: One Euro filter on the output trajectories");
+  eval_cmd->add_flag("--no-swap-repair", e->no_swap_repair, "--stage track, frame by frame: no left/right repair after fusion");
+  eval_cmd->add_flag("--smooth", e->smooth, "--stage track, frame by frame: One Euro filter on the output trajectories");
+  eval_cmd->add_flag("--sequence", e->sequence, "--stage track: label the whole sequence at once (label/sequence.h) instead of frame by frame");
   eval_cmd->callback([e, runner] { *runner = [e] { return RunBatchEval(*e); }; });
 
   auto c = std::make_shared<CaptureBatchArgs>();

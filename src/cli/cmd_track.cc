@@ -66,6 +66,7 @@ struct TrackArgs {
   bool no_joined_feet = false;
   bool no_swap_repair = false;
   bool smooth = false;
+  bool sequence = false;  // the whole sequence at once (label/sequence.h) instead of frame by frame
   double fps = 30;
   std::string pose2d;  // the 2D animation model's joints (thesis 4.2.2)
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
@@ -144,11 +145,16 @@ void Summary(const TrackArgs& args, size_t frames, const std::string& profile, l
 }
 
 // From a candidate dump and its measures (geomocap features --measures): no image is read.
-int RunTrackFromFiles(const TrackArgs& args, const label::TrackerOptions& options) {
+int RunTrackFromFiles(const TrackArgs& args, const pipeline::TrackLabelOptions& track_options) {
+  const label::TrackerOptions& options = track_options.tracker;
   label::BayesTracker tracker(options);
   if (Status s = tracker.Validate(); !s.ok()) return Fail(s);
   auto observations = pipeline::LoadObservations(args.candidates, args.measures);
   if (!observations.ok()) return Fail(observations.status());
+  std::vector<label::TrackedFrame> labelled;
+  if (track_options.sequence) {
+    if (Status s = label::LabelSequence(*observations, track_options.sequence_options, &labelled); !s.ok()) return Fail(s);
+  }
   AtomicFile csv;
   if (Status s = csv.Open(args.out); !s.ok()) return Fail(s);
   csv.Write(std::string(label::kBayesTrackCsvHeader) + "\n");
@@ -161,7 +167,11 @@ int RunTrackFromFiles(const TrackArgs& args, const label::TrackerOptions& option
       std::fprintf(stderr, "\ngeomocap track: interrupted after %zu frames; no output written\n", i);
       return kExitInterrupted;
     }
-    tracker.Step((*observations)[i], &frame);
+    if (track_options.sequence) {
+      frame = labelled[i];
+    } else {
+      tracker.Step((*observations)[i], &frame);
+    }
     Count(frame, &detected, &tracked, &inferred);
     noise += frame.noise;
     text.clear();
@@ -202,7 +212,10 @@ int RunTrack(const TrackArgs& args) {
   options.tracker.swap_repair = !args.no_swap_repair;
   options.tracker.smoothing.enabled = args.smooth;
   options.tracker.fps = args.fps;
-  if (!args.candidates.empty()) return RunTrackFromFiles(args, options.tracker);
+  options.sequence = args.sequence;
+  options.sequence_options.profile = *profile;
+  if (args.no_joined_feet) options.sequence_options.joined_feet = 0;
+  if (!args.candidates.empty()) return RunTrackFromFiles(args, options);
   pipeline::TrackLabeller labeller(options);
   if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
   std::optional<ik::PlanarBodyFitter> fitter;
@@ -230,19 +243,43 @@ int RunTrack(const TrackArgs& args) {
   media::MaskSequence& sequence = *run.sequence;
   media::VideoWriter video;
   std::string text;
+  // Sequence labelling reads the masks twice: every frame's candidates first, then, with the
+  // labels, the outputs of each frame (its candidates again when an overlay draws them).
+  std::vector<label::TrackedFrame> labelled;
+  if (options.sequence) {
+    std::vector<label::BayesObservation> observations;
+    observations.reserve(sequence.size());
+    Progress seen_progress("track: candidates", static_cast<long>(sequence.size()), args.quiet);
+    cv::Mat m;
+    for (size_t i = 0; i < sequence.size(); ++i) {
+      if (Interrupted()) {
+        std::fprintf(stderr, "\ngeomocap track: interrupted after %zu frames; no output written\n", i);
+        return kExitInterrupted;
+      }
+      if (Status s = sequence.Read(i, &m); !s.ok()) return Fail(s);
+      if (Status s = labeller.Observe(m, static_cast<int>(i)); !s.ok()) return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
+      observations.push_back(labeller.observation());
+      seen_progress.Update(static_cast<long>(i + 1));
+    }
+    seen_progress.Finish(static_cast<long>(sequence.size()));
+    if (Status s = label::LabelSequence(observations, options.sequence_options, &labelled); !s.ok()) return Fail(s);
+  }
   Progress progress("track", static_cast<long>(sequence.size()), args.quiet);
   cv::Mat mask, picture;
   label::TrackedFrame frame;
   long detected = 0, tracked = 0, inferred = 0, noise = 0;
+  const bool reread = !options.sequence || !args.overlay.empty() || fitter || !args.candidates_out.empty();
   for (size_t i = 0; i < sequence.size(); ++i) {
     if (Interrupted()) {
       std::fprintf(stderr, "\ngeomocap track: interrupted after %zu frames; no output written\n", i);
       return kExitInterrupted;
     }
-    if (Status s = sequence.Read(i, &mask); !s.ok()) return Fail(s);
-    if (Status s = labeller.Run(mask, static_cast<int>(i), &frame); !s.ok()) {
-      return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
+    if (reread) {
+      if (Status s = sequence.Read(i, &mask); !s.ok()) return Fail(s);
+      const Status s = options.sequence ? labeller.Observe(mask, static_cast<int>(i)) : labeller.Run(mask, static_cast<int>(i), &frame);
+      if (!s.ok()) return Fail(s.WithContext("mask '" + sequence.path(i).string() + "': "));
     }
+    if (options.sequence) frame = labelled[i];
     Count(frame, &detected, &tracked, &inferred);
     noise += frame.noise;
     text.clear();
@@ -325,12 +362,15 @@ void AddTrackCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--h", args->h_fraction, "H of the H-maxima filter as a fraction of the silhouette height")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--hold", args->hold_frames, "Hold a lost label at its last position up to N frames, flagged inferred")
+  cmd->add_option("--hold", args->hold_frames, "Frame by frame: hold a lost label at its last position up to N frames, flagged inferred")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   cmd->add_flag("--no-joined-feet", args->no_joined_feet, "Never label both feet at one point");
-  cmd->add_flag("--no-swap-repair", args->no_swap_repair, "No left/right repair after same-class fusion");
-  cmd->add_flag("--smooth", args->smooth, "One Euro filter on the output trajectories");
+  cmd->add_flag("--no-swap-repair", args->no_swap_repair, "Frame by frame: no left/right repair after same-class fusion");
+  cmd->add_flag("--smooth", args->smooth, "One Euro filter on the output trajectories (frame by frame only)");
+  cmd->add_flag("--sequence", args->sequence,
+                "Label the whole sequence at once (tracklets chained by min-cost paths, sides per piece) instead of "
+                "frame by frame, each from the previous ones (the thesis's tracker, the default)");
   cmd->add_option("--fps", args->fps, "Frame rate (the One Euro filter and the overlay video)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -49,6 +49,14 @@ Status TrackLabeller::Validate() const {
 }
 
 Status TrackLabeller::Run(const cv::Mat& mask, int frame, label::TrackedFrame* out) {
+  GEOMOCAP_RETURN_IF_ERROR(Observe(mask, frame));
+  const auto t1 = Clock::now();
+  tracker_.Step(observation_, out);
+  tracker_ms_ = Ms(t1, Clock::now());
+  return Status::Ok();
+}
+
+Status TrackLabeller::Observe(const cv::Mat& mask, int frame) {
   GEOMOCAP_RETURN_IF_ERROR(extractor_.Run(mask, &candidates_));
   const auto t0 = Clock::now();
   observation_.frame = frame;
@@ -61,11 +69,8 @@ Status TrackLabeller::Run(const cv::Mat& mask, int frame, label::TrackedFrame* o
           Candidate{ImagePoint{static_cast<float>(p.x), static_cast<float>(p.y)}, m.intensity, m.index});
     }
   }
-  const auto t1 = Clock::now();
-  tracker_.Step(observation_, out);
-  const auto t2 = Clock::now();
-  measure_ms_ = Ms(t0, t1);
-  tracker_ms_ = Ms(t1, t2);
+  measure_ms_ = Ms(t0, Clock::now());
+  tracker_ms_ = 0;
   return Status::Ok();
 }
 
@@ -78,25 +83,37 @@ StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir
   TrackEvalResult result;
   result.track_csv = std::string(label::kBayesTrackCsvHeader) + "\n";
   cv::Mat mask;
-  label::TrackedFrame frame;
   double extraction_ms = 0, measure_ms = 0, tracker_ms = 0;
+  std::vector<label::TrackedFrame> frames(masks.size());
+  std::vector<label::BayesObservation> observations;
+  if (options.sequence) observations.reserve(masks.size());
   for (size_t i = 0; i < masks.size(); ++i) {
     GEOMOCAP_RETURN_IF_ERROR(masks.Read(i, &mask));
-    GEOMOCAP_RETURN_IF_ERROR(
-        labeller.Run(mask, static_cast<int>(i), &frame).WithContext("mask '" + masks.path(i).string() + "': "));
+    const Status s = options.sequence ? labeller.Observe(mask, static_cast<int>(i)) : labeller.Run(mask, static_cast<int>(i), &frames[i]);
+    GEOMOCAP_RETURN_IF_ERROR(s.WithContext("mask '" + masks.path(i).string() + "': "));
     extraction_ms += labeller.extraction_ms();
     measure_ms += labeller.measure_ms();
     tracker_ms += labeller.tracker_ms();
+    if (options.sequence) observations.push_back(labeller.observation());
+    FrameCandidates seen;
+    seen.frame = static_cast<int>(i);
+    seen.candidates = labeller.observation().candidates;
+    result.candidates.push_back(std::move(seen));
+  }
+  if (options.sequence) {
+    label::SequenceOptions so = options.sequence_options;
+    so.profile = options.tracker.profile;
+    const auto t0 = Clock::now();
+    GEOMOCAP_RETURN_IF_ERROR(label::LabelSequence(observations, so, &frames));
+    tracker_ms += Ms(t0, Clock::now());
+  }
+  for (const label::TrackedFrame& frame : frames) {
     for (const label::TrackedLabel& l : frame.labels) {
       result.detected += l.state == label::LabelState::kDetected ? 1 : 0;
       result.tracked += l.state == label::LabelState::kTracked ? 1 : 0;
       result.inferred += l.state == label::LabelState::kInferred ? 1 : 0;
     }
     label::AppendTrackRows(frame, &result.track_csv);
-    FrameCandidates seen;
-    seen.frame = static_cast<int>(i);
-    seen.candidates = labeller.observation().candidates;
-    result.candidates.push_back(std::move(seen));
   }
   const double n = static_cast<double>(masks.size());
   result.extraction_ms_per_frame = n > 0 ? extraction_ms / n : 0;

@@ -15,6 +15,7 @@
 #include "geomocap/features/extractor.h"
 #include "geomocap/features/torso.h"
 #include "geomocap/label/bayes.h"
+#include "geomocap/label/sequence.h"
 
 namespace geomocap::pipeline {
 
@@ -29,6 +30,12 @@ struct TrackLabelOptions {
     return o;
   }();
   label::TrackerOptions tracker;
+  // Label the whole sequence at once (label/sequence.h) instead of frame by frame (the thesis's
+  // tracker, as live capture must). Off by default: on the benchmark suites it wins on crossing
+  // hands, turns and some hard views but loses more elsewhere (docs/ACCURACY.md). The profile is
+  // tracker.profile's in both cases.
+  bool sequence = false;
+  label::SequenceOptions sequence_options;
 };
 
 // The silhouette measures the prior maps need, from an extraction and its torso axis.
@@ -57,6 +64,9 @@ class TrackLabeller {
   Status Validate() const;
   // `mask` CV_8UC1, non-zero = person. An empty mask gives a frame without detections.
   Status Run(const cv::Mat& mask, int frame, label::TrackedFrame* out);
+  // The candidates and measures of one frame (observation()), without the tracker: the input
+  // of sequence labelling, or of drawing a frame again.
+  Status Observe(const cv::Mat& mask, int frame);
 
   const features::Candidates& candidates() const { return candidates_; }
   const label::BayesObservation& observation() const { return observation_; }
@@ -84,7 +94,7 @@ struct TrackEvalResult {
   std::vector<FrameCandidates> candidates;  // what the tracker saw, every frame (io::AppendCandidateRows)
   double extraction_ms_per_frame = 0;
   double measure_ms_per_frame = 0;       // rasterising + torso axis + head limit
-  double tracker_ms_per_frame = 0;       // prior maps + tracking + detection
+  double tracker_ms_per_frame = 0;       // prior maps + tracking + detection (or the sequence labelling)
   long detected = 0, tracked = 0, inferred = 0;  // label states over the sequence
 };
 
