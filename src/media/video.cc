@@ -1,5 +1,6 @@
 #include "geomocap/media/video.h"
 
+#include <cctype>
 #include <system_error>
 
 #include <opencv2/imgproc.hpp>
@@ -65,6 +66,28 @@ Status VideoWriter::Open(const std::filesystem::path& path, cv::Size frame_size,
   s.size = frame_size;
   s.frames = 0;
   std::string tried;
+  if (options.quality >= 0) {
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (options.codec != VideoCodec::kMjpeg || options.quality > 100 || ext != ".avi") {
+      s.temp_path.clear();
+      return InvalidArgumentError("video " + Quoted(path) + ": a quality (0-100) is for MJPG into an .avi only");
+    }
+    try {
+      if (s.writer.open(s.temp_path.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), options.fps,
+                        frame_size, true) &&
+          s.writer.set(cv::VIDEOWRITER_PROP_QUALITY, options.quality)) {
+        s.fourcc = "MJPG";
+        return Status::Ok();
+      }
+    } catch (const cv::Exception&) {
+      // Reported below like any codec that would not open.
+    }
+    s.writer.release();
+    std::filesystem::remove(s.temp_path, ec);
+    s.temp_path.clear();
+    return UnsupportedError("video " + Quoted(path) + ": OpenCV's MJPEG writer could not open it");
+  }
   for (const char* code : CodecOrder(options.codec, path)) {
     const int fourcc = cv::VideoWriter::fourcc(code[0], code[1], code[2], code[3]);
     try {

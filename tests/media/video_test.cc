@@ -111,6 +111,52 @@ TEST(Video, LossyCodecsKeepFrameCountAndMostOfTheMask) {
   fs::remove_all(dir);
 }
 
+TEST(Video, MjpegQualitySetsTheCompressionAndReadsBackWhole) {
+  const fs::path dir = test::MakeTempDir("video");
+  cv::RNG rng(3);
+  std::vector<cv::Mat> frames(8);
+  for (cv::Mat& f : frames) {  // texture at several scales, as a photograph has
+    cv::Mat noise(96, 128, CV_8UC3);
+    rng.fill(noise, cv::RNG::UNIFORM, cv::Scalar::all(60), cv::Scalar::all(200));
+    cv::GaussianBlur(noise, f, {0, 0}, 1.5);
+    cv::circle(f, {64, 48}, 20, cv::Scalar(30, 60, 200), -1);
+  }
+  std::uintmax_t size[2] = {0, 0};
+  double error[2] = {0, 0};
+  const int qualities[2] = {20, 95};
+  for (int q = 0; q < 2; ++q) {
+    const fs::path path = dir / ("q" + std::to_string(qualities[q]) + ".avi");
+    VideoWriter writer;
+    VideoWriterOptions o;
+    o.codec = VideoCodec::kMjpeg;
+    o.quality = qualities[q];
+    ASSERT_TRUE(writer.Open(path, {128, 96}, o).ok());
+    EXPECT_EQ(writer.fourcc(), "MJPG");
+    for (const cv::Mat& f : frames) ASSERT_TRUE(writer.Write(f).ok());
+    ASSERT_TRUE(writer.Close().ok());
+    size[q] = fs::file_size(path);
+    std::vector<cv::Mat> back;
+    ASSERT_TRUE(ReadVideoFrames(path, &back).ok());
+    ASSERT_EQ(back.size(), frames.size()) << "every frame, through FFmpeg's decoder";
+    for (size_t i = 0; i < back.size(); ++i) error[q] += cv::norm(back[i], frames[i], cv::NORM_L1) / static_cast<double>(back[i].total() * 3);
+  }
+  EXPECT_LT(static_cast<double>(size[0]), 0.7 * static_cast<double>(size[1])) << "quality 20 is much smaller than 95";
+  EXPECT_GT(error[0], error[1]) << "and further from the frames";
+  // A quality is for MJPG into an .avi only.
+  VideoWriter writer;
+  VideoWriterOptions o;
+  o.quality = 50;
+  const Status ffv1 = writer.Open(dir / "x.avi", {128, 96}, o);
+  EXPECT_EQ(ffv1.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(ffv1.message().find("quality"), std::string::npos) << ffv1.message();
+  o.codec = VideoCodec::kMjpeg;
+  EXPECT_FALSE(writer.Open(dir / "x.mp4", {128, 96}, o).ok());
+  o.quality = 101;
+  EXPECT_FALSE(writer.Open(dir / "x.avi", {128, 96}, o).ok());
+  EXPECT_EQ(FilesIn(dir), 2) << "no file for the refused writers";
+  fs::remove_all(dir);
+}
+
 TEST(Video, BadPathGivesAnErrorNamingItAndNoFile) {
   const fs::path dir = test::MakeTempDir("video");
   const fs::path path = dir / "missing" / "out.avi";

@@ -35,6 +35,10 @@ enum class VideoCodec {
 struct VideoWriterOptions {
   double fps = 30;                     // frames per second, > 0
   VideoCodec codec = VideoCodec::kAuto;  // an explicit codec has no fallback
+  // kMjpeg only: JPEG quality in [0, 100], written by OpenCV's own MJPEG encoder into an .avi
+  // (OpenCV 4.6's FFmpeg writer ignores VIDEOWRITER_PROP_QUALITY: on a noisy 320x240 test it
+  // wrote 0.17 bit per pixel, where quality 30 of OpenCV's own gives 0.54). -1 = FFmpeg's encoder.
+  int quality = -1;
 };
 
 // Writes frames (CV_8UC1 masks, converted to BGR, or CV_8UC3 BGR) of one size to a video.
