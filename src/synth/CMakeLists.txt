@@ -1,5 +1,5 @@
 geomocap_module(synth
-  SOURCES stick_figure.cc noise.cc appearance.cc contact_sheet.cc
+  SOURCES stick_figure.cc noise.cc appearance.cc part_image.cc contact_sheet.cc
           body.cc camera.cc render.cc motions.cc sequence.cc
   PUBLIC_DEPS geomocap::core geomocap::rig opencv_core
   PRIVATE_DEPS geomocap::media opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -77,33 +77,44 @@ bool NoiseOptions::IsIdentity() const {
   return shadow.strength == 0 && blocks.strength == 0 && speckle.strength == 0 && fragment.strength == 0;
 }
 
-void AddCastShadow(const ShadowOptions& options, std::span<const cv::Point2d> feet, double floor_y,
-                   uint64_t seed, cv::Mat* mask) {
-  assert(mask != nullptr && mask->type() == CV_8UC1);
-  if (options.strength <= 0 || floor_y < 0 || feet.empty()) return;
+CastShadowGeometry ComputeCastShadow(const ShadowOptions& options, std::span<const cv::Point2d> feet, double floor_y,
+                                     uint64_t seed) {
+  CastShadowGeometry g;
+  if (options.strength <= 0 || floor_y < 0 || feet.empty()) return g;
   double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
   for (const cv::Point2d& f : feet) {
     if (floor_y - f.y > options.max_foot_height_px) continue;  // foot in the air
     x_min = std::min(x_min, f.x);
     x_max = std::max(x_max, f.x);
   }
-  if (!(x_min <= x_max)) return;
+  if (!(x_min <= x_max)) return g;
   cv::RNG rng(seed);
   const double reach_jitter = 1 + options.jitter * (2 * rng.uniform(0.0, 1.0) - 1);
   const double depth_jitter = 1 + options.jitter * (2 * rng.uniform(0.0, 1.0) - 1);
   const double reach = options.strength * options.reach_px * reach_jitter;
-  const double depth = options.strength * options.depth_px * depth_jitter;
-  const double left = x_min - reach * (1 - options.light_side);
-  const double right = x_max + reach * (1 + options.light_side);
-  const double centre = 0.5 * (left + right), half = std::max(0.5 * (right - left), 0.5);
+  g.present = true;
+  g.depth = options.strength * options.depth_px * depth_jitter;
+  g.left = x_min - reach * (1 - options.light_side);
+  g.right = x_max + reach * (1 + options.light_side);
+  g.centre = 0.5 * (g.left + g.right);
+  g.half = std::max(0.5 * (g.right - g.left), 0.5);
+  g.floor_y = floor_y;
+  return g;
+}
+
+void AddCastShadow(const ShadowOptions& options, std::span<const cv::Point2d> feet, double floor_y,
+                   uint64_t seed, cv::Mat* mask) {
+  assert(mask != nullptr && mask->type() == CV_8UC1);
+  const CastShadowGeometry g = ComputeCastShadow(options, feet, floor_y, seed);
+  if (!g.present) return;
   const int y0 = static_cast<int>(std::ceil(floor_y));
-  const int x_begin = std::max(0, static_cast<int>(std::ceil(left)));
-  const int x_end = std::min(mask->cols - 1, static_cast<int>(std::floor(right)));
+  const int x_begin = std::max(0, static_cast<int>(std::ceil(g.left)));
+  const int x_end = std::min(mask->cols - 1, static_cast<int>(std::floor(g.right)));
   if (y0 >= mask->rows) return;
   for (int x = x_begin; x <= x_end; ++x) {
-    const double t = (x - centre) / half;
+    const double t = (x - g.centre) / g.half;
     // The top row (the floor line itself) is always covered, so the blob touches the soles.
-    const int rows = static_cast<int>(std::lround(depth * std::sqrt(std::max(0.0, 1 - t * t))));
+    const int rows = static_cast<int>(std::lround(g.depth * std::sqrt(std::max(0.0, 1 - t * t))));
     const int y_last = std::min(mask->rows - 1, y0 + rows);
     for (int y = y0; y <= y_last; ++y) mask->at<uint8_t>(y, x) = 255;
   }

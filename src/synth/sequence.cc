@@ -16,6 +16,7 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/rig_json.h"
 #include "geomocap/synth/contact_sheet.h"
+#include "geomocap/synth/part_image.h"
 #include "geomocap/synth/render.h"
 
 #ifndef GEOMOCAP_DEFAULT_RIGS_DIR
@@ -35,8 +36,10 @@ json Point3(const Eigen::Vector3d& p) {
   return json::array({Round(p.x(), 1e-4), Round(p.y(), 1e-4), Round(p.z(), 1e-4)});
 }
 
-// A cast shadow keeps the floor's colour and takes this share of its brightness.
-constexpr double kShadowDarkening = 0.6;
+// The colour frames' cast shadow when only the mask noise asks for one: the noise's own pixels
+// (no soft edge, nothing behind the feet), keeping the floor's colour at this share of its
+// brightness.
+constexpr double kNoiseShadowRatio = 0.6;
 
 std::string Numbered(const char* stem, int frame) {
   char buf[64];
@@ -68,6 +71,42 @@ std::string TruthText(const json& header, const json& frames) {
   for (size_t k = 0; k < frames.size(); ++k) text += "    " + frames[k].dump() + (k + 1 < frames.size() ? ",\n" : "\n");
   text += "  ]\n}\n";
   return text;
+}
+
+json GarmentJson(const Garment& g) {
+  return {{"colour", g.auto_colour ? std::string("auto") : ColourText(g.bgr)},
+          {"pattern", PatternName(g.pattern)},
+          {"camouflage_toward", BackdropName(g.camouflage_toward)},
+          {"camouflage", g.camouflage >= 0 ? json(g.camouflage) : json(nullptr)}};
+}
+
+// Every appearance option as rendered (the manifest's "appearance" keys, bench/segmentation_hard/README.md).
+json AppearanceJson(const AppearanceOptions& a) {
+  json j;
+  j["wall"] = WallPresetName(a.wall);
+  j["floor"] = FloorPresetName(a.floor);
+  j["wall_objects"] = a.wall_objects;
+  j["skin"] = SkinToneName(a.skin);
+  j["sleeves"] = a.long_sleeves ? "long" : "short";
+  j["shirt"] = GarmentJson(a.shirt);
+  j["trousers"] = GarmentJson(a.trousers);
+  j["shoes"] = GarmentJson(a.shoes);
+  j["hair"] = a.bald ? json("none") : GarmentJson(a.hair);
+  j["camouflage"] = a.camouflage;
+  j["skin_camouflage"] = a.skin_camouflage >= 0 ? json(a.skin_camouflage) : json(nullptr);
+  j["shading"] = a.shading;
+  j["pattern_period_px"] = a.pattern_period_px;
+  j["sensor_noise"] = a.noise_sigma;
+  j["drift"] = {{"amplitude", a.drift_amplitude},   {"period_frames", a.drift_period_frames},
+                {"rate_per_s", a.drift_rate_per_s}, {"shape", DriftShapeName(a.drift_shape)},
+                {"gain_min", a.gain_min},           {"gain_max", a.gain_max},
+                {"gradient", a.gradient},           {"gradient_turn_deg_per_s", a.gradient_turn_deg_per_s}};
+  j["shadow"] = {{"strength", a.shadow.shape.strength}, {"ratio", a.shadow.ratio},
+                 {"softness_px", a.shadow.softness_px}, {"behind", a.shadow.behind},
+                 {"reach_px", a.shadow.shape.reach_px},  {"depth_px", a.shadow.shape.depth_px},
+                 {"light_side", a.shadow.shape.light_side}};
+  j["shake_px"] = a.shake_px;
+  return j;
 }
 
 struct ViewState {
@@ -110,6 +149,27 @@ bool ParseViewSet(const std::string& name, ViewSet* views) {
   return false;
 }
 
+const char* VideoFormatName(VideoFormat format) {
+  switch (format) {
+    case VideoFormat::kFfv1: return "ffv1";
+    case VideoFormat::kMjpg: return "mjpg";
+    case VideoFormat::kH264: return "h264";
+  }
+  return "ffv1";
+}
+
+bool ParseVideoFormat(const std::string& name, VideoFormat* format) {
+  for (VideoFormat f : {VideoFormat::kFfv1, VideoFormat::kMjpg, VideoFormat::kH264}) {
+    if (name == VideoFormatName(f)) {
+      *format = f;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* VideoFileName(VideoFormat format) { return format == VideoFormat::kH264 ? "video.mp4" : "video.avi"; }
+
 Status SequenceOptions::Validate() const {
   if (!(frame_rate_hz > 0 && frame_rate_hz <= 1000)) return InvalidArgumentError("frame_rate_hz must be in (0, 1000]");
   if (num_frames < 0 || num_frames > 1000000) return InvalidArgumentError("num_frames must be in [0, 1000000]");
@@ -122,9 +182,14 @@ Status SequenceOptions::Validate() const {
     return InvalidArgumentError("bone_map_path: required with bvh_path (" + bvh_path.string() + "); see rigs/maps/");
   }
   if (!std::isfinite(pitch_deg) || std::abs(pitch_deg) >= 89) return InvalidArgumentError("pitch_deg must be in (-89, 89)");
+  if (!std::isfinite(yaw_deg) || std::abs(yaw_deg) > 180) return InvalidArgumentError("yaw_deg must be in [-180, 180]");
   std::string why;
   if (!noise.IsValid(&why)) return InvalidArgumentError("noise: " + why);
   if (rgb && !appearance.IsValid(&why)) return InvalidArgumentError("appearance: " + why);
+  if (codec != VideoFormat::kFfv1 && !video) {
+    return InvalidArgumentError(std::string("codec: '") + VideoFormatName(codec) + "' needs the video output (video)");
+  }
+  if (mjpg_quality < 0 || mjpg_quality > 100) return InvalidArgumentError("mjpg_quality must be in [0, 100]");
   GEOMOCAP_RETURN_IF_ERROR(body.Validate());
   return camera.Validate();
 }
@@ -186,9 +251,18 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
   }
 
   std::vector<ViewOptions> view_list;
-  if (options.views != ViewSet::kSide) view_list.push_back({"front", 0, options.pitch_deg});
-  if (options.views != ViewSet::kFront) view_list.push_back({"side", 90, options.pitch_deg});
+  if (options.views != ViewSet::kSide) view_list.push_back({"front", options.yaw_deg, options.pitch_deg});
+  if (options.views != ViewSet::kFront) view_list.push_back({"side", 90 + options.yaw_deg, options.pitch_deg});
   std::vector<ViewState> views;
+  AppearanceOptions appearance = options.appearance;
+  appearance.frame_rate_hz = options.frame_rate_hz;
+  if (options.noise.shadow.strength > 0 && appearance.shadow.shape.strength == 0) {
+    appearance.shadow.shape = options.noise.shadow;
+    appearance.shadow.ratio = kNoiseShadowRatio;
+    appearance.shadow.softness_px = 0;
+    appearance.shadow.behind = 0;
+  }
+  const bool dressed = appearance.skin != SkinTone::kNone;
   for (const ViewOptions& v : view_list) {
     ViewState s;
     s.rig = FrameView(camera, v, options.body.height_m, bodies);
@@ -199,11 +273,10 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
     if (options.rgb) {
       GEOMOCAP_RETURN_IF_ERROR(MakeDir(s.dir / "frames"));
       GEOMOCAP_ASSIGN_OR_RETURN(AppearanceRenderer a,
-                                AppearanceRenderer::Create(camera.image_size, options.appearance,
-                                                           options.seed * 2 + views.size()));
+                                AppearanceRenderer::Create(camera.image_size, appearance, options.seed * 2 + views.size()));
       // The empty room as the first frame lights it: the plate a user films before stepping in.
       cv::Mat plate;
-      a.background().convertTo(plate, CV_8UC3, a.Gain(0));
+      a.RenderPlate(0, &plate);
       GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(s.dir / "background.png", plate));
       s.appearance.emplace(std::move(a));
     }
@@ -211,12 +284,20 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       s.video = std::make_unique<media::VideoWriter>();
       media::VideoWriterOptions vo;
       vo.fps = options.frame_rate_hz;
-      GEOMOCAP_RETURN_IF_ERROR(s.video->Open(s.dir / "video.avi", camera.image_size, vo));
+      switch (options.codec) {
+        case VideoFormat::kFfv1: vo.codec = media::VideoCodec::kFfv1; break;
+        case VideoFormat::kMjpg:
+          vo.codec = media::VideoCodec::kMjpeg;
+          vo.quality = options.mjpg_quality;
+          break;
+        case VideoFormat::kH264: vo.codec = media::VideoCodec::kH264; break;
+      }
+      GEOMOCAP_RETURN_IF_ERROR(s.video->Open(s.dir / VideoFileName(options.codec), camera.image_size, vo));
     }
     views.push_back(std::move(s));
   }
   const bool noisy = !options.noise.IsIdentity();
-  cv::Mat segmented, fragment, bgr, shadow;
+  cv::Mat segmented, fragment, bgr, parts, shade;
 
   std::vector<Primitive2D> projected;
   cv::Mat mask, regions;
@@ -259,25 +340,12 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
       }
       GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "masks" / Numbered("mask", k), *written));
       if (view.appearance) {
-        GEOMOCAP_RETURN_IF_ERROR(view.appearance->Render(mask, nullptr, k, &bgr));
-        if (options.noise.shadow.strength > 0) {
-          // The cast shadow the mask noise adds, darkening the floor in the colour frame too, so
-          // that segmentation meets the thesis's largest real-world error (Fig. 2.9).
-          NoiseOptions shadow_only;
-          shadow_only.shadow = options.noise.shadow;
-          const size_t v = static_cast<size_t>(&view - views.data());
-          const cv::Point2d feet[2] = {{truth.tips[3].x(), truth.tips[3].y()}, {truth.tips[4].x(), truth.tips[4].y()}};
-          NoiseScene scene{feet, FloorRow(subject, cam), nullptr};
-          GEOMOCAP_RETURN_IF_ERROR(ApplyNoise(mask, scene, shadow_only, options.seed * 31 + v, k, &shadow));
-          for (int y = 0; y < bgr.rows; ++y) {
-            const uint8_t* sm = shadow.ptr<uint8_t>(y);
-            const uint8_t* pm = mask.ptr<uint8_t>(y);
-            uint8_t* px = bgr.ptr<uint8_t>(y);
-            for (int x = 0; x < bgr.cols * 3; ++x) {
-              if (sm[x / 3] && !pm[x / 3]) px[x] = static_cast<uint8_t>(px[x] * kShadowDarkening);
-            }
-          }
-        }
+        // The cast shadow lies where the mask noise's would, with the same jitter (its seed).
+        const size_t v = static_cast<size_t>(&view - views.data());
+        const cv::Point2d feet[2] = {{truth.tips[3].x(), truth.tips[3].y()}, {truth.tips[4].x(), truth.tips[4].y()}};
+        const AppearanceScene scene{feet, FloorRow(subject, cam), NoiseSeed(options.seed * 31 + v, k, 0), dressed ? &shade : nullptr};
+        if (dressed) RasteriseParts(bodies[static_cast<size_t>(k)], projected, cam, &parts, &shade);
+        GEOMOCAP_RETURN_IF_ERROR(view.appearance->Render(mask, dressed ? &parts : nullptr, scene, k, &bgr));
         GEOMOCAP_RETURN_IF_ERROR(media::WriteImageAtomically(view.dir / "frames" / Numbered("frame", k), bgr));
       }
       if (view.video) GEOMOCAP_RETURN_IF_ERROR(view.video->Write(view.appearance ? bgr : *written));
@@ -375,7 +443,11 @@ Status RenderSequence(const SequenceOptions& options, const fs::path& out, const
                                {"fragment", options.noise.fragment.strength}}
                         : json(nullptr);
   seq["rgb"] = options.rgb;
+  seq["appearance"] = options.rgb ? AppearanceJson(appearance) : json(nullptr);
   seq["video"] = options.video;
+  seq["video_file"] = options.video ? json(VideoFileName(options.codec)) : json(nullptr);
+  seq["codec"] = options.video ? json(VideoFormatName(options.codec)) : json(nullptr);
+  seq["mjpg_quality"] = options.video && options.codec == VideoFormat::kMjpg ? json(options.mjpg_quality) : json(nullptr);
   seq["views"] = json::array();
   for (const ViewState& v : views) seq["views"].push_back(v.rig.view.name);
   seq["warnings"] = warnings;

@@ -107,6 +107,21 @@ struct NoiseOptions {
   bool IsIdentity() const;
 };
 
+// The shadow's outline for one frame, image pixels: columns from `left` to `right` (continuous;
+// AddCastShadow fills the whole pixels between them), each reaching depth * sqrt(1 - t^2) rows
+// below the floor line, t = (x - centre) / half. `present` is false when no foot touches the
+// floor (or strength is 0): then nothing is drawn. The colour frames' shadow (appearance.h)
+// uses the same outline, so the mask noise and the picture agree for the same seed.
+struct CastShadowGeometry {
+  bool present = false;
+  double left = 0, right = 0;   // pixels
+  double centre = 0, half = 0.5;  // pixels
+  double floor_y = -1;          // pixels: the top edge
+  double depth = 0;             // pixels below the floor line at the centre
+};
+CastShadowGeometry ComputeCastShadow(const ShadowOptions& options, std::span<const cv::Point2d> feet, double floor_y,
+                                     uint64_t seed);
+
 // The individual models, in place on `mask` (CV_8UC1, 255 = person). `seed` fully determines
 // the random choices. Contract: a non-null, non-empty CV_8UC1 mask and valid options (asserts).
 void AddCastShadow(const ShadowOptions& options, std::span<const cv::Point2d> feet, double floor_y,

@@ -20,6 +20,19 @@ enum class ViewSet { kFront, kSide, kBoth };
 const char* ViewSetName(ViewSet views);  // "front", "side", "both"
 bool ParseViewSet(const std::string& name, ViewSet* views);
 
+// How <view>/video.* is encoded. What Debian 12's OpenCV 4.6 + FFmpeg 5.1 writes and reads back
+// was checked (media/video.h): FFV1 is bit-exact; MJPG and H.264 (libx264, yuv420p) are the lossy
+// codecs of webcams and phones, whose block artefacts and chroma subsampling a segmenter meets
+// in real footage.
+enum class VideoFormat {
+  kFfv1,  // video.avi, lossless
+  kMjpg,  // video.avi, Motion JPEG at SequenceOptions::mjpg_quality
+  kH264,  // video.mp4, H.264 (FFmpeg's libx264 defaults: CRF 23)
+};
+const char* VideoFormatName(VideoFormat format);  // "ffv1", "mjpg", "h264"
+bool ParseVideoFormat(const std::string& name, VideoFormat* format);
+const char* VideoFileName(VideoFormat format);    // "video.avi", "video.mp4"
+
 struct SequenceOptions {
   // What moves. A procedural motion (ProceduralMotionNames()) on the vitruvian rig, unless
   // `bvh_path` is set: then that clip, whose roles `bone_map_path` names (rigs/maps/*.json).
@@ -45,10 +58,12 @@ struct SequenceOptions {
 
   // How it is seen. `camera` sets the projection, image size, fill and distance schedule for
   // every view; `views` picks front (yaw 0), side (yaw +90, camera on the subject's left) or
-  // both; `pitch_deg` tilts every view (> 0 looks down).
+  // both; `pitch_deg` tilts every view (> 0 looks down) and `yaw_deg` turns every view about
+  // the subject (front at yaw_deg, side at 90 + yaw_deg; > 0 toward the subject's left).
   ViewSet views = ViewSet::kFront;
   CameraOptions camera;
   double pitch_deg = 0;
+  double yaw_deg = 0;
   // true: the motion's own distance schedule (DefaultDistanceSchedule: ballet comes closer)
   // replaces camera.distance_factor_start/end for procedural motions.
   bool motion_camera_schedule = true;
@@ -57,14 +72,20 @@ struct SequenceOptions {
   // segmentation and <view>/clean the perfect one; truth and regions always come from the
   // clean render. Seeded per (seed, view, frame).
   NoiseOptions noise;
-  // <view>/frames/frame_NNNNN.png: the person over a textured room (appearance.h).
+  // <view>/frames/frame_NNNNN.png: the person over a textured room (appearance.h), and
+  // <view>/background.png, the empty room lit as frame 0 (always lossless). The appearance's
+  // frame_rate_hz is set from frame_rate_hz above. A dressed person (appearance.skin) gets the
+  // frame's part image (part_image.h). With the mask noise's shadow on and no shadow of the
+  // appearance's own, the colour frames darken the noise's shadow pixels to 0.6.
   bool rgb = false;
   AppearanceOptions appearance;
-  // <view>/video.avi: the RGB frames with `rgb`, else the masks (FFV1, read back exactly).
+  // <view>/video.avi (or .mp4): the RGB frames with `rgb`, else the masks.
   bool video = false;
+  VideoFormat codec = VideoFormat::kFfv1;
+  int mjpg_quality = 75;  // [0, 100], JPEG quality of kMjpg (OpenCV's own MJPEG encoder)
 
   // Ok, or InvalidArgument naming the field (frame rate, counts, body, camera, a BVH without a
-  // bone map, an unknown motion).
+  // bone map, an unknown motion, appearance options, a codec without video).
   Status Validate() const;
 };
 
