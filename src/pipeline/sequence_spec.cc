@@ -94,11 +94,124 @@ Status ParseNoise(const json& j, const std::string& where, synth::NoiseOptions* 
   return Status::Ok();
 }
 
+// A named choice: `parse` turns the string into the value; the message lists `choices`.
+template <typename T>
+Status Choice(const Reader& r, const char* key, bool (*parse)(const std::string&, T*), const char* choices, T* out) {
+  std::string text;
+  GEOMOCAP_RETURN_IF_ERROR(r.String(key, &text));
+  if (r.Has(key) && !parse(text, out)) return DataError(r.Where(key) + ": '" + text + "' is not " + choices);
+  return Status::Ok();
+}
+
+Status ParseGarmentObject(const json& j, const std::string& where, synth::Garment* g) {
+  if (!j.is_object()) return DataError(where + ": expected an object");
+  const Reader r(j, where);
+  GEOMOCAP_RETURN_IF_ERROR(r.Unknown({"colour", "pattern", "camouflage_toward", "camouflage"}));
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("camouflage", 0, 1, &g->camouflage));
+  std::string colour;
+  GEOMOCAP_RETURN_IF_ERROR(r.String("colour", &colour));
+  if (!colour.empty() && colour != "auto") {
+    if (!synth::ParseColour(colour, &g->bgr)) {
+      return DataError(r.Where("colour") + ": '" + colour + "' is not auto, #rrggbb or one of " + synth::ColourNames());
+    }
+    g->auto_colour = false;
+  }
+  GEOMOCAP_RETURN_IF_ERROR(Choice(r, "pattern", synth::ParsePattern, "auto, plain, stripes, checks or diagonal", &g->pattern));
+  return Choice(r, "camouflage_toward", synth::ParseBackdrop, "auto, wall or floor", &g->camouflage_toward);
+}
+
+// The "appearance" object (bench/segmentation_hard/README.md lists every key).
+Status ParseAppearance(const json& j, const std::string& where, synth::AppearanceOptions* a) {
+  if (!j.is_object()) return DataError(where + ": expected an object");
+  const Reader r(j, where);
+  GEOMOCAP_RETURN_IF_ERROR(r.Unknown({"wall", "floor", "wall_objects", "floor_tile_px", "wall_texture_px", "skin", "sleeves",
+                                      "shirt", "trousers", "shoes", "hair", "camouflage", "skin_camouflage", "shading",
+                                      "pattern_period_px", "sensor_noise", "drift", "shadow", "shake_px"}));
+  GEOMOCAP_RETURN_IF_ERROR(Choice(r, "wall", synth::ParseWallPreset, "muted, beige, grey or white", &a->wall));
+  GEOMOCAP_RETURN_IF_ERROR(Choice(r, "floor", synth::ParseFloorPreset, "tiles, light, wood or grey", &a->floor));
+  long objects = a->wall_objects, tile = a->floor_tile_px, texture = a->wall_texture_px, period = a->pattern_period_px;
+  GEOMOCAP_RETURN_IF_ERROR(r.Integer("wall_objects", 0, 12, &objects));
+  GEOMOCAP_RETURN_IF_ERROR(r.Integer("floor_tile_px", 2, 4096, &tile));
+  GEOMOCAP_RETURN_IF_ERROR(r.Integer("wall_texture_px", 1, 4096, &texture));
+  GEOMOCAP_RETURN_IF_ERROR(r.Integer("pattern_period_px", 2, 1024, &period));
+  a->wall_objects = static_cast<int>(objects);
+  a->floor_tile_px = static_cast<int>(tile);
+  a->wall_texture_px = static_cast<int>(texture);
+  a->pattern_period_px = static_cast<int>(period);
+  GEOMOCAP_RETURN_IF_ERROR(Choice(r, "skin", synth::ParseSkinTone, "none, light, medium, tan, brown or dark", &a->skin));
+  std::string sleeves;
+  GEOMOCAP_RETURN_IF_ERROR(r.String("sleeves", &sleeves));
+  if (r.Has("sleeves") && sleeves != "short" && sleeves != "long") {
+    return DataError(r.Where("sleeves") + ": '" + sleeves + "' is not short or long");
+  }
+  if (r.Has("sleeves")) a->long_sleeves = sleeves == "long";
+  const std::pair<const char*, synth::Garment*> garments[] = {{"shirt", &a->shirt}, {"trousers", &a->trousers}, {"shoes", &a->shoes}};
+  for (const auto& [key, garment] : garments) {
+    if (!r.Has(key)) continue;
+    if (a->skin == synth::SkinTone::kNone) {
+      return DataError(r.Where(key) + ": clothes need a dressed person (appearance.skin: light, medium, tan, brown or dark)");
+    }
+    GEOMOCAP_RETURN_IF_ERROR(ParseGarmentObject(j[key], r.Where(key), garment));
+  }
+  if (r.Has("hair")) {
+    if (a->skin == synth::SkinTone::kNone) return DataError(r.Where("hair") + ": needs a dressed person (appearance.skin)");
+    if (j["hair"].is_string() && j["hair"].get<std::string>() == "none") {
+      a->bald = true;
+    } else if (!j["hair"].is_object()) {
+      return DataError(r.Where("hair") + ": expected \"none\" or an object like the clothes'");
+    } else {
+      GEOMOCAP_RETURN_IF_ERROR(ParseGarmentObject(j["hair"], r.Where("hair"), &a->hair));
+    }
+  }
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("camouflage", 0, 1, &a->camouflage));
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("skin_camouflage", 0, 1, &a->skin_camouflage));
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("shading", 0, 1, &a->shading));
+  if (r.Has("camouflage") && a->camouflage > 0 && a->skin == synth::SkinTone::kNone) {
+    return DataError(r.Where("camouflage") + ": needs a dressed person (appearance.skin)");
+  }
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("sensor_noise", 0, 100, &a->noise_sigma));
+  GEOMOCAP_RETURN_IF_ERROR(r.Number("shake_px", 0, 20, &a->shake_px));
+  if (r.Has("drift")) {
+    const json& d = j["drift"];
+    if (!d.is_object()) return DataError(r.Where("drift") + ": expected an object");
+    const Reader dr(d, r.Where("drift"));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Unknown({"amplitude", "period_frames", "rate_per_s", "shape", "gain_min", "gain_max", "gradient",
+                                         "gradient_turn_deg_per_s"}));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("amplitude", 0, 0.99, &a->drift_amplitude));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("period_frames", 1, 1e7, &a->drift_period_frames));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("rate_per_s", -1, 1, &a->drift_rate_per_s));
+    GEOMOCAP_RETURN_IF_ERROR(Choice(dr, "shape", synth::ParseDriftShape, "ramp or triangle", &a->drift_shape));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("gain_min", 0.05, 1, &a->gain_min));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("gain_max", 1, 3, &a->gain_max));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("gradient", 0, 0.5, &a->gradient));
+    GEOMOCAP_RETURN_IF_ERROR(dr.Number("gradient_turn_deg_per_s", -3600, 3600, &a->gradient_turn_deg_per_s));
+    if (a->drift_shape == synth::DriftShape::kTriangle && a->gain_min == a->gain_max) {
+      return DataError(dr.Where("gain_max") + ": a triangle drift needs gain_min < gain_max");
+    }
+  }
+  if (r.Has("shadow")) {
+    const json& d = j["shadow"];
+    if (!d.is_object()) return DataError(r.Where("shadow") + ": expected an object");
+    const Reader sr(d, r.Where("shadow"));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Unknown({"strength", "ratio", "softness_px", "behind", "reach_px", "depth_px", "light_side"}));
+    synth::CastShadowOptions& c = a->shadow;
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("strength", 0, 1, &c.shape.strength));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("ratio", 0.01, 0.99, &c.ratio));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("softness_px", 0, 100, &c.softness_px));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("behind", 0, 3, &c.behind));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("reach_px", 0, 4096, &c.shape.reach_px));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("depth_px", 0, 4096, &c.shape.depth_px));
+    GEOMOCAP_RETURN_IF_ERROR(sr.Number("light_side", -1, 1, &c.shape.light_side));
+  }
+  return Status::Ok();
+}
+
 Status ParseOne(const json& j, const std::string& where, const fs::path& base, SequenceSpec* spec) {
   if (!j.is_object()) return DataError((where.empty() ? std::string("sequence") : where) + ": expected an object");
   const Reader r(j, where);
   GEOMOCAP_RETURN_IF_ERROR(r.Unknown({"name", "motion", "bvh", "map", "views", "size", "projection", "fps", "frames",
-                                      "max_frames", "seed", "body", "camera", "noise", "rgb", "video", "profile", "comment"}));
+                                      "max_frames", "seed", "body", "camera", "noise", "rgb", "video", "profile", "comment",
+                                      "appearance", "codec", "mjpg_quality"}));
   synth::SequenceOptions& o = spec->options;
   if (!r.Has("name")) return DataError(r.Where("name") + ": missing");
   GEOMOCAP_RETURN_IF_ERROR(r.String("name", &spec->name));
@@ -163,7 +276,8 @@ Status ParseOne(const json& j, const std::string& where, const fs::path& base, S
     const json& c = j["camera"];
     if (!c.is_object()) return DataError(r.Where("camera") + ": expected an object");
     const Reader cr(c, r.Where("camera"));
-    GEOMOCAP_RETURN_IF_ERROR(cr.Unknown({"fill", "distance_start", "distance_end", "fov_y_deg", "pitch_deg"}));
+    GEOMOCAP_RETURN_IF_ERROR(cr.Unknown({"fill", "distance_start", "distance_end", "fov_y_deg", "pitch_deg", "yaw_deg"}));
+    GEOMOCAP_RETURN_IF_ERROR(cr.Number("yaw_deg", -180, 180, &o.yaw_deg));
     GEOMOCAP_RETURN_IF_ERROR(cr.Number("fill", 0.05, 1, &o.camera.fill));
     GEOMOCAP_RETURN_IF_ERROR(cr.Number("fov_y_deg", 1, 170, &o.camera.fov_y_deg));
     GEOMOCAP_RETURN_IF_ERROR(cr.Number("pitch_deg", -80, 80, &o.pitch_deg));
@@ -176,6 +290,18 @@ Status ParseOne(const json& j, const std::string& where, const fs::path& base, S
   if (r.Has("noise")) GEOMOCAP_RETURN_IF_ERROR(ParseNoise(j["noise"], r.Where("noise"), &o.noise));
   GEOMOCAP_RETURN_IF_ERROR(r.Bool("rgb", &o.rgb));
   GEOMOCAP_RETURN_IF_ERROR(r.Bool("video", &o.video));
+  if (r.Has("appearance")) {
+    if (!o.rgb) return DataError(r.Where("appearance") + ": the colour frames' look needs \"rgb\": true");
+    GEOMOCAP_RETURN_IF_ERROR(ParseAppearance(j["appearance"], r.Where("appearance"), &o.appearance));
+  }
+  GEOMOCAP_RETURN_IF_ERROR(Choice(r, "codec", synth::ParseVideoFormat, "ffv1, mjpg or h264", &o.codec));
+  if (r.Has("codec") && !o.video) return DataError(r.Where("codec") + ": needs \"video\": true");
+  long quality = o.mjpg_quality;
+  GEOMOCAP_RETURN_IF_ERROR(r.Integer("mjpg_quality", 0, 100, &quality));
+  if (r.Has("mjpg_quality") && o.codec != synth::VideoFormat::kMjpg) {
+    return DataError(r.Where("mjpg_quality") + ": only for \"codec\": \"mjpg\"");
+  }
+  o.mjpg_quality = static_cast<int>(quality);
   const Status valid = o.Validate();
   if (!valid.ok()) return DataError((where.empty() ? spec->name : where) + ": " + valid.message());
   return Status::Ok();
@@ -189,8 +315,8 @@ StatusOr<json> CsvToJson(const std::string& text, const std::string& name) {
   json rows = json::array();
   int line_no = 0;
   static const std::set<std::string> kNumbers = {"width", "height", "fps", "frames", "max_frames", "seed",
-                                                 "height_m", "shadow", "blocks", "speckle", "fragment"};
-  static const std::set<std::string> kIntegers = {"width", "height", "frames", "max_frames", "seed"};
+                                                 "height_m", "shadow", "blocks", "speckle", "fragment", "mjpg_quality"};
+  static const std::set<std::string> kIntegers = {"width", "height", "frames", "max_frames", "seed", "mjpg_quality"};
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -227,6 +353,15 @@ StatusOr<json> CsvToJson(const std::string& text, const std::string& name) {
         } catch (const std::exception&) {
           return DataError(where + "field '" + key + "': '" + value + "' is not a number");
         }
+      } else if (key.find('.') != std::string::npos) {
+        // "appearance.drift.rate_per_s": a number when it reads as one, else the text.
+        try {
+          size_t used = 0;
+          const double d = std::stod(value, &used);
+          if (used == value.size()) v = value.find_first_of(".eE") == std::string::npos ? json(std::stol(value)) : json(d);
+        } catch (const std::exception&) {
+          // Not a number: the text.
+        }
       } else if (key == "rgb" || key == "video") {
         if (value != "true" && value != "false") return DataError(where + "field '" + key + "': expected true or false");
         v = value == "true";
@@ -238,6 +373,18 @@ StatusOr<json> CsvToJson(const std::string& text, const std::string& name) {
         body[key] = v;
       } else if (key == "shadow" || key == "blocks" || key == "speckle" || key == "fragment") {
         noise[key] = v;
+      } else if (key.find('.') != std::string::npos) {
+        // A dotted header names a nested key: "appearance.shadow.strength".
+        json* at = &row;
+        size_t start = 0;
+        for (size_t dot = key.find('.'); dot != std::string::npos; start = dot + 1, dot = key.find('.', start)) {
+          const std::string part = key.substr(start, dot - start);
+          if (at->contains(part) && !(*at)[part].is_object()) {
+            return DataError(where + "field '" + key + "': '" + part + "' is also a plain field");
+          }
+          at = &(*at)[part];
+        }
+        (*at)[key.substr(start)] = v;
       } else {
         row[key] = v;
       }

@@ -63,6 +63,45 @@ TEST(SynthCli, BadOptionsAreNamed) {
   fs::remove_all(out);
 }
 
+TEST(SynthCli, DressedPersonCodecsAndTheLookRecorded) {
+  const fs::path out = test::MakeTempDir("synth-look");
+  const auto r = test::RunCli("synth -q --motion wave --frames 8 --size 160x120 --rgb --video --codec h264 --skin medium "
+                              "--wall beige --floor wood --wall-objects 2 --shirt red:checks --trousers grey:plain:wall:0.6 "
+                              "--camouflage 0.8 --drift-rate 0.05 --cast-shadow 0.8 --shake 1 --yaw 20 --pitch 10 --out " +
+                              (out / "w").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(out / "w" / "front" / "video.mp4"));
+  EXPECT_FALSE(fs::exists(out / "w" / "front" / "video.avi"));
+  std::ifstream in(out / "w" / "sequence.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["codec"], "h264");
+  EXPECT_EQ(s["appearance"]["skin"], "medium");
+  EXPECT_EQ(s["appearance"]["trousers"]["colour"], "#8c8c8c");
+  EXPECT_EQ(s["appearance"]["trousers"]["camouflage_toward"], "wall");
+  EXPECT_DOUBLE_EQ(s["appearance"]["trousers"]["camouflage"].get<double>(), 0.6);
+  EXPECT_DOUBLE_EQ(s["appearance"]["camouflage"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(s["cameras"][0]["yaw_deg"].get<double>(), 20);
+  fs::remove_all(out);
+
+  const fs::path bad = test::MakeTempDir("synth-look-bad");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--skin tan", "--skin requires --rgb"},
+      {"--codec mjpg", "--codec requires --video"},
+      {"--rgb --video --codec vp9", "--codec"},
+      {"--rgb --skin tan --shirt mauve", "--shirt: 'mauve': unknown colour 'mauve'"},
+      {"--rgb --skin tan --camouflage 2", "camouflage must be in [0, 1]"},
+      {"--rgb --gain-range 1.2", "--gain-range: '1.2': expected MIN,MAX"},
+      {"--rgb --shake 30", "shake_px must be in [0, 20]"},
+  };
+  for (const auto& [args, expected] : cases) {
+    const auto e = test::RunCli("synth --quiet --motion wave --frames 4 " + args + " --out " + (bad / "s").string());
+    EXPECT_NE(e.exit_code, 0) << args;
+    EXPECT_NE(e.output.find(expected), std::string::npos) << args << ": " << e.output;
+    EXPECT_FALSE(fs::exists(bad / "s" / "sequence.json")) << args;
+  }
+  fs::remove_all(bad);
+}
+
 TEST(BatchCli, RendersScoresAndReportsOneFailureWithoutStoppingTheRest) {
   const fs::path dir = test::MakeTempDir("batch");
   std::ofstream(dir / "seqs.json") << R"([

@@ -126,5 +126,116 @@ TEST(SequenceSpec, ShippedBenchmarkManifestsParse) {
   EXPECT_GE(all->size(), 8u);
 }
 
+TEST(SequenceSpec, AppearanceCodecAndYawKeys) {
+  auto specs = Parse(R"({"name": "h", "motion": "wave", "rgb": true, "video": true, "codec": "mjpg", "mjpg_quality": 40,
+    "camera": {"yaw_deg": 25, "pitch_deg": -10},
+    "appearance": {"wall": "beige", "floor": "wood", "wall_objects": 3, "floor_tile_px": 64, "wall_texture_px": 10,
+                   "skin": "tan", "sleeves": "long", "camouflage": 0.7, "skin_camouflage": 0.9, "shading": 0.2,
+                   "shirt": {"colour": "red", "pattern": "checks", "camouflage": 0.2},
+                   "trousers": {"colour": "#c8c8c0", "camouflage_toward": "wall"}, "shoes": {"colour": "auto"},
+                   "hair": "none", "pattern_period_px": 6, "sensor_noise": 4,
+                   "drift": {"amplitude": 0.02, "period_frames": 100, "rate_per_s": -0.12, "shape": "triangle",
+                             "gain_min": 0.7, "gain_max": 1.2, "gradient": 0.1, "gradient_turn_deg_per_s": 30},
+                   "shadow": {"strength": 0.8, "ratio": 0.55, "softness_px": 4, "behind": 1, "reach_px": 60,
+                              "depth_px": 16, "light_side": -0.2},
+                   "shake_px": 1.5}})");
+  ASSERT_TRUE(specs.ok()) << specs.status().message();
+  const synth::SequenceOptions& o = (*specs)[0].options;
+  EXPECT_EQ(o.codec, synth::VideoFormat::kMjpg);
+  EXPECT_EQ(o.mjpg_quality, 40);
+  EXPECT_DOUBLE_EQ(o.yaw_deg, 25);
+  EXPECT_DOUBLE_EQ(o.pitch_deg, -10);
+  const synth::AppearanceOptions& a = o.appearance;
+  EXPECT_EQ(a.wall, synth::WallPreset::kBeige);
+  EXPECT_EQ(a.floor, synth::FloorPreset::kWood);
+  EXPECT_EQ(a.wall_objects, 3);
+  EXPECT_EQ(a.floor_tile_px, 64);
+  EXPECT_EQ(a.wall_texture_px, 10);
+  EXPECT_EQ(a.skin, synth::SkinTone::kTan);
+  EXPECT_TRUE(a.long_sleeves);
+  EXPECT_TRUE(a.bald);
+  EXPECT_DOUBLE_EQ(a.camouflage, 0.7);
+  EXPECT_DOUBLE_EQ(a.skin_camouflage, 0.9);
+  EXPECT_DOUBLE_EQ(a.shading, 0.2);
+  EXPECT_FALSE(a.shirt.auto_colour);
+  EXPECT_EQ(a.shirt.pattern, synth::Pattern::kChecks);
+  EXPECT_DOUBLE_EQ(a.shirt.camouflage, 0.2);
+  EXPECT_EQ(a.trousers.bgr, cv::Vec3b(0xc0, 0xc8, 0xc8));
+  EXPECT_EQ(a.trousers.camouflage_toward, synth::Backdrop::kWall);
+  EXPECT_TRUE(a.shoes.auto_colour);
+  EXPECT_EQ(a.pattern_period_px, 6);
+  EXPECT_DOUBLE_EQ(a.noise_sigma, 4);
+  EXPECT_DOUBLE_EQ(a.drift_amplitude, 0.02);
+  EXPECT_DOUBLE_EQ(a.drift_period_frames, 100);
+  EXPECT_DOUBLE_EQ(a.drift_rate_per_s, -0.12);
+  EXPECT_EQ(a.drift_shape, synth::DriftShape::kTriangle);
+  EXPECT_DOUBLE_EQ(a.gain_min, 0.7);
+  EXPECT_DOUBLE_EQ(a.gain_max, 1.2);
+  EXPECT_DOUBLE_EQ(a.gradient, 0.1);
+  EXPECT_DOUBLE_EQ(a.gradient_turn_deg_per_s, 30);
+  EXPECT_DOUBLE_EQ(a.shadow.shape.strength, 0.8);
+  EXPECT_DOUBLE_EQ(a.shadow.ratio, 0.55);
+  EXPECT_DOUBLE_EQ(a.shadow.softness_px, 4);
+  EXPECT_DOUBLE_EQ(a.shadow.behind, 1);
+  EXPECT_DOUBLE_EQ(a.shadow.shape.reach_px, 60);
+  EXPECT_DOUBLE_EQ(a.shadow.shape.depth_px, 16);
+  EXPECT_DOUBLE_EQ(a.shadow.shape.light_side, -0.2);
+  EXPECT_DOUBLE_EQ(a.shake_px, 1.5);
+  // CSV: nested keys by their dotted path.
+  auto csv = Parse("name,motion,rgb,video,codec,appearance.skin,appearance.camouflage,appearance.drift.rate_per_s,"
+                   "appearance.shirt.colour,appearance.wall_objects\n"
+                   "c1,wave,true,true,h264,light,0.8,0.05,#a0b0c0,2\n", "m.csv");
+  ASSERT_TRUE(csv.ok()) << csv.status().message();
+  const synth::SequenceOptions& c = (*csv)[0].options;
+  EXPECT_EQ(c.codec, synth::VideoFormat::kH264);
+  EXPECT_EQ(c.appearance.skin, synth::SkinTone::kLight);
+  EXPECT_DOUBLE_EQ(c.appearance.camouflage, 0.8);
+  EXPECT_DOUBLE_EQ(c.appearance.drift_rate_per_s, 0.05);
+  EXPECT_EQ(c.appearance.shirt.bgr, cv::Vec3b(0xc0, 0xb0, 0xa0));
+  EXPECT_EQ(c.appearance.wall_objects, 2);
+}
+
+TEST(SequenceSpec, AppearanceErrorsNameTheField) {
+  const std::string head = R"({"name": "a", "motion": "wave", "rgb": true, "video": true, )";
+  const std::pair<std::string, const char*> cases[] = {
+      {R"({"name": "a", "motion": "wave", "appearance": {"skin": "tan"}})", "appearance: the colour frames' look needs \"rgb\": true"},
+      {head + R"("appearance": {"skin": "green"}})", "appearance.skin: 'green' is not none, light"},
+      {head + R"("appearance": {"colour": 1}})", "appearance.colour: unknown key"},
+      {head + R"("appearance": {"skin": "tan", "camouflage": 1.5}})", "appearance.camouflage: 1.500000 is outside [0"},
+      {head + R"("appearance": {"camouflage": 0.5}})", "appearance.camouflage: needs a dressed person"},
+      {head + R"("appearance": {"shirt": {"colour": "red"}}})", "appearance.shirt: clothes need a dressed person"},
+      {head + R"("appearance": {"skin": "tan", "shirt": {"colour": "mauve"}}})", "appearance.shirt.colour: 'mauve' is not auto, #rrggbb"},
+      {head + R"("appearance": {"skin": "tan", "shirt": {"pattern": "tartan"}}})", "appearance.shirt.pattern: 'tartan'"},
+      {head + R"("appearance": {"skin": "tan", "trousers": {"camouflage_toward": "sky"}}})", "appearance.trousers.camouflage_toward: 'sky'"},
+      {head + R"("appearance": {"skin": "tan", "hair": 3}})", "appearance.hair: expected \"none\" or an object"},
+      {head + R"("appearance": {"wall": "pink"}})", "appearance.wall: 'pink' is not muted, beige, grey or white"},
+      {head + R"("appearance": {"floor": "carpet"}})", "appearance.floor: 'carpet'"},
+      {head + R"("appearance": {"wall_objects": 20}})", "appearance.wall_objects: 20 is outside [0, 12]"},
+      {head + R"("appearance": {"sleeves": "none"}})", "appearance.sleeves: 'none' is not short or long"},
+      {head + R"("appearance": {"drift": {"rate_per_s": 2}}})", "appearance.drift.rate_per_s: 2.000000 is outside"},
+      {head + R"("appearance": {"drift": {"shape": "saw"}}})", "appearance.drift.shape: 'saw' is not ramp or triangle"},
+      {head + R"("appearance": {"drift": {"speed": 1}}})", "appearance.drift.speed: unknown key"},
+      {head + R"("appearance": {"drift": {"shape": "triangle", "gain_min": 1, "gain_max": 1}}})", "appearance.drift.gain_max: a triangle"},
+      {head + R"("appearance": {"shadow": {"ratio": 1.2}}})", "appearance.shadow.ratio: 1.200000 is outside"},
+      {head + R"("appearance": {"shadow": {"blur": 1}}})", "appearance.shadow.blur: unknown key"},
+      {head + R"("appearance": {"shake_px": 25}})", "appearance.shake_px: 25.000000 is outside [0"},
+      {head + R"("appearance": {"sensor_noise": "high"}})", "appearance.sensor_noise: expected a number"},
+      {head + R"("codec": "vp9"})", "codec: 'vp9' is not ffv1, mjpg or h264"},
+      {R"({"name": "a", "motion": "wave", "rgb": true, "codec": "mjpg"})", "codec: needs \"video\": true"},
+      {head + R"("mjpg_quality": 50})", "mjpg_quality: only for \"codec\": \"mjpg\""},
+      {head + R"("codec": "mjpg", "mjpg_quality": 101})", "mjpg_quality: 101 is outside [0, 100]"},
+      {head + R"("camera": {"yaw_deg": 200}})", "camera.yaw_deg: 200.000000 is outside"},
+  };
+  for (const auto& [text, expected] : cases) {
+    auto r = Parse(text);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_NE(r.status().message().find(expected), std::string::npos) << "message: " << r.status().message()
+                                                                      << "\nexpected: " << expected;
+  }
+  auto csv = Parse("name,motion,rgb,appearance.camouflage,appearance.camouflage.x\nc1,wave,true,0.5,1\n", "m.csv");
+  ASSERT_FALSE(csv.ok());
+  EXPECT_NE(csv.status().message().find("'camouflage' is also a plain field"), std::string::npos) << csv.status().message();
+}
+
 }  // namespace
 }  // namespace geomocap::pipeline

@@ -15,14 +15,26 @@
 //   max_frames  cap after that (0 = none)                        default 0
 //   seed        variation and noise seed                         default 0
 //   body        {"shape": average|thin|broad|child, "clothing": tight|loose|skirt, "height_m": 1.75}
-//   camera      {"fill": 0.8, "distance_start": 1, "distance_end": 1, "fov_y_deg": 40, "pitch_deg": 0}
+//   camera      {"fill": 0.8, "distance_start": 1, "distance_end": 1, "fov_y_deg": 40, "pitch_deg": 0,
+//               "yaw_deg": 0}
 //   noise       {"shadow": s, "blocks": s, "speckle": s, "fragment": s}, strengths in [0, 1]
 //   rgb, video  booleans                                         default false
+//   appearance  (needs rgb) the colour frames' look, appearance.h: {"wall", "floor",
+//               "wall_objects", "floor_tile_px", "wall_texture_px", "skin", "sleeves",
+//               "shirt" / "trousers" / "shoes": {"colour", "pattern", "camouflage_toward"},
+//               "camouflage", "pattern_period_px", "sensor_noise", "drift": {"amplitude",
+//               "period_frames", "rate_per_s", "shape", "gain_min", "gain_max", "gradient",
+//               "gradient_turn_deg_per_s"}, "shadow": {"strength", "ratio", "softness_px",
+//               "behind", "reach_px", "depth_px", "light_side"}, "shake_px"}; every key with its
+//               range and default in bench/segmentation_hard/README.md
+//   codec       (needs video) "ffv1" | "mjpg" | "h264"           default "ffv1"
+//   mjpg_quality  (codec mjpg) JPEG quality 0-100                default 75
 //   profile     the tracking profile (rigs/profiles/<name>.json) that `batch eval --stage track`
 //               labels it with                                   default "biped_standing"
 // CSV: a header naming any of the flat keys above (name, motion, bvh, map, views, width,
 // height, projection, fps, frames, max_frames, seed, shape, clothing, height_m, shadow,
-// blocks, speckle, fragment, rgb, video, profile), one sequence per row.
+// blocks, speckle, fragment, rgb, video, codec, mjpg_quality, profile), or a nested one by its
+// dotted path ("appearance.camouflage", "appearance.drift.rate_per_s"), one sequence per row.
 #pragma once
 
 #include <filesystem>
