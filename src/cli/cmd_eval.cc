@@ -14,12 +14,11 @@
 #include "geomocap/eval/report_format.h"
 #include "geomocap/eval/track_csv.h"
 #include "geomocap/io/candidates_csv.h"
-#include "geomocap/media/image_sequence.h"
 #include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/pose3d.h"
+#include "geomocap/pipeline/segmentation_eval.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
-#include "geomocap/segment/segmenter.h"
 
 namespace geomocap::cli {
 namespace {
@@ -29,6 +28,9 @@ struct EvalArgs {
   std::string track;
   std::string candidates;
   std::string masks;
+  std::string plate_difference;  // a folder for the plate-difference reference masks
+  double plate_threshold = pipeline::PlateDifferenceOptions{}.threshold;
+  double tip_tolerance_px = pipeline::SegmentationEvalOptions{}.tip_tolerance_px;
   std::string pose2d;  // "track" or "truth": the 2D body model's input
   std::string track3d;  // the side view beside --truth (the front view): two-view 3D points
   std::string pose3d;   // "track" or "truth": the rig posed in 3D (with --track3d: two views)
@@ -71,37 +73,29 @@ StatusOr<PoseEvalDefaults> LoadPoseEvalDefaults() {
   return d;
 }
 
-// Segmentation quality: every mask of `args.masks` against the view's perfect segmentation
-// (clean/ when the view has noise models, else masks/), matched by file name.
+// Segmentation quality: every mask of `args.masks` (or the plate-difference reference masks,
+// written first) against the view's perfect segmentation and its visible extremity tips.
 int RunMaskEval(const EvalArgs& args) {
-  namespace fs = std::filesystem;
-  const fs::path view(args.truth);
-  const fs::path truth_dir = fs::is_directory(view / "clean") ? view / "clean" : view / "masks";
-  auto files = media::ListImageFiles(args.masks);
-  if (!files.ok()) return Fail(files.status());
-  media::MaskSequence ours(*files);
-  cv::Mat a, t;
-  double iou_sum = 0, bf_sum = 0, iou_min = 1;
-  long n = 0;
-  for (size_t i = 0; i < ours.size(); ++i) {
-    if (Status s = ours.Read(i, &a); !s.ok()) return Fail(s);
-    const fs::path truth_file = truth_dir / ours.path(i).filename();
-    auto truth_files = media::ListImageFiles(truth_file.string());
-    if (!truth_files.ok()) return Fail(NotFoundError("'" + truth_file.string() + "': no perfect mask for '" + ours.path(i).string() + "'"));
-    media::MaskSequence one(*truth_files);
-    if (Status s = one.Read(0, &t); !s.ok()) return Fail(s);
-    if (t.size() != a.size()) return Fail(DataError("'" + ours.path(i).string() + "': size differs from '" + truth_file.string() + "'"));
-    const double iou = segment::MaskIoU(a, t);
-    iou_sum += iou;
-    iou_min = std::min(iou_min, iou);
-    bf_sum += segment::BoundaryFScore(a, t, args.tolerance_px);
-    ++n;
+  pipeline::SegmentationEvalOptions options;
+  options.boundary_tolerance_px = args.tolerance_px;
+  options.tip_tolerance_px = args.tip_tolerance_px;
+  std::string masks = args.masks;
+  if (!args.plate_difference.empty()) {
+    pipeline::PlateDifferenceOptions po;
+    po.threshold = args.plate_threshold;
+    auto written = pipeline::WritePlateDifferenceMasks(args.truth, args.plate_difference, po);
+    if (!written.ok()) return Fail(written.status());
+    masks = args.plate_difference;
   }
-  char line[256];
-  std::snprintf(line, sizeof line, "| masks | frames | mean IoU | min IoU | mean boundary F (%.3g px) |\n| --- | ---: | ---: | ---: | ---: |\n"
-                "| %s | %ld | %.3f | %.3f | %.3f |\n", args.tolerance_px, args.masks.c_str(), n, iou_sum / static_cast<double>(n), iou_min,
-                bf_sum / static_cast<double>(n));
-  return Emit(args, line);
+  auto report = pipeline::EvaluateSegmentation(args.truth, masks, options);
+  if (!report.ok()) return Fail(report.status());
+  const std::string text = args.format == "json" ? pipeline::FormatSegmentationJson(*report, options)
+                                                 : pipeline::FormatSegmentationMarkdown(*report, options);
+  if (const int code = Emit(args, text); code != kExitOk) return code;
+  if (!args.quiet) {
+    for (const std::string& w : report->warnings) std::fprintf(stderr, "eval: warning: %s\n", w.c_str());
+  }
+  return kExitOk;
 }
 
 // "all" or a comma-separated list of label names: the labels to score.
@@ -210,7 +204,7 @@ int RunEval(const EvalArgs& args) {
   if (!args.pose3d.empty()) return RunPose3dEval(args);
   if (!args.track3d.empty()) return RunTrack3dEval(args);
   if (!args.pose2d.empty()) return RunPose2dEval(args);
-  if (!args.masks.empty()) return RunMaskEval(args);
+  if (!args.masks.empty() || !args.plate_difference.empty()) return RunMaskEval(args);
   eval::EvalOptions options;
   if (Status s = ParseLabels(args.labels, &options.scored); !s.ok()) return Fail(s);
   options.tolerance_px = args.tolerance_px;
@@ -248,7 +242,19 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   CLI::Option* candidates =
       cmd->add_option("--candidates", args->candidates, "Candidate CSV from `geomocap features`");
   CLI::Option* masks = cmd->add_option("--masks", args->masks,
-                                       "Segmented masks (folder or glob) to score against the view's perfect ones: IoU, boundary F");
+                                       "Segmented masks (folder or glob of mask_NNNNN.png) to score against the view's perfect ones: "
+                                       "visible extremity tips inside the mask, IoU (mean, 5th percentile, min), boundary F");
+  CLI::Option* plate = cmd->add_option("--plate-difference", args->plate_difference,
+                                       "Write the reference masks of the simplest segmenter (largest channel difference from the "
+                                       "view's background.png above --plate-threshold, 3x3 opening) of the view's video into this "
+                                       "folder and score them like --masks");
+  cmd->add_option("--plate-threshold", args->plate_threshold, "--plate-difference: grey levels")
+      ->check(CLI::Range(1.0, 254.0))
+      ->capture_default_str();
+  cmd->add_option("--tip-tolerance", args->tip_tolerance_px,
+                  "--masks: a visible tip is inside when a mask pixel lies within this many pixels")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   CLI::Option* pose2d = cmd->add_option("--pose2d", args->pose2d,
                                         "Score the 2D body model (thesis 4.2.2) on the view's masks against its 2D joints, its "
                                         "extremities from the tracker (track) or the truth (truth)")
@@ -282,10 +288,16 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   candidates->excludes(track);
   masks->excludes(track);
   masks->excludes(candidates);
+  plate->excludes(masks);
+  plate->excludes(track);
+  plate->excludes(candidates);
+  plate->excludes(pose2d);
+  plate->excludes(pose3d);
+  plate->excludes(track3d);
   cmd->add_option("--format", args->format, "Output format: md (Markdown table) or json")
       ->transform(CLI::IsMember({"md", "json"}, CLI::ignore_case))
       ->capture_default_str();
-  cmd->add_option("--tolerance", args->tolerance_px, "Region dilation radius in pixels")
+  cmd->add_option("--tolerance", args->tolerance_px, "Region dilation radius in pixels (--masks: boundary F's match distance)")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_option("--labels", args->labels,
@@ -298,10 +310,11 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   cmd->callback([args, runner] {
     // --pose3d with --track3d is one input (two views).
     const bool side_only = !args->track3d.empty() && args->pose3d.empty();
-    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->pose2d.empty() + !side_only + args->pose3d.empty() != 5) {
+    if (args->track.empty() + args->candidates.empty() + args->masks.empty() + args->plate_difference.empty() + args->pose2d.empty() +
+            !side_only + args->pose3d.empty() != 6) {
       throw CLI::ValidationError("eval",
-                                 "give exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth, "
-                                 "--track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]");
+                                 "give exactly one of --track FILE, --candidates FILE, --masks DIR, --plate-difference DIR, "
+                                 "--pose2d track|truth, --track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]");
     }
     *runner = [args] { return RunEval(*args); };
   });

@@ -8,5 +8,5 @@ geomocap_test(label_cli_test SOURCES label_cli_test.cc LIBS geomocap::eval openc
 add_dependencies(label_cli_test geomocap)
 geomocap_test(track_cli_test SOURCES track_cli_test.cc LIBS geomocap::eval geomocap::rig geomocap::export_gltf opencv_imgcodecs opencv_videoio)
 add_dependencies(track_cli_test geomocap)
-geomocap_test(segment_cli_test SOURCES segment_cli_test.cc LIBS geomocap::segment opencv_imgcodecs opencv_videoio)
+geomocap_test(segment_cli_test SOURCES segment_cli_test.cc LIBS geomocap::segment opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 add_dependencies(segment_cli_test geomocap)

@@ -143,8 +143,9 @@ TEST_F(EvalCli, BadCommandLinesAreUsageErrors) {
   const std::string out = " --out " + (out_ / "r.md").string();
   const std::pair<std::string, std::string> runs[] = {
       {"eval --track " + track_.string(), "--truth"},
-      {"eval" + truth, "exactly one of --track FILE, --candidates FILE, --masks DIR, --pose2d track|truth, --track3d SIDE_VIEW or "
-                       "--pose3d track|truth [--track3d SIDE_VIEW]"},
+      {"eval" + truth, "exactly one of --track FILE, --candidates FILE, --masks DIR, --plate-difference DIR, --pose2d track|truth, "
+                       "--track3d SIDE_VIEW or --pose3d track|truth [--track3d SIDE_VIEW]"},
+      {"eval" + truth + " --masks x --plate-difference y", "excludes"},
       {"eval" + truth + " --pose2d sideways", "--pose2d"},
       {"eval" + truth + " --pose3d sideways", "--pose3d"},
       {"eval" + truth + " --pose3d track --pose2d track", "excludes"},

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -48,10 +49,13 @@ TEST(SegmentCli, RgbVideoWithAShadowToMasksForEveryMethod) {
     std::printf("%-6s mean IoU against the clean masks %.3f\n", method, iou);
     EXPECT_GT(iou, 0.95) << method;
   }
-  // geomocap eval --masks scores them the same way.
-  const auto scored = test::RunCli("eval --truth " + view.string() + " --masks " + (dir / "wht").string());
+  // geomocap eval --masks scores them the same way, and finds the visible extremities' tips.
+  const auto scored = test::RunCli("eval -q --format json --truth " + view.string() + " --masks " + (dir / "wht").string());
   ASSERT_EQ(scored.exit_code, 0) << scored.output;
-  EXPECT_NE(scored.output.find("| 20 | 0.9"), std::string::npos) << scored.output;
+  const auto j = nlohmann::json::parse(scored.output);
+  EXPECT_EQ(j["frames"], 20);
+  EXPECT_NEAR(j["mean_iou"].get<double>(), MeanIoU(dir / "wht", view / "clean", 20), 1e-9);
+  EXPECT_GT(j["tips_inside_percent"].get<double>(), 90);
   // Without shadow suppression the shadow joins the feet.
   const auto ns = test::RunCli("segment -q --no-shadow-suppression --input " + (view / "video.avi").string() + " --background " +
                                (view / "background.png").string() + " --out " + (dir / "ns").string());
