@@ -124,6 +124,21 @@ TEST(SequenceSpec, ShippedBenchmarkManifestsParse) {
   auto all = LoadSequenceSpecs({(test::SourceDir() / "bench" / "sequences").string()});
   ASSERT_TRUE(all.ok()) << all.status().message();
   EXPECT_GE(all->size(), 8u);
+  auto hard = LoadSequenceSpecs({(test::SourceDir() / "bench" / "segmentation_hard").string()});
+  ASSERT_TRUE(hard.ok()) << hard.status().message();
+  EXPECT_GE(hard->size(), 10u);
+  int dressed = 0, camouflaged = 0, lossy = 0, large = 0;
+  for (const SequenceSpec& s : *hard) {
+    EXPECT_TRUE(s.options.rgb && s.options.video) << s.name;
+    dressed += s.options.appearance.skin != synth::SkinTone::kNone ? 1 : 0;
+    camouflaged += s.options.appearance.camouflage >= 0.5 ? 1 : 0;
+    lossy += s.options.codec != synth::VideoFormat::kFfv1 ? 1 : 0;
+    large += s.options.camera.image_size == cv::Size(640, 480) ? 1 : 0;
+  }
+  EXPECT_EQ(dressed, static_cast<int>(hard->size()));
+  EXPECT_GE(camouflaged, 5);
+  EXPECT_GE(lossy, 2);
+  EXPECT_GE(large, 10);
 }
 
 TEST(SequenceSpec, AppearanceCodecAndYawKeys) {
