@@ -44,14 +44,16 @@ set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 
 add_test(NAME package_install COMMAND ${CMAKE_COMMAND} ${_driver_args} -DMODE=install -P ${_driver})
 add_test(NAME package_find_package COMMAND ${CMAKE_COMMAND} ${_driver_args} -DMODE=find_package -P ${_driver})
-add_test(NAME package_headers_self_contained COMMAND ${CMAKE_COMMAND} ${_driver_args} -DMODE=headers -P ${_driver})
 set_tests_properties(package_install PROPERTIES FIXTURES_SETUP geomocap_installed TIMEOUT 120)
 # About 20 s and 75 s on two idle cores (the header check compiles 69 files, ~140 s of CPU);
 # the timeouts leave room for a machine shared with other builds.
-set_tests_properties(package_find_package package_headers_self_contained PROPERTIES
-  FIXTURES_REQUIRED geomocap_installed)
-set_tests_properties(package_find_package PROPERTIES TIMEOUT 600)
-set_tests_properties(package_headers_self_contained PROPERTIES TIMEOUT 900)
-# Each outside project builds with -j2: tell ctest, and keep the two from running at once.
-set_tests_properties(package_find_package package_headers_self_contained PROPERTIES
-  PROCESSORS 2 RESOURCE_LOCK geomocap_package_prefix)
+set_tests_properties(package_find_package PROPERTIES
+  FIXTURES_REQUIRED geomocap_installed TIMEOUT 600 PROCESSORS 2 RESOURCE_LOCK geomocap_package_prefix)
+# What a header includes does not depend on sanitizer flags, and this check is the suite's
+# costliest test (~140 s of CPU): the Release suite runs it, the sanitizer suite does not.
+if(NOT GEOMOCAP_SANITIZE)
+  add_test(NAME package_headers_self_contained COMMAND ${CMAKE_COMMAND} ${_driver_args} -DMODE=headers -P ${_driver})
+  # Each outside project builds with -j2: tell ctest, and keep the two from running at once.
+  set_tests_properties(package_headers_self_contained PROPERTIES
+    FIXTURES_REQUIRED geomocap_installed TIMEOUT 900 PROCESSORS 2 RESOURCE_LOCK geomocap_package_prefix)
+endif()
