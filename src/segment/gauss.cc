@@ -18,8 +18,20 @@ constexpr float kNoiseOfMedian = 1.265f;
 constexpr float kSaturated = 250.f;
 // The deviation, range and luma of the model adapt a row in this many per adaptation step.
 constexpr int kAdaptRowGroups = 4;
-// How far a shadow reaches past its texture-preserving core: a soft edge's width, pixels.
-constexpr int kPenumbraPx = 3;
+// How far a shadow reaches past its texture-preserving core: a soft edge's width, pixels ...
+constexpr int kPenumbraPx = 5;
+// ... changing by at most this darkening ratio per pixel: a penumbra is a ramp (a 5 px one
+// lightens by about 0.1 a pixel), while a light shoe standing in the shadow is a step
+// (bench/segmentation_hard raise hands: both feet lost in every frame when the growth took
+// any dark pixel).
+constexpr float kPenumbraStep = 0.2f;
+// At least this share of a shadow's rim fades out, darkening ratio kShadowRim or lighter there
+// (RemoveShadows): dark shoes on a grey floor, with its chromaticity and no texture to lose,
+// seeded "shadows" whose whole rim is the shoe's own ratio, 0.4-0.55 (bench/segmentation_hard
+// dodge: the feet lost in a third of the frames). Not all of it: where a shadow meets the wall
+// or a lit object its edge is a step too.
+constexpr float kShadowRim = 0.8f;
+constexpr double kShadowSoftRim = 0.4;
 
 // (B + 2G + R) / 4 of a row.
 GEOMOCAP_VECTOR_CLONES void LumaRow(const uint8_t* __restrict bgr, int w, float* __restrict out) {
@@ -247,6 +259,7 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
   const int w = bgr.cols, h = bgr.rows;
   s.dark.create(bgr.size(), CV_8UC1);
   s.shadow.create(bgr.size(), CV_8UC1);
+  s.dark_ratio.create(bgr.size(), CV_32FC1);
   ClearRect(&s.dark, roi);
   ClearRect(&s.shadow, roi);
   const float lo = static_cast<float>(so.min_ratio), hi = static_cast<float>(so.max_ratio);
@@ -259,6 +272,7 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
   // sensor's (luma (B + 2G + R) / 4 has 0.61 of it, times sqrt 2), of the two summed about 1.4.
   const float texture_tol = static_cast<float>(options.gauss.shadow_texture_sigmas) * 1.4f * s.noise_sigma;
   const float textured = 4.f * s.noise_sigma;
+  const float plain_lo = static_cast<float>(options.gauss.shadow_plain_min_ratio);
   const float plain_hi = static_cast<float>(options.gauss.shadow_plain_max_ratio);
   for (int y = std::max(1, roi.y); y < std::min(h - 1, roi.y + roi.height); ++y) {
     const uint8_t* f = bgr.ptr<uint8_t>(y);
@@ -271,6 +285,7 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
     const float* lbu = s.luma_bg.ptr<float>(y - 1);
     const float* lbd = s.luma_bg.ptr<float>(y + 1);
     uint8_t* d = s.dark.ptr<uint8_t>(y);
+    float* dr = s.dark_ratio.ptr<float>(y);
     uint8_t* seed = s.shadow.ptr<uint8_t>(y);
     for (int x = std::max(1, roi.x); x < std::min(w - 1, roi.x + roi.width); ++x) {
       if (!m[x]) continue;
@@ -284,12 +299,17 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
       if (c > chroma * sf * sb) continue;
       const float ratio = sf / sb;
       d[x] = 255;
+      dr[x] = ratio;
       if (ratio > hi) continue;
       const float mgx = gain * (lb[x + 1] - lb[x - 1]), mgy = gain * (lbd[x] - lbu[x]);
       const float residual = std::abs(lf[x + 1] - lf[x - 1] - ratio * mgx) + std::abs(lfd[x] - lfu[x] - ratio * mgy);
       const float model_texture = std::abs(mgx) + std::abs(mgy);
       const bool kept = residual <= texture_tol + 0.1f * model_texture;
-      seed[x] = kept && (model_texture > textured || (y >= plain_from_y && ratio <= plain_hi)) ? 255 : 0;
+      // Texture kept says something only where losing it would fail the test: a plain patch
+      // (no gradient) leaves a residual of ratio x the model's, which must be well past the
+      // tolerance (else dark plain shoes on a faintly striped floor seeded shadows).
+      const bool telling = model_texture > textured && model_texture * (ratio - 0.1f) > 1.5f * texture_tol;
+      seed[x] = kept && (telling || (y >= plain_from_y && ratio >= plain_lo && ratio <= plain_hi)) ? 255 : 0;
     }
   }
   cv::Rect box = GrownBox(s.dark(roi), 1 + kPenumbraPx);
@@ -297,16 +317,75 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
   if (box.empty()) return 0;
   cv::Mat seed_box = s.shadow(box);
   ErodeRect(seed_box, 1, &s.morph_scratch);
-  DilateRect(seed_box, 1 + kPenumbraPx, &s.morph_scratch);
-  long shadows = 0;
+  DilateRect(seed_box, 1, &s.morph_scratch);
+  // The opened seeds, restricted to dark pixels, grow one pixel a pass into dark pixels within
+  // kPenumbraStep of a 4-neighbour's ratio grown before this pass (pass k marks its pixels k).
   for (int y = box.y; y < box.y + box.height; ++y) {
     const uint8_t* d = s.dark.ptr<uint8_t>(y);
+    uint8_t* g = s.shadow.ptr<uint8_t>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) g[x] = g[x] && d[x] ? 255 : 0;
+  }
+  for (uint8_t pass = 1; pass <= kPenumbraPx; ++pass) {
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      const uint8_t* d = s.dark.ptr<uint8_t>(y);
+      const float* dr = s.dark_ratio.ptr<float>(y);
+      uint8_t* g = s.shadow.ptr<uint8_t>(y);
+      const uint8_t* gu = y > box.y ? s.shadow.ptr<uint8_t>(y - 1) : nullptr;
+      const uint8_t* gd = y + 1 < box.y + box.height ? s.shadow.ptr<uint8_t>(y + 1) : nullptr;
+      const float* ru = y > box.y ? s.dark_ratio.ptr<float>(y - 1) : nullptr;
+      const float* rd = y + 1 < box.y + box.height ? s.dark_ratio.ptr<float>(y + 1) : nullptr;
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        if (g[x] || !d[x]) continue;
+        const float r = dr[x];
+        auto near = [pass, r](uint8_t v, float nr) { return v != 0 && v != pass && std::abs(nr - r) <= kPenumbraStep; };
+        const bool joins = (x > box.x && near(g[x - 1], dr[x - 1])) || (x + 1 < box.x + box.width && near(g[x + 1], dr[x + 1])) ||
+                           (gu != nullptr && near(gu[x], ru[x])) || (gd != nullptr && near(gd[x], rd[x]));
+        if (joins) g[x] = pass;
+      }
+    }
+  }
+  // A cast shadow fades into the lit floor (its rim, where the change or the growth ends, is
+  // barely darker), a dark shoe or trouser hem of the floor's colour ends in a step: a component
+  // with too little soft rim, or with no rim (shading inside the silhouette), is the person's.
+  struct Rim {
+    const cv::Mat* raw;
+    const cv::Mat* dark;
+    const cv::Mat* shadow;
+    const cv::Mat* ratio;
+    cv::Point at;
+    // Outside the shadow toward the floor: a pixel of no change, or a dark one the growth did
+    // not reach (the rest of a penumbra).
+    bool Outward(int y, int x) const {
+      return !raw->at<uint8_t>(y, x) || (dark->at<uint8_t>(y, x) && !shadow->at<uint8_t>(y, x));
+    }
+    bool Is(int y, int x) const {  // image coordinates; (y, x) is a shadow pixel
+      const int h = raw->rows, w = raw->cols;
+      return (x > 0 && Outward(y, x - 1)) || (x + 1 < w && Outward(y, x + 1)) || (y > 0 && Outward(y - 1, x)) ||
+             (y + 1 < h && Outward(y + 1, x));
+    }
+  };
+  const Rim rim{raw, &s.dark, &s.shadow, &s.dark_ratio, box.tl()};
+  const RunScore rim_soft = [r = &rim](int y, int x0, int x1) {
+    double n = 0;
+    const float* q = r->ratio->ptr<float>(y + r->at.y);
+    for (int x = x0 + r->at.x; x < x1 + r->at.x; ++x) n += q[x] >= kShadowRim && r->Is(y + r->at.y, x) ? 1.0 : 0.0;
+    return n;
+  };
+  const RunScore rim_count = [r = &rim](int y, int x0, int x1) {
+    double n = 0;
+    for (int x = x0 + r->at.x; x < x1 + r->at.x; ++x) n += r->Is(y + r->at.y, x) ? 1.0 : 0.0;
+    return n;
+  };
+  cv::Mat grown_box = s.shadow(box);
+  s.labeller.KeepMeanAtLeast(grown_box, rim_soft, rim_count, kShadowSoftRim);
+  long shadows = 0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
     const uint8_t* grown = s.shadow.ptr<uint8_t>(y);
     uint8_t* m = raw->ptr<uint8_t>(y);
     uint8_t* st = s.strong.ptr<uint8_t>(y);
     uint8_t* sh = shadowed != nullptr ? shadowed->ptr<uint8_t>(y) : nullptr;
     for (int x = box.x; x < box.x + box.width; ++x) {
-      if (!d[x] || !grown[x]) continue;
+      if (!grown[x]) continue;
       m[x] = 0;
       st[x] = 0;
       if (sh != nullptr) sh[x] = 255;

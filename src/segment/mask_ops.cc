@@ -233,4 +233,25 @@ long RunLabeller::KeepSeeded(cv::Mat& mask, const cv::Mat& seeds) {
   return kept;
 }
 
+long RunLabeller::KeepMeanAtLeast(cv::Mat& mask, const RunScore& score, const RunScore& weight, double min_mean) {
+  Label(mask, true, 8);
+  score_.assign(runs_.size(), 0.0);
+  weight_.assign(runs_.size(), 0.0);
+  for (const Run& run : runs_) {
+    const size_t root = static_cast<size_t>(run.parent);
+    score_[root] += score(run.y, run.x0, run.x1);
+    weight_[root] += weight(run.y, run.x0, run.x1);
+  }
+  long kept = 0;
+  for (const Run& run : runs_) {
+    const size_t root = static_cast<size_t>(run.parent);
+    if (weight_[root] > 0 && score_[root] >= min_mean * weight_[root]) {
+      kept += run.x1 - run.x0;
+    } else {
+      std::memset(mask.ptr<uint8_t>(run.y) + run.x0, 0, static_cast<size_t>(run.x1 - run.x0));
+    }
+  }
+  return kept;
+}
+
 }  // namespace geomocap::segment::detail

@@ -51,6 +51,9 @@ class RunLabeller {
   // Clears the 8-connected components of non-zero pixels of `mask` that hold no non-zero pixel
   // of `seeds` (same size; hysteresis). Returns the pixels kept.
   long KeepSeeded(cv::Mat& mask, const cv::Mat& seeds);
+  // Clears the 8-connected components of non-zero pixels of `mask` whose summed `score` over
+  // their summed `weight` is below `min_mean`, or whose weight is zero. Returns the pixels kept.
+  long KeepMeanAtLeast(cv::Mat& mask, const RunScore& score, const RunScore& weight, double min_mean);
 
  private:
   // Runs of pixels that are non-zero (`value` true) or zero, row by row; connectivity 8 or 4.
@@ -62,6 +65,7 @@ class RunLabeller {
   std::vector<long> area_;      // per root run
   std::vector<uint8_t> flag_;   // per root run
   std::vector<double> score_;   // per root run
+  std::vector<double> weight_;  // per root run
 };
 
 }  // namespace geomocap::segment::detail

@@ -89,6 +89,9 @@ bool GaussOptions::IsValid(std::string* error) const {
   if (!(shadow_texture_sigmas > 0 && shadow_texture_sigmas < 1000)) return fail("shadow_texture_sigmas must be in (0, 1000)");
   if (!(shadow_band >= 0 && shadow_band <= 1)) return fail("shadow_band must be in [0, 1]");
   if (!(shadow_plain_max_ratio > 0 && shadow_plain_max_ratio <= 1)) return fail("shadow_plain_max_ratio must be in (0, 1]");
+  if (!(shadow_plain_min_ratio >= 0 && shadow_plain_min_ratio <= shadow_plain_max_ratio)) {
+    return fail("shadow_plain_min_ratio must be in [0, shadow_plain_max_ratio]");
+  }
   if (!(shake_tolerance >= 0 && shake_tolerance <= 1)) return fail("shake_tolerance must be in [0, 1]");
   return true;
 }

@@ -46,6 +46,7 @@ struct Segmenter::State {
   cv::Mat lo8, hi8;                // CV_8UC3: per channel, the model's bounds (gauss.cc, Bounds)
   cv::Mat luma, evidence, smooth;  // CV_32FC1 scratch
   cv::Mat strong, shadow, dark;    // CV_8UC1 scratch
+  cv::Mat dark_ratio;              // CV_32FC1: a dark pixel's darkening ratio (kGauss shadows)
   cv::Mat previous;                // CV_8UC1: the last frame's silhouette grown by the prior radius
   bool has_previous = false;
   cv::Rect previous_box;           // the last frame's silhouette (not grown)

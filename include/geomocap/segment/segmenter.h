@@ -99,7 +99,12 @@ struct GaussOptions {
   // silhouette's height (and below it): a cast shadow lies on the floor about the feet, while
   // shading makes a plain garment of the wall's colour look like one anywhere.
   double shadow_band = 0.12;
-  // ... and darker than this: a plain garment shaded toward its edges darkens less.
+  // ... darker than max (a plain garment shaded toward its edges darkens less) and lighter than
+  // min: dark shoes over a plain grey floor keep its chromaticity at ratios of 0.35-0.45
+  // (bench/segmentation_hard dodge: both feet lost in every frame at no minimum), while a cast
+  // shadow under room light darkens the floor to about 0.5-0.8. A darker shadow on a plain
+  // floor stays with the person: a longer foot, rather than no foot.
+  double shadow_plain_min_ratio = 0.5;
   double shadow_plain_max_ratio = 0.8;
 
   bool IsValid(std::string* error) const;
