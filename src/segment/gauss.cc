@@ -18,6 +18,13 @@ constexpr float kNoiseOfMedian = 1.265f;
 constexpr float kSaturated = 250.f;
 // The deviation, range and luma of the model adapt a row in this many per adaptation step.
 constexpr int kAdaptRowGroups = 4;
+// Growth needs the pixel's own change at this share of the threshold, squared (the 3x3 mean
+// reaching the whole): a camouflaged forearm, 2-3 deviations a pixel, grows along its mean,
+// while a background pixel beside a strong edge, whose mean the edge lifts, is mostly below it
+// (bench/segmentation_hard: tips inside 69.8 -> 73.8 % on jacks before a beige wall, 91.6 ->
+// 96.2 % on the wave, IoU up; own at the whole threshold lost the forearms). A quarter gained
+// a little more there but let a lighting ramp's mismatch grow (Gauss.FollowsALightingRamp...).
+constexpr float kOwnShare2 = 0.5f;
 // How far a shadow reaches past its texture-preserving core: a soft edge's width, pixels ...
 constexpr int kPenumbraPx = 5;
 // ... changing by at most this darkening ratio per pixel: a penumbra is a ramp (a 5 px one
@@ -132,20 +139,19 @@ void TextureRow(const cv::Mat& luma, const cv::Mat& luma_bg, float gain, float w
 }
 
 // Seeds: the 3x3 mean of the colour change, or the texture change, far above the noise.
-// Growth: the pixel's own change and its 3x3 mean both above it, so that the mean does not carry
-// a strong edge's change onto the background pixels next to it (a halo), nor one noisy pixel
-// onto a plain patch; where the last silhouette was (`prev`), a lower threshold. Thresholds are
-// squared deviations; the deviation is sqrt(noise2 + excess).
+// Growth: the 3x3 mean above it and the pixel's own change above a share of it (kOwnShare2), so
+// that the mean does not carry a strong edge's change onto the background pixels next to it (a
+// halo), nor one noisy pixel onto a plain patch; where the last silhouette was (`prev`), a lower
+// threshold. Thresholds are squared deviations; the deviation is sqrt(noise2 + excess).
 GEOMOCAP_VECTOR_CLONES void ClassifyRow(const float* __restrict own, const float* __restrict mean, const float* __restrict texture,
                                         const float* __restrict excess, const uint8_t* __restrict prev, float noise2, float seed2,
-                                        float grow2, float prior2, int n, uint8_t* __restrict weak, uint8_t* __restrict strong) {
+                                        float grow2, float prior2, float own_share2, int n, uint8_t* __restrict weak, uint8_t* __restrict strong) {
   for (int x = 0; x < n; ++x) {
     const float dev2 = noise2 + excess[x];
     const float seed_ev = std::max(mean[x], texture[x]);
-    const float grow_ev = std::min(own[x], mean[x]);
     const float k2 = prev[x] ? prior2 : grow2;
     strong[x] = seed_ev * seed_ev > seed2 * dev2 ? 255 : 0;
-    weak[x] = grow_ev * grow_ev > k2 * dev2 ? 255 : 0;
+    weak[x] = mean[x] * mean[x] > k2 * dev2 && own[x] * own[x] > own_share2 * k2 * dev2 ? 255 : 0;
   }
 }
 
@@ -447,7 +453,7 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
     TextureRow(s.luma, s.luma_bg, gain, tw, y, wide.x, wide.x + wide.width, texture);
     const int x = roi.x;
     ClassifyRow(s.evidence.ptr<float>(y) + x, s.smooth.ptr<float>(y) + x, texture + x, s.excess.ptr<float>(y) + x,
-                s.previous.ptr<uint8_t>(y) + x, noise2, seed2, grow2, prior2, roi.width, raw->ptr<uint8_t>(y) + x,
+                s.previous.ptr<uint8_t>(y) + x, noise2, seed2, grow2, prior2, kOwnShare2, roi.width, raw->ptr<uint8_t>(y) + x,
                 s.strong.ptr<uint8_t>(y) + x);
   }
   if (options.shadow.enabled) report->shadow_pixels = RemoveShadows(bgr, options, gain, roi, &s, raw, shadowed);
