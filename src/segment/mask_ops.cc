@@ -131,7 +131,8 @@ void RunLabeller::Label(const cv::Mat& mask, bool value, int connectivity) {
   }
 }
 
-BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only, double join_gap, double join_min_area) {
+BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only, double join_gap, double join_min_area,
+                                   double join_large_area, double join_large_gap) {
   Label(mask, true, 8);
   BlobStats out;
   int best = -1;
@@ -145,27 +146,46 @@ BlobStats RunLabeller::LargestBlob(cv::Mat& mask, bool keep_only, double join_ga
   for (const Run& run : runs_) {
     if (run.parent == best) y_top = std::min(y_top, run.y), y_bottom = std::max(y_bottom, run.y + 1);
   }
-  // flag_: 1 = kept. A component is joined when one of its runs lies within the gap of one of
-  // the largest's runs: rows within the gap, then the horizontal distance between the spans.
+  // flag_: 1 = kept. A component is joined when one of its runs lies within the gap of a run
+  // kept already (the largest's, or one joined before it: a hand beyond a joined forearm): rows
+  // within the gap, then the horizontal distance between the spans. A large component (half a
+  // body cut at the waist by a shirt stripe of the wall's colour) joins across a wider gap.
+  // Passes repeat while they join something, a few at most.
   flag_[static_cast<size_t>(best)] = 1;
-  const int gap = static_cast<int>(join_gap * (y_bottom - y_top));
+  const int height = y_bottom - y_top;
+  const int gap = static_cast<int>(join_gap * height);
+  const int large_gap = std::max(gap, static_cast<int>(join_large_gap * height));
   if (keep_only && gap > 0) {
-    const long min_area = std::max<long>(1, static_cast<long>(join_min_area * static_cast<double>(out.area)));
-    const long gap2 = static_cast<long>(gap) * gap;
-    for (const Run& run : runs_) {
-      const size_t root = static_cast<size_t>(run.parent);
-      if (flag_[root] || area_[root] < min_area || run.y < y_top - gap || run.y >= y_bottom + gap) continue;
-      for (int y = std::max(0, run.y - gap); y <= std::min(mask.rows - 1, run.y + gap) && !flag_[root]; ++y) {
-        const long dy = y - run.y;
-        for (int i = row_start_[static_cast<size_t>(y)]; i < row_start_[static_cast<size_t>(y) + 1]; ++i) {
-          const Run& m = runs_[static_cast<size_t>(i)];
-          if (m.parent != best) continue;
-          const long dx = std::max({0, m.x0 - (run.x1 - 1), run.x0 - (m.x1 - 1)});
-          if (dx * dx + dy * dy <= gap2) {
-            flag_[root] = 1;
-            ++out.joined;
-            out.area += area_[root];
-            break;
+    const long best_area = out.area;
+    const long min_area = std::max<long>(1, static_cast<long>(join_min_area * static_cast<double>(best_area)));
+    const long large_area = join_large_area > 0 ? static_cast<long>(join_large_area * static_cast<double>(best_area)) : best_area + 1;
+    bool joined = true;
+    for (int pass = 0; pass < 4 && joined; ++pass) {
+      joined = false;
+      if (pass > 0) {  // the rows of what is kept now
+        for (const Run& run : runs_) {
+          if (flag_[static_cast<size_t>(run.parent)]) y_top = std::min(y_top, run.y), y_bottom = std::max(y_bottom, run.y + 1);
+        }
+      }
+      for (const Run& run : runs_) {
+        const size_t root = static_cast<size_t>(run.parent);
+        if (flag_[root] || area_[root] < min_area) continue;
+        const int g = area_[root] >= large_area ? large_gap : gap;
+        if (run.y < y_top - g || run.y >= y_bottom + g) continue;
+        const long g2 = static_cast<long>(g) * g;
+        for (int y = std::max(0, run.y - g); y <= std::min(mask.rows - 1, run.y + g) && !flag_[root]; ++y) {
+          const long dy = y - run.y;
+          for (int i = row_start_[static_cast<size_t>(y)]; i < row_start_[static_cast<size_t>(y) + 1]; ++i) {
+            const Run& m = runs_[static_cast<size_t>(i)];
+            if (!flag_[static_cast<size_t>(m.parent)] || m.parent == run.parent) continue;
+            const long dx = std::max({0, m.x0 - (run.x1 - 1), run.x0 - (m.x1 - 1)});
+            if (dx * dx + dy * dy <= g2) {
+              flag_[root] = 1;
+              ++out.joined;
+              out.area += area_[root];
+              joined = true;
+              break;
+            }
           }
         }
       }

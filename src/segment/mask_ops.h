@@ -41,9 +41,12 @@ class RunLabeller {
  public:
   // The largest 8-connected component of non-zero pixels of `mask` (CV_8UC1, any ROI). With
   // `keep_only` the other components are cleared, except those of at least `join_min_area` x
-  // its area within `join_gap` x its height of it (Euclidean, pixel to pixel; 0: none). Returns
-  // the area and box of what is kept (in the ROI's coordinates), area 0 when the mask is empty.
-  BlobStats LargestBlob(cv::Mat& mask, bool keep_only, double join_gap = 0, double join_min_area = 0);
+  // its area within `join_gap` x its height of what is kept (Euclidean, pixel to pixel; 0:
+  // none), or within `join_large_gap` x its height for those of at least `join_large_area` x
+  // its area (0: no such rule). Returns the area and box of what is kept (in the ROI's
+  // coordinates), area 0 when the mask is empty.
+  BlobStats LargestBlob(cv::Mat& mask, bool keep_only, double join_gap = 0, double join_min_area = 0,
+                        double join_large_area = 0, double join_large_gap = 0);
   // Fills the 4-connected zero regions of `mask` that do not touch the ROI's border and whose
   // area is at most `max_area` (holes in a silhouette), and, when `score` is given, the larger
   // ones whose mean score is at least `min_mean_score`. Returns the pixels filled.

@@ -64,6 +64,10 @@ bool SegmentOptions::IsValid(std::string* error) const {
   if (!(cleanup.merge_factor > 1)) return fail("cleanup.merge_factor must be above 1");
   if (!(cleanup.join_gap >= 0 && cleanup.join_gap <= 0.5)) return fail("cleanup.join_gap must be in [0, 0.5] (of the silhouette height)");
   if (!(cleanup.join_min_area >= 0 && cleanup.join_min_area <= 1)) return fail("cleanup.join_min_area must be in [0, 1]");
+  if (!(cleanup.join_large_area >= 0 && cleanup.join_large_area <= 1)) return fail("cleanup.join_large_area must be in [0, 1]");
+  if (!(cleanup.join_large_gap >= 0 && cleanup.join_large_gap <= 0.5)) {
+    return fail("cleanup.join_large_gap must be in [0, 0.5] (of the silhouette height)");
+  }
   std::string why;
   if (!gauss.IsValid(&why)) {
     if (error) *error = "gauss." + why;
@@ -375,7 +379,7 @@ Status Segmenter::Apply(const cv::Mat& bgr, int frame, cv::Mat* mask, FrameRepor
     detail::DilateRect(r, co.open_radius_px, &s.morph_scratch);
     detail::DilateRect(r, co.close_radius_px, &s.morph_scratch);  // close: cracks shut
     detail::ErodeRect(r, co.close_radius_px, &s.morph_scratch);
-    blob = s.labeller.LargestBlob(r, co.keep_largest, co.join_gap, co.join_min_area);
+    blob = s.labeller.LargestBlob(r, co.keep_largest, co.join_gap, co.join_min_area, co.join_large_area, co.join_large_gap);
     r.copyTo((*mask)(work));
   }
   cv::Rect box;

@@ -154,6 +154,30 @@ TEST(MaskOps, LargestBlobJoinsNearBlobs) {
   EXPECT_EQ(labeller.LargestBlob(got, true, 0.03, 0.001).joined, 0);
 }
 
+// A large blob joins across a wider gap (an upper body cut off at the waist), and a blob near a
+// joined one joins too (a hand beyond it), while a small blob as far away stays out.
+TEST(MaskOps, LargestBlobJoinsLargeBlobsFartherAndChains) {
+  RunLabeller labeller;
+  cv::Mat m = cv::Mat::zeros(200, 120, CV_8UC1);
+  m(cv::Rect(40, 100, 24, 100)).setTo(255);  // legs: the largest, 100 px tall
+  m(cv::Rect(40, 20, 24, 72)).setTo(255);    // upper body, 8 px above: over 4 px, under 10
+  m(cv::Rect(66, 20, 6, 6)).setTo(255);      // a hand 2 px right of the upper body
+  m(cv::Rect(10, 120, 10, 10)).setTo(255);   // 20 px from the legs: dropped
+  m(cv::Rect(70, 150, 8, 8)).setTo(255);     // small, 6 px from the legs: over 4 px, dropped
+  cv::Mat got = m.clone();
+  BlobStats b = labeller.LargestBlob(got, true, 0.04, 0.001, 0.15, 0.1);
+  EXPECT_EQ(b.components, 5);
+  EXPECT_EQ(b.joined, 2);
+  EXPECT_EQ(b.area, 24 * 100 + 24 * 72 + 36);
+  EXPECT_EQ(b.box, cv::Rect(40, 20, 32, 180));
+  EXPECT_EQ(got.at<uint8_t>(154, 74), 0);
+  // Without the large-blob rule only the legs stay (the hand is near the upper body only).
+  got = m.clone();
+  b = labeller.LargestBlob(got, true, 0.04, 0.001);
+  EXPECT_EQ(b.joined, 0);
+  EXPECT_EQ(b.area, 24 * 100);
+}
+
 // A hole above the size limit is filled when its mean score is high enough.
 TEST(MaskOps, FillHolesBySizeOrByScore) {
   RunLabeller labeller;

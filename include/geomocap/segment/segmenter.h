@@ -138,6 +138,11 @@ struct CleanupOptions {
   // camouflaged band; 0 = off).
   double join_gap = 0.04;
   double join_min_area = 0.002;
+  // ... and blobs of at least join_large_area of its area within join_large_gap of its height
+  // (half the body cut off at the waist by a shirt stripe of the wall's colour:
+  // bench/segmentation_hard grey dodge, the upper body dropped in two thirds of the frames).
+  double join_large_area = 0.15;
+  double join_large_gap = 0.1;
   // Report thresholds.
   double min_area_fraction = 0.002;  // of the image: below, the person is missing
   double merge_factor = 1.6;         // area above this times the recent median: merged
