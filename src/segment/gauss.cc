@@ -16,6 +16,10 @@ namespace {
 constexpr float kNoiseOfMedian = 1.265f;
 // Saturated channels say nothing: a brighter frame clips where the model did not.
 constexpr float kSaturated = 250.f;
+// The local gain: cells of a twentieth of the frame's width (a multiple of the sparse grid's
+// step), within this factor of the frame's gain.
+constexpr int kGainCellsAcross = 20;
+constexpr float kMaxLocalGain = 1.3f;
 // The deviation, range and luma of the model adapt a row in this many per adaptation step.
 constexpr int kAdaptRowGroups = 4;
 // Growth needs the pixel's own change at this share of the threshold, squared (the 3x3 mean
@@ -49,21 +53,27 @@ GEOMOCAP_VECTOR_CLONES void LumaRow(const uint8_t* __restrict bgr, int w, float*
 
 // The colour change of a row: the largest channel's distance from f to [g lo, g hi], the
 // model's bounds (Bounds: its value widened toward its 3x3 range, so that a camera that moved by
-// a pixel or a codec that blurred an edge changes little). A frame channel saturated where the
-// bound is bright says nothing above it. Channel by channel over the interleaved row (so that it
+// a pixel or a codec that blurred an edge changes little), each times the pixel's gain. A frame
+// channel saturated says nothing below the bound, nor above it where the bound is bright. Channel by channel over the interleaved row (so that it
 // vectorises), then the largest of each pixel's three; `scratch` holds 3 w values.
 GEOMOCAP_VECTOR_CLONES void ChannelDistances(const uint8_t* __restrict f, const uint8_t* __restrict lo, const uint8_t* __restrict hi,
-                                             float gain, int n, float* __restrict out) {
+                                             const float* __restrict gain, int n, float* __restrict out) {
   for (int i = 0; i < n; ++i) {
     const float fv = static_cast<float>(f[i]);
-    const float l = gain * static_cast<float>(lo[i]), u = gain * static_cast<float>(hi[i]);
-    const float above = fv >= kSaturated && u >= kSaturated ? 0.f : fv - u;
-    out[i] = std::max(l - fv, above);
+    const float l = gain[i] * static_cast<float>(lo[i]), u = gain[i] * static_cast<float>(hi[i]);
+    // A clipped frame channel is at least fv: never below the model, and above it only when the
+    // model's bound is not bright itself.
+    const bool clipped = fv >= kSaturated;
+    const float above = clipped && u >= kSaturated ? 0.f : fv - u;
+    out[i] = std::max(clipped ? 0.f : l - fv, above);
   }
 }
 
-void ColourRow(const uint8_t* f, const uint8_t* lo, const uint8_t* hi, float gain, int w, float* scratch, float* out) {
-  ChannelDistances(f, lo, hi, gain, 3 * w, scratch);
+// `gain` holds a pixel's gain, `gain3` room for 3 w values (each repeated per channel).
+void ColourRow(const uint8_t* f, const uint8_t* lo, const uint8_t* hi, const float* gain, int w, float* gain3, float* scratch,
+               float* out) {
+  for (int x = 0; x < w; ++x) gain3[3 * x] = gain3[3 * x + 1] = gain3[3 * x + 2] = gain[x];
+  ChannelDistances(f, lo, hi, gain3, 3 * w, scratch);
   for (int x = 0; x < w; ++x) out[x] = std::max({0.f, scratch[3 * x], scratch[3 * x + 1], scratch[3 * x + 2]});
 }
 
@@ -118,9 +128,9 @@ void Bounds(const cv::Mat& model, float tolerance, int y0, int y1, cv::Mat* lo, 
 }
 
 // The texture change of row y: the mean of the two central-difference luma gradients' changes,
-// frame against gain x model, times `weight`, for the pixels [x0, x1) into `out` (0 at x0, x1 - 1
-// and on the image's border rows).
-void TextureRow(const cv::Mat& luma, const cv::Mat& luma_bg, float gain, float weight, int y, int x0, int x1, float* out) {
+// frame against gain x model (`gain` indexed by x), times `weight`, for the pixels [x0, x1) into
+// `out` (0 at x0, x1 - 1 and on the image's border rows).
+void TextureRow(const cv::Mat& luma, const cv::Mat& luma_bg, const float* gain, float weight, int y, int x0, int x1, float* out) {
   const int h = luma.rows;
   std::fill(out + x0, out + x1, 0.f);
   if (y == 0 || y == h - 1) return;
@@ -132,8 +142,8 @@ void TextureRow(const cv::Mat& luma, const cv::Mat& luma_bg, float gain, float w
   const float* bd = luma_bg.ptr<float>(y + 1);
   const float k = 0.25f * weight;  // central differences are 2 x the gradient; two of them averaged
   for (int x = x0 + 1; x < x1 - 1; ++x) {
-    const float gx = (f[x + 1] - f[x - 1]) - gain * (b[x + 1] - b[x - 1]);
-    const float gy = (fd[x] - fu[x]) - gain * (bd[x] - bu[x]);
+    const float gx = (f[x + 1] - f[x - 1]) - gain[x] * (b[x + 1] - b[x - 1]);
+    const float gy = (fd[x] - fu[x]) - gain[x] * (bd[x] - bu[x]);
     out[x] = k * (std::abs(gx) + std::abs(gy));
   }
 }
@@ -202,6 +212,55 @@ void ClearRect(cv::Mat* m, cv::Rect rect) {
   for (int y = rect.y; y < rect.y + rect.height; ++y) std::memset(m->ptr<uint8_t>(y) + rect.x, 0, static_cast<size_t>(rect.width));
 }
 
+// The local gain (over the frame's) from the grid pixels of each cell away from the person
+// whose frame is not clipped: the ratio of their sums, then the median of each cell's 3x3
+// neighbourhood (a limb that moved out of the box biases a cell or two), clamped. A cell with
+// too few such pixels, and none about it, takes 1: filling the cells about the person from
+// farther ones carried a clipped wall's bias onto them (Gauss.FollowsALightingRamp...).
+void LocalGain(Segmenter::State* state) {
+  Segmenter::State& s = *state;
+  constexpr int kMinSamples = 8;
+  const size_t n = s.cell_gain.size();
+  for (size_t i = 0; i < n; ++i) {
+    s.cell_tmp[i] = s.cell_n[i] >= kMinSamples && s.cell_m[i] > 0 ? static_cast<float>(s.cell_f[i] / s.cell_m[i]) : 0.f;
+  }
+  float window[9];
+  for (int cy = 0; cy < s.cells_y; ++cy) {
+    for (int cx = 0; cx < s.cells_x; ++cx) {
+      int k = 0;
+      for (int y = std::max(0, cy - 1); y <= std::min(s.cells_y - 1, cy + 1); ++y) {
+        for (int x = std::max(0, cx - 1); x <= std::min(s.cells_x - 1, cx + 1); ++x) {
+          const float v = s.cell_tmp[static_cast<size_t>(y * s.cells_x + x)];
+          if (v > 0) window[k++] = v;
+        }
+      }
+      float g = 1.f;
+      if (k > 0) {
+        std::nth_element(window, window + k / 2, window + k);
+        g = std::clamp(window[k / 2], 1.f / kMaxLocalGain, kMaxLocalGain);
+      }
+      s.cell_gain[static_cast<size_t>(cy * s.cells_x + cx)] = g;
+    }
+  }
+}
+
+// The gain of the pixels [x0, x1) of row y: `gain` times the local gain, bilinear between the
+// cells' centres (constant beyond the outer ones), into out[x0, x1).
+void GainRow(const Segmenter::State& s, float gain, int y, int x0, int x1, float* out) {
+  const float fy = std::clamp((static_cast<float>(y) + 0.5f) / static_cast<float>(s.gain_cell) - 0.5f, 0.f, static_cast<float>(s.cells_y - 1));
+  const int y0 = static_cast<int>(fy), y1 = std::min(y0 + 1, s.cells_y - 1);
+  const float ty = fy - static_cast<float>(y0);
+  const float* a = s.cell_gain.data() + static_cast<size_t>(y0 * s.cells_x);
+  const float* b = s.cell_gain.data() + static_cast<size_t>(y1 * s.cells_x);
+  for (int x = x0; x < x1; ++x) {
+    const float fx = std::clamp((static_cast<float>(x) + 0.5f) / static_cast<float>(s.gain_cell) - 0.5f, 0.f, static_cast<float>(s.cells_x - 1));
+    const int c0 = static_cast<int>(fx), c1 = std::min(c0 + 1, s.cells_x - 1);
+    const float tx = fx - static_cast<float>(c0);
+    const float top = a[c0] + tx * (a[c1] - a[c0]), bottom = b[c0] + tx * (b[c1] - b[c0]);
+    out[x] = gain * (top + ty * (bottom - top));
+  }
+}
+
 // One look at a 4x4 grid of the frame: the sensor noise (grey levels, one channel), from the
 // change of the grid pixels away from the previous silhouette (the median of the largest of three
 // channels' absolute changes is 1.265 deviations), and where the person can be: the grid pixels
@@ -211,16 +270,52 @@ void ClearRect(cv::Mat* m, cv::Rect rect) {
 cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float floor, float grow2) {
   constexpr int kStep = 4, kMargin = 16;
   Segmenter::State& s = *state;
+  s.gain_cell = std::max(kStep, bgr.cols / kGainCellsAcross / kStep * kStep);
+  s.cells_x = (bgr.cols + s.gain_cell - 1) / s.gain_cell;
+  s.cells_y = (bgr.rows + s.gain_cell - 1) / s.gain_cell;
+  const size_t cells = static_cast<size_t>(s.cells_x) * static_cast<size_t>(s.cells_y);
+  s.cell_f.assign(cells, 0.0);
+  s.cell_m.assign(cells, 0.0);
+  s.cell_n.assign(cells, 0);
+  s.cell_gain.resize(cells);
+  s.cell_tmp.resize(cells);
+  // Away from the person and the shadow about them: the last silhouette's box, widened.
+  cv::Rect away;
+  if (s.has_previous && !s.previous_box.empty()) {
+    const cv::Rect& b = s.previous_box;
+    const int gx = b.height / 3, gy = b.height / 8;
+    away = cv::Rect(b.x - gx, b.y - gy, b.width + 2 * gx, b.height + 2 * gy);
+  }
+  // Before a silhouette is known, where the person is is not: no local gain.
+  for (int y = kStep / 2; y < bgr.rows && s.has_previous; y += kStep) {
+    const uint8_t* f = bgr.ptr<uint8_t>(y);
+    const uint8_t* m = s.background8.ptr<uint8_t>(y);
+    const size_t row = static_cast<size_t>(y / s.gain_cell) * static_cast<size_t>(s.cells_x);
+    const bool row_near = y >= away.y && y < away.y + away.height;
+    for (int x = kStep / 2; x < bgr.cols; x += kStep) {
+      if (row_near && x >= away.x && x < away.x + away.width) continue;
+      const int a = f[3 * x], b = f[3 * x + 1], c = f[3 * x + 2];
+      if (std::max({a, b, c}) >= kSaturated) continue;
+      const size_t cell = row + static_cast<size_t>(x / s.gain_cell);
+      s.cell_f[cell] += a + b + c;
+      s.cell_m[cell] += gain * static_cast<float>(m[3 * x] + m[3 * x + 1] + m[3 * x + 2]);
+      ++s.cell_n[cell];
+    }
+  }
+  LocalGain(&s);
   s.grid.clear();
   s.samples.clear();
+  s.gain_row.resize(static_cast<size_t>(bgr.cols));
   for (int y = kStep / 2; y < bgr.rows; y += kStep) {
     const uint8_t* f = bgr.ptr<uint8_t>(y);
     const uint8_t* m = s.background8.ptr<uint8_t>(y);
     const uint8_t* prev = s.has_previous ? s.previous.ptr<uint8_t>(y) : nullptr;
+    GainRow(s, gain, y, 0, bgr.cols, s.gain_row.data());
     for (int x = kStep / 2; x < bgr.cols; x += kStep) {
+      const float g = s.gain_row[static_cast<size_t>(x)];
       float d = 0;
       for (int ch = 0; ch < 3; ++ch) {
-        d = std::max(d, std::abs(static_cast<float>(f[3 * x + ch]) - gain * static_cast<float>(m[3 * x + ch])));
+        d = std::max(d, std::abs(static_cast<float>(f[3 * x + ch]) - g * static_cast<float>(m[3 * x + ch])));
       }
       s.grid.push_back(d);
       if (prev == nullptr || !prev[x]) s.samples.push_back(d);
@@ -258,7 +353,7 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
 // sought only where cast shadows lie, about the feet: the bottom of the last silhouette. Seeds
 // that survive an opening (a pixel matching by chance seeds nothing) grow by a penumbra's width
 // into dark pixels, not further, or a garment of the floor's colour beside them would follow.
-long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain, cv::Rect roi, Segmenter::State* state,
+long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float global_gain, cv::Rect roi, Segmenter::State* state,
                    cv::Mat* raw, cv::Mat* shadowed) {
   Segmenter::State& s = *state;
   const ShadowOptions& so = options.shadow;
@@ -293,8 +388,11 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float gain
     uint8_t* d = s.dark.ptr<uint8_t>(y);
     float* dr = s.dark_ratio.ptr<float>(y);
     uint8_t* seed = s.shadow.ptr<uint8_t>(y);
+    float* gains = s.gain_row.data();
+    GainRow(s, global_gain, y, roi.x, roi.x + roi.width, gains);
     for (int x = std::max(1, roi.x); x < std::min(w - 1, roi.x + roi.width); ++x) {
       if (!m[x]) continue;
+      const float gain = gains[x];
       const float fb = f[3 * x], fg = f[3 * x + 1], fr = f[3 * x + 2];
       const float bb = gain * static_cast<float>(g[3 * x]), bg = gain * static_cast<float>(g[3 * x + 1]);
       const float br = gain * static_cast<float>(g[3 * x + 2]);
@@ -438,10 +536,13 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
     LumaRow(bgr.ptr<uint8_t>(y) + 3 * wide.x, wide.width, s.luma.ptr<float>(y) + wide.x);
   }
   s.channel_row.resize(3 * static_cast<size_t>(s.size.width));
+  s.gain_row3.resize(3 * static_cast<size_t>(s.size.width));
+  float* gains = s.gain_row.data();
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const int o = 3 * roi.x;
-    ColourRow(bgr.ptr<uint8_t>(y) + o, s.lo8.ptr<uint8_t>(y) + o, s.hi8.ptr<uint8_t>(y) + o, gain, roi.width,
-              s.channel_row.data(), s.evidence.ptr<float>(y) + roi.x);
+    GainRow(s, gain, y, roi.x, roi.x + roi.width, gains);
+    ColourRow(bgr.ptr<uint8_t>(y) + o, s.lo8.ptr<uint8_t>(y) + o, s.hi8.ptr<uint8_t>(y) + o, gains + roi.x, roi.width,
+              s.gain_row3.data(), s.channel_row.data(), s.evidence.ptr<float>(y) + roi.x);
   }
   BoxMean3(s.evidence, roi, &s.smooth, &s.box_scratch);
   const float tw = static_cast<float>(go.texture_weight);
@@ -450,7 +551,8 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
   const float seed2 = static_cast<float>(go.seed_sigmas * go.seed_sigmas);
   const float prior2 = static_cast<float>(go.prior_sigmas * go.prior_sigmas);
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
-    TextureRow(s.luma, s.luma_bg, gain, tw, y, wide.x, wide.x + wide.width, texture);
+    GainRow(s, gain, y, wide.x, wide.x + wide.width, gains);
+    TextureRow(s.luma, s.luma_bg, gains, tw, y, wide.x, wide.x + wide.width, texture);
     const int x = roi.x;
     ClassifyRow(s.evidence.ptr<float>(y) + x, s.smooth.ptr<float>(y) + x, texture + x, s.excess.ptr<float>(y) + x,
                 s.previous.ptr<uint8_t>(y) + x, noise2, seed2, grow2, prior2, kOwnShare2, roi.width, raw->ptr<uint8_t>(y) + x,
@@ -499,9 +601,13 @@ void GaussAdapt(const cv::Mat& bgr, const cv::Mat& near, const GaussOptions& opt
   std::vector<float>& row = s.texture_row;
   row.resize(static_cast<size_t>(w));
   s.channel_row.resize(3 * static_cast<size_t>(w));
+  s.gain_row3.resize(3 * static_cast<size_t>(w));
+  s.gain_row.resize(static_cast<size_t>(w));
   s.adapt_phase = (s.adapt_phase + 1) % kAdaptRowGroups;
   for (int y = s.adapt_phase; y < h; y += kAdaptRowGroups) {
-    ColourRow(bgr.ptr<uint8_t>(y), s.lo8.ptr<uint8_t>(y), s.hi8.ptr<uint8_t>(y), gain, w, s.channel_row.data(), row.data());
+    GainRow(s, gain, y, 0, w, s.gain_row.data());
+    ColourRow(bgr.ptr<uint8_t>(y), s.lo8.ptr<uint8_t>(y), s.hi8.ptr<uint8_t>(y), s.gain_row.data(), w, s.gain_row3.data(),
+              s.channel_row.data(), row.data());
     const uint8_t* n = near.ptr<uint8_t>(y);
     float* e = s.excess.ptr<float>(y);
     const float r = kAdaptRowGroups * rate;

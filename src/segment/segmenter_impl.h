@@ -54,6 +54,12 @@ struct Segmenter::State {
   std::vector<float> box_scratch;
   std::vector<float> texture_row, channel_row;
   std::vector<uint8_t> bytes_scratch;
+  // The lighting's local gain over the frame's (median) gain, on cells of gain_cell pixels:
+  // a gradient turning across the room, a saturated wall that dims (gauss.cc, Sample).
+  std::vector<double> cell_f, cell_m;
+  std::vector<int> cell_n;
+  std::vector<float> cell_gain, cell_tmp, gain_row, gain_row3;
+  int gain_cell = 0, cells_x = 0, cells_y = 0;
   float noise_sigma = 0;           // this frame's sensor noise, grey levels
   int adapt_phase = 0;             // the rows the next adaptation step refreshes
   // kMog2, kKnn
