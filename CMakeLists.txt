@@ -34,6 +34,11 @@ endif()
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# The command line's own infrastructure (src/cli): xxHash for batch capture's resume stamps,
+# cpp-httplib for `geomocap view`'s server. Debian ships pkg-config files for both.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
+pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

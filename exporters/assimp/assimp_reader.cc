@@ -83,6 +83,18 @@ StatusOr<AssimpClip> ReadAssimpClip(const std::filesystem::path& path, int anima
     }
   }
   if (wanted.empty()) return DataError(file + ": no bones and no animation: nothing to read as a skeleton");
+  // The walks below recurse: the scene's nesting is bounded first, as every skeleton reader's.
+  {
+    std::vector<std::pair<const aiNode*, int>> stack = {{scene->mRootNode, 1}};
+    while (!stack.empty()) {
+      const auto [n, depth] = stack.back();
+      stack.pop_back();
+      if (depth > rig::kMaxSkeletonDepth) {
+        return DataError(file + ": node '" + n->mName.C_Str() + "' is nested deeper than " + std::to_string(rig::kMaxSkeletonDepth) + " levels");
+      }
+      for (unsigned c = 0; c < n->mNumChildren; ++c) stack.emplace_back(n->mChildren[c], depth + 1);
+    }
+  }
   // The topmost node whose subtree holds every wanted node.
   std::function<int(const aiNode*)> count = [&](const aiNode* n) {
     int k = wanted.count(n->mName.C_Str()) ? 1 : 0;
@@ -139,6 +151,10 @@ StatusOr<AssimpClip> ReadAssimpClip(const std::filesystem::path& path, int anima
     for (unsigned c = 0; c < n->mNumChildren; ++c) visit(n->mChildren[c], me);
   };
   visit(root, -1);
+  if (s.num_joints() > rig::kMaxSkeletonJoints) {
+    return DataError(file + ": a skeleton of " + std::to_string(s.num_joints()) + " joints, more than the " +
+                     std::to_string(rig::kMaxSkeletonJoints) + " any skeleton file may hold");
+  }
   out.rest.root_translation = s.joints[0].rest_offset;
   for (const Trs& t : trs) out.rest.local_rotations.push_back(t.r);
 

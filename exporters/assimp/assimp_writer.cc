@@ -1,4 +1,5 @@
 #include "geomocap/exporters/assimp_writer.h"
+#include "geomocap/exporters/export_check.h"
 
 #include <algorithm>
 #include <cctype>
@@ -171,12 +172,11 @@ Status WriteAssimpScene(const std::filesystem::path& path, const rig::Clip& clip
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".dae" && ext != ".fbx") return InvalidArgumentError("assimp export: " + path.string() + ": the name must end in .dae or .fbx");
-  if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("assimp export: " + s.message());
-  if (clip.poses.empty()) return InvalidArgumentError("assimp export: the clip has no frames");
   // FBX's unit is the centimetre (UnitScaleFactor 1, which assimp writes): in centimetres,
   // importers that apply the file's unit (Blender, Unity, Unreal) show the real height.
   // Collada declares its unit; assimp writes 1 metre.
   const double unit = ext == ".fbx" ? 100.0 : 1.0;
+  GEOMOCAP_RETURN_IF_ERROR(CheckClipForExport(clip, ext == ".fbx" ? "FBX" : "Collada", unit, StoredAs::kFloat));
 
   auto scene = std::make_unique<aiScene>();
   scene->mRootNode = new aiNode("Scene");

@@ -1,4 +1,5 @@
 #include "geomocap/exporters/bvh_writer.h"
+#include "geomocap/exporters/export_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -121,11 +122,10 @@ StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& o
 }
 
 Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const ByteSink& sink) {
-  if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("BVH export: " + s.message());
-  if (clip.poses.empty()) return InvalidArgumentError("BVH export: the clip has no frames");
   if (!ValidAxes(options.axes)) {
     return InvalidArgumentError("BVH export: up and forward must be perpendicular unit axes and the unit positive");
   }
+  GEOMOCAP_RETURN_IF_ERROR(CheckClipForExport(clip, "BVH", options.axes.units_per_metre, StoredAs::kDouble));
   if (options.decimals < 1 || options.decimals > 9) return InvalidArgumentError("BVH export: decimals must be in 1..9");
   const rig::Skeleton& s = clip.skeleton;
   const size_t n = s.joints.size();

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <string_view>
 
 namespace geomocap::exporters {
 
@@ -71,6 +72,51 @@ bool RefuseWrite(std::string* err, const std::string& file, const std::vector<un
 // Keeps an image as its encoded bytes.
 bool KeepImageEncoded(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
 
+uint32_t ReadU32(std::string_view b, size_t at) {
+  uint32_t v = 0;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;  // GLB is little-endian, as is every machine this builds on
+}
+
+// The GLB container's own lengths, which tinygltf reports only as "invalid": a truncated
+// download is the commonest broken GLB, and saying so is what the user needs.
+Status CheckGlbContainer(const std::string& file, std::string_view b) {
+  if (b.size() < 12) return DataError(file + ": truncated GLB: " + std::to_string(b.size()) + " bytes, less than the 12-byte header");
+  const uint32_t version = ReadU32(b, 4), length = ReadU32(b, 8);
+  if (version != 2) return DataError(file + ": GLB version " + std::to_string(version) + " (only glTF 2.0 is read)");
+  if (length > b.size()) {
+    return DataError(file + ": truncated GLB: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(b.size()));
+  }
+  size_t at = 12;
+  for (int chunk = 0; at < length; ++chunk) {
+    if (at + 8 > length) return DataError(file + ": truncated GLB: chunk " + std::to_string(chunk) + " header cut at byte " + std::to_string(at));
+    const uint32_t size = ReadU32(b, at);
+    if (at + 8 + size > length) {
+      return DataError(file + ": truncated GLB: chunk " + std::to_string(chunk) + " declares " + std::to_string(size) + " bytes at byte " +
+                       std::to_string(at + 8) + ", the file has " + std::to_string(length - at - 8) + " left");
+    }
+    at += 8 + size;
+  }
+  return Status::Ok();
+}
+
+
+// Every bufferView within its buffer: tinygltf checks them only where an accessor is read, and
+// a writer that copies the file through (WriteGltfWithAnimation) would copy the bad range on.
+Status CheckBufferViews(const tinygltf::Model& model, const std::string& file) {
+  for (size_t v = 0; v < model.bufferViews.size(); ++v) {
+    const tinygltf::BufferView& view = model.bufferViews[v];
+    const std::string where = file + ": bufferView " + std::to_string(v);
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) return DataError(where + " names no buffer");
+    const size_t size = model.buffers[static_cast<size_t>(view.buffer)].data.size();
+    if (view.byteOffset > size || view.byteLength > size - view.byteOffset) {
+      return DataError(where + ": bytes " + std::to_string(view.byteOffset) + " to " + std::to_string(view.byteOffset) + " + " +
+                       std::to_string(view.byteLength) + " lie beyond buffer " + std::to_string(view.buffer) + "'s " + std::to_string(size) + " bytes");
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status LoadGltfModel(std::string_view bytes, const std::string& name, const fs::path& base_dir, const GltfLoadOptions& options,
@@ -86,6 +132,7 @@ Status LoadGltfModel(std::string_view bytes, const std::string& name, const fs::
   const std::string base = confinement.root.string();
   const auto size = static_cast<unsigned int>(bytes.size());
   const bool binary = bytes.size() >= 4 && bytes.substr(0, 4) == "glTF";
+  if (binary) GEOMOCAP_RETURN_IF_ERROR(CheckGlbContainer(name, bytes));
   const bool ok = binary ? loader.LoadBinaryFromMemory(model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()), size, base)
                          : loader.LoadASCIIFromString(model, &err, &warn, bytes.data(), size, base);
   if (!ok) {
@@ -96,6 +143,7 @@ Status LoadGltfModel(std::string_view bytes, const std::string& name, const fs::
     while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
     return DataError(name + ": not a readable glTF: " + why);
   }
+  GEOMOCAP_RETURN_IF_ERROR(CheckBufferViews(*model, name));
   if (warnings != nullptr) *warnings = warn;
   return Status::Ok();
 }

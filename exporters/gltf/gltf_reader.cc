@@ -1,4 +1,5 @@
 #include "geomocap/exporters/gltf_reader.h"
+#include "geomocap/exporters/export_check.h"
 
 #include <tiny_gltf.h>
 
@@ -103,7 +104,7 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
   // would follow for ever; and the walks recurse, so the nesting is bounded as the BVH
   // reader's is. Each node's depth is found once: linear in the nodes.
   {
-    constexpr int kMaxDepth = 512;  // real rigs are < 100 deep
+    constexpr int kMaxDepth = rig::kMaxSkeletonDepth;  // as every skeleton reader; real rigs are < 20 deep
     std::vector<int> depth(static_cast<size_t>(nodes), -1);  // -1 unknown, -2 on the chain being walked
     std::vector<int> chain;
     for (int n = 0; n < nodes; ++n) {
@@ -166,6 +167,10 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
     mark(is_joint, top);
   } else {
     return DataError(file + ": no skin and no animation: nothing to read as a skeleton");
+  }
+  if (const auto joints = std::count(is_joint.begin(), is_joint.end(), 1); joints > rig::kMaxSkeletonJoints) {
+    return DataError(file + ": a skeleton of " + std::to_string(joints) + " joints, more than the " + std::to_string(rig::kMaxSkeletonJoints) +
+                     " any skeleton file may hold");
   }
   int root = -1;
   for (int n = 0; n < nodes; ++n) {
@@ -342,8 +347,7 @@ Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfCli
     return InvalidArgumentError("glTF export: the clip has " + std::to_string(clip.skeleton.joints.size()) + " joints, '" + file + "' " +
                                 std::to_string(read.joint_nodes.size()));
   }
-  GEOMOCAP_RETURN_IF_ERROR(clip.Validate().WithContext("glTF export: "));
-  if (clip.poses.empty()) return InvalidArgumentError("glTF export: the clip has no frames");
+  GEOMOCAP_RETURN_IF_ERROR(CheckClipForExport(clip, "glTF", 1, StoredAs::kFloat));
   tinygltf::Model model;
   // The images decoded: tinygltf writes a decoded image back as it read it, and the avatar's
   // textures must survive.

@@ -1,4 +1,5 @@
 #include "geomocap/exporters/gltf_writer.h"
+#include "geomocap/exporters/export_check.h"
 
 #include <tiny_gltf.h>
 
@@ -285,8 +286,7 @@ tinygltf::Value ConfidenceExtras(const rig::Clip& clip, const Layout& layout, co
 }
 
 Status CheckExport(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container, const std::string& bin_name) {
-  if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("glTF export: " + s.message());
-  if (clip.poses.empty()) return InvalidArgumentError("glTF export: the clip has no frames");
+  GEOMOCAP_RETURN_IF_ERROR(CheckClipForExport(clip, "glTF", 1, StoredAs::kFloat));
   if (!(options.rotation_tolerance_deg >= 0) || !(options.translation_tolerance_m >= 0)) {
     return InvalidArgumentError("glTF export: key reduction tolerances must be 0 or more");
   }

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <bit>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -27,6 +26,9 @@
 
 #include "capture_command.h"
 #include "commands.h"
+#include "common.h"
+#include "file_hash.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/eval/report_format.h"
@@ -67,10 +69,7 @@ struct BatchArgs {
   bool smooth = false;
 };
 
-int Fail(const char* what, const Status& s) {
-  std::fprintf(stderr, "geomocap batch %s: error: %s\n", what, s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const char* what, const Status& s) { return cli::Fail(std::string("batch ") + what, s); }
 
 // Runs `job` for every spec with a per-sequence line on stderr; returns the exit code.
 int RunBatch(const char* what, const BatchArgs& a, const std::vector<pipeline::SequenceSpec>& specs,
@@ -84,7 +83,7 @@ int RunBatch(const char* what, const BatchArgs& a, const std::vector<pipeline::S
         if (a.quiet && s.ok()) return;
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::fprintf(stderr, "[%zu/%zu %.1f s] %s %s%s%s\n", done, total, t, specs[i].name.c_str(),
-                     s.ok() ? "ok" : "FAILED: ", s.ok() ? "" : s.message().c_str(), "");
+                     s.ok() ? "ok" : "FAILED: ", s.ok() ? "" : CutMessage(s.message()).c_str(), "");
       },
       [] { return Interrupted(); });
   size_t failed = 0;
@@ -279,6 +278,12 @@ int EvaluateViews(const BatchArgs& a,
                   const std::function<nlohmann::json(const Row&)>& json_row) {
   auto specs = pipeline::LoadSequenceSpecs(a.manifests);
   if (!specs.ok()) return Fail("eval", specs.status());
+  // The summary files checked before any work, written together at the end.
+  OutputSet outputs;
+  for (const std::string& manifest : a.manifests) outputs.AddInput(manifest);
+  AtomicFile* summary_file = outputs.AddFile(a.summary, "--summary");
+  AtomicFile* json_file = outputs.AddFile(a.json, "--json");
+  if (Status s = outputs.Open(); !s.ok()) return Fail("eval", s);
   std::mutex mutex;
   std::vector<std::vector<Row>> per_sequence(specs->size());
   const int code = RunBatch("eval", a, *specs, [&](const pipeline::SequenceSpec& spec) -> Status {
@@ -301,14 +306,13 @@ int EvaluateViews(const BatchArgs& a,
   for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
   const std::string md = summary(rows);
   std::fputs(md.c_str(), stdout);
-  if (!a.summary.empty()) {
-    if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
-  }
-  if (!a.json.empty()) {
+  if (summary_file != nullptr) summary_file->Write(md);
+  if (json_file != nullptr) {
     nlohmann::json j = nlohmann::json::array();
     for (const Row& r : rows) j.push_back(json_row(r));
-    if (Status s = WriteFileAtomically(a.json, j.dump(2) + "\n"); !s.ok()) return Fail("eval", s);
+    json_file->Write(j.dump(2) + "\n");
   }
+  if (Status s = outputs.Commit(); !s.ok()) return Fail("eval", s);
   return code;
 }
 
@@ -479,97 +483,6 @@ struct CaptureItem {
   std::vector<std::string> options;  // the manifest line's, paths resolved
   std::string origin;                // "FILE line N" or the folder's file, for messages
 };
-
-// XXH64 (Yann Collet's xxHash, 64-bit variant), streaming: fast enough that hashing a video
-// costs about what reading it does. Little-endian reads, as on every platform we build for.
-class Xxh64 {
- public:
-  explicit Xxh64(uint64_t seed = 0) : v_{seed + kP1 + kP2, seed + kP2, seed, seed - kP1}, seed_(seed) {}
-
-  void Update(const void* data, size_t size) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    total_ += size;
-    if (buffered_ + size < 32) {
-      std::memcpy(buffer_ + buffered_, p, size);
-      buffered_ += size;
-      return;
-    }
-    if (buffered_ > 0) {
-      const size_t fill = 32 - buffered_;
-      std::memcpy(buffer_ + buffered_, p, fill);
-      Stripe(buffer_);
-      p += fill;
-      size -= fill;
-      buffered_ = 0;
-    }
-    for (; size >= 32; p += 32, size -= 32) Stripe(p);
-    std::memcpy(buffer_, p, size);
-    buffered_ = size;
-  }
-  void Update(std::string_view s) { Update(s.data(), s.size()); }
-
-  uint64_t Digest() const {
-    uint64_t h = total_ >= 32 ? std::rotl(v_[0], 1) + std::rotl(v_[1], 7) + std::rotl(v_[2], 12) + std::rotl(v_[3], 18)
-                              : seed_ + kP5;
-    if (total_ >= 32) {
-      for (uint64_t v : v_) h = (h ^ Round(0, v)) * kP1 + kP4;
-    }
-    h += total_;
-    const unsigned char* p = buffer_;
-    size_t n = buffered_;
-    for (; n >= 8; p += 8, n -= 8) h = std::rotl(h ^ Round(0, Read<uint64_t>(p)), 27) * kP1 + kP4;
-    if (n >= 4) {
-      h = std::rotl(h ^ (static_cast<uint64_t>(Read<uint32_t>(p)) * kP1), 23) * kP2 + kP3;
-      p += 4;
-      n -= 4;
-    }
-    for (; n > 0; ++p, --n) h = std::rotl(h ^ (*p * kP5), 11) * kP1;
-    h ^= h >> 33;
-    h *= kP2;
-    h ^= h >> 29;
-    h *= kP3;
-    h ^= h >> 32;
-    return h;
-  }
-
- private:
-  static constexpr uint64_t kP1 = 11400714785074694791ULL, kP2 = 14029467366897019727ULL, kP3 = 1609587929392839161ULL,
-                            kP4 = 9650029242287828579ULL, kP5 = 2870177450012600261ULL;
-  template <typename T>
-  static T Read(const unsigned char* p) {
-    T v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  }
-  static uint64_t Round(uint64_t acc, uint64_t input) { return std::rotl(acc + input * kP2, 31) * kP1; }
-  void Stripe(const unsigned char* p) {
-    for (int i = 0; i < 4; ++i) v_[i] = Round(v_[i], Read<uint64_t>(p + 8 * i));
-  }
-
-  uint64_t v_[4];
-  uint64_t seed_;
-  uint64_t total_ = 0;
-  unsigned char buffer_[32] = {};
-  size_t buffered_ = 0;
-};
-
-std::string Hex64(uint64_t v) {
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-  return b;
-}
-
-// The XXH64 of a file's bytes, read in 4 MiB blocks.
-StatusOr<uint64_t> HashFile(const fs::path& path) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rbe"), &std::fclose);
-  if (!f) return IoError("'" + path.string() + "': cannot open: " + std::strerror(errno));
-  std::vector<unsigned char> block(4u << 20);
-  Xxh64 h;
-  size_t n = 0;
-  while ((n = std::fread(block.data(), 1, block.size(), f.get())) > 0) h.Update(block.data(), n);
-  if (std::ferror(f.get())) return IoError("'" + path.string() + "': read error");
-  return h.Digest();
-}
 
 // Options the batch sets itself for every job; given by the user they would collide.
 bool IsReservedCaptureOption(std::string_view name) {
@@ -842,7 +755,7 @@ std::string ShellQuote(const std::string& s) {
 int CaptureInProcess(const std::vector<std::string>& tokens, std::FILE* log, std::string* error) {
   auto fail = [&](const std::string& message, int code) {
     *error = message;
-    std::fprintf(log, "geomocap capture: error: %s\n", message.c_str());
+    cli::Fail("capture", InvalidArgumentError(message), log);
     return code;
   };
   try {
@@ -866,6 +779,9 @@ std::string Seconds(double s) {
   return b;
 }
 
+// A table cell holds the first line's worth of an error; the log holds all of it.
+constexpr size_t kMaxTableMessageBytes = 300;
+
 std::string CaptureTable(const std::vector<CaptureItem>& items, const std::vector<ClipOutcome>& outcomes) {
   std::string md = "| clip | status | frames | seconds | lost | merged | inferred |\n| --- | --- | ---: | ---: | ---: | ---: | ---: |\n";
   size_t done = 0, skipped = 0, failed = 0, other = 0;
@@ -878,7 +794,7 @@ std::string CaptureTable(const std::vector<CaptureItem>& items, const std::vecto
     switch (o.state) {
       case ClipOutcome::State::kDone: status = "done"; ++done; break;
       case ClipOutcome::State::kSkipped: status = "skipped"; ++skipped; break;
-      case ClipOutcome::State::kFailed: status = "FAILED: " + o.error; ++failed; break;
+      case ClipOutcome::State::kFailed: status = "FAILED: " + CutMessage(o.error, kMaxTableMessageBytes); ++failed; break;
       case ClipOutcome::State::kInterrupted: status = "interrupted"; ++other; break;
       case ClipOutcome::State::kNotStarted: status = "not started"; ++other; break;
     }
@@ -1004,10 +920,7 @@ Status CaptureClip(const CaptureItem& item, const ClipPlan& plan, const fs::path
   return o.state == ClipOutcome::State::kInterrupted ? CancelledError("interrupted") : DataError(o.error);
 }
 
-int BatchCaptureUsage(const std::string& message) {
-  std::fprintf(stderr, "geomocap batch capture: error: %s\n", message.c_str());
-  return kExitUsage;
-}
+int BatchCaptureUsage(const std::string& message) { return Usage("batch capture", InvalidArgumentError(message)); }
 
 int RunBatchCapture(const CaptureBatchArgs& a) {
   if (a.manifest.empty() == a.folder.empty()) return BatchCaptureUsage("give either --manifest FILE or --folder DIR");
@@ -1034,6 +947,13 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out)) return Fail("capture", IoError("--out '" + a.out + "': cannot create the folder"));
+  // What an earlier batch killed outright (SIGKILL, a power cut) left behind: its temporary
+  // files, which no run would ever remove otherwise. Those of running processes stay.
+  const std::vector<fs::path> stale = RemoveStaleTemporaries(out);
+  if (!stale.empty() && !a.quiet) {
+    std::fprintf(stderr, "batch capture: removed %zu temporary file(s) left in %s by processes that no longer run\n", stale.size(),
+                 out.c_str());
+  }
 
   // Plan (in parallel: hashing reads every video): which clips are done already.
   const std::string exe = ExecutablePath();
@@ -1049,7 +969,7 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
     if (!planned[i].ok() && planned[i].code() != StatusCode::kCancelled) {
       outcomes[i].state = ClipOutcome::State::kFailed;
       outcomes[i].error = planned[i].message();
-      std::fprintf(stderr, "batch capture: %s FAILED: %s\n", items[i].name.c_str(), planned[i].message().c_str());
+      std::fprintf(stderr, "batch capture: %s FAILED: %s\n", items[i].name.c_str(), CutMessage(planned[i].message()).c_str());
     }
     if (plans[i].run) {
       ++to_run;
@@ -1088,7 +1008,7 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
           const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           std::string what = s.ok() ? "done, " + Figure(o.frames) + " frames in " + Seconds(o.seconds) + " s"
                              : o.state == ClipOutcome::State::kInterrupted ? "interrupted"
-                                                                           : "FAILED: " + o.error + " (see " + PathsFor(out, items[i].name).log.string() + ")";
+                                                                           : "FAILED: " + CutMessage(o.error) + " (see " + PathsFor(out, items[i].name).log.string() + ")";
           std::fprintf(stderr, "%s[%zu/%zu %.1f s] %s %s\n", tty && !a.quiet ? "\r\033[K" : "", done, total, t, items[i].name.c_str(), what.c_str());
         }
         progress.Update(frames_done);

@@ -18,6 +18,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "capture_command.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/exporters/confidence_csv.h"
@@ -37,14 +39,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int Report(const CaptureConsole& console, const Status& s, int code) {
-  std::fprintf(console.out, "geomocap capture: error: %s\n", s.message().c_str());
-  if (console.error != nullptr) *console.error = s.message();
-  return code;
+int Fail(const CaptureConsole& console, const Status& s) {
+  if (console.error != nullptr) *console.error = CutMessage(s.message());
+  return cli::Fail("capture", s, console.out);
 }
-int Fail(const CaptureConsole& console, const Status& s) { return Report(console, s, kExitFailure); }
 // A command line that cannot work, whatever the files hold.
-int Usage(const CaptureConsole& console, const Status& s) { return Report(console, s, kExitUsage); }
+int Usage(const CaptureConsole& console, const Status& s) {
+  if (console.error != nullptr) *console.error = CutMessage(s.message());
+  return cli::Usage("capture", s, console.out);
+}
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -120,65 +123,48 @@ Status ReadPlate(const std::string& path, pipeline::CaptureView* view) {
   return Status::Ok();
 }
 
-// Every output, opened before any work (a bad path fails at once) and committed at the end,
-// all or none.
+// Every output, checked and opened before any work (a bad path, an output that is an input or
+// a device, fails at once) and committed at the end, all or none (OutputSet).
 struct Outputs {
-  AtomicFile bvh, glb, confidence, report;
-  media::VideoWriter overlay;
-  // A retargeted clip's files: written by pipeline::WriteRetargeted into temporaries beside
-  // their destinations, renamed with the rest (temporary, destination).
-  std::vector<std::pair<fs::path, fs::path>> retargeted;
+  OutputSet set;
+  AtomicFile *bvh = nullptr, *glb = nullptr, *confidence = nullptr, *report = nullptr;
+  // A retargeted clip's files: written by pipeline::WriteRetargeted into the set's temporaries.
+  ExternalOutput *retargeted_bvh = nullptr, *retargeted_glb = nullptr;
+  media::VideoWriter* overlay = nullptr;
+  ExternalOutput* contact_sheet = nullptr;
 
-  ~Outputs() {
-    std::error_code ec;
-    for (const auto& [temp, final_path] : retargeted) fs::remove(temp, ec);
-  }
-
-  Status Open(const CaptureArgs& args, cv::Size size, double fps) {
-    for (auto [path, file] : {std::pair{args.bvh, &bvh}, {args.glb, &glb}, {args.confidence, &confidence}, {args.report, &report}}) {
-      if (!path.empty()) GEOMOCAP_RETURN_IF_ERROR(file->Open(path));
+  Status Open(const CaptureArgs& args, bool retarget, cv::Size size, double fps) {
+    for (const std::string& input : {args.input, args.side, args.background, args.side_background, args.target, args.target_map, args.rig,
+                                     args.rig_map, args.profile, args.side_profile}) {
+      set.AddInput(input);
     }
-    if (!args.contact_sheet.empty()) {
-      AtomicFile probe;
-      GEOMOCAP_RETURN_IF_ERROR(probe.Open(args.contact_sheet));
-      probe.Abandon();
+    if (retarget) {
+      retargeted_bvh = set.AddExternal(args.bvh, "-o");
+      retargeted_glb = set.AddExternal(args.glb, "--glb");
+    } else {
+      bvh = set.AddFile(args.bvh, "-o");
+      glb = set.AddFile(args.glb, "--glb");
     }
-    if (args.overlay.empty()) return Status::Ok();
+    confidence = set.AddFile(args.confidence, "--confidence");
+    report = set.AddFile(args.report, "--report");
+    overlay = set.AddVideo(args.overlay, "--overlay");
+    contact_sheet = set.AddExternal(args.contact_sheet, "--contact-sheet");
+    GEOMOCAP_RETURN_IF_ERROR(set.Open());
+    if (overlay == nullptr) return Status::Ok();
     media::VideoWriterOptions vo;
     vo.fps = fps;
-    return overlay.Open(args.overlay, size, vo);
+    return overlay->Open(args.overlay, size, vo);
   }
 
-  // Renames every output into place, in order; on a failure removes those already renamed.
-  Status Commit(const CaptureArgs& args, const std::vector<synth::ContactSheetFrame>& sheet) {
-    std::vector<fs::path> committed;
-    auto undo = [&](const Status& s) {
-      std::error_code ec;
-      for (const fs::path& p : committed) fs::remove(p, ec);
-      return s;
-    };
-    for (auto& [temp, final_path] : retargeted) {
-      if (Status s = CommitTemporary(temp, final_path); !s.ok()) return undo(s);
-      temp.clear();
-      committed.push_back(final_path);
-    }
-    std::vector<AtomicFile*> files = {&confidence, &report};
-    if (retargeted.empty()) files.insert(files.begin(), {&bvh, &glb});
-    for (AtomicFile* file : files) {
-      if (file->final_path().empty()) continue;
-      if (Status s = file->Commit(); !s.ok()) return undo(s);
-      committed.push_back(file->final_path());
-    }
-    if (overlay.is_open()) {
-      if (Status s = overlay.Close(); !s.ok()) return undo(s);
-      committed.push_back(args.overlay);
-    }
-    if (!args.contact_sheet.empty() && !sheet.empty()) {
+  // The contact sheet made from its thumbnails, then every output into place, all or none.
+  Status Commit(const std::vector<synth::ContactSheetFrame>& sheet) {
+    if (contact_sheet != nullptr && !sheet.empty()) {
       auto picture = synth::MakeContactSheet(sheet, synth::ContactSheetOptions{.columns = 4, .thumb_width = 240});
-      Status s = picture.ok() ? media::WriteImageAtomically(args.contact_sheet, *picture) : picture.status();
-      if (!s.ok()) return undo(s);
+      if (!picture.ok()) return picture.status();
+      GEOMOCAP_RETURN_IF_ERROR(NamingDestination(media::WriteImageAtomically(contact_sheet->temp, *picture), *contact_sheet));
+      contact_sheet->written = true;
     }
-    return Status::Ok();
+    return set.Commit();
   }
 };
 
@@ -193,10 +179,11 @@ class CommandSink : public pipeline::CaptureSink {
 
   Status OnFrame(const pipeline::CaptureFrame& f) override {
     const bool want_sheet = std::find(sheet_frames_.begin(), sheet_frames_.end(), static_cast<int>(f.position)) != sheet_frames_.end();
-    if (overlay_->is_open() || want_sheet) {
+    const bool overlay = overlay_ != nullptr && overlay_->is_open();
+    if (overlay || want_sheet) {
       f.front->copyTo(picture_);
       pipeline::DrawCaptureOverlay(*f.runner, f.poses.empty() ? nullptr : &f.poses.back(), *f.quality, &projection_, &picture_);
-      if (overlay_->is_open()) GEOMOCAP_RETURN_IF_ERROR(overlay_->Write(picture_));
+      if (overlay) GEOMOCAP_RETURN_IF_ERROR(overlay_->Write(picture_));
       if (want_sheet) {
         synth::ContactSheetFrame thumb;
         const double k = std::min(1.0, 320.0 / picture_.cols);  // kept small: the sheet needs no more
@@ -214,7 +201,7 @@ class CommandSink : public pipeline::CaptureSink {
   const std::vector<synth::ContactSheetFrame>& sheet() const { return sheet_; }
 
  private:
-  media::VideoWriter* overlay_;
+  media::VideoWriter* overlay_;  // null: no overlay video
   Progress* progress_;
   std::vector<int> sheet_frames_;
   std::vector<synth::ContactSheetFrame> sheet_;
@@ -237,29 +224,27 @@ Status WriteClip(const CaptureArgs& args, const Target& target, const rig::BoneM
     pipeline::RetargetFilesOptions ro;
     ro.animation_name = "capture";
     // The clip's feet are already locked and its ground found: retargeting keeps them there.
-    out->bvh.Abandon();
-    out->glb.Abandon();
-    for (const std::string& path : {args.bvh, args.glb}) {
-      if (path.empty()) continue;
-      out->retargeted.emplace_back(TemporaryPathFor(path), path);
-      GEOMOCAP_RETURN_IF_ERROR(pipeline::WriteRetargeted(source, *target.rig, out->retargeted.back().first, ro).WithContext("'" + path + "': "));
+    for (ExternalOutput* file : {out->retargeted_bvh, out->retargeted_glb}) {
+      if (file == nullptr) continue;
+      GEOMOCAP_RETURN_IF_ERROR(NamingDestination(pipeline::WriteRetargeted(source, *target.rig, file->temp, ro), *file));
+      file->written = true;
     }
   } else {
     if (!args.bvh.empty()) {
-      GEOMOCAP_RETURN_IF_ERROR(exporters::StreamBvh(clip, PresetBvhOptions(*target.preset, map), [&](std::string_view b) { out->bvh.Write(b); }));
+      GEOMOCAP_RETURN_IF_ERROR(exporters::StreamBvh(clip, PresetBvhOptions(*target.preset, map), [&](std::string_view b) { out->bvh->Write(b); }));
     }
     if (!args.glb.empty()) {
       exporters::GltfExportOptions gltf;
       gltf.map = &map;
-      GEOMOCAP_RETURN_IF_ERROR(exporters::StreamGlb(clip, gltf, [&](std::string_view b) { out->glb.Write(b); }));
+      GEOMOCAP_RETURN_IF_ERROR(exporters::StreamGlb(clip, gltf, [&](std::string_view b) { out->glb->Write(b); }));
     }
   }
   if (!args.confidence.empty()) {
     GEOMOCAP_ASSIGN_OR_RETURN(const std::string csv, exporters::FormatConfidenceCsv(clip, exporters::ExportJointNames(
                                                                                              clip.skeleton, exporters::GltfExportOptions{}.names, &map, true)));
-    out->confidence.Write(csv);
+    out->confidence->Write(csv);
   }
-  if (!args.report.empty()) pipeline::StreamCaptureReportJson(r.summary, [&](std::string_view b) { out->report.Write(b); });
+  if (!args.report.empty()) pipeline::StreamCaptureReportJson(r.summary, [&](std::string_view b) { out->report->Write(b); });
   return Status::Ok();
 }
 
@@ -307,6 +292,9 @@ int RunCapture(const CaptureArgs& args, const CaptureConsole& console) {
     if (!opened.ok()) return Fail(console, opened.status());
     sources[v] = std::move(*opened);
   }
+  for (int v = 0; v < (args.side.empty() ? 1 : 2); ++v) {
+    if (Status s = CheckFrameSize("video '" + (v == 0 ? args.input : args.side) + "'", sources[v]->info().size); !s.ok()) return Fail(console, s);
+  }
   const media::FrameSourceInfo& info = sources[0]->info();
   pipeline::CaptureJob job;
   job.front.source = sources[0].get();
@@ -320,15 +308,16 @@ int RunCapture(const CaptureArgs& args, const CaptureConsole& console) {
   job.options = std::move(*options);
   job.fps = pipeline::CaptureFps(args.fps, info);
   job.cancelled = console.cancelled;
+  job.options.pose.solver.cancelled = console.cancelled;  // long IK solves stop inside the frame
   if (Status s = CleanupFromArgs(args, job.fps, &job.cleanup); !s.ok()) return Fail(console, s);
   Outputs outputs;
-  if (Status s = outputs.Open(args, info.size, job.fps); !s.ok()) return Fail(console, s);
+  if (Status s = outputs.Open(args, target->rig.has_value(), info.size, job.fps); !s.ok()) return Fail(console, s);
   if (Status s = ReadPlate(args.background, &job.front); !s.ok()) return Fail(console, s);
   if (Status s = ReadPlate(sources[1] ? args.side_background : "", &job.side); !s.ok()) return Fail(console, s);
 
   const long expected = info.frame_count > 0 ? info.frame_count - args.background_frames : 0;
   Progress progress("capture", expected, args.quiet, console.out);
-  CommandSink sink(&outputs.overlay, !args.contact_sheet.empty(), expected, &progress);
+  CommandSink sink(outputs.overlay, !args.contact_sheet.empty(), expected, &progress);
   pipeline::CaptureResult result;
   if (Status s = pipeline::Capture(job, &sink, &result); !s.ok()) {
     if (s.code() == StatusCode::kCancelled) {
@@ -349,7 +338,7 @@ int RunCapture(const CaptureArgs& args, const CaptureConsole& console) {
     std::fprintf(console.out, "\ngeomocap capture: interrupted; no output written\n");
     return kExitInterrupted;
   }
-  if (Status s = outputs.Commit(args, sink.sheet()); !s.ok()) return Fail(console, s);
+  if (Status s = outputs.Commit(sink.sheet()); !s.ok()) return Fail(console, s);
   progress.Finish(sink.frames());
   PrintSummary(args, result.summary, target->rig.has_value(), console.out);
   return kExitOk;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "common.h"
 #include "geomocap/pipeline/clip_check.h"
 
 #ifndef GEOMOCAP_SOURCE_DIR
@@ -57,7 +58,7 @@ int RunCheck(const CheckArgs& args) {
   const bool json = args.format == "json";
   auto report = pipeline::CheckClipFile(args.file, options);
   if (!report.ok()) {
-    std::fprintf(stderr, "geomocap check: error: %s\n", report.status().message().c_str());
+    Fail("check", report.status());
     if (json && !args.quiet) {
       const nlohmann::ordered_json j = {{"file", args.file}, {"passed", false}, {"error", report.status().message()}};
       std::printf("%s\n", j.dump(2).c_str());

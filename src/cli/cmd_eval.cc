@@ -9,6 +9,8 @@
 #include <string>
 
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/eval/metric.h"
 #include "geomocap/eval/report_format.h"
@@ -41,6 +43,9 @@ struct EvalArgs {
   double tolerance_px = eval::EvalOptions{}.tolerance_px;
   bool oracle = false;  // score against the oracle on the candidates (eval/oracle.h)
   bool quiet = false;
+  // Set by RunEval: --out, checked and opened before any work, committed by Emit().
+  OutputSet* outputs = nullptr;
+  AtomicFile* out_file = nullptr;
 };
 
 // Where a track's candidate dump lives by convention: X.csv -> X.candidates.csv (what
@@ -50,15 +55,13 @@ std::filesystem::path SiblingCandidates(const std::string& track) {
   return p.replace_extension().string() + ".candidates.csv";
 }
 
-int Fail(const Status& status) {
-  std::fprintf(stderr, "geomocap eval: error: %s\n", status.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& status) { return cli::Fail("eval", status); }
 
 // The report to --out (atomically) or standard output.
 int Emit(const EvalArgs& args, const std::string& text) {
-  if (!args.out.empty()) {
-    if (Status s = WriteFileAtomically(args.out, text); !s.ok()) return Fail(s);
+  if (args.out_file != nullptr) {
+    args.out_file->Write(text);
+    if (Status s = args.outputs->Commit(); !s.ok()) return Fail(s);
     return kExitOk;
   }
   std::fwrite(text.data(), 1, text.size(), stdout);
@@ -214,7 +217,20 @@ int RunPose3dEval(const EvalArgs& args) {
   return Emit(args, text);
 }
 
-int RunEval(const EvalArgs& args) {
+int Evaluate(const EvalArgs& args);
+
+int RunEval(const EvalArgs& given) {
+  // The report's file checked before any work: not an input, not a device or a folder.
+  OutputSet outputs;
+  for (const std::string& input : {given.truth, given.track, given.candidates, given.masks, given.track3d}) outputs.AddInput(input);
+  EvalArgs args = given;
+  args.outputs = &outputs;
+  args.out_file = outputs.AddFile(args.out, "--out");
+  if (Status s = outputs.Open(); !s.ok()) return Fail(s);
+  return Evaluate(args);
+}
+
+int Evaluate(const EvalArgs& args) {
   if (!args.pose3d.empty()) return RunPose3dEval(args);
   if (!args.track3d.empty()) return RunTrack3dEval(args);
   if (!args.pose2d.empty()) return RunPose2dEval(args);
@@ -271,7 +287,7 @@ int RunEval(const EvalArgs& args) {
   }
   if (const int code = Emit(args, text); code != kExitOk) return code;
   if (!args.quiet) {
-    for (const std::string& w : warnings) std::fprintf(stderr, "eval: warning: %s\n", w.c_str());
+    for (const std::string& w : warnings) Warn("eval", w);
   }
   return kExitOk;
 }

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "common.h"
 #include "mask_run.h"
 #include "interrupt.h"
 #include "geomocap/core/atomic_file.h"
@@ -43,10 +44,7 @@ struct FeaturesArgs {
   bool quiet = false;
 };
 
-int Fail(const Status& status) {
-  std::fprintf(stderr, "geomocap features: error: %s\n", status.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& status) { return cli::Fail("features", status); }
 
 // Masks no segmentation of a person gives: too small for an outline to have extremities, or
 // person everywhere (an inverted mask, or a segmentation that lost its background), whose only
@@ -80,16 +78,14 @@ int RunFeatures(const FeaturesArgs& args) {
   if (Status s = extractor.Validate(); !s.ok()) return Fail(s);
 
   MaskRun run;
-  if (Status s = OpenMaskRun(args.masks, args.out, args.debug_dir, io::kCandidatesCsvHeader, &run); !s.ok()) return Fail(s);
-  media::MaskSequence& sequence = *run.sequence;
-  AtomicFile& csv = run.csv;
+  if (Status s = ListMaskRun(args.masks, args.out, args.debug_dir, &run); !s.ok()) return Fail(s);
   // The silhouette measures the tracker's prior maps need, as `geomocap track` computes them.
-  AtomicFile measures_csv;
+  AtomicFile* measures_csv = run.outputs.AddFile(args.measures, "--measures");
+  if (Status s = run.Open(io::kCandidatesCsvHeader); !s.ok()) return Fail(s);
+  media::MaskSequence& sequence = *run.sequence;
+  AtomicFile& csv = *run.csv;
   pipeline::SilhouetteMeasurer measurer(pipeline::TrackLabelOptions{}.torso);
-  if (!args.measures.empty()) {
-    if (Status s = measures_csv.Open(args.measures); !s.ok()) return Fail(s);
-    measures_csv.Write(std::string(io::kMeasuresCsvHeader) + "\n");
-  }
+  if (measures_csv != nullptr) measures_csv->Write(std::string(io::kMeasuresCsvHeader) + "\n");
   std::string text;
 
   Progress progress("features", static_cast<long>(sequence.size()), args.quiet);
@@ -125,7 +121,7 @@ int RunFeatures(const FeaturesArgs& args) {
       if (measurer.Measure(candidates, &m.measures)) {
         text.clear();
         io::AppendMeasuresRow(m, &text);
-        measures_csv.Write(text);
+        measures_csv->Write(text);
       }
     }
     if (!args.debug_dir.empty()) {
@@ -133,6 +129,7 @@ int RunFeatures(const FeaturesArgs& args) {
       std::snprintf(name, sizeof name, "features_%05zu.png", i);
       const cv::Mat panel = features::DrawDebugPanel(candidates);
       if (Status s = media::WriteImageAtomically(fs::path(args.debug_dir) / name, panel); !s.ok()) return Fail(s);
+      run.debug->Added(fs::path(args.debug_dir) / name);
     }
     progress.Update(static_cast<long>(i + 1));
   }
@@ -142,10 +139,8 @@ int RunFeatures(const FeaturesArgs& args) {
     return Fail(DataError("masks '" + args.masks + "': no silhouette in any of its " + std::to_string(sequence.size()) +
                           " masks (all empty: the wrong folder, or the person was not segmented)"));
   }
-  if (Status s = csv.Commit(); !s.ok()) return Fail(s);
-  if (!args.measures.empty()) {
-    if (Status s = measures_csv.Commit(); !s.ok()) return Fail(s);
-  }
+  // Both CSVs or neither.
+  if (Status s = run.outputs.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(sequence.size()));
   if (!args.quiet) {
     std::fprintf(stderr, "features: %ld candidates in %zu frames -> %s\n", total_candidates, sequence.size(),

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "common.h"
 #include "mask_run.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
@@ -30,10 +31,7 @@ struct LabelArgs {
   bool quiet = false;
 };
 
-int Fail(const Status& status) {
-  std::fprintf(stderr, "geomocap label: error: %s\n", status.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& status) { return cli::Fail("label", status); }
 
 // The thesis's colours (2.4.4): head red, hands green, feet blue (BGR).
 cv::Scalar Colour(int extremity) {
@@ -49,9 +47,10 @@ int RunLabel(const LabelArgs& args) {
   if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
 
   MaskRun run;
-  if (Status s = OpenMaskRun(args.masks, args.out, args.debug_dir, label::kTrackCsvHeader, &run); !s.ok()) return Fail(s);
+  if (Status s = ListMaskRun(args.masks, args.out, args.debug_dir, &run); !s.ok()) return Fail(s);
+  if (Status s = run.Open(label::kTrackCsvHeader); !s.ok()) return Fail(s);
   media::MaskSequence& sequence = *run.sequence;
-  AtomicFile& csv = run.csv;
+  AtomicFile& csv = *run.csv;
   std::string text;
 
   Progress progress("label", static_cast<long>(sequence.size()), args.quiet);
@@ -92,7 +91,7 @@ int RunLabel(const LabelArgs& args) {
     }
     progress.Update(static_cast<long>(i + 1));
   }
-  if (Status s = csv.Commit(); !s.ok()) return Fail(s);
+  if (Status s = run.outputs.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(sequence.size()));
   if (!args.quiet) {
     std::fprintf(stderr, "label: %ld labels in %zu frames -> %s (%ld frames with fewer than 5 points, %ld with loops)\n",

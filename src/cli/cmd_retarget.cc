@@ -9,6 +9,8 @@
 #include <string>
 
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/pipeline/retarget_eval.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/rig/kinematics.h"
@@ -27,10 +29,7 @@ struct RetargetArgs {
   bool quiet = false;
 };
 
-int Fail(const char* command, const Status& s) {
-  std::fprintf(stderr, "geomocap %s: error: %s\n", command, s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const char* command, const Status& s) { return cli::Fail(command, s); }
 
 void PrintMapping(const pipeline::CharacterFile& f) {
   std::fprintf(stderr, "%s: %d joints, bone map %s:\n%s", f.path.string().c_str(), f.character.skeleton.num_joints(),
@@ -40,6 +39,12 @@ void PrintMapping(const pipeline::CharacterFile& f) {
 }
 
 int RunRetarget(const RetargetArgs& args) {
+  // The output checked before anything is read: never the source, the target or a map (a
+  // retarget onto itself would otherwise replace the file it reads), never a device.
+  OutputSet outputs;
+  for (const std::string& input : {args.source, args.target, args.map, args.source_map}) outputs.AddInput(input);
+  ExternalOutput* out = outputs.AddExternal(args.out, "--out");
+  if (Status s = outputs.Open(); !s.ok()) return Fail("retarget", s);
   auto source = pipeline::LoadCharacterFile(args.source, args.source_map, args.animation);
   if (!source.ok()) return Fail("retarget", source.status());
   auto target = pipeline::LoadCharacterFile(args.target, args.map);
@@ -53,7 +58,11 @@ int RunRetarget(const RetargetArgs& args) {
   options.foot_lock = args.foot_lock;
   options.hand_lock = args.hand_lock;
   rig::Clip clip;
-  if (Status s = pipeline::WriteRetargeted(*source, *target, args.out, options, &clip); !s.ok()) return Fail("retarget", s);
+  if (Status s = pipeline::WriteRetargeted(*source, *target, out->temp, options, &clip); !s.ok()) {
+    return Fail("retarget", NamingDestination(s, *out));
+  }
+  out->written = true;
+  if (Status s = outputs.Commit(); !s.ok()) return Fail("retarget", s);
   if (!args.quiet) {
     std::fprintf(stderr, "retarget: %d frames at %.2f fps, hip heights %.3f -> %.3f -> %s\n", clip.num_frames(), clip.frame_rate_hz(),
                  retarget::HipHeight(source->character), retarget::HipHeight(target->character), args.out.c_str());

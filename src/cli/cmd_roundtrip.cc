@@ -8,6 +8,8 @@
 
 #include "capture_command.h"
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/pipeline/roundtrip.h"
@@ -37,15 +39,11 @@ struct RoundtripArgs {
   std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
 };
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "geomocap roundtrip: error: %s\n", s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& s) { return cli::Fail("roundtrip", s); }
 
 int RunRoundtrip(const RoundtripArgs& a) {
   if (a.motion.empty() == a.bvh.empty()) {
-    std::fprintf(stderr, "geomocap roundtrip: error: give one of --motion NAME or --bvh FILE --map MAP\n");
-    return kExitUsage;
+    return Usage("roundtrip", InvalidArgumentError("give one of --motion NAME or --bvh FILE --map MAP"));
   }
   pipeline::RoundtripOptions o;
   o.render.motion = a.motion.empty() ? o.render.motion : a.motion;
@@ -55,8 +53,7 @@ int RunRoundtrip(const RoundtripArgs& a) {
   int w = 0, h = 0;
   char tail = 0;
   if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
-    std::fprintf(stderr, "geomocap roundtrip: error: --size '%s': expected WxH, each in [16, 8192]\n", a.size.c_str());
-    return kExitUsage;
+    return Usage("roundtrip", InvalidArgumentError("--size '" + a.size + "': expected WxH, each in [16, 8192]"));
   }
   o.render.camera.image_size = cv::Size(w, h);
   o.render.num_frames = a.frames;
@@ -70,13 +67,13 @@ int RunRoundtrip(const RoundtripArgs& a) {
   o.work_dir = a.keep;
   o.capture.pose.solver.max_iterations = a.ik_iterations;
   o.cancelled = [] { return Interrupted(); };
-  AtomicFile out, clip;
-  if (!a.out.empty()) {
-    if (Status s = out.Open(a.out); !s.ok()) return Fail(s);
-  }
-  if (!a.clip.empty()) {
-    if (Status s = clip.Open(a.clip); !s.ok()) return Fail(s);
-  }
+  o.capture.pose.solver.cancelled = o.cancelled;  // long IK solves stop inside the frame
+  // Both outputs or neither, checked before any work.
+  OutputSet outputs;
+  for (const std::string& input : {a.bvh, a.map, a.rig, a.rig_map}) outputs.AddInput(input);
+  AtomicFile* clip = outputs.AddFile(a.clip, "--clip");
+  AtomicFile* out = outputs.AddFile(a.out, "--out");
+  if (Status s = outputs.Open(); !s.ok()) return Fail(s);
   auto rig = rig::LoadRigJson(a.rig);
   if (!rig.ok()) return Fail(rig.status());
   auto map = rig::LoadBoneMapJson(a.rig_map);
@@ -93,23 +90,17 @@ int RunRoundtrip(const RoundtripArgs& a) {
   if (!a.clip.empty()) {
     // As `geomocap capture -o` writes it with its default target.
     const Status s = exporters::StreamBvh(result->clip, PresetBvhOptions(*exporters::FindTargetPreset("blender"), *map),
-                                          [&](std::string_view bytes) { clip.Write(bytes); });
+                                          [&](std::string_view bytes) { clip->Write(bytes); });
     if (!s.ok()) return Fail(s);
   }
   const std::string title = (a.bvh.empty() ? a.motion : fs::path(a.bvh).filename().string()) + (a.side ? ", two views" : ", one view");
   const std::string text = a.format == "json" ? pipeline::FormatRoundtripJson(*result, title) : pipeline::FormatRoundtripMarkdown(*result, title);
-  if (a.out.empty()) {
+  if (out == nullptr) {
     std::fputs(text.c_str(), stdout);
   } else {
-    out.Write(text);
+    out->Write(text);
   }
-  for (AtomicFile* file : {&clip, &out}) {
-    if (file->final_path().empty()) continue;
-    if (Status s = file->Commit(); !s.ok()) {
-      if (file == &out && !a.clip.empty()) fs::remove(a.clip);  // both or neither
-      return Fail(s);
-    }
-  }
+  if (Status s = outputs.Commit(); !s.ok()) return Fail(s);
   return kExitOk;
 }
 

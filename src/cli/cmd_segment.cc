@@ -12,6 +12,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/media/frame_source.h"
@@ -44,10 +46,7 @@ struct SegmentArgs {
   bool quiet = false;
 };
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "geomocap segment: error: %s\n", s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& s) { return cli::Fail("segment", s); }
 
 bool IsVideoPath(const std::string& p) {
   const std::string ext = fs::path(p).extension().string();
@@ -75,21 +74,6 @@ void Preview(const cv::Mat& bgr, const cv::Mat& mask, cv::Mat* out) {
   cv::hconcat(left, right, *out);
 }
 
-// The masks of a folder output, all or none like every other output: a run that fails or is
-// interrupted removes the masks it wrote, and the folder when it made it.
-struct MaskFolder {
-  fs::path dir;
-  bool created = false;
-  bool keep = false;
-  std::vector<fs::path> masks;
-  ~MaskFolder() {
-    if (keep || dir.empty()) return;
-    std::error_code ec;
-    for (const fs::path& m : masks) fs::remove(m, ec);
-    if (created && fs::is_empty(dir, ec)) fs::remove(dir, ec);
-  }
-};
-
 int RunSegment(const SegmentArgs& args) {
   segment::SegmentOptions options;
   if (!segment::ParseMethod(args.method, &options.method)) return Fail(InvalidArgumentError("unknown method '" + args.method + "'"));
@@ -112,6 +96,19 @@ int RunSegment(const SegmentArgs& args) {
   if (!opened.ok()) return Fail(opened.status());
   media::FrameSource& source = **opened;
   const media::FrameSourceInfo& info = source.info();
+  if (Status s = CheckFrameSize("'" + args.input + "'", info.size); !s.ok()) return Fail(s);
+  // Every output checked before any work (none may be the input, a device, a folder where a
+  // file goes) and committed at the end, all or none: a run that fails or is interrupted
+  // removes the masks it wrote, and the folder when it made it.
+  const bool video_out = IsVideoPath(args.out);
+  OutputSet outputs;
+  outputs.AddInput(args.input);
+  outputs.AddInput(args.background);
+  media::VideoWriter* mask_video = video_out ? outputs.AddVideo(args.out, "--out") : nullptr;
+  OutputFolder* written = video_out ? nullptr : outputs.AddFolder(args.out, "--out");
+  media::VideoWriter* preview_video = outputs.AddVideo(args.preview, "--preview");
+  AtomicFile* report = outputs.AddFile(args.report, "--report");
+  if (Status s = outputs.Open(); !s.ok()) return Fail(s);
 
   // The background: a plate, or the median of the first frames (kept, then segmented too).
   std::vector<cv::Mat> first;
@@ -143,29 +140,15 @@ int RunSegment(const SegmentArgs& args) {
     if (Status s = segmenter.LearnBackground(first); !s.ok()) return Fail(s);
   }
 
-  const bool video_out = IsVideoPath(args.out);
-  MaskFolder written;
-  if (!video_out) {
-    std::error_code ec;
-    written.created = !fs::exists(args.out, ec);
-    fs::create_directories(args.out, ec);
-    if (ec) return Fail(IoError("cannot create output folder '" + args.out + "': " + ec.message()));
-    written.dir = args.out;
-  }
-  media::VideoWriter mask_video, preview_video;
   media::VideoWriterOptions vo;
   vo.fps = info.fps > 0 ? info.fps / args.step : 25;
-  if (video_out) {
-    if (Status s = mask_video.Open(args.out, info.size, vo); !s.ok()) return Fail(s);
+  if (mask_video != nullptr) {
+    if (Status s = mask_video->Open(args.out, info.size, vo); !s.ok()) return Fail(s);
   }
-  if (!args.preview.empty()) {
-    if (Status s = preview_video.Open(args.preview, cv::Size(info.size.width * 2, info.size.height), vo); !s.ok()) return Fail(s);
+  if (preview_video != nullptr) {
+    if (Status s = preview_video->Open(args.preview, cv::Size(info.size.width * 2, info.size.height), vo); !s.ok()) return Fail(s);
   }
-  AtomicFile report;
-  if (!args.report.empty()) {
-    if (Status s = report.Open(args.report); !s.ok()) return Fail(s);
-    report.Write("frame,area,x,y,width,height,missing,cut_by_border,merged,dropped_blobs,gain,shadow_pixels\n");
-  }
+  if (report != nullptr) report->Write("frame,area,x,y,width,height,missing,cut_by_border,merged,dropped_blobs,gain,shadow_pixels\n");
 
   const long expected = info.frame_count > 0 ? std::max(0L, (info.frame_count - args.start + args.step - 1) / args.step) : 0;
   Progress progress("segment", expected, args.quiet);
@@ -193,38 +176,29 @@ int RunSegment(const SegmentArgs& args) {
     cut += r.cut_by_border ? 1 : 0;
     merged += r.merged ? 1 : 0;
     if (video_out) {
-      if (Status s = mask_video.Write(mask); !s.ok()) return Fail(s);
+      if (Status s = mask_video->Write(mask); !s.ok()) return Fail(s);
     } else {
       char name[64];
       std::snprintf(name, sizeof name, "mask_%05d.png", index);
       if (Status s = media::WriteImageAtomically(fs::path(args.out) / name, mask); !s.ok()) return Fail(s);
-      written.masks.push_back(fs::path(args.out) / name);
+      written->Added(fs::path(args.out) / name);
     }
-    if (preview_video.is_open()) {
+    if (preview_video != nullptr) {
       Preview(frame, mask, &picture);
-      if (Status s = preview_video.Write(picture); !s.ok()) return Fail(s);
+      if (Status s = preview_video->Write(picture); !s.ok()) return Fail(s);
     }
-    if (!args.report.empty()) {
+    if (report != nullptr) {
       char line[200];
       std::snprintf(line, sizeof line, "%d,%ld,%d,%d,%d,%d,%d,%d,%d,%ld,%.4f,%ld\n", index, r.area, r.box.x, r.box.y, r.box.width,
                     r.box.height, r.missing ? 1 : 0, r.cut_by_border ? 1 : 0, r.merged ? 1 : 0, r.dropped_blobs, r.gain, r.shadow_pixels);
-      report.Write(line);
+      report->Write(line);
     }
     progress.Update(++done);
   }
   if (done == 0) return Fail(DataError("'" + args.input + "': no frame in the requested range"));
-  if (video_out) {
-    if (Status s = mask_video.Close(); !s.ok()) return Fail(s);
-  }
-  if (preview_video.is_open()) {
-    if (Status s = preview_video.Close(); !s.ok()) return Fail(s);
-  }
-  if (!args.report.empty()) {
-    if (Status s = report.Commit(); !s.ok()) return Fail(s);
-  }
-  written.keep = true;
+  if (Status s = outputs.Commit(); !s.ok()) return Fail(s);
   progress.Finish(done);
-  for (const std::string& w : source.warnings()) std::fprintf(stderr, "segment: warning: %s\n", w.c_str());
+  for (const std::string& w : source.warnings()) Warn("segment", w);
   if (!args.quiet) {
     std::fprintf(stderr, "segment: %ld frames (%s, %s) -> %s; person missing in %ld, cut by the border in %ld, merged in %ld\n", done,
                  info.kind.c_str(), args.method.c_str(), args.out.c_str(), missing, cut, merged);

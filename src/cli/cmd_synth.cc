@@ -6,6 +6,8 @@
 #include <string>
 
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/synth/sequence.h"
 #include "interrupt.h"
@@ -71,8 +73,8 @@ Status ParseNoiseFlag(const std::string& text, synth::NoiseOptions* noise) {
 
 int RunSynth(const SynthArgs& a) {
   auto fail = [](const Status& s) {
-    std::fprintf(stderr, "geomocap synth: error: %s\n", s.message().c_str());
-    return s.code() == StatusCode::kCancelled ? kExitInterrupted : kExitFailure;
+    const int code = Fail("synth", s);
+    return s.code() == StatusCode::kCancelled ? kExitInterrupted : code;
   };
   synth::SequenceOptions o;
   o.rig_path = std::filesystem::path(DefaultRigsDir()) / "vitruvian.json";  // the installed data when installed
@@ -111,6 +113,12 @@ int RunSynth(const SynthArgs& a) {
   }
   if (Status s = o.Validate(); !s.ok()) return fail(s);
 
+  // The output folder checked before any work: not a file, a device, or the BVH or map read.
+  OutputSet outputs;
+  outputs.AddInput(a.bvh);
+  outputs.AddInput(a.map);
+  outputs.AddFolder(a.out, "--out", /*keep_on_failure=*/true);
+  if (Status s = outputs.Open(); !s.ok()) return fail(s);
   Progress progress("synth", 0, a.quiet);
   int total = 0;
   const Status s = synth::RenderSequence(o, a.out, [&](int done, int frames_total) {

@@ -12,6 +12,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/ik/planar_body.h"
@@ -74,10 +76,7 @@ struct TrackArgs {
   bool quiet = false;
 };
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "geomocap track: error: %s\n", s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& s) { return cli::Fail("track", s); }
 
 bool IsVideoPath(const std::string& p) {
   const std::string ext = fs::path(p).extension().string();
@@ -149,8 +148,10 @@ int RunTrackFromFiles(const TrackArgs& args, const label::TrackerOptions& option
   if (Status s = tracker.Validate(); !s.ok()) return Fail(s);
   auto observations = pipeline::LoadObservations(args.candidates, args.measures);
   if (!observations.ok()) return Fail(observations.status());
-  AtomicFile csv;
-  if (Status s = csv.Open(args.out); !s.ok()) return Fail(s);
+  OutputSet outputs;
+  for (const std::string& input : {args.candidates, args.measures, args.profile}) outputs.AddInput(input);
+  AtomicFile& csv = *outputs.AddFile(args.out, "--out");
+  if (Status s = outputs.Open(); !s.ok()) return Fail(s);
   csv.Write(std::string(label::kBayesTrackCsvHeader) + "\n");
   Progress progress("track", static_cast<long>(observations->size()), args.quiet);
   label::TrackedFrame frame;
@@ -169,7 +170,7 @@ int RunTrackFromFiles(const TrackArgs& args, const label::TrackerOptions& option
     csv.Write(text);
     progress.Update(static_cast<long>(i + 1));
   }
-  if (Status s = csv.Commit(); !s.ok()) return Fail(s);
+  if (Status s = outputs.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(observations->size()));
   Summary(args, observations->size(), options.profile.name, tracked, detected, inferred, noise);
   return kExitOk;
@@ -206,29 +207,27 @@ int RunTrack(const TrackArgs& args) {
   pipeline::TrackLabeller labeller(options);
   if (Status s = labeller.Validate(); !s.ok()) return Fail(s);
   std::optional<ik::PlanarBodyFitter> fitter;
-  AtomicFile pose_csv;
   if (!args.pose2d.empty()) {
     auto body = pipeline::LoadPlanarBody(args.rig, args.rig_map, args.planar_limits);
     if (!body.ok()) return Fail(body.status());
     fitter.emplace(*body);
-    if (Status s = pose_csv.Open(args.pose2d); !s.ok()) return Fail(s);
-    pose_csv.Write(std::string(pipeline::kPose2dCsvHeader) + "\n");
   }
-  ik::PlanarBodyPose body_pose;
-  AtomicFile candidates_csv;
-  if (!args.candidates_out.empty()) {
-    if (Status s = candidates_csv.Open(args.candidates_out); !s.ok()) return Fail(s);
-    candidates_csv.Write(std::string(io::kCandidatesCsvHeader) + "\n");
-  }
-  FrameCandidates seen;
-
+  // Every output or none: the track, the candidates, the 2D body, the overlay (a video, or a
+  // folder of pictures removed again when the run fails).
   const bool overlay_video = !args.overlay.empty() && IsVideoPath(args.overlay);
   MaskRun run;
-  if (Status s = OpenMaskRun(args.masks, args.out, overlay_video ? "" : args.overlay, label::kBayesTrackCsvHeader, &run); !s.ok()) {
-    return Fail(s);
-  }
+  if (Status s = ListMaskRun(args.masks, args.out, "", &run); !s.ok()) return Fail(s);
+  for (const std::string& input : {args.profile, args.rig, args.rig_map, args.planar_limits}) run.outputs.AddInput(input);
+  AtomicFile* pose_csv = run.outputs.AddFile(args.pose2d, "--pose2d");
+  AtomicFile* candidates_csv = run.outputs.AddFile(args.candidates_out, "--candidates-out");
+  media::VideoWriter* video = overlay_video ? run.outputs.AddVideo(args.overlay, "--overlay") : nullptr;
+  OutputFolder* overlay_dir = overlay_video ? nullptr : run.outputs.AddFolder(args.overlay, "--overlay");
+  if (Status s = run.Open(label::kBayesTrackCsvHeader); !s.ok()) return Fail(s);
+  if (pose_csv != nullptr) pose_csv->Write(std::string(pipeline::kPose2dCsvHeader) + "\n");
+  if (candidates_csv != nullptr) candidates_csv->Write(std::string(io::kCandidatesCsvHeader) + "\n");
+  ik::PlanarBodyPose body_pose;
+  FrameCandidates seen;
   media::MaskSequence& sequence = *run.sequence;
-  media::VideoWriter video;
   std::string text;
   Progress progress("track", static_cast<long>(sequence.size()), args.quiet);
   cv::Mat mask, picture;
@@ -247,13 +246,13 @@ int RunTrack(const TrackArgs& args) {
     noise += frame.noise;
     text.clear();
     label::AppendTrackRows(frame, &text);
-    run.csv.Write(text);
-    if (!args.candidates_out.empty()) {
+    run.csv->Write(text);
+    if (candidates_csv != nullptr) {
       seen.frame = static_cast<int>(i);
       seen.candidates = labeller.observation().candidates;
       text.clear();
       io::AppendCandidateRows(seen, &text);
-      candidates_csv.Write(text);
+      candidates_csv->Write(text);
     }
     bool fitted = false;
     if (fitter && labeller.observation().has_silhouette) {
@@ -263,36 +262,28 @@ int RunTrack(const TrackArgs& args) {
       fitted = true;
       text.clear();
       pipeline::AppendPose2dRows(static_cast<int>(i), body_pose, &text);
-      pose_csv.Write(text);
+      pose_csv->Write(text);
     }
     if (!args.overlay.empty()) {
       DrawOverlay(labeller, frame, &picture);
       if (fitted) DrawBody(body_pose, &picture);
       if (overlay_video) {
-        if (!video.is_open()) {
+        if (!video->is_open()) {
           media::VideoWriterOptions vo;
           vo.fps = args.fps;
-          if (Status s = video.Open(args.overlay, picture.size(), vo); !s.ok()) return Fail(s);
+          if (Status s = video->Open(args.overlay, picture.size(), vo); !s.ok()) return Fail(s);
         }
-        if (Status s = video.Write(picture); !s.ok()) return Fail(s);
+        if (Status s = video->Write(picture); !s.ok()) return Fail(s);
       } else {
         char name[64];
         std::snprintf(name, sizeof name, "track_%05zu.png", i);
         if (Status s = media::WriteImageAtomically(fs::path(args.overlay) / name, picture); !s.ok()) return Fail(s);
+        overlay_dir->Added(fs::path(args.overlay) / name);
       }
     }
     progress.Update(static_cast<long>(i + 1));
   }
-  if (Status s = run.csv.Commit(); !s.ok()) return Fail(s);
-  if (!args.candidates_out.empty()) {
-    if (Status s = candidates_csv.Commit(); !s.ok()) return Fail(s);
-  }
-  if (fitter) {
-    if (Status s = pose_csv.Commit(); !s.ok()) return Fail(s);
-  }
-  if (video.is_open()) {
-    if (Status s = video.Close(); !s.ok()) return Fail(s);
-  }
+  if (Status s = run.outputs.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(sequence.size()));
   Summary(args, sequence.size(), options.tracker.profile.name, tracked, detected, inferred, noise);
   return kExitOk;

@@ -12,6 +12,8 @@
 #include <string>
 
 #include "commands.h"
+#include "common.h"
+#include "output_set.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/exporters/assimp_writer.h"
@@ -56,10 +58,7 @@ struct Track3dArgs {
   bool quiet = false;
 };
 
-int Fail(const Status& s) {
-  std::fprintf(stderr, "geomocap track3d: error: %s\n", s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const Status& s) { return cli::Fail("track3d", s); }
 
 // The BVH export options from the target preset and its overrides.
 Status BvhOptions(const Track3dArgs& args, exporters::BvhExportOptions* o) {
@@ -115,22 +114,30 @@ int RunTrack3d(const Track3dArgs& args) {
     if (ext != ".glb" && ext != ".gltf") return Fail(InvalidArgumentError("--glb " + args.glb + ": the name must end in .glb or .gltf"));
     if (ext == ".gltf") gltf_bin = std::filesystem::path(args.glb).replace_extension(".bin");
   }
-  // assimp writes these itself (atomically) at the end; their folders are tried now.
-  std::vector<std::string> scenes;
   for (const auto& [flag, path, want] : {std::tuple{"--dae", args.dae, ".dae"}, {"--fbx", args.fbx, ".fbx"}}) {
     if (path.empty()) continue;
     std::string ext = std::filesystem::path(path).extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != want) return Fail(InvalidArgumentError(std::string(flag) + " " + path + ": the name must end in " + want));
-    AtomicFile probe;
-    if (Status s = probe.Open(path); !s.ok()) return Fail(s);
-    probe.Abandon();
-    scenes.push_back(path);
   }
-  // The rig posed on the points, when asked for: its outputs opened before any work, so a bad
-  // path fails at once.
+  // Every output checked and opened before any work, committed together at the end (the .bin
+  // before its .gltf, so a .gltf never names a .bin that is not there); assimp writes its
+  // scenes into the set's temporaries.
+  MaskRun run;
+  if (Status s = ListMaskRun(args.front, args.out, "", &run); !s.ok()) return Fail(s);
+  run.outputs.AddInput(args.side);
+  for (const std::string& input : {args.rig, args.rig_map, args.limits, args.front_profile, args.side_profile}) run.outputs.AddInput(input);
+  AtomicFile* pose_csv = run.outputs.AddFile(args.pose3d, "--pose3d");
+  AtomicFile* bvh_file = run.outputs.AddFile(args.bvh, "--bvh");
+  AtomicFile* bin_file = run.outputs.AddFile(gltf_bin, "--glb (its .bin)");
+  AtomicFile* gltf_file = run.outputs.AddFile(args.glb, "--glb");
+  AtomicFile* confidence_file = run.outputs.AddFile(args.confidence, "--confidence");
+  std::vector<ExternalOutput*> scenes;
+  for (const auto& [flag, path] : {std::pair{"--dae", args.dae}, {"--fbx", args.fbx}}) {
+    if (ExternalOutput* scene = run.outputs.AddExternal(path, flag)) scenes.push_back(scene);
+  }
+  // The rig posed on the points, when asked for.
   std::optional<pipeline::Pose3dRunner> poser;
-  AtomicFile pose_csv, bvh_file, gltf_file, bin_file, confidence_file;
   std::vector<pipeline::PoseFrame> clip_poses;  // kept for the clip's files
   if (!args.pose3d.empty() || clip_out) {
     auto rig = rig::LoadRigJson(args.rig);
@@ -141,24 +148,16 @@ int RunTrack3d(const Track3dArgs& args) {
     auto map = rig::LoadBoneMapJson(args.rig_map);
     if (!map.ok()) return Fail(map.status());
     pipeline::Pose3dOptions po;
+    po.solver.cancelled = [] { return Interrupted(); };  // long IK solves stop inside the frame
     po.height_m = args.height_m > 0 ? args.height_m : po.height_m;
     po.one_camera = args.side.empty();
     po.proportion_frames = args.proportion_frames;
     auto created = pipeline::Pose3dRunner::Create(*rig, *map, po);
     if (!created.ok()) return Fail(created.status());
     poser.emplace(std::move(*created));
-    if (!args.pose3d.empty()) {
-      if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
-      pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
-    }
-    for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {args.glb, &gltf_file}, {gltf_bin.string(), &bin_file}, {args.confidence, &confidence_file}}) {
-      if (path.empty()) continue;
-      if (Status s = file->Open(path); !s.ok()) return Fail(s);
-    }
   }
-
-  MaskRun run;
-  if (Status s = OpenMaskRun(args.front, args.out, "", pipeline::kPoints3dCsvHeader, &run); !s.ok()) return Fail(s);
+  if (Status s = run.Open(pipeline::kPoints3dCsvHeader); !s.ok()) return Fail(s);
+  if (pose_csv != nullptr) pose_csv->Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
   media::MaskSequence& front = *run.sequence;
   std::optional<media::MaskSequence> side;
   if (!args.side.empty()) {
@@ -179,7 +178,7 @@ int RunTrack3d(const Track3dArgs& args) {
       worst_residual = std::max(worst_residual, p.residual_m);
       if (clip_out) clip_poses.push_back(std::move(p));
     }
-    if (!args.pose3d.empty()) pose_csv.Write(rows);
+    if (!args.pose3d.empty()) pose_csv->Write(rows);
     ready.clear();
   };
   Progress progress("track3d", static_cast<long>(front.size()), args.quiet);
@@ -212,7 +211,7 @@ int RunTrack3d(const Track3dArgs& args) {
     key_frames += points.key_frame ? 1 : 0;
     text.clear();
     pipeline::AppendPoints3dRows(static_cast<int>(i), points, args.height_m, &text);
-    run.csv.Write(text);
+    run.csv->Write(text);
     progress.Update(static_cast<long>(i + 1));
   }
   if (poser) {
@@ -222,44 +221,30 @@ int RunTrack3d(const Track3dArgs& args) {
     if (!args.bvh.empty()) {
       auto bvh_text = exporters::FormatBvh(clip, bvh);
       if (!bvh_text.ok()) return Fail(bvh_text.status());
-      bvh_file.Write(*bvh_text);
+      bvh_file->Write(*bvh_text);
     }
     if (!args.glb.empty()) {
       const bool glb = gltf_bin.empty();
       auto file = exporters::FormatGltf(clip, gltf, glb ? exporters::GltfContainer::kGlb : exporters::GltfContainer::kGltf,
                                         gltf_bin.filename().string());
       if (!file.ok()) return Fail(file.status());
-      gltf_file.Write(file->main);
-      if (!glb) bin_file.Write(file->bin);
+      gltf_file->Write(file->main);
+      if (!glb) bin_file->Write(file->bin);
     }
     if (!args.confidence.empty()) {
       auto csv = exporters::FormatConfidenceCsv(clip, exporters::ExportJointNames(clip.skeleton, gltf.names, gltf.map, true));
       if (!csv.ok()) return Fail(csv.status());
-      confidence_file.Write(*csv);
+      confidence_file->Write(*csv);
     }
     exporters::AssimpExportOptions scene;
     scene.map = &bvh_map;
-    for (size_t k = 0; k < scenes.size(); ++k) {
-      if (Status s = exporters::WriteAssimpScene(scenes[k], clip, scene); !s.ok()) {
-        for (size_t c = 0; c < k; ++c) std::filesystem::remove(scenes[c]);
-        return Fail(s);
-      }
+    for (ExternalOutput* file : scenes) {
+      if (Status s = exporters::WriteAssimpScene(file->temp, clip, scene); !s.ok()) return Fail(NamingDestination(s, *file));
+      file->written = true;
     }
   }
   // Every output or none: one whose commit fails (a full disk) takes back those committed.
-  std::vector<AtomicFile*> outputs = {&run.csv};
-  if (!args.pose3d.empty()) outputs.push_back(&pose_csv);
-  // The .bin before its .gltf, so a .gltf never names a .bin that is not there.
-  for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {gltf_bin.string(), &bin_file}, {args.glb, &gltf_file}, {args.confidence, &confidence_file}}) {
-    if (!path.empty()) outputs.push_back(file);
-  }
-  for (size_t k = 0; k < outputs.size(); ++k) {
-    if (Status s = outputs[k]->Commit(); !s.ok()) {
-      for (size_t c = 0; c < k; ++c) std::filesystem::remove(outputs[c]->final_path());
-      for (const std::string& path : scenes) std::filesystem::remove(path);
-      return Fail(s);
-    }
-  }
+  if (Status s = run.outputs.Commit(); !s.ok()) return Fail(s);
   progress.Finish(static_cast<long>(front.size()));
   if (!args.quiet) {
     std::fprintf(stderr, "track3d: %zu frames: %ld points from both views, %ld from one, %ld held; %ld key frames -> %s\n",

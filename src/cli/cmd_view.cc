@@ -1,32 +1,49 @@
-// geomocap view: plays a clip (GLB, glTF, BVH) in the web viewer of examples/viewer, which a
-// tiny HTTP/1.1 server on 127.0.0.1 serves with the clip until Ctrl-C. The server answers GET
-// only, with the viewer's own files (those directly in its folder) and the clip (a .gltf's
-// siblings too: its .bin and textures), each read afresh, so that a clip written again shows
-// on a reload. One thread, non-blocking sockets and poll: a browser's idle preconnections do not
-// hold up the others, and the timeout lets the loop notice Ctrl-C.
-#include <arpa/inet.h>
+// geomocap view: plays a clip (GLB, glTF, BVH) in the web viewer of examples/viewer, served
+// with the clip on 127.0.0.1 until Ctrl-C by cpp-httplib (Debian's libcpp-httplib). The server
+// answers GET only, to Host 127.0.0.1:PORT or localhost:PORT (another site's page that rebinds
+// its name to 127.0.0.1 gets 403), with the viewer's own files (those directly in its folder),
+// the clip, and for a .gltf the files it names (buffers and images), each resolved inside the
+// clip's folder with links followed: a name that leads out of the folder, or a file the .gltf
+// does not name, is 404. Files are read afresh per request, so a clip written again shows on a
+// reload.
+//
+// Slow and idle clients cannot starve the others: every connection has its own thread (up to
+// kMaxConnections; past that the oldest connection still sending its request is dropped), one
+// request per connection, and a request head must arrive within kHeadDeadline of the
+// connection, a deadline that trickling bytes does not extend (httplib's own read timeout, reset
+// by every byte, bounds only the silences).
 #include <fcntl.h>
-#include <netinet/in.h>
-#include <poll.h>
 #include <spawn.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <netinet/in.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <list>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "common.h"
 #include "interrupt.h"
 
 extern char** environ;
@@ -37,11 +54,12 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kPollTimeoutMs = 200;             // how soon Ctrl-C is noticed
-constexpr std::size_t kMaxRequestHead = 16384;  // bytes; a longer head is refused (431)
-constexpr std::size_t kMaxConnections = 64;
-constexpr auto kIdleTimeout = std::chrono::seconds(30);
-constexpr auto kDrainTimeout = std::chrono::seconds(1);
+constexpr auto kHeadDeadline = std::chrono::seconds(5);       // from the connection to the end of its request head
+constexpr auto kResponseDeadline = std::chrono::seconds(60);  // then to the end of the response
+constexpr int kReadTimeoutS = 2;                               // httplib: the longest silence while reading
+constexpr int kWriteTimeoutS = 10;                             // ... and while writing
+constexpr std::size_t kMaxConnections = 256;                   // threads at once
+constexpr auto kPollInterval = std::chrono::milliseconds(50);  // how soon Ctrl-C and deadlines are noticed
 
 struct ViewArgs {
   std::string file;
@@ -50,10 +68,7 @@ struct ViewArgs {
   bool quiet = false;
 };
 
-int Fail(const std::string& message) {
-  std::fprintf(stderr, "geomocap view: error: %s\n", message.c_str());
-  return kExitFailure;
-}
+int Fail(const std::string& message) { return cli::Fail("view", IoError(message)); }
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -69,9 +84,9 @@ fs::path ViewerDir() {
 // What the server may send.
 struct Site {
   fs::path viewer_dir;
-  fs::path clip_dir;
+  fs::path clip_dir;      // canonical
   std::string clip_name;  // the clip's file name in clip_dir
-  bool siblings = false;  // a .gltf: the other files of clip_dir too
+  bool gltf = false;      // a .gltf: the files it names too
   std::string host_ip, host_name;  // the Host headers accepted: "127.0.0.1:PORT", "localhost:PORT"
 };
 
@@ -91,6 +106,12 @@ const char* ContentType(const fs::path& file) {
   return "application/octet-stream";
 }
 
+// A decoded file name that can only name a visible file directly in a folder: no "/", "\\",
+// NUL, no ".", "..", ".hidden".
+bool IsPlainName(std::string_view name) {
+  return !name.empty() && name[0] != '.' && name.find_first_of(std::string_view("/\\\0", 3)) == std::string_view::npos;
+}
+
 int HexDigit(char c) {
   if (c >= '0' && c <= '9') return c - '0';
   if (c >= 'a' && c <= 'f') return c - 'a' + 10;
@@ -98,25 +119,215 @@ int HexDigit(char c) {
   return -1;
 }
 
-// One percent-encoded path segment as a file name; empty when malformed or when it could name
-// anything but a visible file directly in the folder ("/", "\", NUL, ".", "..", ".hidden").
-std::string FileNameFromSegment(std::string_view segment) {
+// A glTF URI (RFC 3986, percent-encoded) as the relative file name a browser requests; empty
+// for data: URIs, absolute URIs and malformed escapes.
+std::string UriToName(std::string_view uri) {
+  if (uri.empty() || uri.starts_with("data:") || uri.find(':') != std::string_view::npos || uri[0] == '/') return {};
   std::string name;
-  for (std::size_t i = 0; i < segment.size(); ++i) {
-    char c = segment[i];
-    if (c == '%') {
-      if (i + 2 >= segment.size()) return {};
-      const int hi = HexDigit(segment[i + 1]), lo = HexDigit(segment[i + 2]);
-      if (hi < 0 || lo < 0) return {};
-      c = static_cast<char>(hi * 16 + lo);
-      i += 2;
+  for (std::size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] != '%') {
+      name += uri[i];
+      continue;
     }
-    if (c == '/' || c == '\\' || c == '\0') return {};
-    name += c;
+    if (i + 2 >= uri.size() || HexDigit(uri[i + 1]) < 0 || HexDigit(uri[i + 2]) < 0) return {};
+    name += static_cast<char>(HexDigit(uri[i + 1]) * 16 + HexDigit(uri[i + 2]));
+    i += 2;
   }
-  if (name.empty() || name[0] == '.') return {};
   return name;
 }
+
+// Whether `file`, links resolved, lies inside the canonical folder `dir`.
+bool Inside(const fs::path& dir, const fs::path& file) {
+  std::error_code ec;
+  const fs::path resolved = fs::canonical(file, ec);
+  if (ec) return false;
+  auto f = resolved.begin();
+  for (auto d = dir.begin(); d != dir.end(); ++d, ++f) {
+    if (f == resolved.end() || *f != *d) return false;
+  }
+  return f != resolved.end();
+}
+
+// The files a .gltf names (its buffers' and images' URIs), read afresh: a clip written again
+// may name others.
+std::vector<std::string> NamedFiles(const fs::path& gltf) {
+  std::vector<std::string> names;
+  std::ifstream in(gltf, std::ios::binary);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return names;
+  for (const char* key : {"buffers", "images"}) {
+    if (!j.contains(key) || !j[key].is_array()) continue;
+    for (const nlohmann::json& item : j[key]) {
+      if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
+      std::string name = UriToName(item["uri"].get<std::string>());
+      if (!name.empty()) names.push_back(std::move(name));
+    }
+  }
+  return names;
+}
+
+void Reply(httplib::Response& res, int status, const char* text) {
+  res.status = status;
+  res.set_content(std::string(text) + "\n", "text/plain; charset=utf-8");
+}
+
+void ServeFile(const fs::path& file, httplib::Response& res) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return Reply(res, 404, "not found");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  std::ifstream in(file, std::ios::binary);
+  if (ec || !in) return Reply(res, 404, "not found");
+  std::string body(static_cast<std::size_t>(size), '\0');
+  if (!in.read(body.data(), static_cast<std::streamsize>(size))) return Reply(res, 404, "not found");
+  res.status = 200;
+  res.set_content(std::move(body), ContentType(file));
+}
+
+// Routes, on the decoded path: "/" is index.html, "/NAME" a file of the viewer's folder,
+// "/clip/NAME" the clip (or, for a .gltf, a file it names, inside its folder).
+void Route(const Site& site, const httplib::Request& req, httplib::Response& res) {
+  const std::string& path = req.path;
+  if (path.empty() || path[0] != '/') return Reply(res, 400, "bad request");
+  if (path == "/") return ServeFile(site.viewer_dir / "index.html", res);
+  constexpr std::string_view kClip = "/clip/";
+  if (std::string_view(path).starts_with(kClip)) {
+    const std::string name = path.substr(kClip.size());
+    if (name == site.clip_name && IsPlainName(name)) return ServeFile(site.clip_dir / name, res);
+    if (!site.gltf || name.empty()) return Reply(res, 404, "not found");
+    const std::vector<std::string> named = NamedFiles(site.clip_dir / site.clip_name);
+    if (std::find(named.begin(), named.end(), name) == named.end()) return Reply(res, 404, "not found");
+    if (!Inside(site.clip_dir, site.clip_dir / name)) return Reply(res, 404, "not found");  // a link out of the folder
+    return ServeFile(site.clip_dir / name, res);
+  }
+  const std::string name = path.substr(1);
+  if (!IsPlainName(name)) return Reply(res, 404, "not found");
+  ServeFile(site.viewer_dir / name, res);
+}
+
+// httplib's task queue, one thread per connection, with the deadlines httplib lacks. It learns
+// each connection's socket as httplib hands it over (enqueue runs on the accepting thread right
+// after accept: the one socket on our port it does not know yet) and holds a duplicate of it,
+// so that a watchdog can shut a connection down past its deadline without ever touching a
+// descriptor number that was closed and reused.
+class ConnectionThreads : public httplib::TaskQueue {
+ public:
+  explicit ConnectionThreads(int port) : port_(port), watchdog_([this] { Watch(); }) {}
+  ~ConnectionThreads() override { shutdown(); }
+
+  void enqueue(std::function<void()> fn) override {
+    auto c = std::make_shared<Connection>();
+    c->deadline = Clock::now() + kHeadDeadline;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      FindSocket(c.get());
+      if (live_.size() >= kMaxConnections) {
+        // Full: the oldest connection still without its request head makes room.
+        for (const auto& old : live_) {
+          if (!old->head_done) {
+            Drop(old.get());
+            break;
+          }
+        }
+      }
+      live_.push_back(c);
+      ++running_;
+    }
+    std::thread([this, c, fn = std::move(fn)] {
+      current_ = c.get();
+      fn();
+      current_ = nullptr;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (c->fd >= 0) ::close(c->fd);
+      c->fd = -1;
+      live_.remove(c);
+      --running_;
+      done_.notify_all();
+    }).detach();
+  }
+
+  void shutdown() override {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (stopping_ && running_ == 0 && !watchdog_.joinable()) return;
+    stopping_ = true;
+    for (const auto& c : live_) Drop(c.get());
+    done_.notify_all();
+    done_.wait(lock, [this] { return running_ == 0; });
+    lock.unlock();
+    if (watchdog_.joinable()) watchdog_.join();
+  }
+
+  // Called on the connection's thread once its request head is in: the response deadline.
+  static void HeadArrived() {
+    if (current_ != nullptr) {
+      current_->head_done = true;
+      current_->deadline = Clock::now() + kResponseDeadline;
+    }
+  }
+
+ private:
+  struct Connection {
+    int fd = -1;       // our duplicate of the socket, -1 when it could not be found
+    ino_t inode = 0;
+    std::atomic<bool> head_done{false};
+    std::atomic<Clock::time_point> deadline{};
+    bool dropped = false;
+  };
+
+  // The socket accepted last: connected to our port, not listening, not one we know.
+  void FindSocket(Connection* c) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator("/proc/self/fd", ec)) {
+      const int fd = std::atoi(entry.path().filename().c_str());
+      struct stat st {};
+      if (::fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
+      if (std::any_of(live_.begin(), live_.end(), [&](const auto& k) { return k->inode == st.st_ino; })) continue;
+      int listening = 0;
+      socklen_t len = sizeof listening;
+      if (::getsockopt(fd, SOL_SOCKET, SO_ACCEPTCONN, &listening, &len) != 0 || listening != 0) continue;
+      sockaddr_in local{};
+      len = sizeof local;
+      if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) != 0 || local.sin_family != AF_INET || ntohs(local.sin_port) != port_) continue;
+      c->fd = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+      c->inode = st.st_ino;
+      return;
+    }
+  }
+
+  void Drop(Connection* c) {
+    if (c->fd >= 0 && !c->dropped) ::shutdown(c->fd, SHUT_RDWR);
+    c->dropped = true;
+  }
+
+  void Watch() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!stopping_) {
+      done_.wait_for(lock, kPollInterval);
+      const Clock::time_point now = Clock::now();
+      for (const auto& c : live_) {
+        if (now > c->deadline.load()) Drop(c.get());
+      }
+    }
+  }
+
+  const int port_;
+  std::mutex mutex_;
+  std::condition_variable done_;
+  std::list<std::shared_ptr<Connection>> live_;
+  int running_ = 0;
+  bool stopping_ = false;
+  std::thread watchdog_;
+  static thread_local Connection* current_;
+};
+
+thread_local ConnectionThreads::Connection* ConnectionThreads::current_ = nullptr;
+
+// httplib's server with a deep accept queue: it listens with a backlog of 5, and a burst of
+// connections (a client opening hundreds at once) would have the kernel drop the SYNs past it,
+// so that a normal client's connect waits a second for its retransmission.
+class Server : public httplib::Server {
+ public:
+  void DeepenBacklog() { ::listen(svr_sock_, SOMAXCONN); }
+};
 
 // For the query string of the URL printed: the clip's path in /clip/, percent-encoded once as a
 // path segment and once more as a query value, so that any file name survives both decodings.
@@ -135,238 +346,6 @@ std::string PercentEncode(std::string_view s, std::string_view keep) {
   }
   return out;
 }
-
-struct Response {
-  int status = 200;
-  std::string type = "text/plain; charset=utf-8";
-  std::string body;
-};
-
-Response Error(int status) {
-  const char* text = status == 400 ? "bad request" : status == 403 ? "forbidden" : status == 405 ? "only GET" : status == 431 ? "request head too long" : "not found";
-  return {status, "text/plain; charset=utf-8", std::string(text) + "\n"};
-}
-
-const char* Reason(int status) {
-  switch (status) {
-    case 200: return "OK";
-    case 400: return "Bad Request";
-    case 403: return "Forbidden";
-    case 405: return "Method Not Allowed";
-    case 431: return "Request Header Fields Too Large";
-    default: return "Not Found";
-  }
-}
-
-Response ServeFile(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) return Error(404);
-  const std::uintmax_t size = fs::file_size(file, ec);
-  std::ifstream in(file, std::ios::binary);
-  if (ec || !in) return Error(404);
-  Response r;
-  r.type = ContentType(file);
-  r.body.resize(static_cast<std::size_t>(size));
-  if (!in.read(r.body.data(), static_cast<std::streamsize>(size))) return Error(404);
-  return r;
-}
-
-// The value of header `name` (lower case) in a request head, or empty.
-std::string_view Header(std::string_view head, std::string_view name) {
-  std::size_t pos = head.find("\r\n");
-  while (pos != std::string_view::npos && pos + 2 < head.size()) {
-    const std::size_t start = pos + 2;
-    const std::size_t end = head.find("\r\n", start);
-    const std::string_view line = head.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-    const std::size_t colon = line.find(':');
-    if (colon != std::string_view::npos && Lower(std::string(line.substr(0, colon))) == name) {
-      std::string_view value = line.substr(colon + 1);
-      while (!value.empty() && (value.front() == ' ' || value.front() == '\t')) value.remove_prefix(1);
-      while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.remove_suffix(1);
-      return value;
-    }
-    pos = end;
-  }
-  return {};
-}
-
-// `head` is everything before the blank line. Routes: "/" is index.html, "/NAME" a file of the
-// viewer's folder, "/clip/NAME" the clip (or a sibling of a .gltf).
-Response Route(const Site& site, std::string_view head, std::string* request_line) {
-  const std::string_view line = head.substr(0, head.find("\r\n"));
-  *request_line = std::string(line);
-  const std::size_t sp1 = line.find(' ');
-  const std::size_t sp2 = sp1 == std::string_view::npos ? sp1 : line.find(' ', sp1 + 1);
-  if (sp2 == std::string_view::npos || !line.substr(sp2 + 1).starts_with("HTTP/1.")) return Error(400);
-  if (line.substr(0, sp1) != "GET") return Error(405);
-  // Another site's page that rebinds its name to 127.0.0.1 must not read the clip.
-  const std::string host = Lower(std::string(Header(head, "host")));
-  if (host != site.host_ip && host != site.host_name) return Error(403);
-  std::string_view target = line.substr(sp1 + 1, sp2 - sp1 - 1);
-  target = target.substr(0, target.find_first_of("?#"));
-  if (target.empty() || target[0] != '/') return Error(400);
-  if (target == "/") return ServeFile(site.viewer_dir / "index.html");
-  constexpr std::string_view kClip = "/clip/";
-  if (target.starts_with(kClip)) {
-    const std::string name = FileNameFromSegment(target.substr(kClip.size()));
-    if (name.empty() || (!site.siblings && name != site.clip_name)) return Error(404);
-    return ServeFile(site.clip_dir / name);
-  }
-  const std::string name = FileNameFromSegment(target.substr(1));
-  if (name.empty()) return Error(404);
-  return ServeFile(site.viewer_dir / name);
-}
-
-std::string Serialize(const Response& r) {
-  std::string out = "HTTP/1.1 " + std::to_string(r.status) + " " + Reason(r.status) + "\r\n";
-  out += "Content-Type: " + r.type + "\r\n";
-  out += "Content-Length: " + std::to_string(r.body.size()) + "\r\n";
-  if (r.status == 405) out += "Allow: GET\r\n";
-  // no-cache: a reload fetches the clip again. (no-store would do too, but Chromium then reports
-  // a fetch whose body is read through a stream, as three.js's FileLoader reads the .bin of a
-  // .gltf, as aborted: net::ERR_ABORTED, though the bytes arrive.)
-  out += "Cache-Control: no-cache\r\nX-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\n";
-  out += r.body;
-  return out;
-}
-
-// One connection: a request head is read, one response written, then the socket is shut for
-// writing and drained until the peer closes (closing with unread bytes would reset it and could
-// lose the response's tail).
-struct Connection {
-  enum class State { kReading, kWriting, kDraining };
-  int fd = -1;
-  State state = State::kReading;
-  std::string in, out;
-  std::size_t sent = 0;
-  Clock::time_point deadline;
-};
-
-class Server {
- public:
-  Server(Site site, bool quiet) : site_(std::move(site)), quiet_(quiet) {}
-  ~Server() {
-    for (Connection& c : connections_) ::close(c.fd);
-    if (listen_fd_ >= 0) ::close(listen_fd_);
-  }
-
-  // Binds 127.0.0.1:port (0: any free port); the port bound, or -1 with `error` set.
-  int Listen(int port, std::string* error) {
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-    if (listen_fd_ < 0) return SetError(error, "socket");
-    const int one = 1;
-    ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    sockaddr_in addr{};
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons(static_cast<uint16_t>(port));
-    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-      return SetError(error, "cannot listen on 127.0.0.1:" + std::to_string(port));
-    }
-    if (::listen(listen_fd_, 32) != 0) return SetError(error, "listen");
-    socklen_t len = sizeof addr;
-    if (::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len) != 0) return SetError(error, "getsockname");
-    const int bound = ntohs(addr.sin_port);
-    site_.host_ip = "127.0.0.1:" + std::to_string(bound);
-    site_.host_name = "localhost:" + std::to_string(bound);
-    return bound;
-  }
-
-  // Serves until Ctrl-C or SIGTERM; false (and `error`) when poll fails otherwise.
-  bool Run(std::string* error) {
-    std::vector<pollfd> fds;
-    while (!Interrupted()) {
-      fds.clear();
-      fds.push_back({listen_fd_, static_cast<short>(connections_.size() < kMaxConnections ? POLLIN : 0), 0});
-      for (const Connection& c : connections_) {
-        fds.push_back({c.fd, static_cast<short>(c.state == Connection::State::kWriting ? POLLOUT : POLLIN), 0});
-      }
-      const int ready = ::poll(fds.data(), fds.size(), kPollTimeoutMs);
-      if (ready < 0) {
-        if (errno == EINTR) continue;
-        *error = std::string("poll: ") + std::strerror(errno);
-        return false;
-      }
-      const Clock::time_point now = Clock::now();
-      // fds[i + 1] is connections_[i]: the vector is only changed after this loop.
-      for (std::size_t i = 0; i < connections_.size(); ++i) {
-        Connection& c = connections_[i];
-        if (fds[i + 1].revents != 0) Step(c, now);
-        if (c.fd >= 0 && now > c.deadline) Close(c);
-      }
-      std::erase_if(connections_, [](const Connection& c) { return c.fd < 0; });
-      if ((fds[0].revents & POLLIN) != 0) Accept(now);
-    }
-    return true;
-  }
-
- private:
-  int SetError(std::string* error, const std::string& what) {
-    *error = what + ": " + std::strerror(errno);
-    return -1;
-  }
-
-  void Accept(Clock::time_point now) {
-    while (connections_.size() < kMaxConnections) {
-      const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-      if (fd < 0) return;  // EAGAIN: none left; anything else: the client gave up
-      connections_.push_back({fd, Connection::State::kReading, {}, {}, 0, now + kIdleTimeout});
-    }
-  }
-
-  void Close(Connection& c) {
-    ::close(c.fd);
-    c.fd = -1;
-  }
-
-  void Step(Connection& c, Clock::time_point now) {
-    char buffer[4096];
-    if (c.state == Connection::State::kReading) {
-      const ssize_t n = ::recv(c.fd, buffer, sizeof buffer, 0);
-      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) return Close(c);
-      if (n < 0) return;
-      c.in.append(buffer, static_cast<std::size_t>(n));
-      const std::size_t end = c.in.find("\r\n\r\n");
-      Response response;
-      std::string request_line;
-      if (end != std::string::npos) {
-        response = Route(site_, std::string_view(c.in).substr(0, end), &request_line);
-      } else if (c.in.size() > kMaxRequestHead) {
-        response = Error(431);
-        request_line = "(request head over " + std::to_string(kMaxRequestHead) + " bytes)";
-      } else {
-        return;
-      }
-      if (!quiet_) std::fprintf(stderr, "geomocap view: %s -> %d\n", request_line.c_str(), response.status);
-      c.out = Serialize(response);
-      c.state = Connection::State::kWriting;
-      c.deadline = now + kIdleTimeout;
-    }
-    if (c.state == Connection::State::kWriting) {
-      while (c.sent < c.out.size()) {
-        const ssize_t n = ::send(c.fd, c.out.data() + c.sent, c.out.size() - c.sent, MSG_NOSIGNAL);
-        if (n < 0) {
-          if (errno == EAGAIN || errno == EINTR) return;
-          return Close(c);
-        }
-        c.sent += static_cast<std::size_t>(n);
-        c.deadline = now + kIdleTimeout;
-      }
-      ::shutdown(c.fd, SHUT_WR);
-      c.state = Connection::State::kDraining;
-      c.deadline = now + kDrainTimeout;
-      return;
-    }
-    // Draining: discard whatever comes until the peer closes.
-    const ssize_t n = ::recv(c.fd, buffer, sizeof buffer, 0);
-    if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) Close(c);
-  }
-
-  Site site_;
-  bool quiet_;
-  int listen_fd_ = -1;
-  std::vector<Connection> connections_;
-};
 
 // xdg-open, when there is a display to open a browser on; its output would only clutter ours.
 // The child's pid, or -1.
@@ -413,13 +392,50 @@ int RunView(const ViewArgs& args) {
 
   Site site;
   site.viewer_dir = viewer_dir;
-  site.clip_dir = fs::absolute(clip, ec).parent_path();
+  site.clip_dir = fs::canonical(fs::absolute(clip, ec).parent_path(), ec);
+  if (ec) return Fail(args.file + ": " + ec.message());
   site.clip_name = clip.filename().string();
-  site.siblings = ext == ".gltf";
-  Server server(site, args.quiet);
-  std::string error;
-  const int port = server.Listen(args.port, &error);
-  if (port < 0) return Fail(error);
+  site.gltf = ext == ".gltf";
+
+  Server server;
+  const int port = args.port == 0 ? server.bind_to_any_port("127.0.0.1") : (server.bind_to_port("127.0.0.1", args.port) ? args.port : -1);
+  if (port < 0) return Fail("cannot listen on 127.0.0.1:" + std::to_string(args.port) + ": " + std::strerror(errno));
+  server.DeepenBacklog();
+  site.host_ip = "127.0.0.1:" + std::to_string(port);
+  site.host_name = "localhost:" + std::to_string(port);
+  server.new_task_queue = [port] { return new ConnectionThreads(port); };
+  server.set_keep_alive_max_count(1);  // one request per connection ("Connection: close")
+  server.set_read_timeout(kReadTimeoutS, 0);
+  server.set_write_timeout(kWriteTimeoutS, 0);
+  server.set_payload_max_length(0);  // GET only: no request carries a body
+  // no-cache: a reload fetches the clip again. (no-store would do too, but Chromium then reports
+  // a fetch whose body is read through a stream, as three.js's FileLoader reads the .bin of a
+  // .gltf, as aborted: net::ERR_ABORTED, though the bytes arrive.)
+  server.set_default_headers({{"Cache-Control", "no-cache"}, {"X-Content-Type-Options", "nosniff"}});
+  server.set_pre_routing_handler([&site](const httplib::Request& req, httplib::Response& res) {
+    ConnectionThreads::HeadArrived();
+    if (req.method != "GET") {
+      res.set_header("Allow", "GET");
+      Reply(res, 405, "only GET");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const std::string host = Lower(req.get_header_value("Host"));
+    if (host != site.host_ip && host != site.host_name) {
+      Reply(res, 403, "forbidden");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  server.Get(".*", [&site](const httplib::Request& req, httplib::Response& res) { Route(site, req, res); });
+  server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    if (res.body.empty()) Reply(res, res.status, res.status == 404 ? "not found" : "bad request");
+  });
+  if (!args.quiet) {
+    server.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+      const std::string line = CutMessage(req.method + " " + req.target, 300);
+      std::fprintf(stderr, "geomocap view: %s -> %d\n", line.c_str(), res.status);
+    });
+  }
 
   const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/?file=" +
                           PercentEncode("/clip/" + PercentEncode(site.clip_name, ""), "/");
@@ -430,9 +446,20 @@ int RunView(const ViewArgs& args) {
                  viewer_dir.c_str(), port);
   }
   const pid_t browser = args.no_browser ? -1 : OpenBrowser(url, args.quiet);
-  const bool ok = server.Run(&error);
+  std::atomic<bool> finished{false};
+  std::thread listener([&] {
+    server.listen_after_bind();
+    finished = true;
+  });
+  while (!Interrupted() && !finished) std::this_thread::sleep_for(kPollInterval);
+  // stop() does nothing until the listener runs: repeated until it has ended.
+  while (!finished) {
+    server.stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  listener.join();
   if (browser > 0) ::waitpid(browser, nullptr, WNOHANG);
-  if (!ok) return Fail(error);
+  if (!Interrupted()) return Fail("the server on 127.0.0.1:" + std::to_string(port) + " stopped");
   if (!args.quiet) std::fprintf(stderr, "geomocap view: stopped\n");
   return kExitOk;
 }

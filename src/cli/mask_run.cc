@@ -1,22 +1,23 @@
 #include "mask_run.h"
 
-#include <filesystem>
-#include <system_error>
-
 namespace geomocap::cli {
 
-Status OpenMaskRun(const std::string& masks, const std::string& out, const std::string& debug_dir,
-                   const std::string& csv_header, MaskRun* run) {
+Status ListMaskRun(const std::string& masks, const std::string& out, const std::string& debug_dir, MaskRun* run) {
   GEOMOCAP_ASSIGN_OR_RETURN(auto files, media::ListImageFiles(masks));
   run->sequence = std::make_unique<media::MaskSequence>(std::move(files));
-  if (!debug_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(debug_dir, ec);
-    if (ec) return IoError("cannot create debug directory '" + debug_dir + "': " + ec.message());
+  run->outputs.AddInput(masks);
+  for (size_t i = 0; i < run->sequence->size(); ++i) run->outputs.AddInput(run->sequence->path(i));
+  run->csv = run->outputs.AddFile(out, "--out");
+  run->debug = run->outputs.AddFolder(debug_dir, "--debug-dir", /*keep_on_failure=*/true);
+  return Status::Ok();
+}
+
+Status MaskRun::Open(const std::string& csv_header) {
+  GEOMOCAP_RETURN_IF_ERROR(outputs.Open());
+  if (csv != nullptr) {
+    csv->Write(csv_header);
+    csv->Write("\n");
   }
-  GEOMOCAP_RETURN_IF_ERROR(run->csv.Open(out));
-  run->csv.Write(csv_header);
-  run->csv.Write("\n");
   return Status::Ok();
 }
 

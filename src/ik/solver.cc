@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include <ceres/ceres.h>
@@ -199,6 +200,10 @@ Status Solver::Validate() const {
   std::string why;
   if (!impl_->options.IsValid(&why)) return InvalidArgumentError("IK options: " + why);
   GEOMOCAP_RETURN_IF_ERROR(impl_->skeleton.Validate());
+  if (impl_->skeleton.num_joints() > kMaxJoints) {
+    return InvalidArgumentError("IK: " + std::to_string(impl_->skeleton.num_joints()) + " joints, more than the " + std::to_string(kMaxJoints) +
+                                " it poses");
+  }
   if (!impl_->options.stiffness.empty() && impl_->options.stiffness.size() != impl_->skeleton.joints.size()) {
     return InvalidArgumentError("IK: " + std::to_string(impl_->options.stiffness.size()) + " stiffness values for " +
                                 std::to_string(impl_->skeleton.joints.size()) + " joints");
@@ -269,6 +274,16 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
       if (l.max_deg[k] - l.min_deg[k] < 1e-9) locked.push_back(3 + 3 * j + k);
     }
   }
+  // Ctrl-C between iterations: Ceres stops the solve (USER_FAILURE) and the pose stays as it was.
+  struct Cancel : ceres::IterationCallback {
+    const std::function<bool()>* cancelled = nullptr;
+    bool stopped = false;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      stopped = stopped || (*cancelled)();
+      return stopped ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+  } cancel;
+  cancel.cancelled = &impl_->options.cancelled;
   // One Ceres run from the parameters in `x`; returns the final cost.
   auto run = [&](std::vector<double>& x, ceres::Solver::Summary* cs) {
     ceres::Problem problem;
@@ -292,11 +307,14 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
     so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 69 unknowns: the normal equations are small
     so.logging_type = ceres::SILENT;
     so.num_threads = 1;
+    if (impl_->options.cancelled) so.callbacks.push_back(&cancel);
     ceres::Solve(so, &problem, cs);
     return cs->final_cost;
   };
+  const Status interrupted = CancelledError("IK: interrupted");
   ceres::Solver::Summary cs;
   double cost = run(q, &cs);
+  if (cancel.stopped) return interrupted;
   // Bounded joints trap a solve in a local minimum now and then (a leg folded the wrong way
   // round a limit). When the targets are missed, solve once more from the neutral pose (every
   // joint mid-range, the root from the warm start) and keep the better of the two.
@@ -309,6 +327,7 @@ Status Solver::Solve(std::span<const Target> targets, rig::Pose* pose, Summary* 
     }
     ceres::Solver::Summary second;
     const double cost2 = run(neutral, &second);
+    if (cancel.stopped) return interrupted;
     if (cost2 < cost) q = neutral, cs = second, cost = cost2;
   }
 

@@ -41,18 +41,25 @@ class Reader {
     return Status::Ok();
   }
 
+  // Two numbers in silhouette heights: spreads (`positive`) in [kMinSpread, kMaxExtent], places
+  // in [-kMaxExtent, kMaxExtent]. A spread of 1e-300 makes every prior map zero, one of 1e300
+  // makes it flat: finite, and no profile.
   Status Pair(const json& object, const std::string& field, const std::string& key, bool positive,
               std::array<double, 2>* out) const {
     const json& v = object.at(key);
-    const char* what = positive ? "expected two positive numbers" : "expected two finite numbers";
+    const char* what = positive ? "expected two positive numbers in [0.001, 10] (silhouette heights)"
+                                : "expected two finite numbers in [-10, 10] (silhouette heights)";
     if (!v.is_array() || v.size() != 2) return Error(Join(field, key), what);
     for (size_t i = 0; i < 2; ++i) {
       if (!v[i].is_number() || !std::isfinite(v[i].get<double>())) return Error(Join(field, key), what);
       (*out)[i] = v[i].get<double>();
-      if (positive && !((*out)[i] > 0)) return Error(Join(field, key), what);
+      const double lo = positive ? kMinSpread : -kMaxExtent;
+      if (!((*out)[i] >= lo && (*out)[i] <= kMaxExtent)) return Error(Join(field, key), what);
     }
     return Status::Ok();
   }
+
+  static constexpr double kMinSpread = 1e-3, kMaxExtent = 10;
 
   static std::string Join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 
@@ -103,7 +110,7 @@ StatusOr<TrackingProfile> ParseProfileJson(const std::string& text, const std::s
       GEOMOCAP_RETURN_IF_ERROR(r.Pair(c, field, "map_sigma", true, &cp.map_sigma));
       GEOMOCAP_RETURN_IF_ERROR(r.Pair(c, field, "shoulder", false, &cp.shoulder));
       GEOMOCAP_RETURN_IF_ERROR(r.Number(c, field, "reach", &cp.reach));
-      if (cp.reach < 0) return r.Error(field + ".reach", "expected a number >= 0");
+      if (cp.reach < 0 || cp.reach > 10) return r.Error(field + ".reach", "expected a number in [0, 10] (silhouette heights)");
       GEOMOCAP_RETURN_IF_ERROR(r.Number(c, field, "cone_deg", &cp.cone_deg));
       if (cp.cone_deg < 0 || cp.cone_deg > 360) return r.Error(field + ".cone_deg", "expected degrees in [0, 360]");
     }

@@ -137,35 +137,6 @@ std::string HoldNonFinite(std::string_view text, std::vector<NonFinite>* found) 
 
 // ---- glTF raw accessors ----
 
-uint32_t ReadU32(const std::string& b, size_t at) {
-  uint32_t v = 0;
-  std::memcpy(&v, b.data() + at, 4);
-  return v;  // GLB is little-endian, as is every machine this builds on
-}
-
-// The GLB container's own lengths, which tinygltf reports only as "invalid": a truncated
-// download is the commonest broken GLB, and saying so is what the user needs.
-Status CheckGlbContainer(const std::string& file, const std::string& b) {
-  if (b.size() < 12) return DataError(file + ": truncated GLB: " + std::to_string(b.size()) + " bytes, less than the 12-byte header");
-  const uint32_t version = ReadU32(b, 4), length = ReadU32(b, 8);
-  if (version != 2) return DataError(file + ": GLB version " + std::to_string(version) + " (only glTF 2.0 is read)");
-  if (length > b.size()) {
-    return DataError(file + ": truncated GLB: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(b.size()));
-  }
-  size_t at = 12;
-  for (int chunk = 0; at < length; ++chunk) {
-    if (at + 8 > length) return DataError(file + ": truncated GLB: chunk " + std::to_string(chunk) + " header cut at byte " + std::to_string(at));
-    const uint32_t size = ReadU32(b, at);
-    if (at + 8 + size > length) {
-      return DataError(file + ": truncated GLB: chunk " + std::to_string(chunk) + " declares " + std::to_string(size) + " bytes at byte " +
-                       std::to_string(at + 8) + ", the file has " + std::to_string(length - at - 8) + " left");
-    }
-    at += 8 + size;
-  }
-  return Status::Ok();
-}
-
-
 std::string NodeName(const tinygltf::Model& model, int node) {
   if (node < 0 || node >= static_cast<int>(model.nodes.size())) return "node " + std::to_string(node);
   const std::string& n = model.nodes[static_cast<size_t>(node)].name;
@@ -517,6 +488,33 @@ void StructureFromSkeleton(const rig::Skeleton& s, ClipCheckReport* r) {
 }
 
 // Flips and feet, shared by both formats.
+// Finite values no capture or animation holds: a joint more than a thousand kilometres from the
+// origin (the writers would turn 1e308 into +-Infinity in a float or a unit conversion).
+// `max_units`: that distance in the file's units.
+constexpr double kMaxPlausibleMetres = 1e6;
+
+void CheckPlausible(const rig::Clip& clip, double max_units, const std::string& unit, const ClipCheckOptions& options, ClipCheckReport* r) {
+  int listed = 0, found = 0;
+  for (size_t f = 0; f < clip.poses.size(); ++f) {
+    const rig::Pose& p = clip.poses[f];
+    for (size_t j = 0; j < clip.skeleton.joints.size(); ++j) {
+      const Eigen::Vector3d v = j == 0 ? p.root_translation : (p.local_translations.empty() ? Eigen::Vector3d::Zero() : p.local_translations[j]);
+      if (!(v.cwiseAbs().maxCoeff() > max_units)) continue;
+      ++found;
+      if (listed++ >= options.max_listed) continue;
+      char value[64];
+      std::snprintf(value, sizeof value, "%.3g", v.cwiseAbs().maxCoeff());
+      AddIssue(r, IssueSeverity::kError, "implausible",
+               "frame " + std::to_string(f) + ": joint '" + clip.skeleton.joints[j].name + "' position " + value + " " + unit +
+                   " is beyond the plausible 1e6 m",
+               static_cast<int>(f));
+    }
+  }
+  if (found > options.max_listed) {
+    AddIssue(r, IssueSeverity::kError, "implausible", std::to_string(found - options.max_listed) + " more implausible position(s) not listed");
+  }
+}
+
 void CheckMotion(const std::filesystem::path& path, const rig::Clip& clip, const rig::Pose& rest, bool is_gltf, bool vrm,
                  const ClipCheckOptions& options, ClipCheckReport* r, Status* fatal) {
   CheckFlips(clip, options, r);
@@ -567,6 +565,8 @@ StatusOr<ClipCheckReport> CheckBvh(const std::filesystem::path& path, const std:
     AddIssue(&r, IssueSeverity::kError, "non_finite", std::to_string(r.non_finite - options.max_listed) + " more non-finite value(s) not listed");
   }
   if (r.frames == 0) AddIssue(&r, IssueSeverity::kWarning, "no_frames", "the file declares no frames: a skeleton, no motion");
+  // The unit when given, else the smallest any BVH uses (millimetres): no false alarm.
+  CheckPlausible(bvh.clip, kMaxPlausibleMetres * (options.units_per_metre > 0 ? options.units_per_metre : 1000), "units", options, &r);
   Status fatal;
   CheckMotion(path, bvh.clip, rig::RestPose(bvh.clip.skeleton), false, false, options, &r, &fatal);
   GEOMOCAP_RETURN_IF_ERROR(fatal);
@@ -578,7 +578,6 @@ StatusOr<ClipCheckReport> CheckGltf(const std::filesystem::path& path, const std
   ClipCheckReport r;
   r.file = path;
   r.format = binary ? "glb" : "gltf";
-  if (binary) GEOMOCAP_RETURN_IF_ERROR(CheckGlbContainer(file, bytes));
   tinygltf::Model model;
   std::string warn;
   // Textures are not the clip: they stay encoded (exporters::GltfLoadOptions).
@@ -606,6 +605,7 @@ StatusOr<ClipCheckReport> CheckGltf(const std::filesystem::path& path, const std
   StructureFromSkeleton(g->clip.skeleton, &r);
   r.frames = model.animations.empty() ? 0 : g->clip.num_frames();
   r.frame_time_s = g->clip.frame_time_s;
+  CheckPlausible(g->clip, kMaxPlausibleMetres, "m", options, &r);  // glTF is in metres
   Status fatal;
   if (r.frames > 0) CheckMotion(path, g->clip, g->rest, true, !g->humanoid.empty(), options, &r, &fatal);
   GEOMOCAP_RETURN_IF_ERROR(fatal);

@@ -74,6 +74,10 @@ StatusOr<Pose3dRunner> Pose3dRunner::Create(const rig::RigDefinition& rig, const
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError("3D pose options: " + why);
   GEOMOCAP_RETURN_IF_ERROR(rig.skeleton.Validate().WithContext("rig '" + rig.name + "': "));
+  if (rig.skeleton.num_joints() > ik::Solver::kMaxJoints) {
+    return DataError("rig '" + rig.name + "': " + std::to_string(rig.skeleton.num_joints()) + " joints, more than the " +
+                     std::to_string(ik::Solver::kMaxJoints) + " the IK poses (its work per frame grows with the cube of the joints)");
+  }
   if (rig.limits.size() != rig.skeleton.joints.size()) return InvalidArgumentError("rig '" + rig.name + "': limits not one per joint");
   Pose3dRunner r;
   r.rig_ = rig;

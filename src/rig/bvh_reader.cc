@@ -62,6 +62,8 @@ bool ParseInt64(std::string_view s, int64_t* value) {
 }
 
 // A token for messages: quoted, cut to a readable length; "end of file" for the empty token.
+constexpr double kMaxRotationDeg = 1e6;
+
 std::string Describe(std::string_view token) {
   if (token.empty()) return "end of file";
   constexpr size_t kMax = 40;
@@ -442,6 +444,12 @@ class Parser {
       if (!std::isfinite(v)) {
         return Error(line_no, "value " + Describe(token) + " for " + ColumnLabel(count) + " (value " +
                                   std::to_string(count + 1) + " of frame " + std::to_string(frame) + ") is not finite");
+      }
+      // An angle a million degrees round is no motion any file records (a few thousand, unwrapped
+      // over turns, at most); past it sin and cos lose their digits and the pose is noise.
+      if (IsRotation(columns_[count].channel) && std::abs(v) > kMaxRotationDeg) {
+        return Error(line_no, "value " + Describe(token) + " for " + ColumnLabel(count) + " (value " + std::to_string(count + 1) +
+                                  " of frame " + std::to_string(frame) + ") is beyond +-1e6 degrees");
       }
       (*values)[count++] = v;
     }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <cstdio>
 #include <map>
 #include <sstream>
 
@@ -47,6 +48,14 @@ Status ReadNumber(const json& v, const std::string& where, double* out) {
 
 // The largest offset component a rig file may hold, in standing heights (rigs/README.md).
 constexpr double kMaxOffset = 10;
+// The shortest bone, in standing heights: a tenth of a millimetre on a person.
+constexpr double kMinBoneLength = 1e-4;
+
+std::string FormatNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
 
 Status ReadVector3(const json& v, const std::string& where, Eigen::Vector3d* out) {
   if (!v.is_array() || v.size() != 3) return DataError(where + ": expected an array of 3 numbers");
@@ -85,7 +94,12 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
   const auto joints = doc.find("joints");
   if (joints == doc.end() || !joints->is_array() || joints->empty())
     return DataError(name + ": \"joints\" must be a non-empty array");
+  if (joints->size() > static_cast<size_t>(kMaxSkeletonJoints)) {
+    return DataError(name + ": " + std::to_string(joints->size()) + " joints, more than the " + std::to_string(kMaxSkeletonJoints) +
+                     " any skeleton file may hold (rigs/README.md)");
+  }
   std::map<std::string, int> index;
+  std::vector<int> depth;  // the root is depth 1
   for (size_t k = 0; k < joints->size(); ++k) {
     const json& j = (*joints)[k];
     std::string where = name + ": joints[" + std::to_string(k) + "]";
@@ -110,6 +124,11 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
       if (k == 0) return DataError(where + ".parent: the first joint must be the root (null parent)");
       joint.parent = found->second;
     }
+    depth.push_back(joint.parent < 0 ? 1 : depth[static_cast<size_t>(joint.parent)] + 1);
+    if (depth.back() > kMaxSkeletonDepth) {
+      return DataError(where + ".parent: nested deeper than the " + std::to_string(kMaxSkeletonDepth) +
+                       " levels any skeleton file may hold (rigs/README.md)");
+    }
     const auto off = j.find("offset");
     if (off == j.end()) return DataError(where + ".offset: missing");
     GEOMOCAP_RETURN_IF_ERROR(ReadVector3(*off, where + ".offset", &joint.rest_offset));
@@ -120,6 +139,13 @@ StatusOr<RigDefinition> ParseRigDoc(const json& doc, const std::string& name) {
       return DataError(where + ".offset: " + std::to_string(joint.rest_offset.cwiseAbs().maxCoeff()) +
                        " is beyond the plausible +-" + std::to_string(static_cast<int>(kMaxOffset)) +
                        " (offsets are fractions of the standing height)");
+    }
+    // A bone of no length has no direction: the IK cannot turn it toward anything, and the
+    // joints below it sit on its parent (a typo, or a helper joint a rig file does not need).
+    if (joint.parent >= 0 && joint.rest_offset.norm() < kMinBoneLength) {
+      return DataError(where + ".offset: a zero-length bone (the joint sits on its parent '" +
+                       (*joints)[static_cast<size_t>(joint.parent)]["name"].get<std::string>() + "'); bones must be at least " +
+                       FormatNumber(kMinBoneLength) + " standing heights long");
     }
     if (const auto o = j.find("rotation_order"); o != j.end()) {
       if (!o->is_string() || !ParseRotationOrder(o->get<std::string>(), &joint.rotation_order))
@@ -265,6 +291,20 @@ StatusOr<ResolvedBoneMap> ResolveBoneMap(const BoneMap& map, const Skeleton& ske
       break;
     }
     if (!found) return NotFoundError(where + ": the skeleton has no joint " + tried);
+  }
+  // A joint may stand for several roles of one limb or of the trunk (a rig without toes maps
+  // the toe to the ankle), never for roles of two: the left and the right knee on one joint
+  // make every pose of that leg the other's, a garbage clip rather than an error.
+  auto group = [](int role) { return role < 6 ? 0 : 1 + (role - 6) / 4; };  // trunk, left/right arm, left/right leg
+  for (int a = 0; a < kNumBoneRoles; ++a) {
+    for (int b = a + 1; b < kNumBoneRoles; ++b) {
+      const auto& pa = out[static_cast<size_t>(a)];
+      const auto& pb = out[static_cast<size_t>(b)];
+      if (group(a) == group(b) || pa.joint != pb.joint || pa.end_site != pb.end_site) continue;
+      return DataError("bone map '" + map.name + "': roles." + kRoleNames[a] + " and roles." + kRoleNames[b] + " are one joint '" +
+                       skeleton.joints[static_cast<size_t>(pa.joint)].name + "'" + (pa.end_site ? " (its End Site)" : "") +
+                       ": a joint cannot stand for two limbs");
+    }
   }
   return out;
 }

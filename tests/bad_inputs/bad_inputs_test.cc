@@ -13,6 +13,7 @@
 #include <sys/mount.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -60,6 +61,7 @@ struct RunResult {
   int term_signal = 0;  // the signal that killed it (a crash), 0 if it exited
   bool timed_out = false;
   bool signal_sent = false;
+  double exit_after_signal_s = -1;  // from the signal to the exit, when one was sent
   std::string output;  // stdout and stderr together
 };
 
@@ -123,10 +125,13 @@ RunResult RunGeomocap(const std::vector<std::string>& args, const RunOptions& o 
   });
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(o.timeout_s);
   int status = 0;
-  std::chrono::steady_clock::time_point started_writing{};
+  std::chrono::steady_clock::time_point started_writing{}, signalled{};
   for (;;) {
     const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
+    if (w == pid) {
+      if (r.signal_sent) r.exit_after_signal_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+      break;
+    }
     if (o.signal != 0 && !r.signal_sent) {
       const auto now = std::chrono::steady_clock::now();
       if (started_writing == std::chrono::steady_clock::time_point{} && Entries(o.signal_dir).size() >= entries_before + o.signal_entries) {
@@ -135,6 +140,7 @@ RunResult RunGeomocap(const std::vector<std::string>& args, const RunOptions& o 
       if (started_writing != std::chrono::steady_clock::time_point{} && now - started_writing >= std::chrono::milliseconds(o.signal_delay_ms)) {
         ::kill(pid, o.signal);
         r.signal_sent = true;
+        signalled = std::chrono::steady_clock::now();
       }
     }
     if (std::chrono::steady_clock::now() > deadline) {
@@ -143,7 +149,7 @@ RunResult RunGeomocap(const std::vector<std::string>& args, const RunOptions& o 
       r.timed_out = true;
       break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   reader.join();
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
@@ -177,6 +183,9 @@ fs::path Sequence() {
 }
 
 constexpr int kWalkFrames = 30;
+// The large rig of the interruption rows: the vitruvian rig (22 joints) and a chain of this many
+// more, the most the IK poses (ik::Solver::kMaxJoints, 128), whose frames take seconds.
+constexpr int kLargeRigExtraJoints = 106;
 
 std::string ReadBytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary | std::ios::ate);
@@ -217,6 +226,11 @@ struct Case {
   int signal = 0;  // sent when the first `signal_entries` temporary outputs exist in {out}
   size_t signal_entries = 1;
   int signal_delay_ms = 0;
+  double max_exit_after_signal_s = 0;  // > 0: the run must end this soon after its signal
+  size_t max_output_bytes = 0;         // > 0: what it prints (stdout and stderr) stays this short
+  // Checked after the run: "" when the inputs and what the row protects are as they must be,
+  // else what is wrong (an input overwritten, a node replaced, a stale file still there).
+  std::function<std::string(const Dirs&)> verify{};
   std::function<void(const Dirs&)> cleanup{};
   // Set while the reader the row concerns (owned elsewhere) still fails it: the row is skipped
   // with this message, which names the fix it waits for.
@@ -382,6 +396,96 @@ std::string MountSmallTmpfs(const Dirs& d, int kb) {
            "), e.g. in a container without CAP_SYS_ADMIN; the RLIMIT_FSIZE row covers a full disk";
   }
   return "";
+}
+
+// The walk's video copied to dirs.in/NAME (an input the row may try to overwrite).
+std::function<std::string(const Dirs&)> CopiedVideo(const std::string& name) {
+  return EditedVideo(name, [](std::string*) {});
+}
+
+// "" when dirs.in/NAME still holds the walk's video byte for byte.
+std::function<std::string(const Dirs&)> VideoUntouched(const std::string& name) {
+  return [name](const Dirs& d) {
+    return ReadBytes(d.in / name) == ReadBytes(d.seq / "front/video.avi") ? std::string() : "'" + name + "' was overwritten";
+  };
+}
+
+// "" when `path` (expanded) is still the kind of node `want` says (S_IFIFO, S_IFCHR).
+std::function<std::string(const Dirs&)> StillA(const std::string& path, mode_t want) {
+  return [path, want](const Dirs& d) {
+    struct stat st {};
+    const std::string p = Expand(path, d);
+    if (::lstat(p.c_str(), &st) != 0) return p + " is gone";
+    return (st.st_mode & S_IFMT) == want ? std::string() : p + " was replaced by another kind of file";
+  };
+}
+
+// A rig JSON of `joints` joints: the vitruvian rig, then a chain of `extra` more below its head
+// (depth grows with each), each a centimetre long, free to turn.
+std::function<std::string(const Dirs&)> BigRig(int extra, bool chain = true) {
+  return [extra, chain](const Dirs& d) {
+    json rig = ReadJson(test::SourceDir() / "rigs/vitruvian.json");
+    std::string parent = "head";
+    for (int k = 0; k < extra; ++k) {
+      const std::string name = "extra_" + std::to_string(k);
+      rig["joints"].push_back({{"name", name}, {"parent", parent}, {"offset", {0.0, 0.01, 0.0}}, {"rotation_order", "ZXY"}});
+      if (chain) parent = name;
+    }
+    WriteBytes(d.in / "rig.json", rig.dump());
+    return std::string();
+  };
+}
+
+// A skeleton of `joints` nodes for a glTF (a skin over a flat tree) or a Collada scene.
+std::string ManyJointsGltf(int joints) {
+  json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", {0}}}}}};
+  json nodes = json::array(), children = json::array(), skin = json::array();
+  for (int k = 1; k <= joints; ++k) {
+    nodes.push_back({{"name", "j" + std::to_string(k)}, {"translation", {0.0, 0.01, 0.0}}});
+    children.push_back(k);
+  }
+  json root = {{"name", "root"}, {"children", children}};
+  nodes.insert(nodes.begin(), root);
+  for (int k = 0; k <= joints; ++k) skin.push_back(k);
+  doc["nodes"] = nodes;
+  doc["skins"] = {{{"joints", skin}}};
+  return doc.dump();
+}
+
+std::string ManyJointsCollada(int joints, bool nested) {
+  std::string nodes;
+  for (int k = 0; k < joints; ++k) {
+    nodes += "<node id=\"j" + std::to_string(k) + "\" name=\"j" + std::to_string(k) + "\" sid=\"j" + std::to_string(k) +
+             "\" type=\"JOINT\"><translate>0 0.01 0</translate>";
+    if (!nested) nodes += "</node>";
+  }
+  if (nested) {
+    for (int k = 0; k < joints; ++k) nodes += "</node>";
+  }
+  // An animation of the first joint, so that the scene is read as a skeleton.
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<asset><unit name="meter" meter="1"/><up_axis>Y_UP</up_axis></asset>
+<library_animations><animation id="a"><source id="t"><float_array id="ta" count="2">0 1</float_array>
+<technique_common><accessor source="#ta" count="2"><param name="TIME" type="float"/></accessor></technique_common></source>
+<source id="v"><float_array id="va" count="2">0 1</float_array>
+<technique_common><accessor source="#va" count="2"><param name="X" type="float"/></accessor></technique_common></source>
+<sampler id="s"><input semantic="INPUT" source="#t"/><input semantic="OUTPUT" source="#v"/></sampler>
+<channel source="#s" target="j0/translate.X"/></animation></library_animations>
+<library_visual_scenes><visual_scene id="scene"><node id="top" name="top">)" +
+         nodes + R"(</node></visual_scene></library_visual_scenes>
+<scene><instance_visual_scene url="#scene"/></scene></COLLADA>
+)";
+}
+
+// A skinned avatar of our rig (track3d on the bundled masks), for the retargeting rows: a GLB,
+// or a .gltf with its .bin.
+std::string MakeAvatar(const Dirs& d, const std::string& name) {
+  const RunResult r = RunGeomocap({"track3d", "-q", "--front", (test::SourceDir() / "examples/sample_masks/masks").string(), "--out",
+                                   (d.in / "points.csv").string(), "--glb", (d.in / name).string(), "--fps", "8"});
+  fs::remove(d.in / "points.csv");
+  if (r.exit_code != 0) ADD_FAILURE() << "track3d could not make the avatar: " << r.output;
+  return r.exit_code == 0 ? std::string() : "track3d could not make the avatar";
 }
 
 std::vector<Case> Cases() {
@@ -755,6 +859,275 @@ std::vector<Case> Cases() {
                .exit_code = 130,
                .messages = {"geomocap roundtrip: interrupted; no output written"},
                .signal = SIGTERM});
+  // Outputs that are not ours to replace (issue 26) ---------------------------------------------
+  // A FIFO, a link to /dev/null, a device node, a folder where a file goes: refused before any
+  // work, the node left as it was. (Before, the rename replaced the node with a regular file,
+  // exit 0; as root, --report /dev/null replaced the machine's /dev/null.)
+  c.push_back({.id = "output_is_a_fifo",
+               .command = "capture",
+               .make = [](const Dirs& d) { return ::mkfifo((d.in / "report.json").c_str(), 0600) == 0 ? std::string() : std::string("mkfifo failed"); },
+               .args = Capture(video, {"-o", "{out}/clip.bvh", "--report", "{in}/report.json"}),
+               .messages = {"cannot write output file '{in}/report.json': it is a FIFO, not a regular file (refusing to replace it)"},
+               .check_dirs = {"{in}", "{out}"},
+               .verify = StillA("{in}/report.json", S_IFIFO)});
+  c.push_back({.id = "output_is_a_link_to_dev_null",
+               .command = "capture",
+               .make =
+                   [](const Dirs& d) {
+                     fs::create_symlink("/dev/null", d.in / "report.json");
+                     return std::string();
+                   },
+               .args = Capture(video, {"-o", "{out}/clip.bvh", "--report", "{in}/report.json"}),
+               .messages = {"'{in}/report.json': it is a character device, not a regular file"},
+               .check_dirs = {"{in}", "{out}"},
+               .verify = StillA("{in}/report.json", S_IFLNK)});
+  c.push_back({.id = "output_is_a_device_node",
+               .command = "track3d --out",
+               .make =
+                   [](const Dirs& d) {
+                     if (!IsRoot()) return std::string("not root: making a device node needs root (output_is_a_link_to_dev_null covers it)");
+                     if (::mknod((d.in / "points").c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0) {
+                       return std::string("mknod is not permitted here (") + std::strerror(errno) + "); output_is_a_link_to_dev_null covers it";
+                     }
+                     return std::string();
+                   },
+               .args = {"track3d", "-q", "--front", "{src}/examples/sample_masks/masks", "--out", "{in}/points"},
+               .messages = {"'{in}/points': it is a character device, not a regular file"},
+               .check_dirs = {"{in}"},
+               .verify = StillA("{in}/points", S_IFCHR)});
+  c.push_back({.id = "output_is_a_directory",
+               .command = "capture",
+               .make =
+                   [](const Dirs& d) {
+                     fs::create_directories(d.out / "report.json");
+                     return std::string();
+                   },
+               .args = Capture(video, {"-o", "{out}/clip.bvh", "--report", "{out}/report.json"}),
+               .messages = {"cannot write output file '{out}/report.json': Is a directory"},
+               .verify = StillA("{out}/report.json", S_IFDIR)});
+
+  // Outputs that are an input, or each other: refused before any work, the input intact.
+  c.push_back({.id = "output_is_the_input_report",
+               .command = "capture",
+               .make = CopiedVideo("in.avi"),
+               .args = Capture("{in}/in.avi", {"-o", "{out}/clip.bvh", "--report", "{in}/in.avi"}),
+               .messages = {"--report '{in}/in.avi' is the input '{in}/in.avi' (the same file): writing it would destroy the input"},
+               .check_dirs = {"{in}", "{out}"},
+               .verify = VideoUntouched("in.avi")});
+  c.push_back({.id = "output_is_the_input_overlay",
+               .command = "capture",
+               .make = CopiedVideo("in.avi"),
+               .args = Capture("{in}/in.avi", {"-o", "{out}/clip.bvh", "--overlay", "{in}/in.avi"}),
+               .messages = {"--overlay '{in}/in.avi' is the input"},
+               .check_dirs = {"{in}", "{out}"},
+               .verify = VideoUntouched("in.avi")});
+  c.push_back({.id = "output_is_the_input_through_a_hard_link",
+               .command = "capture",
+               .make =
+                   [](const Dirs& d) {
+                     CopiedVideo("in.avi")(d);
+                     fs::create_hard_link(d.in / "in.avi", d.out / "same.avi");
+                     return std::string();
+                   },
+               .args = Capture("{in}/in.avi", {"-o", "{out}/clip.bvh", "--overlay", "{out}/same.avi"}),
+               .messages = {"--overlay '{out}/same.avi' is the input '{in}/in.avi'"},
+               .check_dirs = {"{in}", "{out}"},
+               .verify = VideoUntouched("in.avi")});
+  c.push_back({.id = "output_is_the_input_segment",
+               .command = "segment",
+               .make = CopiedVideo("in.avi"),
+               .args = {"segment", "-q", "--input", "{in}/in.avi", "--background", "{seq}/front/background.png", "--out", "{in}/in.avi"},
+               .messages = {"--out '{in}/in.avi' is the input '{in}/in.avi'"},
+               .check_dirs = {"{in}"},
+               .verify = VideoUntouched("in.avi")});
+  for (const auto& [id, args] : std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"output_is_the_input_retarget_source", {"--source", "{in}/clip.bvh", "--target", "{src}/" + std::string(kCmuBvh), "--out", "{in}/clip.bvh"}},
+           {"output_is_the_input_retarget_target", {"--source", "{src}/" + std::string(kCmuBvh), "--target", "{in}/clip.bvh", "--out", "{in}/clip.bvh"}}}) {
+    std::vector<std::string> all = {"retarget", "-q", "--map", "{src}/rigs/maps/cmu_131.json", "--source-map", "{src}/rigs/maps/cmu_131.json"};
+    all.insert(all.end(), args.begin(), args.end());
+    c.push_back({.id = id,
+                 .command = "retarget",
+                 .make = EditedBvh("clip.bvh", [](std::string*) {}),
+                 .args = all,
+                 .messages = {"--out '{in}/clip.bvh' is the input '{in}/clip.bvh'"},
+                 .check_dirs = {"{in}"},
+                 .verify = [](const Dirs& d) {
+                   return ReadBytes(d.in / "clip.bvh") == ReadBytes(test::SourceDir() / kCmuBvh) ? std::string() : "clip.bvh was overwritten";
+                 }});
+  }
+  c.push_back({.id = "two_outputs_one_path",
+               .command = "capture",
+               .args = Capture(video, {"-o", "{out}/clip.bvh", "--report", "{out}/./clip.bvh"}),
+               .messages = {"-o '{out}/clip.bvh' and --report '{out}/./clip.bvh' are the same file"}});
+
+  // Values that become infinite when written, or that no motion holds (issue 26) ----------------
+  // A BVH root 1e308 units away: finite as a double, but +-Infinity as a glTF's float (the
+  // retargeted GLB held Infinity, exit 0), and flagged by check as beyond any plausible place.
+  const auto far_root = EditedBvh("far.bvh", [](std::string* t) { SetMotionValue(t, 1, 0, "1e308"); });
+  c.push_back({.id = "clip_huge_position_retarget_glb",
+               .command = "retarget --out .glb",
+               .make = [far_root](const Dirs& d) {
+                 far_root(d);
+                 return MakeAvatar(d, "avatar.glb");
+               },
+               .args = {"retarget", "-q", "--source", "{in}/far.bvh", "--source-map", "{src}/rigs/maps/cmu_131.json", "--target", "{in}/avatar.glb",
+                        "--out", "{out}/out.glb"},
+               .messages = {"glTF export: frame 1: joint", "is beyond what a 32-bit float holds"}});
+  c.push_back({.id = "clip_huge_position_check",
+               .command = "check",
+               .make = far_root,
+               .args = {"check", "--no-validator", "{in}/far.bvh"},
+               .messages = {"frame 1: joint 'Hips' position 1e+308 units is beyond the plausible 1e6 m", "FAILED"}});
+  c.push_back({.id = "clip_huge_rotation",
+               .command = "retarget --source",
+               .make = EditedBvh("clip.bvh", [](std::string* t) { SetMotionValue(t, 2, 7, "1e308"); }),
+               .args = {"retarget", "-q", "--source", "{in}/clip.bvh", "--target", "{src}/" + std::string(kCmuBvh), "--out", "{out}/on_cmu.bvh"},
+               .messages = {"{in}/clip.bvh:190", "Yrotation of joint 'LHipJoint'", "is beyond +-1e6 degrees"}});
+
+  // Skeletons too large or too deep for any reader (issue 26): the BVH reader's 1,024 joints
+  // and 256 levels hold for rig JSON, glTF and Collada/FBX too.
+  c.push_back({.id = "rig_json_too_many_joints",
+               .command = "capture --rig",
+               .make = BigRig(1100, /*chain=*/false),
+               .args = Capture(video, {"--rig", "{in}/rig.json", "-o", "{out}/clip.bvh"}),
+               .messages = {"{in}/rig.json: 1122 joints, more than the 1024 any skeleton file may hold"}});
+  c.push_back({.id = "rig_json_too_deep",
+               .command = "capture --rig",
+               .make = BigRig(300),
+               .args = Capture(video, {"--rig", "{in}/rig.json", "-o", "{out}/clip.bvh"}),
+               .messages = {"{in}/rig.json: joints[", "nested deeper than the 256 levels"}});
+  c.push_back({.id = "rig_gltf_too_many_joints",
+               .command = "retarget --target",
+               .make = [](const Dirs& d) {
+                 WriteBytes(d.in / "big.gltf", ManyJointsGltf(1100));
+                 return std::string();
+               },
+               .args = {"retarget", "-q", "--source", "{src}/" + std::string(kCmuBvh), "--target", "{in}/big.gltf", "--out", "{out}/out.bvh"},
+               .messages = {"{in}/big.gltf: a skeleton of 1101 joints, more than the 1024"}});
+  c.push_back({.id = "rig_collada_too_many_joints",
+               .command = "retarget --target",
+               .make = [](const Dirs& d) {
+                 WriteBytes(d.in / "big.dae", ManyJointsCollada(1100, false));
+                 return std::string();
+               },
+               .args = {"retarget", "-q", "--source", "{src}/" + std::string(kCmuBvh), "--target", "{in}/big.dae", "--out", "{out}/out.bvh"},
+               .messages = {"{in}/big.dae: a skeleton of", "joints, more than the 1024"}});
+  c.push_back({.id = "rig_collada_too_deep",
+               .command = "retarget --target",
+               .make = [](const Dirs& d) {
+                 WriteBytes(d.in / "deep.dae", ManyJointsCollada(300, true));
+                 return std::string();
+               },
+               .args = {"retarget", "-q", "--source", "{src}/" + std::string(kCmuBvh), "--target", "{in}/deep.dae", "--out", "{out}/out.bvh"},
+               .messages = {"{in}/deep.dae: node", "is nested deeper than 256 levels"}});
+  // A rig within the readers' cap but beyond what the IK poses: refused at once, naming the
+  // figure (before: 222 joints took 11 s a frame, and a frame could not be interrupted).
+  c.push_back({.id = "rig_json_too_large_for_ik",
+               .command = "capture --rig",
+               .make = BigRig(200),
+               .args = Capture(video, {"--rig", "{in}/rig.json", "-o", "{out}/clip.bvh"}),
+               .messages = {"222 joints, more than the 128 the IK poses"}});
+  // The largest rig the IK poses: its frames are long, and Ctrl-C stops them inside the frame
+  // (the solver's iteration callback) within half a second, leaving nothing. (Before, signals
+  // were read between frames only: SIGINT took 11 s, SIGTERM was ignored for 98 s.)
+  for (const auto& [name, sig] : std::vector<std::pair<std::string, int>>{{"sigint", SIGINT}, {"sigterm", SIGTERM}}) {
+    c.push_back({.id = "rig_json_large_" + name,
+                 .command = "capture --rig",
+                 .make = BigRig(kLargeRigExtraJoints),
+                 .args = Capture(video, {"--rig", "{in}/rig.json", "-o", "{out}/clip.bvh", "--report", "{out}/report.json"}),
+                 .exit_code = 130,
+                 .messages = {"geomocap capture: interrupted after"},
+                 .signal = sig,
+                 .signal_entries = 2,
+                 .signal_delay_ms = 3000,  // the IK of the first frames under way
+                 .max_exit_after_signal_s = 0.5});
+  }
+
+  // Degenerate inputs (issue 26): each a named error instead of exit 0 and garbage -------------
+  for (const int side : {8, 16}) {
+    c.push_back({.id = "video_" + std::to_string(side) + "x" + std::to_string(side),
+                 .command = "capture",
+                 .make = [side](const Dirs& d) {
+                   cv::VideoWriter w((d.in / "tiny.avi").string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, cv::Size(side, side));
+                   if (!w.isOpened()) return std::string("OpenCV cannot write an MJPG AVI here");
+                   for (int k = 0; k < 10; ++k) w.write(cv::Mat(side, side, CV_8UC3, cv::Scalar(40 * (k % 3), 90, 200)));
+                   return std::string();
+                 },
+                 .args = Capture("{in}/tiny.avi"),
+                 .messages = {"video '{in}/tiny.avi': " + std::to_string(side) + "x" + std::to_string(side) +
+                              " pixels is too small to capture a person from (at least 32x32)"}});
+  }
+  rig_row("rig_json_zero_length_bone", [](json* r) { (*r)["joints"][3]["offset"] = {0, 0, 0}; },
+          {"{in}/rig.json", "joints[3]", ".offset: a zero-length bone (the joint sits on its parent"});
+  c.push_back({.id = "profile_map_sigma_tiny",
+               .command = "capture --profile",
+               .make = EditedJson(profile, "profile.json", [](json* p) { (*p)["classes"]["left_hand"]["map_sigma"] = {1e-300, 0.3}; }),
+               .args = Capture(video, {"--profile", "{in}/profile.json", "-o", "{out}/clip.bvh"}),
+               .messages = {"{in}/profile.json: classes.left_hand.map_sigma: expected two positive numbers in [0.001, 10]"}});
+  c.push_back({.id = "bone_map_one_bone_two_limbs",
+               .command = "capture --rig-map",
+               .make = EditedJson(map, "map.json", [](json* m) { (*m)["roles"]["right_knee"] = (*m)["roles"]["left_knee"]; }),
+               .args = Capture(video, {"--rig-map", "{in}/map.json", "-o", "{out}/clip.bvh"}),
+               .messages = {"roles.left_knee and roles.right_knee are one joint", "a joint cannot stand for two limbs"}});
+  c.push_back({.id = "glb_header_version_1",
+               .command = "retarget --target",
+               .make = [](const Dirs& d) {
+                 if (std::string skip = MakeAvatar(d, "avatar.glb"); !skip.empty()) return skip;
+                 std::string bytes = ReadBytes(d.in / "avatar.glb");
+                 bytes[4] = 1;  // the header's version: 1 (glTF 1.0's binary extension), not 2
+                 WriteBytes(d.in / "avatar.glb", bytes);
+                 return std::string();
+               },
+               .args = {"retarget", "-q", "--source", "{src}/" + std::string(kCmuBvh), "--source-map", "{src}/rigs/maps/cmu_131.json", "--target",
+                        "{in}/avatar.glb", "--out", "{out}/out.glb"},
+               .messages = {"{in}/avatar.glb: GLB version 1 (only glTF 2.0 is read)"}});
+  c.push_back({.id = "gltf_buffer_view_out_of_range",
+               .command = "retarget --target",
+               .make = [](const Dirs& d) {
+                 if (std::string skip = MakeAvatar(d, "avatar.gltf"); !skip.empty()) return skip;
+                 json doc = ReadJson(d.in / "avatar.gltf");
+                 doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 16}, {"byteLength", 1 << 30}});  // no accessor reads it
+                 WriteBytes(d.in / "avatar.gltf", doc.dump());
+                 return std::string();
+               },
+               .args = {"retarget", "-q", "--source", "{src}/" + std::string(kCmuBvh), "--source-map", "{src}/rigs/maps/cmu_131.json", "--target",
+                        "{in}/avatar.gltf", "--out", "{out}/out.glb"},
+               .messages = {"{in}/avatar.gltf: bufferView", "lie beyond buffer 0's"}});
+  // Messages cut to a sane length: a joint name of 8 MB (one line) named in the error.
+  c.push_back({.id = "message_cut",
+               .command = "retarget --source",
+               .make = EditedBvh("long.bvh", [](std::string* t) {
+                 const std::string name(8 << 20, 'x');
+                 ReplaceFirst(t, "JOINT LeftHip", "JOINT " + name);
+                 ReplaceFirst(t, "JOINT RightHip", "JOINT " + name);
+               }),
+               .args = {"retarget", "-q", "--source", "{in}/long.bvh", "--target", "{src}/" + std::string(kCmuBvh), "--out", "{out}/on_cmu.bvh"},
+               .messages = {"{in}/long.bvh:", "duplicate joint name", "more bytes)"},
+               .max_output_bytes = 4096});
+  // batch capture sweeps what a killed run (SIGKILL: no handler runs) left in its folder.
+  c.push_back({.id = "batch_stale_temporaries_swept",
+               .command = "batch capture",
+               .make = [](const Dirs& d) {
+                 fs::create_directories(d.in / "takes");
+                 fs::copy_file(d.seq / "front/video.avi", d.in / "takes/walk.avi");
+                 const pid_t child = ::fork();
+                 if (child == 0) ::_exit(0);
+                 ::waitpid(child, nullptr, 0);  // a process that no longer runs
+                 WriteBytes(d.out / (".walk.tmp-" + std::to_string(child) + "-0.bvh"), "half a clip");
+                 return std::string();
+               },
+               .args = {"batch", "capture", "-q", "--folder", "{in}/takes", "--out", "{out}", "--jobs", "1", "--", "--background",
+                        "{seq}/front/background.png"},
+               .exit_code = 0,
+               .check_dirs = {"{out}"},
+               .logs = {"walk.log", "walk.done"},
+               .outputs = {"walk.bvh", "walk.glb", "walk.report.json"},
+               .verify = [](const Dirs& d) {
+                 for (const auto& e : fs::directory_iterator(d.out)) {
+                   if (e.path().filename().string().find(".tmp-") != std::string::npos) return "left: " + e.path().filename().string();
+                 }
+                 return std::string();
+               }});
   return c;
 }
 
@@ -816,6 +1189,16 @@ TEST_P(Catalogue, FailsClearlyAndLeavesNothing) {
     EXPECT_TRUE(added.empty()) << "left in " << dir << ":" << added;
   }
   for (const std::string& name : c.outputs) EXPECT_TRUE(fs::is_regular_file(d.out / name)) << name << " was not written";
+  if (c.max_exit_after_signal_s > 0) {
+    EXPECT_LE(r.exit_after_signal_s, c.max_exit_after_signal_s) << "ended " << r.exit_after_signal_s << " s after its signal";
+  }
+  if (c.max_output_bytes > 0) {
+    EXPECT_LE(r.output.size(), c.max_output_bytes) << "printed " << r.output.size() << " bytes";
+  }
+  if (c.verify) {
+    const std::string wrong = c.verify(d);
+    EXPECT_TRUE(wrong.empty()) << wrong;
+  }
   if (c.cleanup) c.cleanup(d);
   std::printf("[ %s ] %.2f s, exit %d: %s", c.id.c_str(), seconds, r.exit_code, r.output.substr(0, 400).c_str());
   if (r.output.empty() || r.output.back() != '\n') std::printf("\n");

@@ -1,7 +1,8 @@
 # The clip viewer (examples/viewer) and `geomocap view`. The committed viewer.bundle.js is what
 # build.mjs makes from viewer.js and the pinned three.js (so it never goes stale); and in headless
 # Chromium (viewer_test.mjs, through playwright-core) the page, served by `geomocap view` and
-# opened as a file, plays clips the pipeline made, upright on the grid. scripts/setup.sh installs
+# opened as a file, plays clips the pipeline made, upright on the grid; server_test.mjs tries the
+# server alone with hostile requests (files a .gltf does not name, links out, slow clients). scripts/setup.sh installs
 # node, chromium and the npm packages; without them the tests skip (exit 77) saying so.
 
 # The clips: track3d on the bundled masks, one camera, as GLB, BVH and a .gltf with its .bin.
@@ -22,6 +23,11 @@ if(NODE_EXECUTABLE)
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_test.mjs
       --geomocap $<TARGET_FILE:geomocap> --clips ${VIEWER_CLIP_DIR})
   set_tests_properties(viewer_chromium PROPERTIES FIXTURES_REQUIRED viewer_clip)
+  # The server alone, no browser: path confinement of a .gltf's files, slow clients.
+  add_test(NAME viewer_server
+    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/server_test.mjs
+      --geomocap $<TARGET_FILE:geomocap> --clips ${VIEWER_CLIP_DIR})
+  set_tests_properties(viewer_server PROPERTIES FIXTURES_REQUIRED viewer_clip TIMEOUT 60)
   set_tests_properties(viewer_bundle_current viewer_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 else()
   message(STATUS "node not found: the viewer's bundle and browser tests are not registered (scripts/setup.sh installs it)")

@@ -11,6 +11,7 @@
 // joint axis crossed with the lever arm), the locked axes of the limits are held constant.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -40,6 +41,12 @@ struct Target {
 
 class Solver {
  public:
+  // The most joints the solver poses. Its work per iteration grows with the cube of the joints
+  // (dense normal equations over 3 + 3 n unknowns): 22 joints take milliseconds a frame, 122
+  // about 2 s, 222 about 11 s. Bounding the joints (and the iterations, Options) bounds the work
+  // of a frame; larger rigs are refused up front (Pose3dRunner::Create) instead of hanging.
+  static constexpr int kMaxJoints = 128;
+
   struct Options {
     int max_iterations = 100;
     // Weights of squared radians (and root units) against squared target distances in the
@@ -52,6 +59,10 @@ class Solver {
     double restart_residual = 0.005;
     // Per joint, a multiplier of rest_weight (RigDefinition::stiffness); empty: 1 for every joint.
     std::vector<double> stiffness;
+    // Polled after every solver iteration (a Ceres IterationCallback): true stops the solve,
+    // and Solve() returns Cancelled with the pose untouched. So a frame of a large rig, whose
+    // iterations take long, still stops within one iteration of Ctrl-C. Empty: never.
+    std::function<bool()> cancelled;
     bool IsValid(std::string* error) const;
   };
   struct Summary {
@@ -70,12 +81,14 @@ class Solver {
   Solver(Solver&&) noexcept;
   Solver& operator=(Solver&&) noexcept;
 
-  // InvalidArgument naming the problem: invalid options, limits not parallel to the joints, a
-  // target's joint out of range or without End Site, a non-finite target or weight.
+  // InvalidArgument naming the problem: invalid options, more than kMaxJoints joints, limits not
+  // parallel to the joints, a target's joint out of range or without End Site, a non-finite
+  // target or weight.
   Status Validate() const;
 
   // `pose`: the warm start in (sized for the skeleton; its rotations are read as Euler angles in
-  // each joint's order), the result out, every joint within its limits.
+  // each joint's order), the result out, every joint within its limits. Cancelled (the pose as
+  // it came in) when Options::cancelled said so.
   Status Solve(std::span<const Target> targets, rig::Pose* pose, Summary* summary);
 
  private:

@@ -23,7 +23,8 @@
 //
 // Rejected, each with "<name>:<line>: <what was expected>": a missing HIERARCHY or MOTION
 // section, a truncated file, a channel count other than 3 or 6, an unknown or repeated channel
-// name, a token that is not a number, a non-finite value, a frame time below a microsecond, a
+// name, a token that is not a number, a non-finite value, a rotation beyond +-1e6 degrees, a
+// frame time below a microsecond, a
 // frame line with more or fewer values than the channels declare, fewer frame lines than
 // "Frames:" declares, nesting deeper than BvhReadOptions::max_depth, more joints than
 // BvhReadOptions::max_joints, a second ROOT (unsupported), a duplicate joint name.
@@ -46,6 +47,7 @@
 
 #include "geomocap/core/status.h"
 #include "geomocap/rig/pose.h"
+#include "geomocap/rig/skeleton.h"
 
 namespace geomocap::rig {
 
@@ -57,9 +59,9 @@ const char* BvhChannelName(BvhChannel channel);
 struct BvhReadOptions {
   // Deepest nesting accepted (the root is depth 1). Real human rigs are < 20 deep; the limit
   // rejects hostile or corrupt files before they cost time, and bounds the hierarchy parse.
-  int max_depth = 256;
+  int max_depth = kMaxSkeletonDepth;
   // Most joints accepted. The largest real rigs (full fingers and face) have a few hundred.
-  int max_joints = 1024;
+  int max_joints = kMaxSkeletonJoints;
 };
 
 struct BvhClip {

@@ -60,6 +60,13 @@ struct Joint {
   std::optional<Eigen::Vector3d> end_site;
 };
 
+// The most joints and the deepest nesting (the root is depth 1) that every skeleton reader
+// accepts: BVH, rig JSON, glTF/VRM, FBX and Collada (through assimp). The largest real rigs
+// (full fingers and a face) have a few hundred joints and are under 20 deep; past these a file
+// is hostile or corrupt, and refusing it bounds what reading, kinematics and IK may cost.
+inline constexpr int kMaxSkeletonJoints = 1024;
+inline constexpr int kMaxSkeletonDepth = 256;
+
 struct Skeleton {
   std::vector<Joint> joints;  // topological order, joints[0] is the single root
 
