@@ -2,6 +2,8 @@
 
 #include <csignal>
 
+#include "geomocap/core/temporary_files.h"
+
 namespace geomocap::cli {
 namespace {
 
@@ -9,7 +11,9 @@ volatile std::sig_atomic_t g_interrupted = 0;
 
 extern "C" void OnSignal(int signal_number) {
   if (g_interrupted != 0) {
-    // Second signal: the user insists; restore the default action and re-raise.
+    // Second signal: the user insists. The temporary files go first (no destructor runs once
+    // the signal kills), then the default action, re-raised.
+    RemoveTemporariesNow();
     std::signal(signal_number, SIG_DFL);
     std::raise(signal_number);
     return;

@@ -1,4 +1,5 @@
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/core/temporary_files.h"
 
 #include <signal.h>
 #include <sys/stat.h>
@@ -50,7 +51,9 @@ std::filesystem::path TemporaryPathFor(const std::filesystem::path& final_path) 
   name += '-';
   name += std::to_string(counter.fetch_add(1));
   name += final_path.extension().string();
-  return dir.empty() ? std::filesystem::path(name) : dir / name;
+  std::filesystem::path temp = dir.empty() ? std::filesystem::path(name) : dir / name;
+  RememberTemporary(temp);  // for a signal handler that must remove it when the process dies at once
+  return temp;
 }
 
 std::vector<std::filesystem::path> RemoveStaleTemporaries(const std::filesystem::path& dir) {

@@ -4,6 +4,7 @@
 
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -14,6 +15,8 @@
 #include <vector>
 
 #include "common.h"
+#include "interrupt.h"
+#include "geomocap/core/temporary_files.h"
 #include "file_hash.h"
 #include "output_set.h"
 #include "support/test_paths.h"
@@ -216,6 +219,48 @@ TEST(Xxh64, HashFileReadsTheWholeFile) {
   ASSERT_TRUE(file.ok()) << file.status().message();
   EXPECT_EQ(*file, h.Digest());
   EXPECT_FALSE(HashFile(dir / "missing.bin").ok());
+  fs::remove_all(dir);
+}
+
+// A second SIGTERM kills at once (the user insists), and still leaves no temporary file: the
+// handler removes every one this process made before the signal's default action.
+TEST(Interrupt, ASecondSignalKillsAndLeavesNoTemporaryFile) {
+  const fs::path dir = test::MakeTempDir("interrupt_twice");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    InstallInterruptHandlers();
+    OutputSet set;
+    AtomicFile* a = set.AddFile(dir / "clip.bvh", "-o");
+    ExternalOutput* b = set.AddExternal(dir / "clip.glb", "--glb");
+    if (!set.Open().ok()) ::_exit(3);
+    a->Write(std::string(1 << 20, 'x'));
+    Write(b->temp, "half a GLB");
+    std::raise(SIGTERM);  // the first: only the flag
+    if (!Interrupted()) ::_exit(4);
+    std::raise(SIGTERM);  // the second: dies here
+    ::_exit(5);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  EXPECT_EQ(test::CountFiles(dir), 0u);  // neither output nor any temporary file
+  fs::remove_all(dir);
+}
+
+// The table of temporary names never fills up with files that are gone.
+TEST(Interrupt, TheTableOfTemporariesDropsFilesThatAreGone) {
+  const fs::path dir = test::MakeTempDir("interrupt_table");
+  for (size_t k = 0; k < 3 * kMaxRememberedTemporaries; ++k) {
+    const fs::path temp = TemporaryPathFor(dir / "mask.png");  // named, never created
+    (void)temp;
+  }
+  EXPECT_LE(RememberedTemporaryCount(), kMaxRememberedTemporaries);
+  const fs::path live = TemporaryPathFor(dir / "clip.bvh");
+  Write(live, "x");
+  RemoveTemporariesNow();
+  EXPECT_FALSE(fs::exists(live));  // a name handed out after the table was full is still recorded
   fs::remove_all(dir);
 }
 
