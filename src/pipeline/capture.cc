@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <utility>
 
 #include "geomocap/ik/solver.h"
@@ -157,7 +158,7 @@ bool ClampToLimits(rig::RotationOrder order, const rig::JointLimits& limits, con
   if (ik::WithinLimits(*q, order, limits, 0.5)) return false;
   const Eigen::Vector3d start = rig::QuaternionToEuler(near, order);
   Eigen::Vector3d e = rig::QuaternionToEuler(*q, order, start);
-  constexpr double kDeg = 3.14159265358979323846 / 180;
+  constexpr double kDeg = std::numbers::pi / 180;
   for (int a = 0; a < 3; ++a) e[a] = std::clamp(e[a], limits.min_deg[a] * kDeg, limits.max_deg[a] * kDeg);
   *q = rig::EulerToQuaternion(e, order);
   return true;

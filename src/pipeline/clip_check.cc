@@ -23,6 +23,7 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/rig/rig_json.h"
+#include "percentile.h"
 
 namespace geomocap::pipeline {
 namespace {
@@ -335,13 +336,6 @@ void GuessUnit(double height, ClipCheckReport::Feet* feet) {
   }
   feet->units_per_metre = height / 1.75;
   feet->unit = "file units scaled to a 1.75 m subject";
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
 }
 
 std::string AxisName(const Eigen::Vector3d& a) {

@@ -1,5 +1,6 @@
-// Internal to the pipeline module: the percentile its evaluations and the capture's clean-up
-// report.
+// Internal to the pipeline module: the one percentile its evaluations, the clip checks, the
+// retargeting scores and the capture's clean-up report use (one rank rule, so that a median
+// means the same in every table).
 #pragma once
 
 #include <algorithm>

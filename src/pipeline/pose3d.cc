@@ -45,10 +45,7 @@ std::vector<Eigen::Isometry3d> RestWorld(const rig::Skeleton& s) {
   return world;
 }
 
-Eigen::Vector3d RolePosition(const rig::Skeleton& s, std::span<const Eigen::Isometry3d> world, const rig::ResolvedBonePoint& p) {
-  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
-  return p.end_site ? Eigen::Vector3d(w * *s.joints[static_cast<size_t>(p.joint)].end_site) : Eigen::Vector3d(w.translation());
-}
+using rig::RolePosition;
 
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "geomocap/rig/kinematics.h"
+#include "percentile.h"
 
 namespace geomocap::pipeline {
 namespace {
@@ -23,13 +24,6 @@ struct Frame {
 };
 
 Frame MakeFrame(const retarget::Character& c) { return {retarget::CanonicalAxes(c), retarget::StandingHeight(c)}; }
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
 
 }  // namespace
 

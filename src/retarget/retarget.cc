@@ -96,10 +96,7 @@ StatusOr<Character> MakeCharacter(const rig::Skeleton& skeleton, const rig::Pose
 }
 
 Eigen::Vector3d RolePosition(const Character& c, const std::vector<Eigen::Isometry3d>& world, R role) {
-  const rig::ResolvedBonePoint& p = Role(c, role);
-  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
-  if (p.end_site && c.skeleton.joints[static_cast<size_t>(p.joint)].end_site) return w * *c.skeleton.joints[static_cast<size_t>(p.joint)].end_site;
-  return w.translation();
+  return rig::RolePosition(c.skeleton, world, Role(c, role));
 }
 
 double StandingHeight(const Character& c) {

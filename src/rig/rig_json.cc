@@ -331,4 +331,10 @@ Status ApplyLimitsJsonFile(const std::filesystem::path& path, RigDefinition* rig
   return ApplyLimitsJson(text, path.filename().string(), rig);
 }
 
+Eigen::Vector3d RolePosition(const Skeleton& s, std::span<const Eigen::Isometry3d> world, const ResolvedBonePoint& p) {
+  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
+  const std::optional<Eigen::Vector3d>& site = s.joints[static_cast<size_t>(p.joint)].end_site;
+  return p.end_site && site ? Eigen::Vector3d(w * *site) : Eigen::Vector3d(w.translation());
+}
+
 }  // namespace geomocap::rig

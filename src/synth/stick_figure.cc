@@ -1,13 +1,14 @@
 #include "geomocap/synth/stick_figure.h"
 
 #include <cmath>
+#include <numbers>
 
 #include <opencv2/imgproc.hpp>
 
 namespace geomocap::synth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 cv::Point2d Direction(double degrees_from_down, bool subject_left) {
   const double a = degrees_from_down * kPi / 180.0;

@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 
 #include "geomocap/core/status.h"
+#include "geomocap/exporters/byte_sink.h"
 #include "geomocap/exporters/joint_names.h"
 #include "geomocap/rig/pose.h"
 #include "geomocap/rig/rig_json.h"
@@ -73,9 +74,6 @@ struct BvhExportOptions {
 // a non-finite value, a duplicate joint name, ...), no frames, bad options (up and forward not
 // perpendicular unit axes, a unit that is not positive, decimals outside 1..9).
 StatusOr<std::string> FormatBvh(const rig::Clip& clip, const BvhExportOptions& options);
-
-// Where a streaming writer puts its bytes, in order (an AtomicFile's Write, a string's append).
-using ByteSink = std::function<void(std::string_view)>;
 
 // FormatBvh's bytes handed to `sink` some 64 kB at a time instead of as one string, so that the
 // text of a long clip (an hour at 25 fps: about 50 MB) is never whole in memory

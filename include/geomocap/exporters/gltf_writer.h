@@ -27,6 +27,7 @@
 #include <string_view>
 
 #include "geomocap/core/status.h"
+#include "geomocap/exporters/byte_sink.h"
 #include "geomocap/exporters/body_mesh.h"
 #include "geomocap/exporters/joint_names.h"
 #include "geomocap/rig/pose.h"
@@ -61,9 +62,6 @@ struct GltfFile {
 // refers to it (kGltf only).
 StatusOr<GltfFile> FormatGltf(const rig::Clip& clip, const GltfExportOptions& options, GltfContainer container,
                               const std::string& bin_name = "");
-
-// Where a streaming writer puts its bytes, in order (the same alias as bvh_writer.h's).
-using ByteSink = std::function<void(std::string_view)>;
 
 // FormatGltf(kGlb)'s bytes handed to `sink` in pieces, so that a long clip's GLB is never whole
 // in memory (docs/PERFORMANCE.md, "Long inputs"): the JSON chunk is serialised without the

@@ -14,7 +14,7 @@
 
 namespace geomocap::io {
 
-inline constexpr const char* kCandidatesCsvHeader = "frame,index,x,y,intensity,contour_index";
+inline constexpr char kCandidatesCsvHeader[] = "frame,index,x,y,intensity,contour_index";
 
 // Appends the rows of one frame (no header) to `out`.
 void AppendCandidateRows(const FrameCandidates& frame, std::string* out);

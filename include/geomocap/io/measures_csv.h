@@ -14,7 +14,7 @@
 
 namespace geomocap::io {
 
-inline constexpr const char* kMeasuresCsvHeader =
+inline constexpr char kMeasuresCsvHeader[] =
     "frame,cog_x,cog_y,height,head_limit_y,bottom_y,torso_angle_deg,torso_valid";
 
 struct FrameMeasures {

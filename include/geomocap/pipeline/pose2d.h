@@ -53,7 +53,7 @@ class Pose2dRunner {
 
 // "frame,joint,x,y,held": one row per fitted joint (hips, neck, head_top, then per limb its
 // anchor, middle and tip, e.g. left_shoulder, left_elbow, left_hand), image pixels.
-inline constexpr const char* kPose2dCsvHeader = "frame,joint,x,y,held";
+inline constexpr char kPose2dCsvHeader[] = "frame,joint,x,y,held";
 void AppendPose2dRows(int frame, const ik::PlanarBodyPose& pose, std::string* csv);
 
 enum class Pose2dInput { kTracked, kTruthTips };

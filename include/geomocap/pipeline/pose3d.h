@@ -134,7 +134,7 @@ class Pose3dRunner {
 rig::Clip MakeClip(const rig::Skeleton& skeleton, const std::vector<PoseFrame>& poses, double frame_time_s);
 
 // "frame,joint,x,y,z": every joint's world position, metres (DESIGN.md axes).
-inline constexpr const char* kJoints3dCsvHeader = "frame,joint,x,y,z";
+inline constexpr char kJoints3dCsvHeader[] = "frame,joint,x,y,z";
 void AppendJoints3dRows(const rig::Skeleton& skeleton, const PoseFrame& pose, std::string* csv);
 
 enum class Pose3dInput {

@@ -82,7 +82,7 @@ class Track3dRunner {
 // "frame,label,x,y,z,source": source is both, front, side or held; coordinates in subject
 // heights (DESIGN.md axes: X the subject's left, Y up from the soles, Z toward the front
 // camera), or metres when `height_m` > 0.
-inline constexpr const char* kPoints3dCsvHeader = "frame,label,x,y,z,source";
+inline constexpr char kPoints3dCsvHeader[] = "frame,label,x,y,z,source";
 void AppendPoints3dRows(int frame, const fusion::TrackedFrame3d& points, double height_m, std::string* csv);
 
 struct Track3dLabelError {

@@ -13,11 +13,13 @@
 
 #include <array>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "geomocap/core/status.h"
 #include "geomocap/rig/skeleton.h"
@@ -106,5 +108,10 @@ using ResolvedBoneMap = std::array<ResolvedBonePoint, kNumBoneRoles>;
 // and the joints when none is present, DataError when an End Site is asked for on a joint
 // that has none.
 StatusOr<ResolvedBoneMap> ResolveBoneMap(const BoneMap& map, const Skeleton& skeleton);
+
+// Where a resolved role sits given the joints' world transforms (`world`, one per joint of `s`,
+// as ComputeWorldTransforms gives them): the joint's origin, or its End Site when the role asks
+// for it and the joint has one. Same units and frame as `world`.
+Eigen::Vector3d RolePosition(const Skeleton& s, std::span<const Eigen::Isometry3d> world, const ResolvedBonePoint& p);
 
 }  // namespace geomocap::rig
