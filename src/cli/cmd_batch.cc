@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <bit>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -26,7 +25,12 @@
 #include <nlohmann/json.hpp>
 
 #include "capture_command.h"
+#include "capture_manifest.h"
+#include "capture_table.h"
 #include "commands.h"
+#include "common.h"
+#include "file_hash.h"
+#include "output_set.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/eval/report_format.h"
@@ -68,10 +72,7 @@ struct BatchArgs {
   bool sequence = false;  // --stage track: the whole sequence at once instead of frame by frame
 };
 
-int Fail(const char* what, const Status& s) {
-  std::fprintf(stderr, "geomocap batch %s: error: %s\n", what, s.message().c_str());
-  return kExitFailure;
-}
+int Fail(const char* what, const Status& s) { return cli::Fail(std::string("batch ") + what, s); }
 
 // Runs `job` for every spec with a per-sequence line on stderr; returns the exit code.
 int RunBatch(const char* what, const BatchArgs& a, const std::vector<pipeline::SequenceSpec>& specs,
@@ -85,7 +86,7 @@ int RunBatch(const char* what, const BatchArgs& a, const std::vector<pipeline::S
         if (a.quiet && s.ok()) return;
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::fprintf(stderr, "[%zu/%zu %.1f s] %s %s%s%s\n", done, total, t, specs[i].name.c_str(),
-                     s.ok() ? "ok" : "FAILED: ", s.ok() ? "" : s.message().c_str(), "");
+                     s.ok() ? "ok" : "FAILED: ", s.ok() ? "" : CutMessage(s.message()).c_str(), "");
       },
       [] { return Interrupted(); });
   size_t failed = 0;
@@ -280,6 +281,12 @@ int EvaluateViews(const BatchArgs& a,
                   const std::function<nlohmann::json(const Row&)>& json_row) {
   auto specs = pipeline::LoadSequenceSpecs(a.manifests);
   if (!specs.ok()) return Fail("eval", specs.status());
+  // The summary files checked before any work, written together at the end.
+  OutputSet outputs;
+  for (const std::string& manifest : a.manifests) outputs.AddInput(manifest);
+  AtomicFile* summary_file = outputs.AddFile(a.summary, "--summary");
+  AtomicFile* json_file = outputs.AddFile(a.json, "--json");
+  if (Status s = outputs.Open(); !s.ok()) return Fail("eval", s);
   std::mutex mutex;
   std::vector<std::vector<Row>> per_sequence(specs->size());
   const int code = RunBatch("eval", a, *specs, [&](const pipeline::SequenceSpec& spec) -> Status {
@@ -302,14 +309,13 @@ int EvaluateViews(const BatchArgs& a,
   for (auto& r : per_sequence) rows.insert(rows.end(), r.begin(), r.end());
   const std::string md = summary(rows);
   std::fputs(md.c_str(), stdout);
-  if (!a.summary.empty()) {
-    if (Status s = WriteFileAtomically(a.summary, md); !s.ok()) return Fail("eval", s);
-  }
-  if (!a.json.empty()) {
+  if (summary_file != nullptr) summary_file->Write(md);
+  if (json_file != nullptr) {
     nlohmann::json j = nlohmann::json::array();
     for (const Row& r : rows) j.push_back(json_row(r));
-    if (Status s = WriteFileAtomically(a.json, j.dump(2) + "\n"); !s.ok()) return Fail("eval", s);
+    json_file->Write(j.dump(2) + "\n");
   }
+  if (Status s = outputs.Commit(); !s.ok()) return Fail("eval", s);
   return code;
 }
 
@@ -460,21 +466,6 @@ int RunBatchEval(const BatchArgs& a) {
 // a worker of a pool: an error or an exception is that clip's failure and the others go on),
 // resumable through a content-hash stamp per clip, shardable across array jobs by sorted index.
 
-// The manifest's format, shown in --help and the README.
-constexpr const char* kCaptureManifestHelp =
-    "Manifest: a text file, one clip per line, fields separated by tabs:\n"
-    "  name <TAB> front_video [<TAB> side_video [<TAB> capture options]]\n"
-    "'#' starts a comment line; blank lines are skipped; side_video may be empty or '-'. Paths are\n"
-    "relative to the manifest, and so are the files named by a line's --background,\n"
-    "--side-background, --target, --target-map, --profile, --side-profile, --profiles-dir, --rig and\n"
-    "--rig-map when they exist there (paths after '--' are relative to the current folder). A\n"
-    "line's options override the same options after '--'.\n"
-    "Outputs per clip, in --out: NAME.bvh, NAME.glb, NAME.report.json, NAME.log (the capture's\n"
-    "output) and NAME.done (the stamp: an XXH64 of the videos' bytes, the options, the files they\n"
-    "name and the geomocap version). A clip whose stamp matches and whose outputs exist is skipped\n"
-    "(--force redoes it); new bytes or other options rerun it (a touch alone does not). A failed or\n"
-    "interrupted clip keeps only its log.";
-
 struct CaptureBatchArgs {
   std::string manifest, folder, out, shard;
   int jobs = 0;
@@ -483,305 +474,6 @@ struct CaptureBatchArgs {
   std::vector<std::string> capture_options;  // after "--", given to every job
 };
 
-// One clip to capture.
-struct CaptureItem {
-  std::string name;
-  fs::path front, side;              // side empty: one view
-  std::vector<std::string> options;  // the manifest line's, paths resolved
-  std::string origin;                // "FILE line N" or the folder's file, for messages
-};
-
-// XXH64 (Yann Collet's xxHash, 64-bit variant), streaming: fast enough that hashing a video
-// costs about what reading it does. Little-endian reads, as on every platform we build for.
-class Xxh64 {
- public:
-  explicit Xxh64(uint64_t seed = 0) : v_{seed + kP1 + kP2, seed + kP2, seed, seed - kP1}, seed_(seed) {}
-
-  void Update(const void* data, size_t size) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    total_ += size;
-    if (buffered_ + size < 32) {
-      std::memcpy(buffer_ + buffered_, p, size);
-      buffered_ += size;
-      return;
-    }
-    if (buffered_ > 0) {
-      const size_t fill = 32 - buffered_;
-      std::memcpy(buffer_ + buffered_, p, fill);
-      Stripe(buffer_);
-      p += fill;
-      size -= fill;
-      buffered_ = 0;
-    }
-    for (; size >= 32; p += 32, size -= 32) Stripe(p);
-    std::memcpy(buffer_, p, size);
-    buffered_ = size;
-  }
-  void Update(std::string_view s) { Update(s.data(), s.size()); }
-
-  uint64_t Digest() const {
-    uint64_t h = total_ >= 32 ? std::rotl(v_[0], 1) + std::rotl(v_[1], 7) + std::rotl(v_[2], 12) + std::rotl(v_[3], 18)
-                              : seed_ + kP5;
-    if (total_ >= 32) {
-      for (uint64_t v : v_) h = (h ^ Round(0, v)) * kP1 + kP4;
-    }
-    h += total_;
-    const unsigned char* p = buffer_;
-    size_t n = buffered_;
-    for (; n >= 8; p += 8, n -= 8) h = std::rotl(h ^ Round(0, Read<uint64_t>(p)), 27) * kP1 + kP4;
-    if (n >= 4) {
-      h = std::rotl(h ^ (static_cast<uint64_t>(Read<uint32_t>(p)) * kP1), 23) * kP2 + kP3;
-      p += 4;
-      n -= 4;
-    }
-    for (; n > 0; ++p, --n) h = std::rotl(h ^ (*p * kP5), 11) * kP1;
-    h ^= h >> 33;
-    h *= kP2;
-    h ^= h >> 29;
-    h *= kP3;
-    h ^= h >> 32;
-    return h;
-  }
-
- private:
-  static constexpr uint64_t kP1 = 11400714785074694791ULL, kP2 = 14029467366897019727ULL, kP3 = 1609587929392839161ULL,
-                            kP4 = 9650029242287828579ULL, kP5 = 2870177450012600261ULL;
-  template <typename T>
-  static T Read(const unsigned char* p) {
-    T v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-  }
-  static uint64_t Round(uint64_t acc, uint64_t input) { return std::rotl(acc + input * kP2, 31) * kP1; }
-  void Stripe(const unsigned char* p) {
-    for (int i = 0; i < 4; ++i) v_[i] = Round(v_[i], Read<uint64_t>(p + 8 * i));
-  }
-
-  uint64_t v_[4];
-  uint64_t seed_;
-  uint64_t total_ = 0;
-  unsigned char buffer_[32] = {};
-  size_t buffered_ = 0;
-};
-
-std::string Hex64(uint64_t v) {
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-  return b;
-}
-
-// The XXH64 of a file's bytes, read in 4 MiB blocks.
-StatusOr<uint64_t> HashFile(const fs::path& path) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rbe"), &std::fclose);
-  if (!f) return IoError("'" + path.string() + "': cannot open: " + std::strerror(errno));
-  std::vector<unsigned char> block(4u << 20);
-  Xxh64 h;
-  size_t n = 0;
-  while ((n = std::fread(block.data(), 1, block.size(), f.get())) > 0) h.Update(block.data(), n);
-  if (std::ferror(f.get())) return IoError("'" + path.string() + "': read error");
-  return h.Digest();
-}
-
-// Options the batch sets itself for every job; given by the user they would collide.
-bool IsReservedCaptureOption(std::string_view name) {
-  for (const char* r : {"-o", "--out", "--glb", "--report", "--confidence", "--overlay", "--contact-sheet", "--side"}) {
-    if (name == r) return true;
-  }
-  return false;
-}
-
-// Options whose value may name a file (resolved against the manifest's folder).
-bool IsPathCaptureOption(std::string_view name) {
-  for (const char* r : {"--background", "--side-background", "--target", "--target-map", "--profile", "--side-profile",
-                        "--profiles-dir", "--rig", "--rig-map"}) {
-    if (name == r) return true;
-  }
-  return false;
-}
-
-bool LooksLikeOption(const std::string& t) {
-  return t.size() > 1 && t[0] == '-' && !(std::isdigit(static_cast<unsigned char>(t[1])) || t[1] == '.');
-}
-
-// Capture options cut into groups: an option and the values after it ("--height 1.8",
-// "--target=unity", "-q"). Fails on a value that no option precedes (a stray input path).
-StatusOr<std::vector<std::vector<std::string>>> GroupOptions(const std::vector<std::string>& tokens) {
-  std::vector<std::vector<std::string>> groups;
-  for (const std::string& t : tokens) {
-    if (LooksLikeOption(t)) {
-      const std::string name = t.substr(0, t.find('='));
-      if (IsReservedCaptureOption(name)) {
-        return InvalidArgumentError("capture option " + name +
-                                    ": set by batch capture itself (it writes NAME.bvh, NAME.glb, NAME.report.json in --out; "
-                                    "the side video comes from the manifest)");
-      }
-      groups.push_back({t});
-    } else if (groups.empty()) {
-      return InvalidArgumentError("capture options: '" + t + "' is not an option (the videos come from --manifest or --folder)");
-    } else {
-      groups.back().push_back(t);
-    }
-  }
-  return groups;
-}
-
-std::string OptionName(const std::vector<std::string>& group) { return group[0].substr(0, group[0].find('=')); }
-
-// The job's options: every shared one the line does not override, then the line's.
-std::vector<std::string> MergeOptions(const std::vector<std::vector<std::string>>& shared,
-                                      const std::vector<std::vector<std::string>>& own) {
-  std::vector<std::string> out;
-  for (const auto& g : shared) {
-    const bool overridden = std::any_of(own.begin(), own.end(), [&](const auto& o) { return OptionName(o) == OptionName(g); });
-    if (!overridden) out.insert(out.end(), g.begin(), g.end());
-  }
-  for (const auto& g : own) out.insert(out.end(), g.begin(), g.end());
-  return out;
-}
-
-// Splits a manifest line's options at blanks; "double quotes" keep blanks in a value.
-std::vector<std::string> SplitOptions(std::string_view s) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false, any = false;
-  for (char c : s) {
-    if (c == '"') {
-      quoted = !quoted;
-      any = true;
-    } else if (!quoted && std::isspace(static_cast<unsigned char>(c))) {
-      if (any) out.push_back(std::move(cur));
-      cur.clear();
-      any = false;
-    } else {
-      cur += c;
-      any = true;
-    }
-  }
-  if (any) out.push_back(std::move(cur));
-  return out;
-}
-
-std::string Trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string_view::npos) return {};
-  return std::string(s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1));
-}
-
-Status ValidateName(const std::string& name, const std::string& origin) {
-  const bool bad_char = std::any_of(name.begin(), name.end(), [](char c) { return c == '/' || c == '\\' || static_cast<unsigned char>(c) < 32; });
-  if (name.empty() || name[0] == '.' || bad_char) {
-    return DataError(origin + ": clip name '" + name + "': must be non-empty, not start with '.', and hold no '/' or control character");
-  }
-  return Status::Ok();
-}
-
-StatusOr<std::vector<CaptureItem>> LoadCaptureManifest(const fs::path& manifest) {
-  std::ifstream in(manifest);
-  if (!in) return NotFoundError("manifest '" + manifest.string() + "': cannot open");
-  const fs::path base = fs::absolute(manifest).parent_path();
-  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? fs::path(p) : (base / p).lexically_normal(); };
-  std::vector<CaptureItem> items;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const std::string trimmed = Trim(line);
-    if (trimmed.empty() || trimmed[0] == '#') continue;
-    const std::string origin = "manifest '" + manifest.string() + "' line " + std::to_string(number);
-    std::vector<std::string> fields;
-    for (size_t start = 0;;) {
-      const size_t tab = line.find('\t', start);
-      fields.push_back(Trim(std::string_view(line).substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
-      if (tab == std::string::npos) break;
-      start = tab + 1;
-    }
-    if (fields.size() < 2 || fields.size() > 4 || fields[1].empty()) {
-      return DataError(origin + ": expected name <TAB> front_video [<TAB> side_video [<TAB> options]], got " +
-                       std::to_string(fields.size()) + " tab-separated field(s)");
-    }
-    CaptureItem item;
-    item.name = fields[0];
-    item.origin = origin;
-    GEOMOCAP_RETURN_IF_ERROR(ValidateName(item.name, origin));
-    item.front = resolve(fields[1]);
-    if (fields.size() > 2 && !fields[2].empty() && fields[2] != "-") item.side = resolve(fields[2]);
-    if (fields.size() > 3) {
-      std::vector<std::string> options = SplitOptions(fields[3]);
-      auto groups = GroupOptions(options);
-      if (!groups.ok()) return DataError(origin + ": " + groups.status().message());
-      for (auto& g : *groups) {
-        const std::string name = OptionName(g);
-        if (!IsPathCaptureOption(name)) continue;
-        // "--opt value" or "--opt=value": a relative value that exists beside the manifest is that file.
-        const bool inline_value = g[0].size() > name.size();
-        if (!inline_value && g.size() < 2) continue;
-        const std::string v = inline_value ? g[0].substr(name.size() + 1) : g[1];
-        if (v.empty() || fs::path(v).is_absolute() || !fs::exists(base / v)) continue;
-        const std::string resolved = (base / v).lexically_normal().string();
-        if (inline_value) {
-          g[0] = name + "=" + resolved;
-        } else {
-          g[1] = resolved;
-        }
-      }
-      for (auto& g : *groups) item.options.insert(item.options.end(), g.begin(), g.end());
-    }
-    items.push_back(std::move(item));
-  }
-  return items;
-}
-
-bool IsVideoFile(const fs::path& p) {
-  const std::string ext = [&] {
-    std::string e = p.extension().string();
-    for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-  }();
-  for (const char* v : {".mp4", ".avi", ".mkv", ".webm", ".mov"}) {
-    if (ext == v) return true;
-  }
-  return false;
-}
-
-StatusOr<std::vector<CaptureItem>> ListCaptureFolder(const fs::path& folder) {
-  std::error_code ec;
-  if (!fs::is_directory(folder, ec)) return NotFoundError("--folder '" + folder.string() + "': not a folder");
-  std::vector<CaptureItem> items;
-  for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    const fs::path& p = entry.path();
-    if (p.filename().string()[0] == '.' || !entry.is_regular_file(ec) || !IsVideoFile(p)) continue;
-    CaptureItem item;
-    item.name = p.stem().string();
-    item.front = fs::absolute(p);
-    item.origin = "'" + p.string() + "'";
-    GEOMOCAP_RETURN_IF_ERROR(ValidateName(item.name, item.origin));
-    items.push_back(std::move(item));
-  }
-  if (ec) return IoError("--folder '" + folder.string() + "': " + ec.message());
-  return items;
-}
-
-// "i/N", 0-based: this process takes the items whose sorted index k has k % N == i.
-bool ParseShard(const std::string& s, size_t* index, size_t* count) {
-  const size_t slash = s.find('/');
-  if (slash == std::string::npos) return false;
-  auto number = [](std::string_view t, size_t* v) {
-    if (t.empty() || t.size() > 9) return false;
-    for (char c : t) {
-      if (!std::isdigit(static_cast<unsigned char>(c))) return false;
-    }
-    *v = static_cast<size_t>(std::stoul(std::string(t)));
-    return true;
-  };
-  return number(std::string_view(s).substr(0, slash), index) && number(std::string_view(s).substr(slash + 1), count) &&
-         *count >= 1 && *index < *count;
-}
-
-// What became of one clip.
-struct ClipOutcome {
-  enum class State { kNotStarted, kSkipped, kDone, kFailed, kInterrupted } state = State::kNotStarted;
-  std::string error;  // kFailed: the first error line
-  long frames = -1, lost = -1, merged = -1, inferred = -1;
-  double seconds = -1;  // wall time of the job; -1 when not run
-};
 
 // One clip's plan: its capture command line, the stamp it must match.
 struct ClipPlan {
@@ -853,7 +545,7 @@ std::string ShellQuote(const std::string& s) {
 int CaptureInProcess(const std::vector<std::string>& tokens, std::FILE* log, std::string* error) {
   auto fail = [&](const std::string& message, int code) {
     *error = message;
-    std::fprintf(log, "geomocap capture: error: %s\n", message.c_str());
+    cli::Fail("capture", InvalidArgumentError(message), log);
     return code;
   };
   try {
@@ -869,48 +561,6 @@ int CaptureInProcess(const std::vector<std::string>& tokens, std::FILE* log, std
   }
 }
 
-std::string Figure(long v) { return v < 0 ? "-" : std::to_string(v); }
-
-std::string Seconds(double s) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f", s);
-  return b;
-}
-
-std::string CaptureTable(const std::vector<CaptureItem>& items, const std::vector<ClipOutcome>& outcomes) {
-  std::string md = "| clip | status | frames | seconds | lost | merged | inferred |\n| --- | --- | ---: | ---: | ---: | ---: | ---: |\n";
-  size_t done = 0, skipped = 0, failed = 0, other = 0;
-  long frames = 0, lost = 0, merged = 0, inferred = 0;
-  double seconds = 0;
-  char line[1024];
-  for (size_t i = 0; i < items.size(); ++i) {
-    const ClipOutcome& o = outcomes[i];
-    std::string status;
-    switch (o.state) {
-      case ClipOutcome::State::kDone: status = "done"; ++done; break;
-      case ClipOutcome::State::kSkipped: status = "skipped"; ++skipped; break;
-      case ClipOutcome::State::kFailed: status = "FAILED: " + o.error; ++failed; break;
-      case ClipOutcome::State::kInterrupted: status = "interrupted"; ++other; break;
-      case ClipOutcome::State::kNotStarted: status = "not started"; ++other; break;
-    }
-    for (char& c : status) c = c == '|' ? '/' : c;  // keep the table a table
-    frames += std::max(0L, o.frames);
-    lost += std::max(0L, o.lost);
-    merged += std::max(0L, o.merged);
-    inferred += std::max(0L, o.inferred);
-    seconds += std::max(0.0, o.seconds);
-    const std::string secs = o.seconds < 0 ? "-" : Seconds(o.seconds);
-    std::snprintf(line, sizeof line, "| %s | %s | %s | %s | %s | %s | %s |\n", items[i].name.c_str(), status.c_str(), Figure(o.frames).c_str(),
-                  secs.c_str(), Figure(o.lost).c_str(), Figure(o.merged).c_str(), Figure(o.inferred).c_str());
-    md += line;
-  }
-  std::string counts = std::to_string(done) + " done, " + std::to_string(skipped) + " skipped, " + std::to_string(failed) + " FAILED";
-  if (other > 0) counts += ", " + std::to_string(other) + " interrupted or not started";
-  std::snprintf(line, sizeof line, "| total (%zu) | %s | %ld | %.1f | %ld | %ld | %ld |\n", items.size(), counts.c_str(), frames, seconds, lost,
-                merged, inferred);
-  md += line;
-  return md;
-}
 
 // One clip's plan: its videos there, its options merged with the shared ones, its stamp (an
 // XXH64 of the version, the videos' bytes, the options and the files they name), its capture
@@ -1015,10 +665,7 @@ Status CaptureClip(const CaptureItem& item, const ClipPlan& plan, const fs::path
   return o.state == ClipOutcome::State::kInterrupted ? CancelledError("interrupted") : DataError(o.error);
 }
 
-int BatchCaptureUsage(const std::string& message) {
-  std::fprintf(stderr, "geomocap batch capture: error: %s\n", message.c_str());
-  return kExitUsage;
-}
+int BatchCaptureUsage(const std::string& message) { return Usage("batch capture", InvalidArgumentError(message)); }
 
 int RunBatchCapture(const CaptureBatchArgs& a) {
   if (a.manifest.empty() == a.folder.empty()) return BatchCaptureUsage("give either --manifest FILE or --folder DIR");
@@ -1045,6 +692,13 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out)) return Fail("capture", IoError("--out '" + a.out + "': cannot create the folder"));
+  // What an earlier batch killed outright (SIGKILL, a power cut) left behind: its temporary
+  // files, which no run would ever remove otherwise. Those of running processes stay.
+  const std::vector<fs::path> stale = RemoveStaleTemporaries(out);
+  if (!stale.empty() && !a.quiet) {
+    std::fprintf(stderr, "batch capture: removed %zu temporary file(s) left in %s by processes that no longer run\n", stale.size(),
+                 out.c_str());
+  }
 
   // Plan (in parallel: hashing reads every video): which clips are done already.
   const std::string exe = ExecutablePath();
@@ -1060,7 +714,7 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
     if (!planned[i].ok() && planned[i].code() != StatusCode::kCancelled) {
       outcomes[i].state = ClipOutcome::State::kFailed;
       outcomes[i].error = planned[i].message();
-      std::fprintf(stderr, "batch capture: %s FAILED: %s\n", items[i].name.c_str(), planned[i].message().c_str());
+      std::fprintf(stderr, "batch capture: %s FAILED: %s\n", items[i].name.c_str(), CutMessage(planned[i].message()).c_str());
     }
     if (plans[i].run) {
       ++to_run;
@@ -1099,7 +753,7 @@ int RunBatchCapture(const CaptureBatchArgs& a) {
           const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
           std::string what = s.ok() ? "done, " + Figure(o.frames) + " frames in " + Seconds(o.seconds) + " s"
                              : o.state == ClipOutcome::State::kInterrupted ? "interrupted"
-                                                                           : "FAILED: " + o.error + " (see " + PathsFor(out, items[i].name).log.string() + ")";
+                                                                           : "FAILED: " + CutMessage(o.error) + " (see " + PathsFor(out, items[i].name).log.string() + ")";
           std::fprintf(stderr, "%s[%zu/%zu %.1f s] %s %s\n", tty && !a.quiet ? "\r\033[K" : "", done, total, t, items[i].name.c_str(), what.c_str());
         }
         progress.Update(frames_done);

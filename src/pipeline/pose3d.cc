@@ -45,10 +45,7 @@ std::vector<Eigen::Isometry3d> RestWorld(const rig::Skeleton& s) {
   return world;
 }
 
-Eigen::Vector3d RolePosition(const rig::Skeleton& s, std::span<const Eigen::Isometry3d> world, const rig::ResolvedBonePoint& p) {
-  const Eigen::Isometry3d& w = world[static_cast<size_t>(p.joint)];
-  return p.end_site ? Eigen::Vector3d(w * *s.joints[static_cast<size_t>(p.joint)].end_site) : Eigen::Vector3d(w.translation());
-}
+using rig::RolePosition;
 
 
 }  // namespace
@@ -74,6 +71,10 @@ StatusOr<Pose3dRunner> Pose3dRunner::Create(const rig::RigDefinition& rig, const
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgumentError("3D pose options: " + why);
   GEOMOCAP_RETURN_IF_ERROR(rig.skeleton.Validate().WithContext("rig '" + rig.name + "': "));
+  if (rig.skeleton.num_joints() > ik::Solver::kMaxJoints) {
+    return DataError("rig '" + rig.name + "': " + std::to_string(rig.skeleton.num_joints()) + " joints, more than the " +
+                     std::to_string(ik::Solver::kMaxJoints) + " the IK poses (its work per frame grows with the cube of the joints)");
+  }
   if (rig.limits.size() != rig.skeleton.joints.size()) return InvalidArgumentError("rig '" + rig.name + "': limits not one per joint");
   Pose3dRunner r;
   r.rig_ = rig;
