@@ -1,9 +1,11 @@
-"""Proof that our BVH and glTF/GLB exports come into Blender upright, facing the front view and at
-real height, through Blender's own importers at their default settings (what a user gets from
-File > Import without touching the options).
+"""Proof that our BVH, glTF/GLB, FBX and Collada exports come into Blender upright, facing the front
+view, at real height and on the floor, through Blender's own importers at their default settings
+(what a user gets from File > Import without touching the options), and that the four give one
+skeleton: the same bones, at the same places, along the same axes, rolled alike.
 
     blender -b --factory-startup --python-exit-code 2 --python scripts/blender_check.py -- \
-        [--expect-height H] [--frame F]... [--positions-only] FILE...
+        [--expect-height H] [--expect-fps R] [--floor TOL] [--frame F]... [--positions-only] FILE...
+    blender ... --python scripts/blender_check.py -- --same-skeleton FILE FILE...
 
 Exit code 0: every file passed; 1: a check failed or a file did not import; 2: the script itself
 broke (--python-exit-code). Checks:
@@ -15,10 +17,19 @@ broke (--python-exit-code). Checks:
     Later frames and the hips' facing are printed, not held to it: a clip may turn round;
   - --expect-height H: the standing height (top of head minus lowest joint, the largest over the
     checked frames) within 10 % of H;
-  - a glTF/GLB with <stem>.positions.csv beside it (frame,time_s,node,x,y,z in glTF axes): every
+  - a file with <stem>.positions.csv beside it (frame,time_s,node,x,y,z, Y up as the files): every
     node's world position within 1 mm of the CSV converted to Blender axes, at every frame whose
     time is a keyframe of every animation channel. --positions-only: this check alone, for
-    files that are not a standing person (a test chain).
+    files that are not a standing person (a test chain);
+  - --expect-fps R: the scene's frame rate after the import is R (the FBX importer sets it from
+    the file's GlobalSettings; the others leave Blender's 24), and the action spans the clip;
+  - --floor TOL: in every contact frame (the lowest foot joint, a joint named *Foot*, *Toe* or
+    *Ankle*, moving under 0.25 m/s horizontally) that joint is within TOL m of Blender's floor;
+    the median and worst over those frames are printed.
+--same-skeleton: each file's armature at rest, compared bone by bone with the first file's: the
+same bone names, heads within 1 mm, each bone's Y axis (along the bone) and X axis (its roll)
+within 1 degree, in Blender's world; a bone's length may differ (each importer has its own rule
+for the last bones) and is printed.
 
 Frames (--frame F, repeatable) are Blender scene frames, as the timeline shows them; without
 --frame the first, middle and last keyframes of the imported animation are checked.
@@ -29,6 +40,9 @@ Frames (--frame F, repeatable) are Blender scene frames, as the timeline shows t
     fps_base is ignored), with no offset: t = 0 is frame 0, one before the scene's first frame,
     and a 30 fps clip's frame k lands on frame 0.8 k, between integer frames (evaluated with a
     subframe).
+  - FBX: the importer sets the scene's rate from GlobalSettings and keys time t at frame
+    1 + t * fps (its Animation Offset, 1 by default).
+  - Collada: time t at frame 1 + t * scene fps (24: the importer keeps the scene's rate).
 
 Blender 3.4.1 as packaged by Debian 12 needs two workarounds, applied inside this process only,
 and only once the failure they fix has been seen (the output says so):
@@ -115,6 +129,8 @@ class Importer:
 
     def load(self, path, log):
         fresh_scene()
+        if self.workaround is None:
+            return self._run(path)
         if not self.workaround_needed:
             try:
                 return self._run(path)
@@ -155,7 +171,47 @@ IMPORTERS = {
     ".bvh": Importer("BVH", lambda **kw: bpy.ops.import_anim.bvh(**kw), BvhOpenWorkaround()),
     ".glb": GLTF_IMPORTER,
     ".gltf": GLTF_IMPORTER,
+    ".fbx": Importer("FBX", lambda **kw: bpy.ops.import_scene.fbx(**kw), None),
+    ".dae": Importer("Collada", lambda **kw: bpy.ops.wm.collada_import(**kw), None),
 }
+
+
+def scene_frame(path, frame_index, time_s):
+    """The Blender scene frame a file's frame lands on (module docstring)."""
+    fps = bpy.context.scene.render.fps
+    suffix = path.suffix.lower()
+    if suffix == ".bvh":
+        return 1 + frame_index
+    if suffix in (".fbx", ".dae"):
+        return 1 + time_s * fps
+    return time_s * fps
+
+
+def bvh_end_sites(path):
+    """{joint name: End Site length} of a BVH file: which leaf bones' tails are points of the file
+    (a zero End Site, which closes a leaf JOINT, is none)."""
+    sites, stack, pending = {}, [], None
+    with open(path) as f:
+        lines = iter(f)
+        for line in lines:
+            words = line.split()
+            if not words:
+                continue
+            if words[0] in ("ROOT", "JOINT"):
+                pending = words[1]
+            elif words[0] == "End":
+                pending = None
+                next(lines)  # {
+                offset = [float(v) for v in next(lines).split()[1:4]]
+                sites[stack[-1]] = math.sqrt(sum(v * v for v in offset))
+                next(lines)  # }
+            elif words[0] == "{":
+                stack.append(pending)
+            elif words[0] == "}":
+                stack.pop()
+            elif words[0] == "MOTION":
+                break
+    return sites
 
 
 class Skeleton:
@@ -164,6 +220,8 @@ class Skeleton:
     (the BVH importer puts it there), named '<bone> end'."""
 
     def __init__(self, scene, end_sites, log):
+        """end_sites: {bone name: End Site length} of a BVH (its non-zero ones are tails that are
+        points of the file), or None."""
         armatures = [o for o in scene.objects if o.type == "ARMATURE"]
         if armatures:
             self.armature = max(armatures, key=lambda o: len(o.pose.bones))
@@ -173,7 +231,7 @@ class Skeleton:
             self.parents = {}
             for bone in self.armature.pose.bones:
                 self.parents[bone.name] = bone.parent.name if bone.parent else None
-                if end_sites and not bone.children:
+                if end_sites and not bone.children and end_sites.get(bone.name, 0) > 1e-9:
                     self.parents[f"{bone.name} end"] = bone.name
             animated = [self.armature]
         else:
@@ -321,12 +379,11 @@ def read_positions_csv(path):
     return frames
 
 
-def check_positions(skeleton, csv_path, log):
+def check_positions(skeleton, path, csv_path, log):
     """Failures of the world positions against the CSV. Compared only at frames keyed on every
     channel: between keys Blender interpolates quaternions component-wise (glTF slerps), and a
     key-reduced file is not the CSV's motion there anyway; the error over all CSV frames is
     printed for information."""
-    fps = bpy.context.scene.render.fps
     try:
         expected = read_positions_csv(csv_path)
     except (OSError, KeyError, TypeError, ValueError) as error:
@@ -339,11 +396,11 @@ def check_positions(skeleton, csv_path, log):
     worst_keyed = worst_all = (0.0, None, None)
     compared = 0
     for frame_index, (time_s, nodes) in sorted(expected.items()):
-        scene_frame = time_s * fps
-        actual = skeleton.positions(scene_frame)
+        at = scene_frame(path, frame_index, time_s)
+        actual = skeleton.positions(at)
         error, node = max(((actual[n] - p).length, n) for n, p in nodes.items())
         worst_all = max(worst_all, (error, node, frame_index), key=lambda w: w[0])
-        if round(scene_frame / KEY_MATCH_FRAMES) in keyed:
+        if round(at / KEY_MATCH_FRAMES) in keyed:
             compared += 1
             worst_keyed = max(worst_keyed, (error, node, frame_index), key=lambda w: w[0])
     if compared:
@@ -364,9 +421,46 @@ def check_positions(skeleton, csv_path, log):
 
 
 def file_frame_label(path, frame):
-    if path.suffix.lower() == ".bvh":
+    suffix = path.suffix.lower()
+    if suffix == ".bvh":
         return f"BVH frame {frame - 1:g}"
-    return f"t={frame / bpy.context.scene.render.fps:.4f} s"
+    offset = 1 if suffix in (".fbx", ".dae") else 0
+    return f"t={(frame - offset) / bpy.context.scene.render.fps:.4f} s"
+
+
+FOOT_WORDS = ("foot", "toe", "ankle")
+CONTACT_SPEED_M_S = 0.25
+
+
+def check_floor(skeleton, frames, tolerance, log):
+    """Failures of the floor check (module docstring) over `frames` (every keyframe)."""
+    feet = [n for n in skeleton.parents if any(w in n.lower() for w in FOOT_WORDS)]
+    if not feet:
+        return ["--floor: no joint named *Foot*, *Toe* or *Ankle*"]
+    lowest = []
+    for frame in frames:
+        positions = skeleton.positions(frame)
+        name = min(feet, key=lambda n: positions[n].z)
+        lowest.append((frame, name, positions[name].copy()))
+    fps = bpy.context.scene.render.fps
+    contact = []
+    for i, (frame, name, p) in enumerate(lowest):
+        neighbours = [lowest[k] for k in (i - 1, i + 1) if 0 <= k < len(lowest)]
+        speeds = [math.hypot(q.x - p.x, q.y - p.y) / (abs(f - frame) / fps)
+                  for f, _, q in neighbours if f != frame]
+        if speeds and min(speeds) < CONTACT_SPEED_M_S:
+            contact.append((abs(p.z), p.z, frame, name))
+    if not contact:
+        return ["--floor: no contact frame (no foot ever still)"]
+    heights = sorted(c[0] for c in contact)
+    worst = max(contact)
+    log(f"  floor: {len(contact)} contact frames of {len(frames)}, lowest foot joint median "
+        f"{heights[len(heights) // 2] * 100:.2f} cm, worst {worst[1] * 100:.2f} cm "
+        f"({worst[3]} at frame {worst[2]:g}) from the floor")
+    if worst[0] > tolerance:
+        return [f"lowest foot joint {worst[1] * 100:.2f} cm from the floor at frame {worst[2]:g} "
+                f"({worst[3]}), more than {tolerance * 100:g} cm"]
+    return []
 
 
 def check_frame(skeleton, frame, label, pairs, enforce_facing, log):
@@ -417,7 +511,7 @@ def check_file(path, args, log):
     """Failures of one file (an empty list: it passed)."""
     importer = IMPORTERS.get(path.suffix.lower())
     if importer is None:
-        return ["not a .bvh, .glb or .gltf file"]
+        return ["not a .bvh, .glb, .gltf, .fbx or .dae file"]
     if not path.is_file():
         return ["no such file"]
     started = time.perf_counter()
@@ -427,9 +521,10 @@ def check_file(path, args, log):
         return [f"the {importer.kind} importer failed: {last_error_line(error)}"]
     log(f"  imported in {time.perf_counter() - started:.2f} s")
     try:
-        # End Sites (bone tails) only for BVH: a glTF leaf bone's tail is made up by the
-        # importer's bone-direction heuristic, not a point of the file.
-        skeleton = Skeleton(bpy.context.scene, path.suffix.lower() == ".bvh", log)
+        # End Sites (bone tails) only for BVH: a glTF, FBX or Collada leaf bone's tail is made up
+        # by the importer's bone-direction heuristic, not a point of the file.
+        sites = bvh_end_sites(path) if path.suffix.lower() == ".bvh" else None
+        skeleton = Skeleton(bpy.context.scene, sites, log)
     except RuntimeError as error:
         return [str(error)]
 
@@ -440,19 +535,34 @@ def check_file(path, args, log):
         if not keyed:
             return ["no animation was imported"]
         frames = sorted({keyed[0], keyed[len(keyed) // 2], keyed[-1]})
-    if path.suffix.lower() == ".bvh":
+    suffix = path.suffix.lower()
+    fps = bpy.context.scene.render.fps / bpy.context.scene.render.fps_base
+    if suffix == ".bvh":
         log(f"  BVH frame k is Blender frame 1 + k; the file's {bvh_fps(path)} plays at the "
-            f"scene's {bpy.context.scene.render.fps} fps")
+            f"scene's {fps:g} fps")
+    elif suffix in (".fbx", ".dae"):
+        log(f"  time t is Blender frame 1 + t * {fps:g} (scene fps after the import)")
     else:
-        log(f"  glTF time t is Blender frame t * {bpy.context.scene.render.fps} (scene fps)")
+        log(f"  glTF time t is Blender frame t * {fps:g} (scene fps)")
 
     csv_path = path.with_name(path.stem + ".positions.csv")
-    has_csv = path.suffix.lower() != ".bvh" and csv_path.is_file()
+    has_csv = csv_path.is_file()
     if args.positions_only:
-        return (check_positions(skeleton, csv_path, log) if has_csv
+        return (check_positions(skeleton, path, csv_path, log) if has_csv
                 else [f"--positions-only without {csv_path.name}"])
 
     failures = []
+    if args.expect_fps:
+        _, keyed = skeleton.keyframes()
+        span = (keyed[-1] - keyed[0]) / fps if keyed else 0
+        log(f"  scene at {fps:g} fps; the action spans frames {keyed[0]:g}-{keyed[-1]:g}: "
+            f"{span:.4f} s")
+        if abs(fps - args.expect_fps) > 1e-3 * args.expect_fps:
+            failures.append(f"the scene plays at {fps:g} fps after the import, expected "
+                            f"{args.expect_fps:g}")
+    if args.floor is not None:
+        _, keyed = skeleton.keyframes()
+        failures += check_floor(skeleton, keyed, args.floor, log)
     pairs = left_right_pairs(skeleton, skeleton.positions(frames[0]))
     if pairs[0] is None:
         failures.append("no Left/Right joint pair to read the facing from")
@@ -472,7 +582,7 @@ def check_file(path, args, log):
                         f"{args.expect_height:g} m +-{HEIGHT_TOLERANCE:.0%}")
 
     if has_csv:
-        failures += check_positions(skeleton, csv_path, log)
+        failures += check_positions(skeleton, path, csv_path, log)
     return failures
 
 
@@ -489,8 +599,9 @@ def parse_args():
     parser = argparse.ArgumentParser(
         prog="blender -b --factory-startup --python-exit-code 2 "
              "--python scripts/blender_check.py --",
-        description="Import BVH/glTF files with Blender's default importers and check the "
-                    "subject stands upright, faces the front view (-Y) and has the right height.")
+        description="Import BVH/glTF/FBX/Collada files with Blender's default importers and check "
+                    "the subject stands upright, faces the front view (-Y), has the right height "
+                    "and stands on the floor; or compare their skeletons.")
     parser.add_argument("--expect-height", type=float, metavar="H",
                         help="the subject's standing height in metres (10%% tolerance)")
     parser.add_argument("--frame", type=float, action="append", metavar="F",
@@ -498,13 +609,84 @@ def parse_args():
                              "default: the first, middle and last keyframes")
     parser.add_argument("--positions-only", action="store_true",
                         help="only compare with <stem>.positions.csv (not a standing person)")
+    parser.add_argument("--expect-fps", type=float, metavar="R",
+                        help="the scene's frame rate after the import")
+    parser.add_argument("--floor", type=float, metavar="TOL",
+                        help="the lowest foot joint within TOL m of the floor in contact frames")
+    parser.add_argument("--same-skeleton", action="store_true",
+                        help="compare the files' armatures at rest, bone by bone")
     parser.add_argument("files", nargs="+", metavar="FILE", type=Path)
     return parser.parse_args(argv)
+
+
+SAME_HEAD_M = 1e-3
+SAME_AXIS_DEG = 1.0
+
+
+def rest_bones(path, log):
+    """{bone: (head, Y axis, X axis, length)} of the file's armature at rest, Blender world."""
+    importer = IMPORTERS.get(path.suffix.lower())
+    if importer is None:
+        raise RuntimeError("not a .bvh, .glb, .gltf, .fbx or .dae file")
+    importer.load(path, log)
+    armatures = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
+    if not armatures:
+        raise RuntimeError("no armature imported")
+    arm = max(armatures, key=lambda o: len(o.data.bones))
+    out = {}
+    for bone in arm.data.bones:
+        m = arm.matrix_world @ bone.matrix_local
+        rot = m.to_3x3().normalized()
+        out[bone.name] = (m.translation.copy(), rot.col[1].copy(), rot.col[0].copy(),
+                          (arm.matrix_world @ bone.tail_local - arm.matrix_world @ bone.head_local).length)
+    return out
+
+
+def same_skeleton(files, log):
+    """Failures of the bone-by-bone comparison with the first file."""
+    bones = {}
+    for path in files:
+        try:
+            bones[path] = rest_bones(path, lambda *a: None)
+        except RuntimeError as error:
+            return [f"{path.name}: {last_error_line(error)}"]
+        log(f"{path.name}: {len(bones[path])} bones")
+    first = files[0]
+    failures = []
+    for path in files[1:]:
+        a, b = bones[first], bones[path]
+        if set(a) != set(b):
+            failures.append(f"{path.name}: bones differ from {first.name}'s: only in {first.name}: "
+                            f"{sorted(set(a) - set(b))}, only in {path.name}: {sorted(set(b) - set(a))}")
+            continue
+        worst_head = max(((a[n][0] - b[n][0]).length, n) for n in a)
+        worst_y = max((math.degrees(a[n][1].angle(b[n][1], 0.0)), n) for n in a)
+        worst_x = max((math.degrees(a[n][2].angle(b[n][2], 0.0)), n) for n in a)
+        lengths = max((abs(a[n][3] - b[n][3]), n) for n in a)
+        log(f"{path.name} vs {first.name}: {len(a)} bones; heads within {worst_head[0] * 1000:.3f} mm "
+            f"({worst_head[1]}), along-bone axes within {worst_y[0]:.3f} deg ({worst_y[1]}), rolls "
+            f"within {worst_x[0]:.3f} deg ({worst_x[1]}); lengths differ by up to "
+            f"{lengths[0] * 100:.1f} cm ({lengths[1]})")
+        if worst_head[0] > SAME_HEAD_M:
+            failures.append(f"{path.name}: {worst_head[1]}'s head {worst_head[0] * 1000:.3f} mm from "
+                            f"{first.name}'s")
+        for what, (angle, name) in (("direction", worst_y), ("roll", worst_x)):
+            if angle > SAME_AXIS_DEG:
+                failures.append(f"{path.name}: {name}'s {what} {angle:.2f} deg from {first.name}'s")
+    return failures
 
 
 def main():
     args = parse_args()
     started = time.perf_counter()
+    if args.same_skeleton:
+        failures = same_skeleton(args.files, print)
+        for failure in failures:
+            print(f"  FAIL {failure}")
+        print(f"blender_check --same-skeleton: {'FAIL' if failures else 'OK'}: {len(args.files)} files "
+              f"(Blender {bpy.app.version_string}, {time.perf_counter() - started:.1f} s)")
+        sys.stdout.flush()
+        sys.exit(1 if failures else 0)
     failed = []
     for path in args.files:
         print(f"{path}:")

@@ -124,18 +124,16 @@ aiMesh* MakeMesh(const rig::Clip& clip, const AssimpExportOptions& options, cons
   return mesh;
 }
 
-aiAnimation* MakeAnimation(const rig::Clip& clip, const AssimpExportOptions& options, const SceneNodes& nodes, double unit,
-                           bool round_up_duration) {
+aiAnimation* MakeAnimation(const rig::Clip& clip, const AssimpExportOptions& options, const SceneNodes& nodes, double unit) {
   const rig::Skeleton& s = clip.skeleton;
   const size_t n = s.joints.size();
   const size_t frames = clip.poses.size();
   auto* animation = new aiAnimation;
   animation->mName = options.animation_name;
-  // A tick a second: assimp's Collada and FBX writers both take key times in ticks for
-  // seconds, whatever the rate. Its FBX writer also truncates the take's length to whole
-  // ticks, and its reader drops the keys past it: the FBX take lasts whole seconds, rounded up.
+  // A tick a second: assimp's Collada writer takes key times in ticks for seconds, whatever
+  // the rate.
   animation->mTicksPerSecond = 1;
-  animation->mDuration = round_up_duration ? std::ceil(clip.duration_s()) : clip.duration_s();
+  animation->mDuration = clip.duration_s();
   animation->mNumChannels = static_cast<unsigned>(n);
   animation->mChannels = NewArray<aiNodeAnim*>(n);
   for (size_t j = 0; j < n; ++j) {
@@ -170,13 +168,12 @@ aiAnimation* MakeAnimation(const rig::Clip& clip, const AssimpExportOptions& opt
 Status WriteAssimpScene(const std::filesystem::path& path, const rig::Clip& clip, const AssimpExportOptions& options) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".dae" && ext != ".fbx") return InvalidArgumentError("assimp export: " + path.string() + ": the name must end in .dae or .fbx");
+  if (ext == ".fbx") return InvalidArgumentError("assimp export: " + path.string() + ": FBX has its own writer (WriteFbx)");
+  if (ext != ".dae") return InvalidArgumentError("assimp export: " + path.string() + ": the name must end in .dae");
   if (Status s = clip.Validate(); !s.ok()) return InvalidArgumentError("assimp export: " + s.message());
   if (clip.poses.empty()) return InvalidArgumentError("assimp export: the clip has no frames");
-  // FBX's unit is the centimetre (UnitScaleFactor 1, which assimp writes): in centimetres,
-  // importers that apply the file's unit (Blender, Unity, Unreal) show the real height.
   // Collada declares its unit; assimp writes 1 metre.
-  const double unit = ext == ".fbx" ? 100.0 : 1.0;
+  const double unit = 1.0;
 
   auto scene = std::make_unique<aiScene>();
   scene->mRootNode = new aiNode("Scene");
@@ -202,15 +199,11 @@ Status WriteAssimpScene(const std::filesystem::path& path, const rig::Clip& clip
   scene->mNumMaterials = 1;
   scene->mMaterials = new aiMaterial*[1]{material};
   scene->mNumAnimations = 1;
-  scene->mAnimations = new aiAnimation*[1]{MakeAnimation(clip, options, nodes, unit, ext == ".fbx")};
+  scene->mAnimations = new aiAnimation*[1]{MakeAnimation(clip, options, nodes, unit)};
 
   const std::filesystem::path temp = TemporaryPathFor(path);
   Assimp::Exporter exporter;
-  // ASCII FBX: the binary FBX writer of Debian 12's assimp (5.2.5) writes files that no
-  // reader opens, assimp's own and Blender's included (its 25-byte null records come out empty:
-  // assimp issue #4686); tools built on the FBX SDK read the ASCII form.
-  const char* format = ext == ".fbx" ? "fbxa" : "collada";
-  if (exporter.Export(scene.get(), format, temp.string()) != aiReturn_SUCCESS) {
+  if (exporter.Export(scene.get(), "collada", temp.string()) != aiReturn_SUCCESS) {
     std::error_code ignored;
     std::filesystem::remove(temp, ignored);
     return IoError("assimp export: " + path.string() + ": " + exporter.GetErrorString());

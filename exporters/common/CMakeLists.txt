@@ -1,5 +1,5 @@
 # What every exporter shares: joint names, key reduction, a body mesh for a bare skeleton, the
 # confidence sidecar.
 geomocap_module(export_common
-  SOURCES joint_names.cc key_reduction.cc body_mesh.cc confidence_csv.cc
+  SOURCES joint_names.cc export_skeleton.cc key_reduction.cc body_mesh.cc confidence_csv.cc
   PUBLIC_DEPS geomocap::core geomocap::rig)

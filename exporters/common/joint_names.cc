@@ -8,7 +8,9 @@ namespace {
 
 using R = rig::BoneRole;
 
-const char* RetargetName(R role) {
+}  // namespace
+
+const char* RetargetBoneName(R role, bool leaf) {
   switch (role) {
     case R::kHips: return "Hips";
     case R::kSpine: return "Spine";
@@ -27,14 +29,16 @@ const char* RetargetName(R role) {
     case R::kLeftHip: return "LeftUpLeg";
     case R::kLeftKnee: return "LeftLeg";
     case R::kLeftAnkle: return "LeftFoot";
-    case R::kLeftToe: return "LeftToeBase";
+    case R::kLeftToe: return leaf ? "LeftToe_End" : "LeftToeBase";
     case R::kRightHip: return "RightUpLeg";
     case R::kRightKnee: return "RightLeg";
     case R::kRightAnkle: return "RightFoot";
-    case R::kRightToe: return "RightToeBase";
+    case R::kRightToe: return leaf ? "RightToe_End" : "RightToeBase";
   }
   return "Joint";
 }
+
+namespace {
 
 std::string Sanitise(const std::string& name, bool avoid_root) {
   std::string out = name.empty() ? "Joint" : name;
@@ -53,12 +57,14 @@ std::string Sanitise(const std::string& name, bool avoid_root) {
 std::vector<std::string> ExportJointNames(const rig::Skeleton& skeleton, BoneNames names, const rig::BoneMap* map, bool avoid_root) {
   const size_t n = skeleton.joints.size();
   std::vector<const char*> by_role(n, nullptr);
+  std::vector<bool> leaf(n, true);
+  for (size_t j = 1; j < n; ++j) leaf[static_cast<size_t>(skeleton.joints[j].parent)] = false;
   if (names == BoneNames::kRetarget && map != nullptr) {
     if (auto resolved = rig::ResolveBoneMap(*map, skeleton); resolved.ok()) {
       for (int r = 0; r < rig::kNumBoneRoles; ++r) {
         const rig::ResolvedBonePoint& p = (*resolved)[static_cast<size_t>(r)];
         if (p.joint >= 0 && !p.end_site && by_role[static_cast<size_t>(p.joint)] == nullptr) {
-          by_role[static_cast<size_t>(p.joint)] = RetargetName(static_cast<R>(r));
+          by_role[static_cast<size_t>(p.joint)] = RetargetBoneName(static_cast<R>(r), leaf[static_cast<size_t>(p.joint)]);
         }
       }
     }

@@ -17,6 +17,7 @@
 #include "geomocap/exporters/assimp_writer.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/exporters/confidence_csv.h"
+#include "geomocap/exporters/fbx_writer.h"
 #include "geomocap/exporters/gltf_writer.h"
 #include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
@@ -36,7 +37,7 @@ struct Track3dArgs {
   std::string bvh;     // the posed rig as a BVH clip
   std::string glb;     // ... as a glTF: .glb, or .gltf with a .bin beside it
   std::string confidence;  // per-joint confidence CSV
-  std::string dae, fbx;    // ... as Collada, as (ASCII) FBX
+  std::string dae, fbx;    // ... as Collada, as binary FBX
   double reduce_keys_deg = 0;
   std::string target = "blender";
   std::string up, forward;  // override the preset's
@@ -115,7 +116,7 @@ int RunTrack3d(const Track3dArgs& args) {
     if (ext != ".glb" && ext != ".gltf") return Fail(InvalidArgumentError("--glb " + args.glb + ": the name must end in .glb or .gltf"));
     if (ext == ".gltf") gltf_bin = std::filesystem::path(args.glb).replace_extension(".bin");
   }
-  // assimp writes these itself (atomically) at the end; their folders are tried now.
+  // assimp writes the Collada itself (atomically) at the end; the folders are tried now.
   std::vector<std::string> scenes;
   for (const auto& [flag, path, want] : {std::tuple{"--dae", args.dae, ".dae"}, {"--fbx", args.fbx, ".fbx"}}) {
     if (path.empty()) continue;
@@ -125,12 +126,12 @@ int RunTrack3d(const Track3dArgs& args) {
     AtomicFile probe;
     if (Status s = probe.Open(path); !s.ok()) return Fail(s);
     probe.Abandon();
-    scenes.push_back(path);
+    if (want == std::string(".dae")) scenes.push_back(path);
   }
   // The rig posed on the points, when asked for: its outputs opened before any work, so a bad
   // path fails at once.
   std::optional<pipeline::Pose3dRunner> poser;
-  AtomicFile pose_csv, bvh_file, gltf_file, bin_file, confidence_file;
+  AtomicFile pose_csv, bvh_file, gltf_file, bin_file, confidence_file, fbx_file;
   std::vector<pipeline::PoseFrame> clip_poses;  // kept for the clip's files
   if (!args.pose3d.empty() || clip_out) {
     auto rig = rig::LoadRigJson(args.rig);
@@ -151,7 +152,8 @@ int RunTrack3d(const Track3dArgs& args) {
       if (Status s = pose_csv.Open(args.pose3d); !s.ok()) return Fail(s);
       pose_csv.Write(std::string(pipeline::kJoints3dCsvHeader) + "\n");
     }
-    for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {args.glb, &gltf_file}, {gltf_bin.string(), &bin_file}, {args.confidence, &confidence_file}}) {
+    for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {args.glb, &gltf_file}, {gltf_bin.string(), &bin_file}, {args.confidence, &confidence_file},
+                              {args.fbx, &fbx_file}}) {
       if (path.empty()) continue;
       if (Status s = file->Open(path); !s.ok()) return Fail(s);
     }
@@ -237,6 +239,14 @@ int RunTrack3d(const Track3dArgs& args) {
       if (!csv.ok()) return Fail(csv.status());
       confidence_file.Write(*csv);
     }
+    if (!args.fbx.empty()) {
+      exporters::FbxExportOptions fbx;
+      fbx.map = &bvh_map;
+      fbx.units_per_metre = bvh.axes.units_per_metre;
+      auto bytes = exporters::FormatFbx(clip, fbx);
+      if (!bytes.ok()) return Fail(bytes.status());
+      fbx_file.Write(*bytes);
+    }
     exporters::AssimpExportOptions scene;
     scene.map = &bvh_map;
     for (size_t k = 0; k < scenes.size(); ++k) {
@@ -250,7 +260,8 @@ int RunTrack3d(const Track3dArgs& args) {
   std::vector<AtomicFile*> outputs = {&run.csv};
   if (!args.pose3d.empty()) outputs.push_back(&pose_csv);
   // The .bin before its .gltf, so a .gltf never names a .bin that is not there.
-  for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {gltf_bin.string(), &bin_file}, {args.glb, &gltf_file}, {args.confidence, &confidence_file}}) {
+  for (auto [path, file] : {std::pair{args.bvh, &bvh_file}, {gltf_bin.string(), &bin_file}, {args.glb, &gltf_file}, {args.confidence, &confidence_file},
+                            {args.fbx, &fbx_file}}) {
     if (!path.empty()) outputs.push_back(file);
   }
   for (size_t k = 0; k < outputs.size(); ++k) {
@@ -306,8 +317,8 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
                   "the GLB keeps it in its animation's extras too)");
   cmd->add_option("--dae", args->dae, "Also write the posed rig and its body as Collada (.dae), through assimp");
   cmd->add_option("--fbx", args->fbx,
-                  "Also write the posed rig and its body as ASCII FBX (.fbx, centimetres), through assimp: for tools on the FBX "
-                  "SDK (Unity, Unreal, Maya); Blender reads binary FBX only, give it the GLB or BVH");
+                  "Also write the posed rig and its body as binary FBX 7.4 (.fbx; Blender, Unity, Unreal, Maya, three.js), Y up, "
+                  "in the --target preset's unit");
   cmd->add_option("--reduce-keys", args->reduce_keys_deg,
                   "With --glb: drop the keys that interpolation reproduces within this many degrees (and 1 mm of root travel); "
                   "0 keeps every frame")

@@ -3,8 +3,10 @@
 # assimp, key reduction, confidence. The real-clip tests read ../shared/data and
 # skip with a message without it.
 geomocap_test(exporters_test
-  SOURCES bvh_writer_test.cc gltf_writer_test.cc gltf_load_test.cc assimp_writer_test.cc test_clips.cc
-  LIBS geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::rig assimp::assimp TinyGLTF::TinyGLTF)
+  SOURCES bvh_writer_test.cc gltf_writer_test.cc gltf_load_test.cc assimp_writer_test.cc fbx_writer_test.cc
+    export_skeleton_test.cc test_clips.cc assimp_positions.cc fbx_records.cc
+  LIBS geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::export_fbx geomocap::rig assimp::assimp
+    TinyGLTF::TinyGLTF)
 
 # The glTF files the outside readers check, with the clip's positions beside each.
 add_executable(gltf_samples gltf_samples.cc test_clips.cc)
@@ -15,12 +17,21 @@ set(GLTF_SAMPLES_DIR ${CMAKE_CURRENT_BINARY_DIR}/gltf_samples_out)
 add_test(NAME gltf_samples COMMAND gltf_samples ${GLTF_SAMPLES_DIR})
 set_tests_properties(gltf_samples PROPERTIES FIXTURES_SETUP gltf_samples)
 
+# The FBX files three.js and Blender check, with the clip's positions beside each.
+add_executable(scene_samples scene_samples.cc test_clips.cc)
+target_link_libraries(scene_samples PRIVATE geomocap::export_fbx geomocap::rig geomocap_test_support GTest::gtest
+  geomocap_warnings geomocap_sanitize)
+set(SCENE_SAMPLES_DIR ${CMAKE_CURRENT_BINARY_DIR}/scene_samples_out)
+add_test(NAME scene_samples COMMAND scene_samples ${SCENE_SAMPLES_DIR})
+set_tests_properties(scene_samples PROPERTIES FIXTURES_SETUP scene_samples)
+
 # A clip from the pipeline itself: track3d on the bundled masks, one camera, to BVH and GLB.
 set(CAPTURE_CLIP_DIR ${CMAKE_CURRENT_BINARY_DIR}/capture_clip)
 file(MAKE_DIRECTORY ${CAPTURE_CLIP_DIR})
 add_test(NAME capture_clip_make
   COMMAND $<TARGET_FILE:geomocap> track3d -q --front ${PROJECT_SOURCE_DIR}/examples/sample_masks/masks
-    --out ${CAPTURE_CLIP_DIR}/points.csv --bvh ${CAPTURE_CLIP_DIR}/clip.bvh --glb ${CAPTURE_CLIP_DIR}/clip.glb --fps 8)
+    --out ${CAPTURE_CLIP_DIR}/points.csv --bvh ${CAPTURE_CLIP_DIR}/clip.bvh --glb ${CAPTURE_CLIP_DIR}/clip.glb
+    --fbx ${CAPTURE_CLIP_DIR}/clip.fbx --fps 8)
 set_tests_properties(capture_clip_make PROPERTIES FIXTURES_SETUP capture_clip)
 
 # The Khronos glTF Validator (0 errors and 0 warnings) and three.js (GLTFLoader and an
@@ -34,6 +45,9 @@ if(NODE_EXECUTABLE)
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/three_playback.mjs ${GLTF_SAMPLES_DIR})
   set_tests_properties(gltf_khronos_validator gltf_three_playback PROPERTIES
     FIXTURES_REQUIRED gltf_samples SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # three.js's FBXLoader on our binary FBX: every joint, every frame, in metres by the file's unit.
+  add_test(NAME fbx_three_playback COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/three_playback.mjs ${SCENE_SAMPLES_DIR})
+  set_tests_properties(fbx_three_playback PROPERTIES FIXTURES_REQUIRED scene_samples SKIP_RETURN_CODE 77 TIMEOUT 120)
   add_test(NAME gltf_khronos_validator_capture
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/validate.mjs ${CAPTURE_CLIP_DIR}/clip.glb)
   set_tests_properties(gltf_khronos_validator_capture PROPERTIES FIXTURES_REQUIRED capture_clip SKIP_RETURN_CODE 77 TIMEOUT 120)
@@ -53,7 +67,16 @@ if(BLENDER_EXECUTABLE)
       ${GLTF_SAMPLES_DIR}/vitruvian_reduced.glb ${GLTF_SAMPLES_DIR}/vitruvian_bones_only.glb ${GLTF_SAMPLES_DIR}/cmu_131_01_first6.glb)
   add_test(NAME blender_import_chain COMMAND ${BLENDER_CHECK} --positions-only ${GLTF_SAMPLES_DIR}/six_channels.glb)
   set_tests_properties(blender_import_gltf_samples blender_import_chain PROPERTIES FIXTURES_REQUIRED gltf_samples TIMEOUT 180)
-  add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${CAPTURE_CLIP_DIR}/clip.bvh ${CAPTURE_CLIP_DIR}/clip.glb)
+  # Our binary FBX through Blender's FBX importer: the scene at the clip's rate, every joint at
+  # every frame within 1 mm (centimetre and metre files), upright and facing the front view.
+  # (Not six_channels.fbx: the importer connects a bone that starts at its parent's tail, and a
+  # connected bone cannot translate, so per-joint translations do not play there; docs/EXPORT.md.)
+  add_test(NAME blender_import_fbx_samples
+    COMMAND ${BLENDER_CHECK} --expect-fps 30 ${SCENE_SAMPLES_DIR}/vitruvian_motion.fbx ${SCENE_SAMPLES_DIR}/vitruvian_motion_m.fbx)
+  add_test(NAME blender_import_fbx_cmu COMMAND ${BLENDER_CHECK} --positions-only ${SCENE_SAMPLES_DIR}/cmu_131_01_first6.fbx)
+  set_tests_properties(blender_import_fbx_samples blender_import_fbx_cmu PROPERTIES FIXTURES_REQUIRED scene_samples TIMEOUT 180)
+  add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${CAPTURE_CLIP_DIR}/clip.bvh ${CAPTURE_CLIP_DIR}/clip.glb
+    ${CAPTURE_CLIP_DIR}/clip.fbx)
   set_tests_properties(blender_import_capture PROPERTIES FIXTURES_REQUIRED capture_clip TIMEOUT 180)
 else()
   add_test(NAME blender_import COMMAND ${CMAKE_COMMAND} -E echo "SKIP: blender is not installed (scripts/setup.sh --full installs it)")

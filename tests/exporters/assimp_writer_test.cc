@@ -1,7 +1,7 @@
-// Collada and FBX through assimp's exporters, read back by assimp's importers: the joints are
-// there by name, the animation has every frame, and every joint's world position (from the
-// imported node tree and keys) equals the clip's forward kinematics on every frame, in the
-// file's unit (metres for .dae, centimetres for .fbx). Bad clips and paths leave nothing.
+// Collada through assimp's exporter, read back by assimp's importer: the joints are there by
+// name, the animation has every frame, and every joint's world position (from the imported
+// node tree and keys) equals the clip's forward kinematics on every frame, in metres. Bad
+// clips and paths leave nothing; FBX is refused (it has its own writer).
 #include "geomocap/exporters/assimp_writer.h"
 
 #include <cmath>
@@ -14,48 +14,11 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
+#include "assimp_positions.h"
 #include "test_clips.h"
 
 namespace geomocap::exporters {
 namespace {
-
-// The key of `keys` nearest `seconds`.
-template <typename Key>
-const Key* Nearest(const Key* keys, unsigned count, double seconds, double ticks_per_second) {
-  const Key* best = nullptr;
-  for (unsigned k = 0; k < count; ++k) {
-    if (best == nullptr || std::abs(keys[k].mTime / ticks_per_second - seconds) < std::abs(best->mTime / ticks_per_second - seconds)) best = &keys[k];
-  }
-  return best;
-}
-
-// World positions of every node at `seconds`, by name: each node's transform with its
-// channel's keys (where it has them) replacing the default's translation, rotation, scale.
-std::map<std::string, Eigen::Vector3d> ImportedPositions(const aiScene* scene, double seconds) {
-  const aiAnimation* a = scene->mAnimations[0];
-  const double tps = a->mTicksPerSecond > 0 ? a->mTicksPerSecond : 25.0;
-  std::map<std::string, const aiNodeAnim*> channels;
-  for (unsigned c = 0; c < a->mNumChannels; ++c) channels[a->mChannels[c]->mNodeName.C_Str()] = a->mChannels[c];
-  std::map<std::string, Eigen::Vector3d> out;
-  auto visit = [&](auto&& self, const aiNode* node, const aiMatrix4x4& parent) -> void {
-    aiMatrix4x4 local = node->mTransformation;
-    if (auto it = channels.find(node->mName.C_Str()); it != channels.end()) {
-      aiVector3D s, t;
-      aiQuaternion r;
-      local.Decompose(s, r, t);
-      const aiNodeAnim* na = it->second;
-      if (na->mNumPositionKeys > 0) t = Nearest(na->mPositionKeys, na->mNumPositionKeys, seconds, tps)->mValue;
-      if (na->mNumRotationKeys > 0) r = Nearest(na->mRotationKeys, na->mNumRotationKeys, seconds, tps)->mValue;
-      if (na->mNumScalingKeys > 0) s = Nearest(na->mScalingKeys, na->mNumScalingKeys, seconds, tps)->mValue;
-      local = aiMatrix4x4(s, r, t);
-    }
-    const aiMatrix4x4 world = parent * local;
-    out[node->mName.C_Str()] = Eigen::Vector3d(world.a4, world.b4, world.c4);
-    for (unsigned c = 0; c < node->mNumChildren; ++c) self(self, node->mChildren[c], world);
-  };
-  visit(visit, scene->mRootNode, aiMatrix4x4());
-  return out;
-}
 
 // Every joint's world position within `tolerance` (file units) of the clip's, every frame.
 void ExpectSameMotion(const std::filesystem::path& file, const rig::Clip& clip, const std::vector<std::string>& names, double unit,
@@ -69,7 +32,7 @@ void ExpectSameMotion(const std::filesystem::path& file, const rig::Clip& clip, 
   std::string where;
   for (int f = 0; f < clip.num_frames(); ++f) {
     ASSERT_TRUE(rig::ComputeWorldTransforms(clip.skeleton, clip.poses[static_cast<size_t>(f)], world));
-    const auto got = ImportedPositions(scene, f * clip.frame_time_s);
+    const auto got = test_assimp::ImportedPositions(scene, f * clip.frame_time_s);
     for (size_t j = 0; j < names.size(); ++j) {
       const auto it = got.find(names[j]);
       ASSERT_NE(it, got.end()) << file << ": no node " << names[j];
@@ -101,14 +64,12 @@ class AssimpWriterTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-TEST_F(AssimpWriterTest, ColladaAndFbxReadBackAsTheSameMotion) {
+TEST_F(AssimpWriterTest, ColladaReadsBackAsTheSameMotion) {
   const std::vector<std::string> names = ExportJointNames(clip_.skeleton, options_.names, options_.map, true);
   ASSERT_TRUE(WriteAssimpScene(dir_ / "clip.dae", clip_, options_).ok());
   ExpectSameMotion(dir_ / "clip.dae", clip_, names, 1.0, 1e-4);
-  ASSERT_TRUE(WriteAssimpScene(dir_ / "clip.fbx", clip_, options_).ok());
-  ExpectSameMotion(dir_ / "clip.fbx", clip_, names, 100.0, 1e-2);
   // The body comes back skinned to the joints.
-  for (const char* file : {"clip.dae", "clip.fbx"}) {
+  for (const char* file : {"clip.dae"}) {
     Assimp::Importer importer;
     const aiScene* scene = importer.ReadFile((dir_ / file).string(), 0);
     ASSERT_NE(scene, nullptr);
@@ -136,8 +97,9 @@ TEST_F(AssimpWriterTest, BadClipsAndPathsLeaveNothing) {
   EXPECT_NE(s.message().find("frame 2"), std::string::npos) << s.message();
   rig::Clip empty = clip_;
   empty.poses.clear();
-  EXPECT_NE(WriteAssimpScene(dir_ / "empty.fbx", empty, options_).message().find("no frames"), std::string::npos);
-  EXPECT_NE(WriteAssimpScene(dir_ / "clip.obj", clip_, options_).message().find(".dae or .fbx"), std::string::npos);
+  EXPECT_NE(WriteAssimpScene(dir_ / "empty.dae", empty, options_).message().find("no frames"), std::string::npos);
+  EXPECT_NE(WriteAssimpScene(dir_ / "clip.obj", clip_, options_).message().find("must end in .dae"), std::string::npos);
+  EXPECT_NE(WriteAssimpScene(dir_ / "clip.fbx", clip_, options_).message().find("WriteFbx"), std::string::npos);
   s = WriteAssimpScene(dir_ / "missing-dir" / "clip.dae", clip_, options_);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("missing-dir"), std::string::npos) << s.message();

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
 
 namespace geomocap::exporters::test_clips {
@@ -58,6 +59,19 @@ void Scale(rig::Clip* clip, double factor) {
     p.root_translation *= factor;
     for (Eigen::Vector3d& t : p.local_translations) t *= factor;
   }
+}
+
+std::vector<std::pair<std::string, Eigen::Vector3d>> ExportedPositions(const ExportSkeleton& skeleton, const rig::Clip& clip,
+                                                                        const rig::Pose& pose) {
+  std::vector<Eigen::Isometry3d> world(clip.skeleton.joints.size());
+  EXPECT_TRUE(rig::ComputeWorldTransforms(clip.skeleton, pose, world));
+  std::vector<std::pair<std::string, Eigen::Vector3d>> out;
+  for (const ExportJoint& e : skeleton.joints) {
+    const Eigen::Vector3d p = e.joint >= 0 ? world[static_cast<size_t>(e.joint)].translation()
+                                           : world[static_cast<size_t>(e.parent)] * e.offset;
+    out.emplace_back(e.name, p);
+  }
+  return out;
 }
 
 }  // namespace geomocap::exporters::test_clips

@@ -1,8 +1,10 @@
 #!/usr/bin/env node
-// Plays geomocap's glTF/GLB exports in three.js (GLTFLoader + AnimationMixer)
-// and compares every joint's world position with the positions the exporter's
-// test wrote beside each file. Every frame is checked, keys and in-between
-// frames of a reduced file alike: it costs well under a second.
+// Plays geomocap's glTF/GLB and FBX exports in three.js (GLTFLoader or FBXLoader, then an
+// AnimationMixer) and compares every joint's world position with the positions the
+// exporter's test wrote beside each file. Every frame is checked, keys and in-between
+// frames of a reduced file alike: it costs well under a second. An FBX's positions are
+// taken in metres through its GlobalSettings' UnitScaleFactor (centimetres per unit, which
+// FBXLoader keeps in userData and does not apply), as an application would.
 //   node tests/js/three_playback.mjs DIR   (DIR/manifest.tsv: file<TAB>positions.csv<TAB>tolerance_m)
 // Positions CSV: frame,time_s,node,x,y,z, one row per joint node per frame, world metres; a
 // node is named as in the file, or given as #INDEX where names repeat (avatars often name a
@@ -22,6 +24,7 @@ const entries = readManifest(args[0]);
 
 const THREE = await importPinned('three');
 const { GLTFLoader } = await importPinned('three', '/addons/loaders/GLTFLoader.js');
+const { FBXLoader } = await importPinned('three', '/addons/loaders/FBXLoader.js');
 
 function readPositions(file) {
   const lines = readFileOrDie(file).toString('utf8').split('\n').filter((l) => l !== '');
@@ -71,6 +74,93 @@ function loadGltf(file) {
   const resourcePath = pathToFileURL(path.dirname(path.resolve(file))).href + '/';
   const loader = new GLTFLoader(manager).register(() => new NoTextures());
   return new Promise((resolve, reject) => loader.parse(arrayBuffer, resourcePath, resolve, reject));
+}
+
+// FBXLoader's scene, the file's animation name check and its unit: { scene, animations, metresPerUnit }.
+function loadFbx(file) {
+  const bytes = readFileOrDie(file);
+  const arrayBuffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+  const scene = new FBXLoader().parse(arrayBuffer, pathToFileURL(path.dirname(path.resolve(file))).href + '/');
+  const cmPerUnit = scene.userData.unitScaleFactor ?? 1;
+  return { scene, animations: scene.animations, metresPerUnit: cmPerUnit / 100 };
+}
+
+// FBX objects by name (FBXLoader names bones and meshes after the file's models; our names
+// need no sanitising). Skinned meshes' bones must be joint objects.
+function checkFbxSkins(scene, jointObjects, problems) {
+  const meshes = [];
+  scene.traverse((o) => { if (o.isSkinnedMesh) meshes.push(o); });
+  if (meshes.length === 0) problems.push('FBXLoader made no SkinnedMesh');
+  for (const mesh of meshes) {
+    const foreign = mesh.skeleton.bones.filter((b) => !jointObjects.has(b)).length;
+    if (foreign > 0 || mesh.skeleton.bones.length === 0) {
+      problems.push(`SkinnedMesh "${mesh.name}" has ${mesh.skeleton.bones.length} bones, ${foreign} not joints`);
+    }
+  }
+}
+
+async function checkFbxFile({ file, positions, tolerance }) {
+  const name = path.basename(file);
+  const frames = readPositions(positions);
+  const problems = [];
+  const saved = { warn: console.warn, error: console.error };
+  console.warn = console.error = (...params) => problems.push(`three.js said: ${params.join(' ')}`);
+  try {
+    let loaded;
+    try {
+      loaded = loadFbx(file);
+    } catch (err) {
+      problems.push(`FBXLoader failed: ${err?.message ?? err}`);
+      return report(name, problems);
+    }
+    const { scene, animations, metresPerUnit } = loaded;
+    const objects = new Map();
+    const repeated = new Set();
+    scene.traverse((o) => {
+      if (o.name === '') return;
+      if (objects.has(o.name)) repeated.add(o.name);
+      objects.set(o.name, o);
+    });
+    const jointNames = new Set(frames.flatMap((f) => [...f.positions.keys()]));
+    for (const n of repeated) if (jointNames.has(n)) problems.push(`two objects are named "${n}"`);
+    const missing = [...jointNames].filter((n) => !objects.has(n));
+    if (missing.length > 0) problems.push(`joints not in the scene: ${missing.join(', ')}`);
+    const jointObjects = new Set([...jointNames].filter((n) => objects.has(n)).map((n) => objects.get(n)));
+    checkFbxSkins(scene, jointObjects, problems);
+    if (animations.length !== 1) problems.push(`${animations.length} animations, expected 1`);
+    if (animations.length === 0) return report(name, problems);
+    const clip = animations[0];
+    const lastTime = frames[frames.length - 1].time;
+    if (Math.abs(clip.duration - lastTime) > DURATION_TOLERANCE_S) {
+      problems.push(`animation lasts ${clip.duration} s, last frame is at ${lastTime} s`);
+    }
+    const mixer = new THREE.AnimationMixer(scene);
+    const action = mixer.clipAction(clip);
+    action.setLoop(THREE.LoopOnce);
+    action.clampWhenFinished = true;
+    action.play();
+    const world = new THREE.Vector3();
+    let worst = { error: 0, node: '', frame: 0 };
+    const notFinite = new Set();
+    for (const f of frames) {
+      mixer.setTime(f.time);
+      scene.updateMatrixWorld(true);
+      for (const [node, expected] of f.positions) {
+        const object = objects.get(node);
+        if (object === undefined) continue;
+        const error = object.getWorldPosition(world).multiplyScalar(metresPerUnit).distanceTo(expected);
+        if (!Number.isFinite(error)) notFinite.add(node);
+        else if (error >= worst.error) worst = { error, node, frame: f.frame };
+      }
+    }
+    if (notFinite.size > 0) problems.push(`world position not finite for ${[...notFinite].join(', ')}`);
+    if (worst.error > tolerance) problems.push(`max error ${worst.error} m exceeds ${tolerance} m`);
+    console.log(`${name}: ${frames.length} frames, ${jointNames.size} joints, ${metresPerUnit} m a unit, ` +
+      `max error ${worst.error.toExponential(2)} m (${worst.node} at frame ${worst.frame}), tolerance ${tolerance} m`);
+    return report(name, problems);
+  } finally {
+    Object.assign(console, saved);
+  }
 }
 
 // The objects GLTFLoader made for the file's nodes, by node index.
@@ -201,6 +291,7 @@ function report(name, problems) {
 
 let failed = false;
 for (const entry of entries) {
-  if (!(await checkFile(entry))) failed = true;
+  const fbx = entry.file.toLowerCase().endsWith('.fbx');
+  if (!(await (fbx ? checkFbxFile(entry) : checkFile(entry)))) failed = true;
 }
 process.exit(failed ? EXIT_FAIL : 0);

@@ -1,5 +1,7 @@
-// Collada (.dae) and FBX (.fbx) export of a clip through assimp's exporters: for tools that
-// take neither BVH nor glTF (older DCC pipelines, game-engine importers that want FBX).
+// Collada (.dae) export of a clip through assimp's Collada exporter: for tools that take neither
+// BVH nor glTF (older DCC pipelines). FBX has its own writer (fbx_writer.h): assimp 5.2.5's
+// binary FBX opens in no reader (its own and Blender's refuse it, three.js reads its ticks as
+// seconds) and its ASCII FBX Blender refuses.
 //
 // The scene: a root node "Scene" holding the skeleton's node hierarchy (the rest pose as each
 // node's transform, End Sites as leaf nodes "<joint>_End", names from ExportJointNames) and,
@@ -8,12 +10,7 @@
 // Metres, Y up, the subject facing +Z (DESIGN.md's frame, which both formats can declare).
 //
 // What round-trips through assimp's own importer (tests/exporters/assimp_writer_test.cc): the
-// node hierarchy, the skinned mesh and every frame's joint positions, for both. FBX is written
-// as ASCII FBX, in centimetres: Debian 12's assimp writes binary FBX that no reader opens
-// (assimp issue #4686), and Blender's FBX importer reads binary only, so for Blender use the
-// GLB or the BVH; tools built on Autodesk's FBX SDK (Unity, Unreal, Maya, MotionBuilder) read
-// ASCII FBX. The FBX take lasts whole seconds, rounded up (assimp's writer truncates it, and
-// its reader drops keys past the end); the last key holds to the end. docs/EXPORT.md has the
+// node hierarchy, the skinned mesh and every frame's joint positions. docs/EXPORT.md has the
 // table.
 #pragma once
 
@@ -36,9 +33,9 @@ struct AssimpExportOptions {
   std::string animation_name = "capture";
 };
 
-// The format from the extension: ".dae" Collada, ".fbx" ASCII FBX. Written atomically: on
-// any error nothing is left at `path`. InvalidArgument naming the problem for an invalid clip,
-// no frames or another extension; IoError with assimp's message when its exporter fails.
+// Collada, to a name ending in ".dae". Written atomically: on any error nothing is left at
+// `path`. InvalidArgument naming the problem for an invalid clip, no frames or another
+// extension (".fbx": use WriteFbx); IoError with assimp's message when its exporter fails.
 Status WriteAssimpScene(const std::filesystem::path& path, const rig::Clip& clip, const AssimpExportOptions& options = {});
 
 }  // namespace geomocap::exporters

@@ -14,8 +14,14 @@ enum class BoneNames {
   kRig,       // the skeleton's own names (characters outside [A-Za-z0-9_-] become '_')
   kRetarget,  // by role: Hips, Spine, Spine1, Neck, Head, LeftArm, LeftForeArm, LeftHand,
               // LeftUpLeg, LeftLeg, LeftFoot ... (the names Mixamo, Blender's and
-              // MotionBuilder's retargeters recognise); joints without a role keep their own
+              // MotionBuilder's retargeters recognise); the tips, leaf joints, HeadTop_End,
+              // LeftHandTip_End, LeftToe_End (Mixamo's "_End" leaves); joints without a role
+              // keep their own
 };
+
+// A role's name under kRetarget; `leaf`: the joint has no child (a toe that is a tip is
+// LeftToe_End, one with a child LeftToeBase, as in Mixamo's rigs).
+const char* RetargetBoneName(rig::BoneRole role, bool leaf);
 
 // One name per joint of `skeleton`: only [A-Za-z0-9_-] (':' '.' '[' and spaces break BVH
 // readers and retargeters), unique ("_2", "_3" appended to repeats); with `avoid_root`, never
