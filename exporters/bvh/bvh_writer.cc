@@ -29,7 +29,9 @@ const TargetPreset kPresets[] = {
      "'mixamorig:' prefix, which BVH cannot spell)"},
     {"three", {Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), 1}, BoneNames::kRetarget,
      "three.js (BVHLoader) keeps the file's axes and units: Y up, metres, the subject facing +Z, toward the default "
-     "camera"},
+     "camera; it adds the root's OFFSET to its position channels, so the OFFSET is 0 and the figure stands on the "
+     "floor",
+     true},
 };
 
 // Fixed-point numbers with `decimals` digits after the point, without the locale.
@@ -106,6 +108,12 @@ std::string TargetPresetNames() {
   return out;
 }
 
+void ApplyPreset(const TargetPreset& preset, BvhExportOptions* options) {
+  options->axes = preset.axes;
+  options->names = preset.names;
+  options->zero_position_offsets = preset.reader_adds_offset_to_positions;
+}
+
 bool ParseAxis(const std::string& text, Eigen::Vector3d* axis) {
   if (text.size() != 2 || (text[0] != '+' && text[0] != '-')) return false;
   const int k = text[1] == 'X' ? 0 : text[1] == 'Y' ? 1 : text[1] == 'Z' ? 2 : -1;
@@ -154,8 +162,9 @@ Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const B
     const std::string indent(static_cast<size_t>(depth), '\t');
     const size_t u = static_cast<size_t>(j);
     out += indent + (j == 0 ? "ROOT " : "JOINT ") + layout.names[u] + "\n" + indent + "{\n" + indent + "\tOFFSET";
-    vec(s.joints[u].rest_offset);
-    out += "\n" + indent + "\tCHANNELS " + (j == 0 || all_positions ? "6 Xposition Yposition Zposition " : "3 ") + rotations + "\n";
+    const bool positions = j == 0 || all_positions;
+    vec(positions && options.zero_position_offsets ? Eigen::Vector3d::Zero() : s.joints[u].rest_offset);
+    out += "\n" + indent + "\tCHANNELS " + (positions ? "6 Xposition Yposition Zposition " : "3 ") + rotations + "\n";
     order.push_back(j);
     for (int c : layout.children[u]) {
       if (layout.written[static_cast<size_t>(c)]) self(self, c, depth + 1);

@@ -368,8 +368,7 @@ int RunCapture(const CaptureArgs& args) {
     }
   } else {
     exporters::BvhExportOptions bvh;
-    bvh.axes = preset->axes;
-    bvh.names = preset->names;
+    exporters::ApplyPreset(*preset, &bvh);
     bvh.map = &*map;
     // Streamed into the files: an hour's text is never whole in memory.
     if (!args.bvh.empty()) {

@@ -66,8 +66,7 @@ int Fail(const Status& s) {
 Status BvhOptions(const Track3dArgs& args, exporters::BvhExportOptions* o) {
   const exporters::TargetPreset* preset = exporters::FindTargetPreset(args.target);
   if (preset == nullptr) return InvalidArgumentError("--target: unknown preset '" + args.target + "' (" + exporters::TargetPresetNames() + ")");
-  o->axes = preset->axes;
-  o->names = preset->names;
+  exporters::ApplyPreset(*preset, o);
   if (!args.up.empty() && !exporters::ParseAxis(args.up, &o->axes.up)) return InvalidArgumentError("--up: expected +X, -X, +Y, -Y, +Z or -Z");
   if (!args.forward.empty() && !exporters::ParseAxis(args.forward, &o->axes.forward)) {
     return InvalidArgumentError("--forward: expected +X, -X, +Y, -Y, +Z or -Z");

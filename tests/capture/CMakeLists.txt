@@ -29,8 +29,13 @@ set_tests_properties(capture_outputs_make PROPERTIES FIXTURES_SETUP capture_outp
 find_program(NODE_EXECUTABLE node)
 if(NODE_EXECUTABLE)
   add_test(NAME capture_khronos_validator COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/validate.mjs ${CAPTURE_OUT_DIR}/clip.glb)
+  # three.js's BVHLoader stands the three preset's figure on the floor: the lowest foot point
+  # within 7 cm (the contact height foot locking uses, 4 % of 1.75 m) in every frame where it is
+  # still; the tracked feet of this small noisy sequence sit 2.9 cm up in the median. Before the
+  # preset zeroed the root's OFFSET, BVHLoader added it to the positions: 0.93 m up.
   add_test(NAME capture_three_bvh_loader
-    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/bvh_load.mjs --expect-height 1.75 --expect-frames 90 ${CAPTURE_OUT_DIR}/clip.bvh)
+    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/bvh_load.mjs --expect-height 1.75 --expect-frames 90 --floor 0.07
+      ${CAPTURE_OUT_DIR}/clip.bvh)
   set_tests_properties(capture_khronos_validator capture_three_bvh_loader PROPERTIES
     FIXTURES_REQUIRED capture_outputs SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()

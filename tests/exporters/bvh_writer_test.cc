@@ -157,6 +157,40 @@ TEST(BvhWriter, PresetsAndExplicitAxesStandTheSubjectUpAtRealHeight) {
   EXPECT_TRUE(resolved.ok()) << resolved.status().message();
 }
 
+TEST(BvhWriter, ThreePresetPlacesTheFigureAlikeWhetherAReaderReplacesOrAddsTheOffset) {
+  // three.js's BVHLoader adds a joint's OFFSET to its position channels; the BVH convention (our
+  // reader, Blender, assimp) replaces it. With the three preset the root's OFFSET is 0, so both
+  // readings put the hips where the clip does; with another preset three.js's reading would put
+  // them the hip height too high.
+  const rig::RigDefinition rig = Vitruvian();
+  const rig::Clip clip = Motion(rig, 20, 5);
+  for (const char* name : {"three", "blender"}) {
+    const TargetPreset* preset = FindTargetPreset(name);
+    BvhExportOptions o;
+    ApplyPreset(*preset, &o);
+    o.names = BoneNames::kRig;
+    auto text = FormatBvh(clip, o);
+    ASSERT_TRUE(text.ok());
+    auto back = rig::ParseBvh(*text, "out.bvh");
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    ExpectSameMotion(clip, back->clip, preset->axes, 0, 1e-3);  // the BVH convention
+    const double offset = back->clip.skeleton.joints[0].rest_offset.y();
+    // Adding the OFFSET to the channels, as three.js does: the root's height in every frame.
+    double worst = 0;
+    for (int f = 0; f < clip.num_frames(); ++f) {
+      const double added = back->clip.poses[static_cast<size_t>(f)].root_translation.y() + offset;
+      worst = std::max(worst, std::abs(added - clip.poses[static_cast<size_t>(f)].root_translation.y()));
+    }
+    if (std::string(name) == "three") {
+      EXPECT_EQ(offset, 0);
+      EXPECT_LT(worst, 1e-6);
+    } else {
+      EXPECT_NEAR(offset, 0.9275, 1e-6);
+      EXPECT_NEAR(worst, 0.9275, 1e-6);
+    }
+  }
+}
+
 TEST(BvhWriter, RestPoseIsAllZerosAndTheTPoseFrameComesFirst) {
   const rig::RigDefinition rig = Vitruvian();
   rig::Clip clip = Motion(rig, 5, 1);

@@ -49,6 +49,10 @@ struct TargetPreset {
   FileAxes axes;
   BoneNames names;
   const char* importer;  // what the tool's default importer does with it (for --help and docs)
+  // The tool's BVH reader adds a joint's OFFSET to its position channels instead of taking the
+  // channels for the position (three.js's BVHLoader): the file's OFFSETs are 0 where there are
+  // position channels, so that both readings agree.
+  bool reader_adds_offset_to_positions = false;
 };
 
 // blender (the default), unity, unreal, mixamo, three; nullptr for anything else.
@@ -67,7 +71,15 @@ struct BvhExportOptions {
   const rig::BoneMap* map = nullptr;
   bool tpose_first_frame = false;  // frame 0 the rest pose, the clip from frame 1
   int decimals = 6;                // digits after the point, 1..9
+  // OFFSET 0 0 0 on every joint with position channels (the root; every joint of a clip with
+  // per-joint translations): the position channels alone place it, whether a reader replaces
+  // the OFFSET with them (the BVH convention) or adds them to it (three.js). The rest pose then
+  // has the hips at the origin. TargetPreset::reader_adds_offset_to_positions sets it.
+  bool zero_position_offsets = false;
 };
+
+// The options a preset gives (axes, names, the OFFSET rule); order, map and the rest as given.
+void ApplyPreset(const TargetPreset& preset, BvhExportOptions* options);
 
 // The file's text. InvalidArgument naming the problem: an invalid clip (rig::Clip::Validate:
 // a non-finite value, a duplicate joint name, ...), no frames, bad options (up and forward not
