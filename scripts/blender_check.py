@@ -42,7 +42,7 @@ Frames (--frame F, repeatable) are Blender scene frames, as the timeline shows t
     subframe).
   - FBX: the importer sets the scene's rate from GlobalSettings and keys time t at frame
     1 + t * fps (its Animation Offset, 1 by default).
-  - Collada: time t at frame 1 + t * scene fps (24: the importer keeps the scene's rate).
+  - Collada: as glTF, time t at frame t * scene fps (24: the importer keeps the scene's rate).
 
 Blender 3.4.1 as packaged by Debian 12 needs two workarounds, applied inside this process only,
 and only once the failure they fix has been seen (the output says so):
@@ -182,7 +182,7 @@ def scene_frame(path, frame_index, time_s):
     suffix = path.suffix.lower()
     if suffix == ".bvh":
         return 1 + frame_index
-    if suffix in (".fbx", ".dae"):
+    if suffix == ".fbx":
         return 1 + time_s * fps
     return time_s * fps
 
@@ -424,7 +424,7 @@ def file_frame_label(path, frame):
     suffix = path.suffix.lower()
     if suffix == ".bvh":
         return f"BVH frame {frame - 1:g}"
-    offset = 1 if suffix in (".fbx", ".dae") else 0
+    offset = 1 if suffix == ".fbx" else 0
     return f"t={(frame - offset) / bpy.context.scene.render.fps:.4f} s"
 
 
@@ -540,10 +540,10 @@ def check_file(path, args, log):
     if suffix == ".bvh":
         log(f"  BVH frame k is Blender frame 1 + k; the file's {bvh_fps(path)} plays at the "
             f"scene's {fps:g} fps")
-    elif suffix in (".fbx", ".dae"):
+    elif suffix == ".fbx":
         log(f"  time t is Blender frame 1 + t * {fps:g} (scene fps after the import)")
     else:
-        log(f"  glTF time t is Blender frame t * {fps:g} (scene fps)")
+        log(f"  time t is Blender frame t * {fps:g} (scene fps)")
 
     csv_path = path.with_name(path.stem + ".positions.csv")
     has_csv = csv_path.is_file()
@@ -637,8 +637,11 @@ def rest_bones(path, log):
     for bone in arm.data.bones:
         m = arm.matrix_world @ bone.matrix_local
         rot = m.to_3x3().normalized()
+        children = [arm.matrix_world @ c.head_local for c in bone.children]
+        centre = sum(children, Vector()) / len(children) if children else None
         out[bone.name] = (m.translation.copy(), rot.col[1].copy(), rot.col[0].copy(),
-                          (arm.matrix_world @ bone.tail_local - arm.matrix_world @ bone.head_local).length)
+                          (arm.matrix_world @ bone.tail_local - arm.matrix_world @ bone.head_local).length,
+                          centre is not None and (centre - m.translation).length < SAME_HEAD_M)
     return out
 
 
@@ -659,9 +662,17 @@ def same_skeleton(files, log):
             failures.append(f"{path.name}: bones differ from {first.name}'s: only in {first.name}: "
                             f"{sorted(set(a) - set(b))}, only in {path.name}: {sorted(set(b) - set(a))}")
             continue
+        # Blender's glTF importer (its default Temperance heuristic) points a bone at the centre
+        # of its children; where they average to the bone's own head (the vitruvian hips: spine
+        # above, thighs below either side) it has no direction and the importer picks one.
+        exempt = sorted(n for n in a if a[n][4]) if path.suffix.lower() in (".glb", ".gltf") else []
+        if exempt:
+            log(f"{path.name}: not compared for direction and roll (children centred on the head, "
+                f"no direction for the glTF importer): {', '.join(exempt)}")
+        oriented = [n for n in a if n not in exempt]
         worst_head = max(((a[n][0] - b[n][0]).length, n) for n in a)
-        worst_y = max((math.degrees(a[n][1].angle(b[n][1], 0.0)), n) for n in a)
-        worst_x = max((math.degrees(a[n][2].angle(b[n][2], 0.0)), n) for n in a)
+        worst_y = max((math.degrees(a[n][1].angle(b[n][1], 0.0)), n) for n in oriented)
+        worst_x = max((math.degrees(a[n][2].angle(b[n][2], 0.0)), n) for n in oriented)
         lengths = max((abs(a[n][3] - b[n][3]), n) for n in a)
         log(f"{path.name} vs {first.name}: {len(a)} bones; heads within {worst_head[0] * 1000:.3f} mm "
             f"({worst_head[1]}), along-bone axes within {worst_y[0]:.3f} deg ({worst_y[1]}), rolls "

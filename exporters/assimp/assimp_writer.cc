@@ -3,14 +3,16 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <memory>
-#include <set>
 #include <vector>
 
 #include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
 
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/export_skeleton.h"
 
 namespace geomocap::exporters {
 namespace {
@@ -22,56 +24,36 @@ T* NewArray(size_t n) {
   return n == 0 ? nullptr : new T[n];
 }
 
-aiMatrix4x4 Translation(const Eigen::Vector3d& t) {
-  aiMatrix4x4 m;
-  aiMatrix4x4::Translation(aiVector3D(static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z())), m);
-  return m;
+aiMatrix4x4 Transform(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
+  const Eigen::Matrix3d r = q.toRotationMatrix();
+  return aiMatrix4x4(static_cast<float>(r(0, 0)), static_cast<float>(r(0, 1)), static_cast<float>(r(0, 2)), static_cast<float>(t.x()),
+                     static_cast<float>(r(1, 0)), static_cast<float>(r(1, 1)), static_cast<float>(r(1, 2)), static_cast<float>(t.y()),
+                     static_cast<float>(r(2, 0)), static_cast<float>(r(2, 1)), static_cast<float>(r(2, 2)), static_cast<float>(t.z()), 0, 0, 0, 1);
 }
 
 struct SceneNodes {
-  std::vector<aiNode*> nodes;                // joints, then End Sites
-  std::vector<std::string> names;            // per node
-  std::vector<Eigen::Vector3d> rest_world;   // per node, in the file's unit
+  ExportSkeleton skeleton;      // export_skeleton.h's joints, with their bone frames
+  std::vector<aiNode*> nodes;   // per skeleton joint
 };
 
 // The skeleton as aiNodes under `root`, in the file's unit (`unit` per metre).
 SceneNodes MakeNodes(const rig::Clip& clip, const AssimpExportOptions& options, double unit, aiNode* root) {
-  const rig::Skeleton& s = clip.skeleton;
-  const size_t n = s.joints.size();
   SceneNodes out;
-  out.names = ExportJointNames(s, options.names, options.map, true);
-  std::set<std::string> used(out.names.begin(), out.names.end());
-  std::vector<int> parent;
-  std::vector<Eigen::Vector3d> offset;
-  for (size_t j = 0; j < n; ++j) {
-    parent.push_back(s.joints[j].parent);
-    offset.push_back(unit * s.joints[j].rest_offset);
-  }
-  for (size_t j = 0; j < n; ++j) {
-    if (!s.joints[j].end_site) continue;
-    std::string name = out.names[j] + "_End";
-    for (int k = 2; used.count(name); ++k) name = out.names[j] + "_End_" + std::to_string(k);
-    used.insert(name);
-    out.names.push_back(name);
-    parent.push_back(static_cast<int>(j));
-    offset.push_back(unit * *s.joints[j].end_site);
-  }
-  const size_t total = out.names.size();
-  std::vector<std::vector<size_t>> children(total);
-  for (size_t j = 1; j < total; ++j) children[static_cast<size_t>(parent[j])].push_back(j);
+  out.skeleton = MakeExportSkeleton(clip.skeleton, options.names, options.map, options.bone_axes);
+  const ExportSkeleton& s = out.skeleton;
+  const size_t total = static_cast<size_t>(s.size());
   out.nodes.resize(total);
-  out.rest_world.resize(total);
   for (size_t j = 0; j < total; ++j) {
-    out.nodes[j] = new aiNode(out.names[j]);
-    out.nodes[j]->mTransformation = Translation(offset[j]);
-    out.rest_world[j] = (parent[j] < 0 ? Eigen::Vector3d::Zero() : out.rest_world[static_cast<size_t>(parent[j])]) + offset[j];
+    out.nodes[j] = new aiNode(s.joints[j].name);
+    out.nodes[j]->mTransformation = Transform(s.RestRotation(static_cast<int>(j)), unit * s.RestTranslation(static_cast<int>(j)));
   }
   for (size_t j = 0; j < total; ++j) {
     aiNode* node = out.nodes[j];
-    node->mParent = parent[j] < 0 ? root : out.nodes[static_cast<size_t>(parent[j])];
-    node->mNumChildren = static_cast<unsigned>(children[j].size());
-    node->mChildren = NewArray<aiNode*>(children[j].size());
-    for (size_t c = 0; c < children[j].size(); ++c) node->mChildren[c] = out.nodes[children[j][c]];
+    node->mParent = s.joints[j].parent < 0 ? root : out.nodes[static_cast<size_t>(s.joints[j].parent)];
+    const std::vector<int>& children = s.children[j];
+    node->mNumChildren = static_cast<unsigned>(children.size());
+    node->mChildren = NewArray<aiNode*>(children.size());
+    for (size_t c = 0; c < children.size(); ++c) node->mChildren[c] = out.nodes[static_cast<size_t>(children[c])];
   }
   return out;
 }
@@ -100,7 +82,7 @@ aiMesh* MakeMesh(const rig::Clip& clip, const AssimpExportOptions& options, cons
     mesh->mFaces[f].mIndices = new unsigned[3]{body.indices[3 * f], body.indices[3 * f + 1], body.indices[3 * f + 2]};
   }
   // One bone per skeleton node that carries weight (readers drop weightless bones anyway).
-  std::vector<std::vector<aiVertexWeight>> weights(nodes.nodes.size());
+  std::vector<std::vector<aiVertexWeight>> weights(nodes.nodes.size());  // End Site leaves carry none
   for (size_t v = 0; v < vertices; ++v) {
     for (size_t k = 0; k < 4; ++k) {
       if (body.weights[v][k] > 0) weights[body.joints[v][k]].emplace_back(static_cast<unsigned>(v), body.weights[v][k]);
@@ -113,9 +95,10 @@ aiMesh* MakeMesh(const rig::Clip& clip, const AssimpExportOptions& options, cons
   for (size_t j = 0; j < weights.size(); ++j) {
     if (weights[j].empty()) continue;
     auto* bone = new aiBone;
-    bone->mName = nodes.names[j];
-    // Mesh space to bone space: the inverse of the rest world transform, a pure translation.
-    bone->mOffsetMatrix = Translation(-nodes.rest_world[j]);
+    const ExportJoint& e = nodes.skeleton.joints[j];
+    bone->mName = e.name;
+    // Mesh space to bone space: the inverse of the rest world transform [R t]: [R^T -R^T t].
+    bone->mOffsetMatrix = Transform(e.frame.conjugate(), -(e.frame.conjugate() * (unit * e.rest_world)));
     bone->mNumWeights = static_cast<unsigned>(weights[j].size());
     bone->mWeights = NewArray<aiVertexWeight>(weights[j].size());
     std::copy(weights[j].begin(), weights[j].end(), bone->mWeights);
@@ -138,7 +121,7 @@ aiAnimation* MakeAnimation(const rig::Clip& clip, const AssimpExportOptions& opt
   animation->mChannels = NewArray<aiNodeAnim*>(n);
   for (size_t j = 0; j < n; ++j) {
     auto* channel = new aiNodeAnim;
-    channel->mNodeName = nodes.names[j];
+    channel->mNodeName = nodes.skeleton.joints[j].name;
     // As many scaling keys as the others: assimp's Collada exporter skips the key data of a
     // channel whose three key counts differ (and still writes its sampler, which then names
     // sources that are not there).
@@ -149,8 +132,10 @@ aiAnimation* MakeAnimation(const rig::Clip& clip, const AssimpExportOptions& opt
     Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
     for (size_t f = 0; f < frames; ++f) {
       const rig::Pose& pose = clip.poses[f];
-      const Eigen::Vector3d t = unit * (j == 0 ? pose.root_translation : pose.local_translations.empty() ? s.joints[j].rest_offset : pose.local_translations[j]);
-      Eigen::Quaterniond q = pose.local_rotations[j].normalized();
+      const Eigen::Vector3d t =
+          unit * nodes.skeleton.FileTranslation(static_cast<int>(j), j == 0 ? pose.root_translation
+                                                                           : pose.local_translations.empty() ? s.joints[j].rest_offset : pose.local_translations[j]);
+      Eigen::Quaterniond q = nodes.skeleton.FileRotation(static_cast<int>(j), pose.local_rotations[j].normalized());
       if (f > 0 && previous.dot(q) < 0) q.coeffs() = -q.coeffs();  // neighbours in one hemisphere
       previous = q;
       const double time = static_cast<double>(f) * clip.frame_time_s;
@@ -161,6 +146,61 @@ aiAnimation* MakeAnimation(const rig::Clip& clip, const AssimpExportOptions& opt
     animation->mChannels[j] = channel;
   }
   return animation;
+}
+
+// Blender's Collada importer makes every bone a stub along the armature's +Y, whatever the joint
+// matrices say, unless the node carries Blender's own bone extras (its Collada exporter writes
+// them): the tail ("tip") relative to the head in armature space, the roll, not connected. Each
+// joint <node> of assimp's output gets them, the tail where Blender's BVH importer puts it and
+// roll 0 (export_skeleton.h: the frames are Blender's roll-0 frames), so the four importers agree.
+// Returns false when the text does not hold the joints as expected.
+bool AddBlenderBoneExtras(const ExportSkeleton& skeleton, double unit, std::string* xml) {
+  std::map<std::string, const ExportJoint*> joints;
+  for (const ExportJoint& e : skeleton.joints) joints[e.name] = &e;
+  std::string out;
+  out.reserve(xml->size() + 300 * joints.size());
+  std::vector<const ExportJoint*> open;  // per open <node>, its joint or null
+  size_t done = 0, at = 0, added = 0;
+  while ((at = xml->find('<', at)) != std::string::npos) {
+    if (xml->compare(at, 6, "<node ") == 0) {
+      const size_t end = xml->find('>', at);
+      if (end == std::string::npos) return false;
+      const std::string tag = xml->substr(at, end - at);
+      const size_t name_at = tag.find(" name=\"");
+      const ExportJoint* joint = nullptr;
+      if (name_at != std::string::npos) {
+        const size_t from = name_at + 7, to = tag.find('"', from);
+        if (auto it = joints.find(tag.substr(from, to - from)); it != joints.end()) joint = it->second;
+      }
+      open.push_back(tag.back() == '/' ? nullptr : joint);
+      if (tag.back() == '/') open.pop_back();
+      at = end + 1;
+    } else if (xml->compare(at, 7, "</node>") == 0) {
+      if (open.empty()) return false;
+      if (const ExportJoint* e = open.back(); e != nullptr) {
+        const Eigen::Vector3d tip = unit * e->tail;
+        char extra[512];
+        std::snprintf(extra, sizeof extra,
+                      "<extra><technique profile=\"blender\"><connect sid=\"connect\" type=\"bool\">0</connect>"
+                      "<roll sid=\"roll\" type=\"float\">0</roll><tip_x sid=\"tip_x\" type=\"float\">%.9g</tip_x>"
+                      "<tip_y sid=\"tip_y\" type=\"float\">%.9g</tip_y><tip_z sid=\"tip_z\" type=\"float\">%.9g</tip_z>"
+                      "</technique></extra>",
+                      tip.x(), tip.y(), tip.z());
+        out.append(*xml, done, at - done);
+        out += extra;
+        done = at;
+        ++added;
+      }
+      open.pop_back();
+      at += 7;
+    } else {
+      ++at;
+    }
+  }
+  out.append(*xml, done, std::string::npos);
+  if (added != joints.size()) return false;
+  *xml = std::move(out);
+  return true;
 }
 
 }  // namespace
@@ -201,14 +241,14 @@ Status WriteAssimpScene(const std::filesystem::path& path, const rig::Clip& clip
   scene->mNumAnimations = 1;
   scene->mAnimations = new aiAnimation*[1]{MakeAnimation(clip, options, nodes, unit)};
 
-  const std::filesystem::path temp = TemporaryPathFor(path);
   Assimp::Exporter exporter;
-  if (exporter.Export(scene.get(), "collada", temp.string()) != aiReturn_SUCCESS) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    return IoError("assimp export: " + path.string() + ": " + exporter.GetErrorString());
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), "collada");
+  if (blob == nullptr) return IoError("assimp export: " + path.string() + ": " + exporter.GetErrorString());
+  std::string xml(static_cast<const char*>(blob->data), blob->size);
+  if (!AddBlenderBoneExtras(nodes.skeleton, unit, &xml)) {
+    return InternalError("assimp export: " + path.string() + ": assimp's Collada does not hold every joint as a <node>");
   }
-  return CommitTemporary(temp, path).WithContext("assimp export: ");
+  return WriteFileAtomically(path, xml).WithContext("assimp export: ");
 }
 
 }  // namespace geomocap::exporters

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <optional>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/export_skeleton.h"
 #include "geomocap/exporters/number_format.h"
 
 namespace geomocap::exporters {
@@ -62,37 +62,6 @@ Eigen::Matrix3d AxisRotation(const FileAxes& a) {
   return m;
 }
 
-struct Layout {
-  std::vector<std::vector<int>> children;
-  std::vector<bool> written;                      // a JOINT (or the ROOT) of the file
-  std::vector<std::optional<Eigen::Vector3d>> end_site;  // per written joint, ours (metres, our axes)
-  std::vector<std::string> names;
-};
-
-Layout MakeLayout(const rig::Skeleton& s, const BvhExportOptions& options) {
-  const size_t n = s.joints.size();
-  Layout l;
-  l.children.resize(n);
-  for (size_t j = 1; j < n; ++j) l.children[static_cast<size_t>(s.joints[j].parent)].push_back(static_cast<int>(j));
-  l.written.assign(n, true);
-  l.end_site.resize(n);
-  for (size_t j = 0; j < n; ++j) {
-    if (s.joints[j].end_site) l.end_site[j] = s.joints[j].end_site;
-  }
-  // A childless joint that is its parent's only child and has no End Site of its own becomes
-  // its parent's End Site: its rotation moves nothing.
-  for (size_t j = 1; j < n; ++j) {
-    const int p = s.joints[j].parent;
-    if (l.children[j].empty() && !s.joints[j].end_site && l.children[static_cast<size_t>(p)].size() == 1 &&
-        !s.joints[static_cast<size_t>(p)].end_site) {
-      l.written[j] = false;
-      l.end_site[static_cast<size_t>(p)] = s.joints[j].rest_offset;
-    }
-  }
-  l.names = ExportJointNames(s, options.names, options.map);
-  return l;
-}
-
 }  // namespace
 
 const TargetPreset* FindTargetPreset(const std::string& name) {
@@ -136,8 +105,10 @@ Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const B
   }
   if (options.decimals < 1 || options.decimals > 9) return InvalidArgumentError("BVH export: decimals must be in 1..9");
   const rig::Skeleton& s = clip.skeleton;
-  const size_t n = s.joints.size();
-  const Layout layout = MakeLayout(s, options);
+  // The one skeleton of every format (export_skeleton.h): every joint a JOINT, End Sites as leaf
+  // JOINTs named like the other formats' leaves, each leaf closed by a zero End Site.
+  const ExportSkeleton layout = MakeExportSkeleton(s, options.names, options.map, BoneAxes::kWorld);
+  const size_t total = static_cast<size_t>(layout.size());
   const Eigen::Matrix3d rot = AxisRotation(options.axes);
   const Eigen::Quaterniond qrot(rot);
   const double unit = options.axes.units_per_metre;
@@ -161,17 +132,15 @@ Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const B
   auto write = [&](auto&& self, int j, int depth) -> void {
     const std::string indent(static_cast<size_t>(depth), '\t');
     const size_t u = static_cast<size_t>(j);
-    out += indent + (j == 0 ? "ROOT " : "JOINT ") + layout.names[u] + "\n" + indent + "{\n" + indent + "\tOFFSET";
+    out += indent + (j == 0 ? "ROOT " : "JOINT ") + layout.joints[u].name + "\n" + indent + "{\n" + indent + "\tOFFSET";
     const bool positions = j == 0 || all_positions;
-    vec(positions && options.zero_position_offsets ? Eigen::Vector3d::Zero() : s.joints[u].rest_offset);
+    vec(positions && options.zero_position_offsets ? Eigen::Vector3d::Zero() : layout.joints[u].offset);
     out += "\n" + indent + "\tCHANNELS " + (positions ? "6 Xposition Yposition Zposition " : "3 ") + rotations + "\n";
     order.push_back(j);
-    for (int c : layout.children[u]) {
-      if (layout.written[static_cast<size_t>(c)]) self(self, c, depth + 1);
-    }
-    if (layout.end_site[u]) {
+    for (int c : layout.children[u]) self(self, c, depth + 1);
+    if (layout.children[u].empty()) {
       out += indent + "\tEnd Site\n" + indent + "\t{\n" + indent + "\t\tOFFSET";
-      vec(*layout.end_site[u]);
+      vec(Eigen::Vector3d::Zero());
       out += "\n" + indent + "\t}\n";
     }
     out += indent + "}\n";
@@ -182,7 +151,7 @@ Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const B
   out += "MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: ";
   NumberFormat(8).Append(clip.frame_time_s, &out);
   out += '\n';
-  std::vector<Eigen::Vector3d> previous(n, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> previous(total, Eigen::Vector3d::Zero());
   const double to_deg = 180 / std::numbers::pi;
   auto line = [&](const rig::Pose& pose, bool rest) {
     bool first = true;
@@ -193,16 +162,18 @@ Status StreamBvh(const rig::Clip& clip, const BvhExportOptions& options, const B
     };
     for (int j : order) {
       const size_t u = static_cast<size_t>(j);
+      const int joint = layout.joints[u].joint;  // -1: an End Site leaf, at rest whatever the pose
       if (j == 0 || all_positions) {
-        Eigen::Vector3d t = j == 0 ? pose.root_translation
-                                   : (pose.local_translations.empty() ? s.joints[u].rest_offset : pose.local_translations[u]);
-        if (rest) t = s.joints[u].rest_offset;
+        Eigen::Vector3d t = layout.joints[u].offset;
+        if (!rest && joint >= 0) {
+          t = j == 0 ? pose.root_translation : (pose.local_translations.empty() ? t : pose.local_translations[static_cast<size_t>(joint)]);
+        }
         const Eigen::Vector3d f = unit * (rot * t);
         for (int k = 0; k < 3; ++k) number(f[k]);
       }
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
-      if (!rest) {
-        const Eigen::Quaterniond q = qrot * pose.local_rotations[u] * qrot.conjugate();
+      if (!rest && joint >= 0) {
+        const Eigen::Quaterniond q = qrot * pose.local_rotations[static_cast<size_t>(joint)] * qrot.conjugate();
         e = rig::QuaternionToEuler(q, options.order, previous[u]);
         previous[u] = e;
       }

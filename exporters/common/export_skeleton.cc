@@ -7,8 +7,9 @@ namespace geomocap::exporters {
 namespace {
 
 // Tails closer than this to their joint (clip units: 1 mm in metres) give no direction, as in
-// Blender's BVH importer, which then points the bone +Y.
+// Blender's BVH importer, which then puts the tail a tenth of a unit up.
 constexpr double kZeroLength = 1e-3;
+constexpr double kUpTail = 0.1;
 // End Sites shorter than this are no bone of their own (the zero End Site a BVH leaf JOINT
 // closes with).
 constexpr double kNoEndSite = 1e-9;
@@ -99,14 +100,13 @@ ExportSkeleton MakeExportSkeleton(const rig::Skeleton& skeleton, BoneNames names
       e.rest_world = e.offset;
     }
   }
-  if (axes == BoneAxes::kBlender) {
-    for (size_t j = 0; j < total; ++j) {
-      const std::vector<int>& c = out.children[j];
-      Eigen::Vector3d tail = Eigen::Vector3d::Zero();
-      for (int k : c) tail += out.joints[static_cast<size_t>(k)].offset;
-      if (!c.empty()) tail /= static_cast<double>(c.size());
-      out.joints[j].frame = BlenderRollZeroFrame(tail.norm() > kZeroLength ? tail : Eigen::Vector3d::UnitY());
-    }
+  for (size_t j = 0; j < total; ++j) {
+    const std::vector<int>& c = out.children[j];
+    Eigen::Vector3d tail = Eigen::Vector3d::Zero();
+    for (int k : c) tail += out.joints[static_cast<size_t>(k)].offset;
+    if (!c.empty()) tail /= static_cast<double>(c.size());
+    out.joints[j].tail = tail.norm() > kZeroLength ? tail : Eigen::Vector3d(0, kUpTail, 0);
+    if (axes == BoneAxes::kBlender) out.joints[j].frame = BlenderRollZeroFrame(out.joints[j].tail);
   }
   return out;
 }

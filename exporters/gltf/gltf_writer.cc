@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/exporters/export_skeleton.h"
 #include "geomocap/exporters/key_reduction.h"
 
 namespace geomocap::exporters {
@@ -91,22 +92,25 @@ std::vector<double> Vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}
 
 // Nodes 0..n-1 are the joints; then one leaf node per End Site (named "<joint>_End"), so the
 // last bones have a length and a direction in tools that build bones between nodes (Blender's
-// head, finger and toe bones); then the body.
+// head, finger and toe bones); then the body. The skeleton is export_skeleton.h's, with its
+// bone frames.
 struct Layout {
-  std::vector<std::string> names;           // per joint
-  std::vector<Eigen::Vector3d> rest_world;  // per skeleton node (joints, then End Sites); rest pose: identity rotations
+  ExportSkeleton skeleton;
+  std::vector<std::string> names;  // per clip joint
 };
 
 void AddSkin(const Layout& layout, BufferBuilder* buffers, tinygltf::Model* model) {
-  // The inverse of a rest world matrix that is a pure translation is the opposite
-  // translation: exact, with no matrix inversion rounding.
-  const size_t nodes = layout.rest_world.size();
+  // The inverse of a rest world matrix [R t] is [R^T -R^T t]: no general matrix inversion.
+  const size_t nodes = static_cast<size_t>(layout.skeleton.size());
   std::vector<float> ibm;
   ibm.reserve(16 * nodes);
   for (size_t j = 0; j < nodes; ++j) {
-    const Eigen::Vector3d t = -layout.rest_world[j];
-    const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z()), 1};
-    ibm.insert(ibm.end(), m, m + 16);
+    const ExportJoint& e = layout.skeleton.joints[j];
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    const Eigen::Matrix3d rt = e.frame.toRotationMatrix().transpose();
+    m.topLeftCorner<3, 3>() = rt;
+    m.topRightCorner<3, 1>() = -(rt * e.rest_world);
+    for (int k = 0; k < 16; ++k) ibm.push_back(static_cast<float>(m.data()[k]));  // column-major, as glTF
   }
   tinygltf::Skin skin;
   skin.name = "skeleton";
@@ -297,18 +301,9 @@ Status CheckExport(const rig::Clip& clip, const GltfExportOptions& options, Gltf
 }
 
 Layout MakeLayout(const rig::Clip& clip, const GltfExportOptions& options) {
-  const rig::Skeleton& s = clip.skeleton;
-  const size_t n = s.joints.size();
   Layout layout;
-  layout.names = ExportJointNames(s, options.names, options.map, true);
-  layout.rest_world.resize(n);
-  for (size_t j = 0; j < n; ++j) {
-    const int p = s.joints[j].parent;
-    layout.rest_world[j] = (p < 0 ? Eigen::Vector3d::Zero() : layout.rest_world[static_cast<size_t>(p)]) + s.joints[j].rest_offset;
-  }
-  for (size_t j = 0; j < n; ++j) {
-    if (s.joints[j].end_site) layout.rest_world.push_back(layout.rest_world[j] + *s.joints[j].end_site);
-  }
+  layout.skeleton = MakeExportSkeleton(clip.skeleton, options.names, options.map, options.bone_axes);
+  for (size_t j = 0; j < clip.skeleton.joints.size(); ++j) layout.names.push_back(layout.skeleton.joints[j].name);
   return layout;
 }
 
@@ -332,24 +327,15 @@ BuiltModel BuildModel(const rig::Clip& clip, const GltfExportOptions& options, c
   model.scenes.emplace_back();
   model.scenes[0].name = "capture";
   model.defaultScene = 0;
-  for (size_t j = 0; j < n; ++j) {
+  const ExportSkeleton& skeleton = layout.skeleton;
+  for (int j = 0; j < skeleton.size(); ++j) {
     tinygltf::Node node;
-    node.name = layout.names[j];
-    const Eigen::Vector3d& t = s.joints[j].rest_offset;
+    node.name = skeleton.joints[static_cast<size_t>(j)].name;
+    const Eigen::Vector3d t = skeleton.RestTranslation(j);
     if (!t.isZero(0)) node.translation = {t.x(), t.y(), t.z()};
-    model.nodes.push_back(node);
-  }
-  for (size_t j = 1; j < n; ++j) model.nodes[static_cast<size_t>(s.joints[j].parent)].children.push_back(static_cast<int>(j));
-  std::set<std::string> used(layout.names.begin(), layout.names.end());
-  for (size_t j = 0; j < n; ++j) {
-    if (!s.joints[j].end_site) continue;
-    tinygltf::Node node;
-    node.name = layout.names[j] + "_End";
-    for (int k = 2; used.count(node.name); ++k) node.name = layout.names[j] + "_End_" + std::to_string(k);
-    used.insert(node.name);
-    const Eigen::Vector3d& t = *s.joints[j].end_site;
-    node.translation = {t.x(), t.y(), t.z()};
-    model.nodes[j].children.push_back(static_cast<int>(model.nodes.size()));
+    const Eigen::Quaterniond q = skeleton.RestRotation(j);
+    if (q.vec().squaredNorm() > 0) node.rotation = {q.x(), q.y(), q.z(), q.w()};
+    for (int c : skeleton.children[static_cast<size_t>(j)]) node.children.push_back(c);
     model.nodes.push_back(node);
   }
   model.scenes[0].nodes.push_back(0);
@@ -365,13 +351,13 @@ BuiltModel BuildModel(const rig::Clip& clip, const GltfExportOptions& options, c
   AnimationBuilder builder(clip, &buffers, &animation);
   const double rotation_tolerance = options.rotation_tolerance_deg * std::numbers::pi / 180;
   std::vector<Eigen::Vector3d> translations(clip.poses.size());
-  for (size_t f = 0; f < clip.poses.size(); ++f) translations[f] = clip.poses[f].root_translation;
+  for (size_t f = 0; f < clip.poses.size(); ++f) translations[f] = skeleton.FileTranslation(0, clip.poses[f].root_translation);
   builder.Translation(0, translations, options.translation_tolerance_m);
   const bool per_joint = std::any_of(clip.poses.begin(), clip.poses.end(), [](const rig::Pose& p) { return !p.local_translations.empty(); });
   std::vector<Eigen::Quaterniond> rotations(clip.poses.size());
   for (size_t j = 0; j < n; ++j) {
     for (size_t f = 0; f < clip.poses.size(); ++f) {
-      Eigen::Quaterniond q = clip.poses[f].local_rotations[j].normalized();
+      Eigen::Quaterniond q = skeleton.FileRotation(static_cast<int>(j), clip.poses[f].local_rotations[j].normalized());
       // q and -q are one rotation; a reader interpolating component-wise (as LINEAR on
       // quaternions is often implemented) needs neighbours in the same hemisphere.
       if (f > 0 && rotations[f - 1].dot(q) < 0) q.coeffs() = -q.coeffs();
@@ -380,7 +366,8 @@ BuiltModel BuildModel(const rig::Clip& clip, const GltfExportOptions& options, c
     builder.Rotation(static_cast<int>(j), rotations, rotation_tolerance);
     if (per_joint && j > 0) {
       for (size_t f = 0; f < clip.poses.size(); ++f) {
-        translations[f] = clip.poses[f].local_translations.empty() ? s.joints[j].rest_offset : clip.poses[f].local_translations[j];
+        translations[f] = skeleton.FileTranslation(
+            static_cast<int>(j), clip.poses[f].local_translations.empty() ? s.joints[j].rest_offset : clip.poses[f].local_translations[j]);
       }
       builder.Translation(static_cast<int>(j), translations, options.translation_tolerance_m);
     }

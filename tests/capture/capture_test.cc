@@ -164,7 +164,10 @@ TEST(Capture, RetargetsOntoARigFile) {
   auto source = rig::ReadBvh(rig);
   ASSERT_TRUE(source.ok());
   EXPECT_EQ(bvh->clip.num_frames(), kFrames);
-  EXPECT_EQ(bvh->clip.skeleton.joints.size(), source->clip.skeleton.joints.size());
+  // The target's joints, its End Sites as leaf joints (export_skeleton.h).
+  size_t ends = 0;
+  for (const rig::Joint& j : source->clip.skeleton.joints) ends += j.end_site ? 1 : 0;
+  EXPECT_EQ(bvh->clip.skeleton.joints.size(), source->clip.skeleton.joints.size() + ends);
   fs::remove_all(dir);
 }
 

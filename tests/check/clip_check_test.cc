@@ -118,7 +118,9 @@ TEST(ClipCheck, CleanBvhPassesStrictWithItsStructureAndFeet) {
   EXPECT_EQ(rep.format, "bvh");
   EXPECT_EQ(rep.frames, 60);
   EXPECT_NEAR(rep.frame_time_s, 1.0 / 30, 1e-6);
-  EXPECT_EQ(rep.joint_names.size() + static_cast<size_t>(rep.end_sites), clip.skeleton.joints.size());  // leaf joints become End Sites
+  // Every joint a JOINT, each leaf closed by a zero End Site (export_skeleton.h).
+  EXPECT_EQ(rep.joint_names.size(), clip.skeleton.joints.size());
+  EXPECT_EQ(rep.end_sites, 5);
   EXPECT_EQ(rep.channels, 6 + 3 * (static_cast<int>(rep.joint_names.size()) - 1));
   EXPECT_EQ(rep.non_finite, 0);
   EXPECT_EQ(rep.flips, 0);

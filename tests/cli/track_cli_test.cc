@@ -181,8 +181,9 @@ TEST(TrackCli, Track3dWritesABvhClipForEachPreset) {
     EXPECT_EQ(s.joints[0].name, "Hips");
     ASSERT_GE(s.FindJoint("LeftForeArm"), 0);
     double top = 0;
-    for (int j = s.FindJoint("Head"); j >= 0; j = s.joints[static_cast<size_t>(j)].parent) top += s.joints[static_cast<size_t>(j)].rest_offset[up];
-    top += (*s.joints[static_cast<size_t>(s.FindJoint("Head"))].end_site)[up];
+    // The head top is a leaf joint, as in every format (export_skeleton.h).
+    ASSERT_GE(s.FindJoint("HeadTop_End"), 0);
+    for (int j = s.FindJoint("HeadTop_End"); j >= 0; j = s.joints[static_cast<size_t>(j)].parent) top += s.joints[static_cast<size_t>(j)].rest_offset[up];
     EXPECT_NEAR(top, 1.75 * unit, 1e-3 * unit) << preset;
   }
   fs::create_directories(out / "none");

@@ -4,7 +4,7 @@
 # skip with a message without it.
 geomocap_test(exporters_test
   SOURCES bvh_writer_test.cc gltf_writer_test.cc gltf_load_test.cc assimp_writer_test.cc fbx_writer_test.cc
-    export_skeleton_test.cc test_clips.cc assimp_positions.cc fbx_records.cc
+    export_skeleton_test.cc one_skeleton_test.cc test_clips.cc assimp_positions.cc fbx_records.cc
   LIBS geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::export_fbx geomocap::rig assimp::assimp
     TinyGLTF::TinyGLTF)
 
@@ -17,9 +17,11 @@ set(GLTF_SAMPLES_DIR ${CMAKE_CURRENT_BINARY_DIR}/gltf_samples_out)
 add_test(NAME gltf_samples COMMAND gltf_samples ${GLTF_SAMPLES_DIR})
 set_tests_properties(gltf_samples PROPERTIES FIXTURES_SETUP gltf_samples)
 
-# The FBX files three.js and Blender check, with the clip's positions beside each.
+# The FBX files three.js and Blender check, and one clip in every format (skeleton.bvh, .glb,
+# .fbx, .dae), with the clip's positions beside each.
 add_executable(scene_samples scene_samples.cc test_clips.cc)
-target_link_libraries(scene_samples PRIVATE geomocap::export_fbx geomocap::rig geomocap_test_support GTest::gtest
+target_link_libraries(scene_samples PRIVATE geomocap::export_fbx geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp
+  geomocap::rig geomocap_test_support GTest::gtest
   geomocap_warnings geomocap_sanitize)
 set(SCENE_SAMPLES_DIR ${CMAKE_CURRENT_BINARY_DIR}/scene_samples_out)
 add_test(NAME scene_samples COMMAND scene_samples ${SCENE_SAMPLES_DIR})
@@ -48,6 +50,11 @@ if(NODE_EXECUTABLE)
   # three.js's FBXLoader on our binary FBX: every joint, every frame, in metres by the file's unit.
   add_test(NAME fbx_three_playback COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/three_playback.mjs ${SCENE_SAMPLES_DIR})
   set_tests_properties(fbx_three_playback PROPERTIES FIXTURES_REQUIRED scene_samples SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # One skeleton in three.js's BVH, glTF and FBX loaders: the same joint names and count, every
+  # joint at the same place in every frame (1 mm).
+  add_test(NAME same_skeleton_three COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/same_skeleton.mjs
+    ${SCENE_SAMPLES_DIR}/skeleton_three.bvh ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx)
+  set_tests_properties(same_skeleton_three PROPERTIES FIXTURES_REQUIRED scene_samples SKIP_RETURN_CODE 77 TIMEOUT 120)
   add_test(NAME gltf_khronos_validator_capture
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/validate.mjs ${CAPTURE_CLIP_DIR}/clip.glb)
   set_tests_properties(gltf_khronos_validator_capture PROPERTIES FIXTURES_REQUIRED capture_clip SKIP_RETURN_CODE 77 TIMEOUT 120)
@@ -74,7 +81,14 @@ if(BLENDER_EXECUTABLE)
   add_test(NAME blender_import_fbx_samples
     COMMAND ${BLENDER_CHECK} --expect-fps 30 ${SCENE_SAMPLES_DIR}/vitruvian_motion.fbx ${SCENE_SAMPLES_DIR}/vitruvian_motion_m.fbx)
   add_test(NAME blender_import_fbx_cmu COMMAND ${BLENDER_CHECK} --positions-only ${SCENE_SAMPLES_DIR}/cmu_131_01_first6.fbx)
-  set_tests_properties(blender_import_fbx_samples blender_import_fbx_cmu PROPERTIES FIXTURES_REQUIRED scene_samples TIMEOUT 180)
+  # One skeleton in Blender's four importers: the same bones, heads, directions and rolls at rest
+  # (--same-skeleton), and each file's every joint at every frame within 1 mm of the clip.
+  add_test(NAME blender_same_skeleton COMMAND ${BLENDER_CHECK} --same-skeleton ${SCENE_SAMPLES_DIR}/skeleton.bvh
+    ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx ${SCENE_SAMPLES_DIR}/skeleton.dae)
+  add_test(NAME blender_import_skeleton_formats COMMAND ${BLENDER_CHECK} --positions-only ${SCENE_SAMPLES_DIR}/skeleton.bvh
+    ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx ${SCENE_SAMPLES_DIR}/skeleton.dae)
+  set_tests_properties(blender_import_fbx_samples blender_import_fbx_cmu blender_same_skeleton blender_import_skeleton_formats
+    PROPERTIES FIXTURES_REQUIRED scene_samples TIMEOUT 180)
   add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${CAPTURE_CLIP_DIR}/clip.bvh ${CAPTURE_CLIP_DIR}/clip.glb
     ${CAPTURE_CLIP_DIR}/clip.fbx)
   set_tests_properties(blender_import_capture PROPERTIES FIXTURES_REQUIRED capture_clip TIMEOUT 180)

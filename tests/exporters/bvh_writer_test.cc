@@ -28,22 +28,14 @@ using test_clips::Motion;
 using test_clips::Vitruvian;
 using test_clips::VitruvianMap;
 
-// A name as the writer spells it (kRig): [A-Za-z0-9_-], anything else '_'.
-std::string Written(std::string name) {
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') c = '_';
-  }
-  return name;
-}
-
-// World positions of every joint (and End Site) by written name.
+// World positions of every joint (and End Site) by name.
 std::map<std::string, Eigen::Vector3d> Positions(const rig::Skeleton& s, const rig::Pose& pose) {
   std::vector<Eigen::Isometry3d> world(s.joints.size());
   EXPECT_TRUE(rig::ComputeWorldTransforms(s, pose, world));
   std::map<std::string, Eigen::Vector3d> out;
   for (size_t j = 0; j < world.size(); ++j) {
-    out[Written(s.joints[j].name)] = world[j].translation();
-    if (s.joints[j].end_site) out[Written(s.joints[j].name) + "/end"] = world[j] * *s.joints[j].end_site;
+    out[s.joints[j].name] = world[j].translation();
+    if (s.joints[j].end_site) out[s.joints[j].name + "/end"] = world[j] * *s.joints[j].end_site;
   }
   return out;
 }
@@ -54,36 +46,31 @@ Eigen::Matrix3d FileRotation(const FileAxes& a) {
   return m;
 }
 
-// Every written joint's world position equals the original's, mapped to the file's axes and
-// unit. Our joints by name (kRig names); a dropped tip joint is its parent's End Site.
-void ExpectSameMotion(const rig::Clip& original, const rig::Clip& back, const FileAxes& axes, int offset_frames, double tolerance) {
+// The file read back is the original's export skeleton (export_skeleton.h: the same joints,
+// End Sites as leaf joints, by the same names), every joint at the original's world position
+// mapped to the file's axes and unit, and every leaf closed by a zero End Site.
+void ExpectSameMotion(const rig::Clip& original, const rig::Clip& back, const FileAxes& axes, int offset_frames, double tolerance,
+                      BoneNames names = BoneNames::kRig, const rig::BoneMap* map = nullptr) {
   ASSERT_EQ(back.num_frames(), original.num_frames() + offset_frames);
+  const ExportSkeleton skeleton = MakeExportSkeleton(original.skeleton, names, map);
+  ASSERT_EQ(back.skeleton.num_joints(), skeleton.size());
+  for (int j = 0; j < skeleton.size(); ++j) {
+    // The file lists them depth first, the export skeleton End Site leaves last: by name.
+    const int k = back.skeleton.FindJoint(skeleton.joints[static_cast<size_t>(j)].name);
+    ASSERT_GE(k, 0) << skeleton.joints[static_cast<size_t>(j)].name;
+    const rig::Joint& joint = back.skeleton.joints[static_cast<size_t>(k)];
+    ASSERT_EQ(joint.end_site.has_value(), skeleton.children[static_cast<size_t>(j)].empty()) << joint.name;
+    if (joint.end_site) {
+      ASSERT_EQ(*joint.end_site, Eigen::Vector3d::Zero()) << joint.name;
+    }
+  }
   const Eigen::Matrix3d rot = FileRotation(axes);
   for (int f = 0; f < original.num_frames(); ++f) {
-    const auto want = Positions(original.skeleton, original.poses[static_cast<size_t>(f)]);
+    const auto want = test_clips::ExportedPositions(skeleton, original, original.poses[static_cast<size_t>(f)]);
     const auto got = Positions(back.skeleton, back.poses[static_cast<size_t>(f + offset_frames)]);
-    for (const rig::Joint& j : back.skeleton.joints) {
-      const auto w = want.find(j.name);
-      ASSERT_NE(w, want.end()) << j.name;
-      const Eigen::Vector3d expected = axes.units_per_metre * (rot * w->second);
-      ASSERT_LT((got.at(j.name) - expected).norm(), tolerance) << "frame " << f << " joint " << j.name;
-      if (j.end_site) {
-        // The End Site stands for the original's only child of this joint.
-        int jo = -1;
-        for (size_t k = 0; k < original.skeleton.joints.size(); ++k) {
-          if (Written(original.skeleton.joints[k].name) == j.name) jo = static_cast<int>(k);
-        }
-        ASSERT_GE(jo, 0) << j.name;
-        if (original.skeleton.joints[static_cast<size_t>(jo)].end_site) {
-          const Eigen::Vector3d tip = axes.units_per_metre * (rot * want.at(j.name + "/end"));
-          ASSERT_LT((got.at(j.name + "/end") - tip).norm(), tolerance) << "frame " << f << " end of " << j.name;
-        }
-        for (size_t c = 0; c < original.skeleton.joints.size(); ++c) {
-          if (original.skeleton.joints[c].parent != jo) continue;
-          const Eigen::Vector3d tip = axes.units_per_metre * (rot * want.at(Written(original.skeleton.joints[c].name)));
-          ASSERT_LT((got.at(j.name + "/end") - tip).norm(), tolerance) << "frame " << f << " end of " << j.name;
-        }
-      }
+    for (const auto& [name, p] : want) {
+      const Eigen::Vector3d expected = axes.units_per_metre * (rot * p);
+      ASSERT_LT((got.at(name) - expected).norm(), tolerance) << "frame " << f << " joint " << name;
     }
   }
 }
@@ -100,8 +87,8 @@ TEST(BvhWriter, RoundTripsThroughOurReaderInEveryRotationOrder) {
     ASSERT_TRUE(text.ok()) << text.status().message();
     auto back = rig::ParseBvh(*text, "out.bvh");
     ASSERT_TRUE(back.ok()) << back.status().message();
-    // 22 joints, the five tips as End Sites.
-    EXPECT_EQ(back->clip.skeleton.num_joints(), 17) << rig::RotationOrderName(order);
+    // 22 joints, the five tips leaf joints closed by zero End Sites.
+    EXPECT_EQ(back->clip.skeleton.num_joints(), 22) << rig::RotationOrderName(order);
     EXPECT_EQ(back->channels[0].size(), 6u);
     EXPECT_EQ(back->channels[1].size(), 3u);
     EXPECT_EQ(back->clip.skeleton.joints[1].rotation_order, order);
@@ -128,7 +115,7 @@ TEST(BvhWriter, PresetsAndExplicitAxesStandTheSubjectUpAtRealHeight) {
     // The rest pose's head top, along the preset's up axis, is the subject's height.
     const rig::Pose rest = rig::RestPose(back->clip.skeleton);
     const auto p = Positions(back->clip.skeleton, rest);
-    EXPECT_NEAR(p.at("head/end").dot(preset->axes.up), 1.75 * preset->axes.units_per_metre, 1e-6) << name;
+    EXPECT_NEAR(p.at("head_top").dot(preset->axes.up), 1.75 * preset->axes.units_per_metre, 1e-6) << name;
   }
   EXPECT_EQ(FindTargetPreset("maya"), nullptr);
   EXPECT_EQ(TargetPresetNames(), "blender, unity, unreal, mixamo, three");
@@ -142,8 +129,9 @@ TEST(BvhWriter, PresetsAndExplicitAxesStandTheSubjectUpAtRealHeight) {
   named.map = &map;
   auto text = FormatBvh(clip, named);
   ASSERT_TRUE(text.ok());
-  for (const char* bone : {"ROOT Hips", "JOINT Spine\n", "JOINT Spine1", "JOINT Neck", "JOINT Head", "JOINT LeftArm", "JOINT LeftForeArm",
-                           "JOINT LeftHand", "JOINT LeftUpLeg", "JOINT LeftLeg", "JOINT LeftFoot", "JOINT RightFoot"}) {
+  for (const char* bone : {"ROOT Hips", "JOINT Spine\n", "JOINT Spine1", "JOINT Neck", "JOINT Head", "JOINT HeadTop_End", "JOINT LeftArm",
+                           "JOINT LeftForeArm", "JOINT LeftHand", "JOINT LeftHandTip_End", "JOINT LeftUpLeg", "JOINT LeftLeg",
+                           "JOINT LeftFoot", "JOINT LeftToe_End", "JOINT RightFoot", "JOINT RightToe_End"}) {
     EXPECT_NE(text->find(bone), std::string::npos) << bone;
   }
   auto named_back = rig::ParseBvh(*text, "named.bvh");
@@ -280,10 +268,13 @@ TEST(BvhWriter, AssimpReadsTheSameMotion) {
   const aiAnimation* anim = scene->mAnimations[0];
   std::map<std::string, const aiNodeAnim*> channels;
   for (unsigned c = 0; c < anim->mNumChannels; ++c) channels[anim->mChannels[c]->mNodeName.C_Str()] = anim->mChannels[c];
-  EXPECT_EQ(channels.size(), 17u);  // every written joint is animated
+  EXPECT_EQ(channels.size(), 22u);  // every written joint is animated
   const Eigen::Matrix3d rot = FileRotation(o.axes);
   for (int f = 0; f < clip.num_frames(); ++f) {
-    const auto want = Positions(clip.skeleton, clip.poses[static_cast<size_t>(f)]);
+    std::map<std::string, Eigen::Vector3d> want;
+    for (const auto& [name, p] : test_clips::ExportedPositions(MakeExportSkeleton(clip.skeleton, o.names, nullptr), clip, clip.poses[static_cast<size_t>(f)])) {
+      want[name] = p;
+    }
     int compared = 0;
     auto visit = [&](auto&& self, const aiNode* node, const aiMatrix4x4& parent) -> void {
       aiMatrix4x4 local = node->mTransformation;
@@ -304,7 +295,7 @@ TEST(BvhWriter, AssimpReadsTheSameMotion) {
       for (unsigned c = 0; c < node->mNumChildren; ++c) self(self, node->mChildren[c], world);
     };
     visit(visit, scene->mRootNode, aiMatrix4x4());
-    ASSERT_EQ(compared, 17) << "frame " << f;
+    ASSERT_EQ(compared, 22) << "frame " << f;
   }
 }
 

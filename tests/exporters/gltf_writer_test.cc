@@ -133,17 +133,32 @@ TEST_F(GltfWriterTest, NodesSkinAndMeshFollowTheSpec) {
   EXPECT_EQ(m.scenes[0].nodes, (std::vector<int>{0, n}));
   EXPECT_EQ(m.nodes[static_cast<size_t>(n)].skin, 0);
 
-  // inverseBindMatrices: the inverses of the rest world matrices, to float precision.
+  // inverseBindMatrices: the inverses of the rest world matrices, to float precision; the rest
+  // world matrices from the nodes' own TRS (their bone frames) along the hierarchy.
   ASSERT_EQ(m.skins.size(), 1u);
   const std::vector<float> ibm = Elements<float>(m, m.skins[0].inverseBindMatrices);
   ASSERT_EQ(static_cast<int>(ibm.size()), 16 * n);
-  const rig::Pose rest = rig::RestPose(clip_.skeleton);
-  std::vector<Eigen::Isometry3d> world(static_cast<size_t>(n));
-  ASSERT_TRUE(rig::ComputeWorldTransforms(clip_.skeleton, rest, world));
+  std::vector<Eigen::Matrix4d> world(static_cast<size_t>(n), Eigen::Matrix4d::Identity());
+  std::vector<int> parent(static_cast<size_t>(n), -1);
   for (int j = 0; j < n; ++j) {
+    for (int c : m.nodes[static_cast<size_t>(j)].children) parent[static_cast<size_t>(c)] = j;
+  }
+  const ExportSkeleton exported = MakeExportSkeleton(clip_.skeleton, options_.names, options_.map);
+  for (int j = 0; j < n; ++j) {
+    const tinygltf::Node& node = m.nodes[static_cast<size_t>(j)];
+    Eigen::Matrix4d local = Eigen::Matrix4d::Identity();
+    if (!node.rotation.empty()) {
+      local.topLeftCorner<3, 3>() = Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).toRotationMatrix();
+    }
+    if (!node.translation.empty()) local.topRightCorner<3, 1>() = Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]);
+    world[static_cast<size_t>(j)] = parent[static_cast<size_t>(j)] < 0 ? local : world[static_cast<size_t>(parent[static_cast<size_t>(j)])] * local;
     Eigen::Matrix4d inv;
     for (int k = 0; k < 16; ++k) inv(k % 4, k / 4) = static_cast<double>(ibm[static_cast<size_t>(16 * j + k)]);
-    EXPECT_TRUE((inv * world[static_cast<size_t>(j)].matrix()).isIdentity(1e-6)) << "joint " << j;
+    EXPECT_TRUE((inv * world[static_cast<size_t>(j)]).isIdentity(1e-6)) << "joint " << j;
+    // The node's rest frame is the bone frame, its origin the joint's rest position.
+    const Eigen::Matrix3d frame = exported.joints[static_cast<size_t>(j)].frame.toRotationMatrix();
+    EXPECT_LT((world[static_cast<size_t>(j)].topLeftCorner<3, 3>() - frame).norm(), 1e-9) << "joint " << j;
+    EXPECT_LT((world[static_cast<size_t>(j)].topRightCorner<3, 1>() - exported.joints[static_cast<size_t>(j)].rest_world).norm(), 1e-12);
   }
 
   // The body: 4 joints a vertex, weights summing to 1 in float, POSITION bounds, unit normals.

@@ -1,9 +1,10 @@
-// Writes the FBX files the outside readers check (three.js's FBXLoader, Blender), each with the
-// clip's forward kinematics beside it:
+// Writes the FBX files the outside readers check (three.js's FBXLoader, Blender), and one clip in
+// every format (skeleton.bvh, skeleton_three.bvh, .glb, .fbx, .dae: one skeleton,
+// export_skeleton.h), each with the clip's forward kinematics beside it:
 //
 //   scene_samples OUT_DIR
 //
-// OUT_DIR/manifest.tsv lists "file<TAB>positions csv<TAB>tolerance m" per file; each CSV is
+// OUT_DIR/manifest.tsv lists "file<TAB>positions csv<TAB>tolerance m" per FBX file; each CSV is
 // "frame,time_s,node,x,y,z": every exported joint's world position (export_skeleton.h's joints,
 // named as written, End Site leaves included) at every frame, metres, in the clip's axes
 // (Y up). The tolerance: float storage of the keys.
@@ -12,7 +13,10 @@
 #include <iostream>
 #include <string>
 
+#include "geomocap/exporters/assimp_writer.h"
+#include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/exporters/fbx_writer.h"
+#include "geomocap/exporters/gltf_writer.h"
 #include "geomocap/rig/bvh_reader.h"
 #include "support/test_paths.h"
 #include "test_clips.h"
@@ -88,5 +92,33 @@ int main(int argc, char** argv) {
     plain.names = ex::BoneNames::kRig;
     write_fbx(std::string(name) + ".fbx", bvh->clip, plain);
   }
+  // One clip in every format, retarget names, default options (the BVH's the blender preset:
+  // metres, Y up, as the others).
+  const gm::rig::Clip clip = ex::test_clips::Motion(rig, 60, 3);
+  auto check = [&](const std::string& name, const gm::Status& s) {
+    if (!s.ok()) {
+      std::cerr << name << ": " << s.message() << "\n";
+      ++failures;
+      return;
+    }
+    std::ofstream(out / (std::filesystem::path(name).stem().string() + ".positions.csv"))
+        << Positions(clip, ex::MakeExportSkeleton(clip.skeleton, ex::BoneNames::kRetarget, &map));
+    std::cout << name << ": " << std::filesystem::file_size(out / name) << " bytes\n";
+  };
+  ex::BvhExportOptions bvh;
+  ex::ApplyPreset(*ex::FindTargetPreset("blender"), &bvh);
+  bvh.map = &map;
+  check("skeleton.bvh", ex::WriteBvh(out / "skeleton.bvh", clip, bvh));
+  // The three preset's BVH (the root's OFFSET 0, for BVHLoader, which adds it to the positions).
+  ex::BvhExportOptions three = bvh;
+  ex::ApplyPreset(*ex::FindTargetPreset("three"), &three);
+  check("skeleton_three.bvh", ex::WriteBvh(out / "skeleton_three.bvh", clip, three));
+  ex::GltfExportOptions gltf;
+  gltf.map = &map;
+  check("skeleton.glb", ex::WriteGltf(out / "skeleton.glb", clip, gltf));
+  check("skeleton.fbx", ex::WriteFbx(out / "skeleton.fbx", clip, o));
+  ex::AssimpExportOptions dae;
+  dae.map = &map;
+  check("skeleton.dae", ex::WriteAssimpScene(out / "skeleton.dae", clip, dae));
   return failures == 0 ? 0 : 1;
 }

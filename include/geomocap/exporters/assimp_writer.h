@@ -3,8 +3,9 @@
 // binary FBX opens in no reader (its own and Blender's refuse it, three.js reads its ticks as
 // seconds) and its ASCII FBX Blender refuses.
 //
-// The scene: a root node "Scene" holding the skeleton's node hierarchy (the rest pose as each
-// node's transform, End Sites as leaf nodes "<joint>_End", names from ExportJointNames) and,
+// The scene: a root node "Scene" holding export_skeleton.h's joints as a node hierarchy (the
+// rest pose as each node's transform, with the bone frames; End Sites as leaf nodes
+// "<joint>_End"; the names every format writes) and,
 // unless asked not to, the capsule body (body_mesh.h) as a skinned mesh with one bone per
 // skeleton node; one animation with a position and a rotation key per frame on every joint.
 // Metres, Y up, the subject facing +Z (DESIGN.md's frame, which both formats can declare).
@@ -19,6 +20,7 @@
 
 #include "geomocap/core/status.h"
 #include "geomocap/exporters/body_mesh.h"
+#include "geomocap/exporters/export_skeleton.h"
 #include "geomocap/exporters/joint_names.h"
 #include "geomocap/rig/pose.h"
 #include "geomocap/rig/rig_json.h"
@@ -28,6 +30,7 @@ namespace geomocap::exporters {
 struct AssimpExportOptions {
   BoneNames names = BoneNames::kRetarget;
   const rig::BoneMap* map = nullptr;  // the clip skeleton's roles: names and the body's radii
+  BoneAxes bone_axes = BoneAxes::kBlender;  // the nodes' rest rotations (export_skeleton.h)
   bool body_mesh = true;
   BodyMeshOptions mesh;
   std::string animation_name = "capture";

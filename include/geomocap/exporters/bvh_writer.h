@@ -1,11 +1,13 @@
 // BVH export of a clip (issue "Exporters"): what mocap tools, Blender, MotionBuilder and
 // retargeters read.
 //
-//   HIERARCHY  ROOT and JOINTs with OFFSETs along the bones; a leaf joint that is its parent's
-//              only child (a head top, a fingertip, a toe tip) becomes the parent's End Site, as
-//              do End Sites read from a BVH; 6 channels on the root (positions, then rotations),
-//              3 rotations elsewhere (6 everywhere when the clip animates per-joint
-//              translations), one rotation order for the whole file
+//   HIERARCHY  ROOT and JOINTs with OFFSETs along the bones: export_skeleton.h's joints, the same
+//              names and count as every other format writes, so the tips (head top, fingertips,
+//              toe tips) and End Sites read from a BVH are leaf JOINTs ("HeadTop_End",
+//              "<joint>_End"), each closed by a zero End Site as Mixamo's BVH files do; 6
+//              channels on the root (positions, then rotations), 3 rotations elsewhere (6
+//              everywhere when the clip animates per-joint translations), one rotation order
+//              for the whole file
 //   MOTION     "Frames:" equal to the number of lines, "Frame Time:", Euler angles in degrees
 //              decomposed in the file's order with continuity (each frame's angles the triple
 //              nearest the previous frame's, unwrapped: no 180-degree flips), fixed precision,

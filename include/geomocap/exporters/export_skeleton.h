@@ -13,9 +13,12 @@
 //               tail (the only child, else the mean of the children; a leaf, or a tail closer
 //               than 1 mm, points +Y), rolled as Blender's roll 0 (the shortest turn from +Y;
 //               from -Y the half turn about Z). glTF, FBX and Collada carry it as the nodes' rest
-//               rotations, and Blender's importers build their bones along a node's +Y, so the
-//               four imports agree bone for bone, roll included. A BVH carries no frames: its
-//               readers derive them from the offsets, which is what kBlender reproduces.
+//               rotations (Collada also as Blender's bone extras: its importer ignores the
+//               joints' rotations), and Blender's importers build their bones along a node's +Y
+//               (FBX), toward its children from its frame (glTF) or from the extras (Collada),
+//               so the four imports agree bone for bone, roll included (blender_same_skeleton;
+//               docs/EXPORT.md). A BVH carries no frames: its readers derive them from the
+//               offsets, which is what kBlender reproduces.
 //               kWorld: every frame the world's axes (rest rotations all identity)
 //
 // The clip's local rotations are in world-aligned joint frames (rig/pose.h: rest = identity);
@@ -47,6 +50,10 @@ struct ExportJoint {
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();      // rest offset in world-aligned axes (clip units)
   Eigen::Vector3d rest_world = Eigen::Vector3d::Zero();  // rest position (clip units)
   Eigen::Quaterniond frame = Eigen::Quaterniond::Identity();  // rest world rotation: the bone's axes
+  // The bone's tail at rest, from the joint, world-aligned axes (clip units): where Blender's BVH
+  // importer puts it (the mean of the children's offsets; 0.1 units up for a leaf, or when that
+  // mean is under 1e-3 units). kBlender frames point +Y along it.
+  Eigen::Vector3d tail = Eigen::Vector3d(0, 0.1, 0);
 };
 
 struct ExportSkeleton {

@@ -1,16 +1,18 @@
 // glTF 2.0 export of a clip (issue "Exporters"): what three.js, Babylon.js, Blender, Godot and
 // every glTF viewer play.
 //
-//   nodes      one per joint, in a hierarchy, the rest pose as each node's default TRS (a
-//              translation, no rotation: the rest pose has none; never `matrix`), names from
-//              ExportJointNames (unique, ASCII-safe, none called "root"); one leaf node per
-//              End Site ("<joint>_End"), so the last bones keep their length
-//   skin       every node of the skeleton, inverseBindMatrices the exact inverses of the rest
-//              world matrices; written without a body too (Blender makes an armature of it)
+//   nodes      export_skeleton.h's joints (one per joint, then a leaf node per End Site,
+//              "<joint>_End", so the last bones keep their length), in a hierarchy, the rest
+//              pose as each node's default translation and rotation (the bone frames,
+//              BoneAxes::kBlender: Blender's glTF importer then builds the bones its BVH and FBX
+//              importers build; never `matrix`), names unique, ASCII-safe, none called "root"
+//   skin       every node of the skeleton, inverseBindMatrices the inverses of the rest world
+//              matrices ([R t] -> [R^T -R^T t]); written without a body too (Blender makes an
+//              armature of it)
 //   mesh       a generated capsule body (body_mesh.h) skinned to the joints, 4 joints a
 //              vertex (UNSIGNED_BYTE, UNSIGNED_SHORT above 256 joints), FLOAT weights summing
 //              to 1, POSITION min/max, NORMAL, one material; its node at the scene root
-//   animation  one clip: the root's translation, every joint's rotation (unit quaternions,
+//   animation  one clip: the root's translation, every joint's rotation in its bone frame (unit quaternions,
 //              consecutive keys with a positive dot product), per-joint translations when the
 //              clip animates them; LINEAR; key k at exactly k * frame time; optional key
 //              reduction within a bound (key_reduction.h); the clip's per-joint confidence in
@@ -28,6 +30,7 @@
 
 #include "geomocap/core/status.h"
 #include "geomocap/exporters/body_mesh.h"
+#include "geomocap/exporters/export_skeleton.h"
 #include "geomocap/exporters/joint_names.h"
 #include "geomocap/rig/pose.h"
 #include "geomocap/rig/rig_json.h"
@@ -37,6 +40,7 @@ namespace geomocap::exporters {
 struct GltfExportOptions {
   BoneNames names = BoneNames::kRetarget;
   const rig::BoneMap* map = nullptr;  // the clip skeleton's roles: names and the body's radii
+  BoneAxes bone_axes = BoneAxes::kBlender;  // kWorld: every rest rotation identity
   bool body_mesh = true;              // false: nodes and animation only (no skin, no mesh)
   BodyMeshOptions mesh;
   std::string animation_name = "capture";
