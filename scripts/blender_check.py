@@ -26,6 +26,9 @@ broke (--python-exit-code). Checks:
   - --floor TOL: in every contact frame (the lowest foot joint, a joint named *Foot*, *Toe* or
     *Ankle*, moving under 0.25 m/s horizontally) that joint is within TOL m of Blender's floor;
     the median and worst over those frames are printed.
+--expect-action NAME: this check alone, for an avatar given an animation: the armature's active
+action after the import (the clip it plays) is NAME's (the glTF importer names it
+"<animation>_<armature>" and makes the file's first animation the active one).
 --same-skeleton: each file's armature at rest, compared bone by bone with the first file's: the
 same bone names, heads within 1 mm, each bone's Y axis (along the bone) and X axis (its roll)
 within 1 degree, in Blender's world; a bone's length may differ (each importer has its own rule
@@ -547,6 +550,14 @@ def check_file(path, args, log):
 
     csv_path = path.with_name(path.stem + ".positions.csv")
     has_csv = csv_path.is_file()
+    if args.expect_action:
+        action = skeleton.armature.animation_data.action if (
+            skeleton.armature and skeleton.armature.animation_data) else None
+        name = action.name if action else None
+        log(f"  active action: {name} (of {len(bpy.data.actions)} actions)")
+        if name is None or not (name == args.expect_action or name.startswith(args.expect_action + "_")):
+            return [f"the active action is {name}, not {args.expect_action}'s"]
+        return []
     if args.positions_only:
         return (check_positions(skeleton, path, csv_path, log) if has_csv
                 else [f"--positions-only without {csv_path.name}"])
@@ -613,6 +624,8 @@ def parse_args():
                         help="the scene's frame rate after the import")
     parser.add_argument("--floor", type=float, metavar="TOL",
                         help="the lowest foot joint within TOL m of the floor in contact frames")
+    parser.add_argument("--expect-action", metavar="NAME",
+                        help="only check that the armature's active action is NAME's")
     parser.add_argument("--same-skeleton", action="store_true",
                         help="compare the files' armatures at rest, bone by bone")
     parser.add_argument("files", nargs="+", metavar="FILE", type=Path)

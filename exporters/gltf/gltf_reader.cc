@@ -126,6 +126,7 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
     return DataError(file + ": no animation " + std::to_string(options.animation) + " (the file has " + std::to_string(model.animations.size()) + ")");
   }
   const tinygltf::Animation* animation = model.animations.empty() ? nullptr : &model.animations[static_cast<size_t>(options.animation)];
+  if (animation != nullptr) out.animation_name = animation->name;
 
   // A VRM humanoid's bones (VRMC_vrm in an avatar, VRMC_vrm_animation in a clip): node by
   // VRM bone name.
@@ -336,7 +337,7 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
 namespace geomocap::exporters {
 
 Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfClip& read, const rig::Clip& clip, const std::string& name,
-                              const std::filesystem::path& out) {
+                              const std::filesystem::path& out, ExistingClips existing) {
   const std::string file = avatar.string();
   if (clip.skeleton.joints.size() != read.joint_nodes.size()) {
     return InvalidArgumentError("glTF export: the clip has " + std::to_string(clip.skeleton.joints.size()) + " joints, '" + file + "' " +
@@ -428,7 +429,9 @@ Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfCli
       channel(read.joint_nodes[j], "translation", append(values, TINYGLTF_TYPE_VEC3, frames, false));
     }
   }
-  model.animations.push_back(std::move(animation));
+  // First: the clip a viewer or an importer plays is the first one.
+  if (existing == ExistingClips::kReplace) model.animations.clear();
+  model.animations.insert(model.animations.begin(), std::move(animation));
   while (data.size() % 4 != 0) data.push_back(0);
   std::ostringstream stream;
   if (!loader.WriteGltfSceneToStream(&model, stream, false, true)) return InternalError("glTF export: tinygltf could not serialise " + out.string());

@@ -21,6 +21,9 @@ struct RetargetArgs {
   std::string map = "auto", source_map = "auto";
   int animation = 0;
   bool no_root_scale = false;
+  bool no_ground = false;
+  bool replace_clips = false;
+  std::string name;
   bool foot_lock = false;
   bool hand_lock = false;
   bool eval = false;
@@ -50,22 +53,32 @@ int RunRetarget(const RetargetArgs& args) {
   }
   pipeline::RetargetFilesOptions options;
   options.retarget.scale_root_motion = !args.no_root_scale;
+  options.retarget.ground_feet = !args.no_ground;
+  options.animation_name = args.name;
+  options.existing_clips = args.replace_clips ? exporters::ExistingClips::kReplace : exporters::ExistingClips::kKeep;
   options.foot_lock = args.foot_lock;
   options.hand_lock = args.hand_lock;
   rig::Clip clip;
   if (Status s = pipeline::WriteRetargeted(*source, *target, args.out, options, &clip); !s.ok()) return Fail("retarget", s);
   if (!args.quiet) {
-    std::fprintf(stderr, "retarget: %d frames at %.2f fps, hip heights %.3f -> %.3f -> %s\n", clip.num_frames(), clip.frame_rate_hz(),
-                 retarget::HipHeight(source->character), retarget::HipHeight(target->character), args.out.c_str());
+    const bool glb = std::filesystem::path(args.out).extension() == ".glb";
+    std::fprintf(stderr, "retarget: %d frames at %.2f fps, hip heights %.3f -> %.3f -> %s%s\n", clip.num_frames(), clip.frame_rate_hz(),
+                 retarget::HipHeight(source->character), retarget::HipHeight(target->character), args.out.c_str(),
+                 glb ? (" (animation '" + pipeline::RetargetedAnimationName(*source, options) + "', the first" +
+                        (args.replace_clips ? " and only one)" : "; the avatar's own after it)"))
+                           .c_str()
+                     : "");
   }
   if (args.eval) {
     auto e = pipeline::EvaluateRetarget(source->clip, source->character, clip, target->character);
     if (!e.ok()) return Fail("retarget", e.status());
-    std::printf("| source | target | frames | end effectors median / p90 / max (%% height) | contacts | foot slide source / target median, target max (cm) | flipped frames |\n");
-    std::printf("| --- | --- | ---: | --- | ---: | --- | ---: |\n");
-    std::printf("| %s | %s | %d | %.2f / %.2f / %.2f | %d | %.1f / %.1f, %.1f | %.1f %% |\n", std::filesystem::path(args.source).filename().c_str(),
-                std::filesystem::path(args.target).filename().c_str(), e->frames, e->effector_median_pct, e->effector_p90_pct, e->effector_max_pct,
-                e->contacts, e->source_slide_median_cm, e->target_slide_median_cm, e->target_slide_max_cm, 100 * e->flipped_frames_share);
+    std::printf("| source | target | frames | end effectors median / p90 / max (%% height) | bone directions median / p90 / max (deg), worst bone median | contacts | feet above the floor in contacts median / max (cm) | foot slide source / target median, target max (cm) | flipped frames |\n");
+    std::printf("| --- | --- | ---: | --- | --- | ---: | --- | --- | ---: |\n");
+    std::printf("| %s | %s | %d | %.2f / %.2f / %.2f | %.1f / %.1f / %.1f, %s %.1f | %d | %.1f / %.1f | %.1f / %.1f, %.1f | %.1f %% |\n",
+                std::filesystem::path(args.source).filename().c_str(), std::filesystem::path(args.target).filename().c_str(), e->frames,
+                e->effector_median_pct, e->effector_p90_pct, e->effector_max_pct, e->direction_median_deg, e->direction_p90_deg,
+                e->direction_max_deg, e->worst_bone.c_str(), e->worst_bone_median_deg, e->contacts, e->foot_height_median_cm,
+                e->foot_height_max_cm, e->source_slide_median_cm, e->target_slide_median_cm, e->target_slide_max_cm, 100 * e->flipped_frames_share);
   }
   return kExitOk;
 }
@@ -100,7 +113,9 @@ void AddRetargetCommand(CLI::App& app, Runner* runner) {
   CLI::App* cmd = app.add_subcommand("retarget", "Play a clip on another skeleton (BVH, FBX, Collada, or a glTF/GLB/VRM avatar)");
   cmd->add_option("--source", args->source, "The clip: a .bvh, .fbx or .dae, or a .glb/.gltf/.vrma's animation")->required();
   cmd->add_option("--target", args->target, "The skeleton to play it: a .bvh, .fbx or .dae, or a .glb/.gltf/.vrm avatar")->required();
-  cmd->add_option("--out", args->out, ".bvh (the target skeleton) or .glb (the target avatar with the clip added)")->required();
+  cmd->add_option("--out", args->out, ".bvh (the target skeleton) or .glb (the target avatar with the clip added as its first animation)")->required();
+  cmd->add_option("--name", args->name, "With a .glb: the new animation's name (default: the source clip's, else its file name)");
+  cmd->add_flag("--replace-clips", args->replace_clips, "With a .glb: drop the avatar's own animations, the new clip the only one");
   cmd->add_option("--map", args->map, "The target's bone map (rigs/maps/*.json) or auto")->capture_default_str();
   cmd->add_option("--source-map", args->source_map, "The source's bone map or auto")->capture_default_str();
   cmd->add_option("--animation", args->animation, "Which of the source glTF's animations")->check(CLI::NonNegativeNumber)->capture_default_str();
@@ -109,9 +124,12 @@ void AddRetargetCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--hand-lock", args->hand_lock,
                 "Pin the hands too while the source's hands are held still (on a rail, a table): two-bone IK on the target's arms");
   cmd->add_flag("--no-root-scale", args->no_root_scale, "Keep the hips' travel as the source's, not scaled by the hip heights");
+  cmd->add_flag("--no-ground", args->no_ground,
+                "Keep the hips' height as scaled, without moving the clip so that the target's feet are as high as the source's in "
+                "its foot contacts");
   cmd->add_flag("--eval", args->eval,
-                "Print how well the result keeps the source's motion (end effectors in % of height, foot sliding during contacts, "
-                "flipped bones) as a Markdown table row");
+                "Print how well the result keeps the source's motion (end effectors in % of height, bone directions in degrees, "
+                "feet above the floor and foot sliding during contacts, flipped bones) as a Markdown table row");
   cmd->add_flag("-q,--quiet", args->quiet, "No mapping or summary on stderr");
   cmd->callback([args, runner] { *runner = [args] { return RunRetarget(*args); }; });
 

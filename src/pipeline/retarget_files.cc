@@ -69,6 +69,7 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
     out.clip = g.clip;
     rest = g.rest;
     out.warnings = g.warnings;
+    out.animation_name = g.animation_name;
     out.gltf = std::move(g);
     out.animated = out.gltf->clip.num_frames() > 1;
   } else if (ext == ".fbx" || ext == ".dae") {
@@ -79,6 +80,12 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
     out.warnings = std::move(a.warnings);
   } else {
     return UnsupportedError(path.string() + ": unknown format '" + ext + "' (read: .bvh, .glb, .gltf, .vrm, .vrma, .fbx, .dae)");
+  }
+  // IK helper feet (RobotExpressive's): the shins get their ends, the feet ride on them.
+  const std::vector<retarget::Follower> followers = retarget::AttachIkFeet(&out.clip.skeleton, rest);
+  for (const retarget::Follower& f : followers) {
+    out.warnings.push_back(out.clip.skeleton.joints[static_cast<size_t>(f.joint)].name + " is outside its leg's chain (an IK target): it rides on " +
+                           out.clip.skeleton.joints[static_cast<size_t>(f.follows)].name + ", whose end it marks");
   }
   rig::BoneMap bone_map;
   std::optional<rig::BoneMap> vrm;
@@ -97,7 +104,15 @@ StatusOr<CharacterFile> LoadCharacterFile(const std::filesystem::path& path, con
   auto character = retarget::MakeCharacter(out.clip.skeleton, rest, bone_map);
   if (!character.ok()) return Status(character.status().code(), path.string() + ": " + character.status().message());
   out.character = std::move(*character);
+  out.character.followers = followers;
   return out;
+}
+
+std::string RetargetedAnimationName(const CharacterFile& source, const RetargetFilesOptions& options) {
+  if (!options.animation_name.empty()) return options.animation_name;
+  if (!source.animation_name.empty()) return source.animation_name;
+  const std::string stem = source.path.stem().string();
+  return stem.empty() ? "retargeted" : stem;
 }
 
 Status WriteRetargeted(const CharacterFile& source, const CharacterFile& target, const std::filesystem::path& out,
@@ -119,7 +134,8 @@ Status WriteRetargeted(const CharacterFile& source, const CharacterFile& target,
     GEOMOCAP_RETURN_IF_ERROR(exporters::WriteBvh(out, clip, o));
   } else if (ext == ".glb") {
     if (!target.gltf) return InvalidArgumentError(out.string() + ": a .glb output needs a glTF target (the avatar it adds the animation to)");
-    GEOMOCAP_RETURN_IF_ERROR(exporters::WriteGltfWithAnimation(target.path, *target.gltf, clip, options.animation_name, out));
+    GEOMOCAP_RETURN_IF_ERROR(
+        exporters::WriteGltfWithAnimation(target.path, *target.gltf, clip, RetargetedAnimationName(source, options), out, options.existing_clips));
   } else {
     return InvalidArgumentError(out.string() + ": the output must end in .bvh or .glb");
   }

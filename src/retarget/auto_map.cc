@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "geomocap/retarget/retarget.h"
+#include "geomocap/rig/kinematics.h"
 
 namespace geomocap::retarget {
 namespace {
@@ -179,6 +180,11 @@ StatusOr<rig::BoneMap> AutoBoneMap(const rig::Skeleton& s) {
     set(l.top, top);
     set(l.mid, mid);
     set(l.end, end);
+    // A chain that ends at its middle joint with an End Site there (a shin whose IK foot
+    // AttachIkFeet found): the end is that End Site, the shin's end, not the knee.
+    if (end == mid && end >= 0 && s.joints[static_cast<size_t>(end)].end_site) {
+      found[static_cast<size_t>(l.end)] = rig::BonePoint{s.joints[static_cast<size_t>(end)].name, true};
+    }
     joint_of[static_cast<size_t>(l.top)] = top;
     if (l.tip == R::kLeftToe || l.tip == R::kRightToe) {
       const int toe = first(Part::kToe, l.side);
@@ -248,6 +254,43 @@ StatusOr<rig::BoneMap> AutoBoneMap(const rig::Skeleton& s) {
     return NotFoundError("automatic bone map: no joint found for " + missing + " (give a bone map file with --map; rigs/maps/ has examples)");
   }
   return map;
+}
+
+std::vector<Follower> AttachIkFeet(rig::Skeleton* skeleton, const rig::Pose& rest) {
+  rig::Skeleton& s = *skeleton;
+  const int n = s.num_joints();
+  std::vector<Follower> out;
+  std::vector<Guess> g(static_cast<size_t>(n));
+  std::vector<int> children(static_cast<size_t>(n), 0);
+  for (int j = 0; j < n; ++j) {
+    g[static_cast<size_t>(j)] = Classify(s.joints[static_cast<size_t>(j)].name);
+    if (j > 0) ++children[static_cast<size_t>(s.joints[static_cast<size_t>(j)].parent)];
+  }
+  auto is_ancestor = [&](int a, int j) {
+    for (; j >= 0; j = s.joints[static_cast<size_t>(j)].parent) {
+      if (j == a) return true;
+    }
+    return false;
+  };
+  rig::Pose pose = rest.local_rotations.empty() ? rig::RestPose(s) : rest;
+  pose.local_translations.clear();
+  std::vector<Eigen::Isometry3d> world(static_cast<size_t>(n));
+  if (!rig::ComputeWorldTransforms(s, pose, world)) return out;
+  for (const Side side : {Side::kLeft, Side::kRight}) {
+    int shin = -1, foot = -1;
+    for (int j = 0; j < n; ++j) {
+      const Guess& x = g[static_cast<size_t>(j)];
+      if (x.side != side) continue;
+      if (x.part == Part::kShin && shin < 0) shin = j;
+      if (x.part == Part::kFoot && foot < 0) foot = j;
+    }
+    if (shin < 0 || foot < 0 || children[static_cast<size_t>(shin)] > 0 || s.joints[static_cast<size_t>(shin)].end_site) continue;
+    if (is_ancestor(shin, foot) || is_ancestor(foot, shin)) continue;
+    s.joints[static_cast<size_t>(shin)].end_site = world[static_cast<size_t>(shin)].inverse() * world[static_cast<size_t>(foot)].translation();
+    out.push_back({foot, shin});
+  }
+  std::sort(out.begin(), out.end(), [](const Follower& a, const Follower& b) { return a.joint < b.joint; });
+  return out;
 }
 
 std::string FormatBoneMap(const rig::Skeleton& skeleton, const rig::ResolvedBoneMap& roles) {

@@ -268,6 +268,70 @@ StatusOr<rig::Clip> RetargetClip(const rig::Clip& clip, const Character& source,
     }
     out.poses.push_back(std::move(p));
   }
+
+  // Followers (IK helper bones) ride rigidly on their joints, as at rest: a per-joint
+  // translation and rotation each frame.
+  if (!target.followers.empty()) {
+    std::vector<Eigen::Isometry3d> rest_rel(target.followers.size());
+    for (size_t k = 0; k < target.followers.size(); ++k) {
+      const Follower& fl = target.followers[k];
+      rest_rel[k] = pt->rest[static_cast<size_t>(fl.follows)].inverse() * pt->rest[static_cast<size_t>(fl.joint)];
+    }
+    std::vector<Eigen::Isometry3d> w(nt);
+    for (rig::Pose& p : out.poses) {
+      p.local_translations.resize(nt);
+      for (size_t j = 0; j < nt; ++j) p.local_translations[j] = target.skeleton.joints[j].rest_offset;
+      p.local_translations[0] = p.root_translation;
+      for (size_t k = 0; k < target.followers.size(); ++k) {
+        const Follower& fl = target.followers[k];
+        rig::ComputeWorldTransforms(target.skeleton, p, w);
+        const Eigen::Isometry3d want = w[static_cast<size_t>(fl.follows)] * rest_rel[k];
+        const int parent = target.skeleton.joints[static_cast<size_t>(fl.joint)].parent;
+        const Eigen::Isometry3d local = parent < 0 ? want : w[static_cast<size_t>(parent)].inverse() * want;
+        if (fl.joint == 0) {
+          p.root_translation = local.translation();
+        }
+        p.local_translations[static_cast<size_t>(fl.joint)] = local.translation();
+        p.local_rotations[static_cast<size_t>(fl.joint)] = Eigen::Quaterniond(local.rotation()).normalized();
+      }
+    }
+  }
+
+  if (options.ground_feet) {
+    // The target's lowest foot point against the source's, scaled, in the source's contacts.
+    const std::vector<Contact> contacts = DetectFootContacts(clip, source);
+    const double up_scale = options.scale_root_motion ? scale : 1.0;
+    auto lowest = [&](const Character& c, const Eigen::Matrix3d& k, const std::vector<Eigen::Isometry3d>& world, int side) {
+      double y = std::numeric_limits<double>::infinity();
+      for (R r : side == 0 ? std::array<R, 2>{R::kLeftToe, R::kLeftAnkle} : std::array<R, 2>{R::kRightToe, R::kRightAnkle}) {
+        y = std::min(y, (k * RolePosition(c, world, r)).y());
+      }
+      return y;
+    };
+    std::vector<double> gap;
+    std::vector<Eigen::Isometry3d> wsrc(ns), wtgt(nt);
+    auto add = [&](int f, int side) {
+      rig::ComputeWorldTransforms(source.skeleton, clip.poses[static_cast<size_t>(f)], wsrc);
+      rig::ComputeWorldTransforms(target.skeleton, out.poses[static_cast<size_t>(f)], wtgt);
+      gap.push_back(up_scale * lowest(source, ks, wsrc, side) - lowest(target, kt, wtgt, side));
+    };
+    for (const Contact& c : contacts) {
+      for (int f = c.begin; f < c.end; ++f) add(f, c.side);
+    }
+    if (gap.empty()) {
+      for (int f = 0; f < clip.num_frames(); ++f) {
+        for (int side = 0; side < 2; ++side) add(f, side);
+      }
+    }
+    if (!gap.empty()) {
+      std::nth_element(gap.begin(), gap.begin() + static_cast<long>(gap.size() / 2), gap.end());
+      const Eigen::Vector3d shift = gap[gap.size() / 2] * kt.row(1).transpose();
+      for (rig::Pose& p : out.poses) {
+        p.root_translation += shift;
+        if (!p.local_translations.empty()) p.local_translations[0] = p.root_translation;
+      }
+    }
+  }
   return out;
 }
 

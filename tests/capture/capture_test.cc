@@ -166,7 +166,7 @@ TEST(Capture, RetargetsOntoARigFile) {
   EXPECT_EQ(bvh->clip.num_frames(), kFrames);
   // The target's joints, its End Sites as leaf joints (export_skeleton.h).
   size_t ends = 0;
-  for (const rig::Joint& j : source->clip.skeleton.joints) ends += j.end_site ? 1 : 0;
+  for (const rig::Joint& j : source->clip.skeleton.joints) ends += j.end_site ? 1u : 0u;
   EXPECT_EQ(bvh->clip.skeleton.joints.size(), source->clip.skeleton.joints.size() + ends);
   fs::remove_all(dir);
 }

@@ -238,13 +238,13 @@ async function checkFile({ file, positions, tolerance, baseline }) {
     if (missing.length > 0) problems.push(`nodes not in the scene: ${missing.join(', ')}`);
     const jointObjects = new Set([...jointNames].filter((n) => objects.has(n)).map((n) => objects.get(n)));
     // An avatar we added an animation to (a baseline entry) keeps its own skins and clips:
-    // ours is the last animation.
+    // ours is the first animation, the one a page plays as animations[0].
     if (baseline === null) {
       checkSkins(gltf, byIndex, jointObjects, problems);
       if (gltf.animations.length !== 1) problems.push(`${gltf.animations.length} animations, expected 1`);
     }
     if (gltf.animations.length === 0) return report(name, problems);
-    const clip = gltf.animations[gltf.animations.length - 1];
+    const clip = gltf.animations[0];
     const lastTime = frames[frames.length - 1].time;
     if (Math.abs(clip.duration - lastTime) > DURATION_TOLERANCE_S) {
       problems.push(`animation lasts ${clip.duration} s, last frame is at ${lastTime} s`);

@@ -21,3 +21,21 @@ if(NODE_EXECUTABLE)
   set_tests_properties(retarget_khronos_validator retarget_three_playback PROPERTIES
     FIXTURES_REQUIRED retarget_samples SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+# Blender's glTF importer plays the retargeted clip: the first animation, the armature's active
+# action (scripts/blender_check.py --expect-action); skipped with a message without Blender.
+find_program(BLENDER_EXECUTABLE blender)
+if(BLENDER_EXECUTABLE)
+  set(BLENDER_CHECK ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 2 --python ${PROJECT_SOURCE_DIR}/scripts/blender_check.py --)
+  add_test(NAME blender_retarget_plays_the_new_clip
+    COMMAND ${BLENDER_CHECK} --expect-action cmu_131_01_first6 ${RETARGET_SAMPLES_DIR}/cmu_on_vitruvian.glb)
+  set_tests_properties(blender_retarget_plays_the_new_clip PROPERTIES FIXTURES_REQUIRED retarget_samples TIMEOUT 180)
+  if(EXISTS "${GEOMOCAP_SHARED_DIR}/data/avatars/robot-expressive/RobotExpressive.glb")
+    # RobotExpressive has 14 clips of its own: ours must still be the one that plays.
+    add_test(NAME blender_retarget_plays_the_new_clip_robot
+      COMMAND ${BLENDER_CHECK} --expect-action cmu_02_01 ${RETARGET_SAMPLES_DIR}/cmu_walk_on_robot.glb)
+    set_tests_properties(blender_retarget_plays_the_new_clip_robot PROPERTIES FIXTURES_REQUIRED retarget_samples TIMEOUT 180)
+  endif()
+else()
+  add_test(NAME blender_retarget COMMAND ${CMAKE_COMMAND} -E echo "SKIP: blender is not installed (scripts/setup.sh --full installs it)")
+  set_tests_properties(blender_retarget PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+endif()

@@ -589,11 +589,13 @@ TEST(RetargetFiles, TheAvatarKeepsEveryByteAndGainsTheAnimation) {
     EXPECT_TRUE(before.images == after.images && before.textures == after.textures) << avatar;
     ASSERT_GE(after.accessors.size(), before.accessors.size());
     EXPECT_TRUE(std::equal(before.accessors.begin(), before.accessors.end(), after.accessors.begin())) << avatar;
+    // The new animation first (what viewers and importers play), named after the source clip;
+    // the avatar's own after it, unchanged.
     ASSERT_EQ(after.animations.size(), before.animations.size() + 1);
-    EXPECT_EQ(after.animations.back().name, "retargeted");
-    // Read back, the new animation is the retargeted clip.
-    auto back = exporters::ReadGltfClip(dir / "out.glb", {.animation = static_cast<int>(before.animations.size()),
-                                                          .frame_rate_hz = clip.frame_rate_hz()});
+    EXPECT_EQ(after.animations.front().name, "cmu_131_01_first6");
+    EXPECT_TRUE(std::equal(before.animations.begin(), before.animations.end(), after.animations.begin() + 1)) << avatar;
+    // Read back, the first animation is the retargeted clip.
+    auto back = exporters::ReadGltfClip(dir / "out.glb", {.animation = 0, .frame_rate_hz = clip.frame_rate_hz()});
     ASSERT_TRUE(back.ok()) << back.status().message();
     ASSERT_EQ(back->clip.num_frames(), clip.num_frames());
     for (int f = 0; f < clip.num_frames(); ++f) {
@@ -601,6 +603,67 @@ TEST(RetargetFiles, TheAvatarKeepsEveryByteAndGainsTheAnimation) {
       const auto b = World(back->clip.skeleton, back->clip.poses[static_cast<size_t>(f)]);
       for (size_t j = 0; j < a.size(); ++j) ASSERT_LT((a[j].translation() - b[j].translation()).norm(), 1e-5) << avatar << " " << f << " " << j;
     }
+    // --replace-clips: the new clip alone, named as asked.
+    pipeline::RetargetFilesOptions replace;
+    replace.existing_clips = exporters::ExistingClips::kReplace;
+    replace.animation_name = "walk";
+    ASSERT_TRUE(pipeline::WriteRetargeted(*source, *target, dir / "only.glb", replace).ok());
+    tinygltf::Model only;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&only, &err, &warn, (dir / "only.glb").string())) << err;
+    ASSERT_EQ(only.animations.size(), 1u) << avatar;
+    EXPECT_EQ(only.animations[0].name, "walk");
+    EXPECT_TRUE(before.meshes == only.meshes && before.skins == only.skins) << avatar;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The targets on the shared avatars: a CMU walk onto CesiumMan, RiggedFigure,
+// RobotExpressive (its feet IK bones outside the leg chain) and a VRM: the feet as high above the
+// floor in the source's contacts as the source's own (scaled), bone directions within 10 degrees
+// median, and the new clip the file's first animation.
+TEST(RetargetFiles, FeetOnTheFloorAndBoneDirectionsOnEveryAvatar) {
+  if (test::SharedDataDir().empty()) GTEST_SKIP() << "../shared/data is absent: the avatars and the CMU walk are there";
+  const auto shared = test::SharedDataDir();
+  auto source = pipeline::LoadCharacterFile(shared / "mocap/cmu/cmu_02_01.bvh", "auto");
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  auto own = pipeline::EvaluateRetarget(source->clip, source->character, source->clip, source->character);
+  ASSERT_TRUE(own.ok());
+  const auto dir = test::MakeTempDir("retarget_feet");
+  for (const char* avatar : {"avatars/khronos/CesiumMan/CesiumMan.glb", "avatars/khronos/RiggedFigure/RiggedFigure.glb",
+                             "avatars/robot-expressive/RobotExpressive.glb", "avatars/vrm/VRMC_vrm_expressions_isBinary_Overrides.vrm"}) {
+    auto target = pipeline::LoadCharacterFile(shared / avatar, "auto");
+    ASSERT_TRUE(target.ok()) << target.status().message();
+    rig::Clip clip;
+    ASSERT_TRUE(pipeline::WriteRetargeted(*source, *target, dir / "out.glb", {}, &clip).ok()) << avatar;
+    auto e = pipeline::EvaluateRetarget(source->clip, source->character, clip, target->character);
+    ASSERT_TRUE(e.ok());
+    std::printf("%s: feet above the floor in contacts median %.1f cm (the source's own %.1f), max %.1f; bone directions median %.1f, "
+                "p90 %.1f deg (worst bone %s, median %.1f); end effectors median %.1f %%\n",
+                avatar, e->foot_height_median_cm, own->foot_height_median_cm, e->foot_height_max_cm, e->direction_median_deg,
+                e->direction_p90_deg, e->worst_bone.c_str(), e->worst_bone_median_deg, e->effector_median_pct);
+    EXPECT_NEAR(e->foot_height_median_cm, own->foot_height_median_cm, 1.5) << avatar;
+    EXPECT_LT(e->direction_median_deg, 10) << avatar;
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, (dir / "out.glb").string())) << err;
+    ASSERT_FALSE(model.animations.empty());
+    EXPECT_EQ(model.animations[0].name, "cmu_02_01") << avatar;
+  }
+  // RobotExpressive's boots hang from Foot.L/R, IK targets under the root: they ride on the
+  // shins, so they walk with the legs instead of staying where the root puts them.
+  auto robot = pipeline::LoadCharacterFile(shared / "avatars/robot-expressive/RobotExpressive.glb", "auto");
+  ASSERT_TRUE(robot.ok());
+  ASSERT_EQ(robot->character.followers.size(), 2u);
+  rig::Clip clip;
+  ASSERT_TRUE(pipeline::WriteRetargeted(*source, *robot, dir / "robot.glb", {}, &clip).ok());
+  const rig::Skeleton& k = robot->character.skeleton;
+  const int foot = k.FindJoint("Foot.L"), shin = k.FindJoint("LowerLeg.L");
+  ASSERT_GE(foot, 0);
+  for (int f = 0; f < clip.num_frames(); f += 7) {
+    const auto w = World(k, clip.poses[static_cast<size_t>(f)]);
+    const Eigen::Vector3d end = w[static_cast<size_t>(shin)] * *k.joints[static_cast<size_t>(shin)].end_site;
+    ASSERT_LT((w[static_cast<size_t>(foot)].translation() - end).norm(), 1e-6) << "frame " << f;
   }
   std::filesystem::remove_all(dir);
 }

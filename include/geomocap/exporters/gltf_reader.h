@@ -32,6 +32,7 @@ struct GltfClip {
   // The nodes' default TRS as a pose (the bind pose of most avatars): retargeting's rest pose.
   rig::Pose rest;
   std::vector<int> joint_nodes;       // joint -> node index in the file
+  std::string animation_name;         // the animation read ("" for none, or an unnamed one)
   // The root's non-joint ancestors folded into the clip: a point x in the root's parent frame
   // is at above * (above_scale * x) in the clip's frame. Writers going back into the file
   // undo it (WriteGltfWithAnimation).
@@ -52,14 +53,22 @@ StatusOr<GltfClip> ReadGltfClip(const std::filesystem::path& path, const GltfRea
 
 namespace geomocap::exporters {
 
+// What the avatar's animations become when a clip is added (WriteGltfWithAnimation).
+enum class ExistingClips {
+  kKeep,     // the new clip first, the avatar's own after it
+  kReplace,  // the new clip alone (the old ones' keys stay in the buffer, unreferenced)
+};
+
 // `avatar` (a .glb, or a .gltf whose buffers are one .bin or embedded) written to `out` as a
-// GLB with `clip` added as a new animation named `name`: one rotation channel per joint and
-// the root's translation (and per-joint translations when the clip has them) on the nodes
-// `read` maps the joints to. Everything else — meshes, skins, materials, textures, the other
-// animations and every byte of the existing buffer data — is kept; the new data is appended
-// after it. `read` is the avatar as ReadGltfClip read it (its skeleton is the clip's). Written
-// atomically. Errors name the file: unreadable, a clip on another skeleton, several buffers.
+// GLB with `clip` added as the animation named `name`, the FIRST of the file's animations (what
+// three.js's `animations[0]` and Blender's importer, which makes the first its active action,
+// play), the avatar's own after it or, with kReplace, dropped: one rotation channel per joint
+// and the root's translation (and per-joint translations when the clip has them) on the nodes
+// `read` maps the joints to. Everything else — meshes, skins, materials, textures and every byte
+// of the existing buffer data — is kept; the new data is appended after it. `read` is the avatar
+// as ReadGltfClip read it (its skeleton is the clip's). Written atomically. Errors name the file:
+// unreadable, a clip on another skeleton, several buffers.
 Status WriteGltfWithAnimation(const std::filesystem::path& avatar, const GltfClip& read, const rig::Clip& clip, const std::string& name,
-                              const std::filesystem::path& out);
+                              const std::filesystem::path& out, ExistingClips existing = ExistingClips::kKeep);
 
 }  // namespace geomocap::exporters

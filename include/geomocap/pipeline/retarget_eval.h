@@ -13,6 +13,14 @@
 //                  already has, for reference)
 //   flips          the share of frames where any joint's world rotation turns more than 90
 //                  degrees from the previous frame (a flipped bone)
+//   bone directions each mapped bone's direction (shoulder to elbow, elbow to wrist, hip to
+//                  knee, ... spine to chest: retarget.h's bones, where both skeletons give it a
+//                  length) in its skeleton's canonical frame, the angle between source and
+//                  target, degrees: a measure free of proportions, which arm spacing held in or
+//                  legs splayed shows; also per bone, the worst bone's median
+//   feet           in the source's foot contacts, the target's contact toe (or ankle, the lower)
+//                  above the ground (the plane through the origin, along the canonical up), cm
+//                  for a 1.75 m subject: feet under or over the floor
 #pragma once
 
 #include <string>
@@ -30,6 +38,10 @@ struct RetargetEval {
   int contacts = 0;
   double source_slide_median_cm = 0, target_slide_median_cm = 0, target_slide_max_cm = 0;
   double flipped_frames_share = 0;
+  double direction_median_deg = 0, direction_p90_deg = 0, direction_max_deg = 0;
+  std::string worst_bone;              // the bone (its carrier role) with the largest median
+  double worst_bone_median_deg = 0;
+  double foot_height_median_cm = 0, foot_height_max_cm = 0;  // |height| in the source's contacts
 };
 
 // `retargeted` is `clip` on `target` (retarget::RetargetClip's output, or what a file read back

@@ -21,6 +21,7 @@ struct CharacterFile {
   rig::Clip clip;  // the file's motion (a BVH's frames, a glTF's animation); one rest frame if it has none
   bool animated = false;
   std::optional<exporters::GltfClip> gltf;  // glTF files: what writing back into them needs
+  std::string animation_name;  // the clip's name in the file (a glTF animation's), or empty
   bool auto_mapped = false;
   std::vector<std::string> warnings;
 };
@@ -35,11 +36,19 @@ struct RetargetFilesOptions {
   bool foot_lock = false;  // pin the feet during the source's contacts (retarget::LockContacts)
   bool hand_lock = false;  // ... and the hands while the source's are held still
   retarget::FootLockOptions foot;
-  std::string animation_name = "retargeted";
+  // The new animation's name in a .glb; empty: the source's (its glTF animation's name, else
+  // its file's stem: "cmu_02_01").
+  std::string animation_name;
+  // A .glb's other animations: kept after the new one, which comes first, or dropped.
+  exporters::ExistingClips existing_clips = exporters::ExistingClips::kKeep;
 };
 
+// The name WriteRetargeted gives the new animation for `options` and `source`.
+std::string RetargetedAnimationName(const CharacterFile& source, const RetargetFilesOptions& options);
+
 // source's clip on target, written to `out`: ".bvh" the target skeleton as BVH (its own
-// names and axes), ".glb" the target avatar (a glTF target only) with the clip added.
+// names and axes), ".glb" the target avatar (a glTF target only) with the clip added as its
+// first animation (or its only one).
 // DataError naming the source when it has no animation.
 Status WriteRetargeted(const CharacterFile& source, const CharacterFile& target, const std::filesystem::path& out,
                        const RetargetFilesOptions& options, rig::Clip* result = nullptr);

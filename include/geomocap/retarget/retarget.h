@@ -39,6 +39,14 @@
 
 namespace geomocap::retarget {
 
+// A bone outside the mapped chains that rides on one of them: an IK target the avatar's own
+// solver would move (RobotExpressive's Foot.L/R, the boots' bone, hangs from the root, not from
+// the shin). Retargeting carries it rigidly with `follows` as at rest.
+struct Follower {
+  int joint = -1;
+  int follows = -1;
+};
+
 // A skeleton as retargeting sees it: its joints, its rest (bind) pose, its roles.
 struct Character {
   rig::Skeleton skeleton;
@@ -46,6 +54,7 @@ struct Character {
   // any), its root at its rest position.
   rig::Pose rest;
   rig::ResolvedBoneMap roles{};
+  std::vector<Follower> followers;  // in skeleton order; see AttachIkFeet
 };
 
 // A Character from a skeleton, its rest pose (empty local_rotations: identity) and a bone map
@@ -55,9 +64,18 @@ StatusOr<Character> MakeCharacter(const rig::Skeleton& skeleton, const rig::Pose
 struct RetargetOptions {
   bool scale_root_motion = true;  // false: the hips travel as far as the source's, unscaled
   bool same_name_joints = true;   // unmapped target joints follow the source joint of their name
+  // The feet on the ground: the whole clip is moved along the target's up so that, in the
+  // source's foot contacts (DetectFootContacts), the target's lowest foot point (toe or ankle)
+  // is as high above the ground as the source's, scaled (the median over those frames; over
+  // every frame for a clip without contacts). Two skeletons' feet differ in shape (an ankle a
+  // sole's height up, a toe joint at the ball or the tip) and their rest poses need not stand
+  // alike (CMU's rest feet point up): scaling the hips alone leaves the feet centimetres off.
+  bool ground_feet = true;
 };
 
-// `clip` (on source.skeleton) on target.skeleton, frame for frame at the clip's rate.
+// `clip` (on source.skeleton) on target.skeleton, frame for frame at the clip's rate. Target
+// followers (Character::followers) ride on their joints; the result then carries per-joint
+// translations.
 // InvalidArgument for a clip not on the source's skeleton; DataError when a rest pose is
 // degenerate (hips and head at one point, no left-right extent). A bone of no length (a chain
 // that ends at its joint) turns as the source's does, without lining up rest directions.
@@ -94,6 +112,14 @@ StatusOr<rig::BoneMap> AutoBoneMap(const rig::Skeleton& skeleton);
 // "role        joint" lines, one a role ("left_hand_tip  LeftHandMiddle3 (end site)"), for the
 // user to check.
 std::string FormatBoneMap(const rig::Skeleton& skeleton, const rig::ResolvedBoneMap& roles);
+
+// IK helper feet: a side's foot bone outside its leg's chain (a child of the root, not of the
+// shin, as RobotExpressive's Foot.L/R: IK targets in the file's source) whose leg ends at the
+// knee (a shin with no child and no End Site). Each such shin gets an End Site at the foot's
+// rest position (the shin's end, where the ankle is: AutoBoneMap then maps ankle and toe to it
+// instead of to the knee), and the foot becomes a follower of the shin. `rest`: the skeleton's
+// rest pose (its local rotations; identity when empty). Returns the followers.
+std::vector<Follower> AttachIkFeet(rig::Skeleton* skeleton, const rig::Pose& rest);
 
 }  // namespace geomocap::retarget
 
