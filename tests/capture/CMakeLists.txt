@@ -1,7 +1,8 @@
 # geomocap capture end to end, on a sequence our renderer makes (a textured person walking in
 # a textured room, two views, as colour video): the clip's files read back by our readers,
 # assimp, the Khronos validator and three.js; every target preset upright at the subject's
-# height; a corrupt video, a video with no one in it, a person who leaves midway, bad paths.
+# height; a corrupt video, a video with no one in it, a person who leaves midway, bad paths;
+# roundtrip's clip byte for byte the capture's of the same video.
 set(CAPTURE_SEQUENCE_DIR ${CMAKE_CURRENT_BINARY_DIR}/sequence)
 add_test(NAME capture_sequence_make
   COMMAND $<TARGET_FILE:geomocap> synth -q --motion walk --view both --size 320x240 --frames 90 --rgb --video
@@ -17,6 +18,14 @@ target_compile_definitions(capture_test PRIVATE
   CAPTURE_SEQUENCE_DIR="${CAPTURE_SEQUENCE_DIR}")
 add_dependencies(capture_test geomocap)
 gtest_discover_tests(capture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED capture_sequence)
+
+# pipeline::Capture as a library call on the same sequence: the sink, cancellation, a side video
+# that ends early, a person entering late, the background policies.
+add_executable(capture_session_test capture_session_test.cc)
+target_link_libraries(capture_session_test PRIVATE geomocap::pipeline geomocap::media geomocap::rig opencv_imgcodecs
+  geomocap_test_support GTest::gtest_main geomocap_warnings geomocap_sanitize)
+target_compile_definitions(capture_session_test PRIVATE CAPTURE_SEQUENCE_DIR="${CAPTURE_SEQUENCE_DIR}")
+gtest_discover_tests(capture_session_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED capture_sequence)
 
 # The files the outside readers check: one capture of the sequence, two views.
 set(CAPTURE_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR}/out)
