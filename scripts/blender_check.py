@@ -15,6 +15,7 @@ broke (--python-exit-code). Checks:
   - facing, at the first checked frame: the horizontal direction the chest faces (the shoulders'
     left-to-right axis crossed with up) is -Y, toward Blender's front view, within 30 degrees.
     Later frames and the hips' facing are printed, not held to it: a clip may turn round;
+    --any-facing prints it only (a subject who walks across the view);
   - --expect-height H: the standing height (top of head minus lowest joint, the largest over the
     checked frames) within 10 % of H;
   - a file with <stem>.positions.csv beside it (frame,time_s,node,x,y,z, Y up as the files): every
@@ -32,7 +33,8 @@ action after the import (the clip it plays) is NAME's (the glTF importer names i
 --same-skeleton: each file's armature at rest, compared bone by bone with the first file's: the
 same bone names, heads within 1 mm, each bone's Y axis (along the bone) and X axis (its roll)
 within 1 degree, in Blender's world; a bone's length may differ (each importer has its own rule
-for the last bones) and is printed.
+for the last bones) and is printed. With --frames N --rate R, also every bone's head at every
+frame of the clip (time k / R, each file's frame as Blender keys it) within 1 mm.
 
 Frames (--frame F, repeatable) are Blender scene frames, as the timeline shows them; without
 --frame the first, middle and last keyframes of the imported animation are checked.
@@ -582,7 +584,7 @@ def check_file(path, args, log):
         # The facing is held to -Y at the first checked frame only: a clip may turn round later
         # (a mocap actor walking a circle; our test clip's root turns 0.03 rad a frame).
         frame_failures, height = check_frame(skeleton, frame, file_frame_label(path, frame),
-                                             pairs, frame == frames[0], log)
+                                             pairs, frame == frames[0] and not args.any_facing, log)
         failures += frame_failures
         standing.append(height)
     log(f"  standing height {max(standing):.3f} m (top of head minus lowest joint, "
@@ -620,6 +622,8 @@ def parse_args():
                              "default: the first, middle and last keyframes")
     parser.add_argument("--positions-only", action="store_true",
                         help="only compare with <stem>.positions.csv (not a standing person)")
+    parser.add_argument("--any-facing", action="store_true",
+                        help="print the facing, do not hold it to -Y (a subject walking across the view)")
     parser.add_argument("--expect-fps", type=float, metavar="R",
                         help="the scene's frame rate after the import")
     parser.add_argument("--floor", type=float, metavar="TOL",
@@ -628,6 +632,9 @@ def parse_args():
                         help="only check that the armature's active action is NAME's")
     parser.add_argument("--same-skeleton", action="store_true",
                         help="compare the files' armatures at rest, bone by bone")
+    parser.add_argument("--frames", type=int, metavar="N",
+                        help="with --same-skeleton: also every bone at frames 0..N-1 ...")
+    parser.add_argument("--rate", type=float, metavar="R", help="... of a clip at R fps")
     parser.add_argument("files", nargs="+", metavar="FILE", type=Path)
     return parser.parse_args(argv)
 
@@ -636,8 +643,9 @@ SAME_HEAD_M = 1e-3
 SAME_AXIS_DEG = 1.0
 
 
-def rest_bones(path, log):
-    """{bone: (head, Y axis, X axis, length)} of the file's armature at rest, Blender world."""
+def rest_bones(path, log, frames=0, rate=0.0):
+    """{bone: (head, Y axis, X axis, length, centred)} of the file's armature at rest, Blender
+    world, and with frames > 0 the bones' world heads at times k / rate, k < frames."""
     importer = IMPORTERS.get(path.suffix.lower())
     if importer is None:
         raise RuntimeError("not a .bvh, .glb, .gltf, .fbx or .dae file")
@@ -655,15 +663,22 @@ def rest_bones(path, log):
         out[bone.name] = (m.translation.copy(), rot.col[1].copy(), rot.col[0].copy(),
                           (arm.matrix_world @ bone.tail_local - arm.matrix_world @ bone.head_local).length,
                           centre is not None and (centre - m.translation).length < SAME_HEAD_M)
-    return out
+    motion = []
+    for k in range(frames):
+        at = scene_frame(path, k, k / rate)
+        whole = math.floor(at)
+        bpy.context.scene.frame_set(whole, subframe=at - whole)
+        motion.append({b.name: (arm.matrix_world @ b.head).copy() for b in arm.pose.bones})
+    return out, motion
 
 
-def same_skeleton(files, log):
-    """Failures of the bone-by-bone comparison with the first file."""
-    bones = {}
+def same_skeleton(files, log, frames=0, rate=0.0):
+    """Failures of the bone-by-bone comparison with the first file (and, with frames, of every
+    bone's position at every frame)."""
+    bones, motions = {}, {}
     for path in files:
         try:
-            bones[path] = rest_bones(path, lambda *a: None)
+            bones[path], motions[path] = rest_bones(path, lambda *a: None, frames, rate)
         except RuntimeError as error:
             return [f"{path.name}: {last_error_line(error)}"]
         log(f"{path.name}: {len(bones[path])} bones")
@@ -697,6 +712,14 @@ def same_skeleton(files, log):
         for what, (angle, name) in (("direction", worst_y), ("roll", worst_x)):
             if angle > SAME_AXIS_DEG:
                 failures.append(f"{path.name}: {name}'s {what} {angle:.2f} deg from {first.name}'s")
+        if frames:
+            worst = max(((motions[first][k][n] - motions[path][k][n]).length, n, k)
+                        for k in range(frames) for n in a)
+            log(f"{path.name} vs {first.name}: {frames} frames at {rate:g} fps, every bone within "
+                f"{worst[0] * 1000:.3f} mm ({worst[1]}, frame {worst[2]})")
+            if worst[0] > SAME_HEAD_M:
+                failures.append(f"{path.name}: {worst[1]} {worst[0] * 1000:.3f} mm from {first.name}'s "
+                                f"at frame {worst[2]}")
     return failures
 
 
@@ -704,7 +727,7 @@ def main():
     args = parse_args()
     started = time.perf_counter()
     if args.same_skeleton:
-        failures = same_skeleton(args.files, print)
+        failures = same_skeleton(args.files, print, args.frames or 0, args.rate or 0.0)
         for failure in failures:
             print(f"  FAIL {failure}")
         print(f"blender_check --same-skeleton: {'FAIL' if failures else 'OK'}: {len(args.files)} files "

@@ -77,6 +77,29 @@ std::string TargetPresetNames() {
   return out;
 }
 
+std::string AxisName(const Eigen::Vector3d& axis) {
+  for (int k = 0; k < 3; ++k) {
+    for (const double sign : {1.0, -1.0}) {
+      if ((axis - sign * Eigen::Vector3d::Unit(k)).norm() < 1e-9) return std::string(sign > 0 ? "+" : "-") + "XYZ"[k];
+    }
+  }
+  return "?";
+}
+
+std::string UnitName(double units_per_metre) {
+  if (units_per_metre == 1) return "m";
+  if (units_per_metre == 100) return "cm";
+  std::string out;
+  AppendFixed(units_per_metre, 3, &out);
+  return out + " units a metre";
+}
+
+std::string DescribeAxes(const FileAxes& axes) {
+  const std::string unit = UnitName(axes.units_per_metre);
+  return AxisName(axes.up) + " up, facing " + AxisName(axes.forward) + ", in " +
+         (unit == "m" ? std::string("metres") : unit == "cm" ? std::string("centimetres") : unit);
+}
+
 void ApplyPreset(const TargetPreset& preset, BvhExportOptions* options) {
   options->axes = preset.axes;
   options->names = preset.names;

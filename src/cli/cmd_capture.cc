@@ -18,6 +18,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "capture_command.h"
+#include "capture_scene.h"
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/exporters/confidence_csv.h"
@@ -55,7 +56,9 @@ Status CheckUsage(const CaptureArgs& args) {
   if (!args.background.empty() && args.background_frames > 0) {
     return InvalidArgumentError("--background and --background-frames: give one way to know the empty scene");
   }
-  if (args.bvh.empty() && args.glb.empty()) return InvalidArgumentError("nothing to write: give -o OUT.bvh and/or --glb OUT.glb");
+  if (args.bvh.empty() && args.glb.empty() && args.fbx.empty() && args.dae.empty()) {
+    return InvalidArgumentError("nothing to write: give -o OUT.bvh, --glb OUT.glb, --fbx OUT.fbx and/or --dae OUT.dae");
+  }
   if (!args.bvh.empty() && Lower(fs::path(args.bvh).extension().string()) != ".bvh") {
     return InvalidArgumentError("-o " + args.bvh + ": the name must end in .bvh");
   }
@@ -66,7 +69,7 @@ Status CheckUsage(const CaptureArgs& args) {
     return InvalidArgumentError("--target '" + args.target + "': neither a preset (" + exporters::TargetPresetNames() +
                                 ") nor a rig file that exists");
   }
-  return Status::Ok();
+  return SceneOutputs::CheckUsage(args, exporters::FindTargetPreset(args.target) == nullptr);
 }
 
 // Where the clip goes: a preset of our rig's BVH, or a rig file the clip is retargeted onto.
@@ -124,6 +127,7 @@ Status ReadPlate(const std::string& path, pipeline::CaptureView* view) {
 // all or none.
 struct Outputs {
   AtomicFile bvh, glb, confidence, report;
+  SceneOutputs scenes;  // --fbx, --dae
   media::VideoWriter overlay;
   // A retargeted clip's files: written by pipeline::WriteRetargeted into temporaries beside
   // their destinations, renamed with the rest (temporary, destination).
@@ -138,6 +142,7 @@ struct Outputs {
     for (auto [path, file] : {std::pair{args.bvh, &bvh}, {args.glb, &glb}, {args.confidence, &confidence}, {args.report, &report}}) {
       if (!path.empty()) GEOMOCAP_RETURN_IF_ERROR(file->Open(path));
     }
+    GEOMOCAP_RETURN_IF_ERROR(scenes.Open(args));
     if (!args.contact_sheet.empty()) {
       AtomicFile probe;
       GEOMOCAP_RETURN_IF_ERROR(probe.Open(args.contact_sheet));
@@ -169,6 +174,7 @@ struct Outputs {
       if (Status s = file->Commit(); !s.ok()) return undo(s);
       committed.push_back(file->final_path());
     }
+    if (Status s = scenes.Commit(&committed); !s.ok()) return undo(s);
     if (overlay.is_open()) {
       if (Status s = overlay.Close(); !s.ok()) return undo(s);
       committed.push_back(args.overlay);
@@ -246,8 +252,11 @@ Status WriteClip(const CaptureArgs& args, const Target& target, const rig::BoneM
     }
   } else {
     if (!args.bvh.empty()) {
-      GEOMOCAP_RETURN_IF_ERROR(exporters::StreamBvh(clip, PresetBvhOptions(*target.preset, map), [&](std::string_view b) { out->bvh.Write(b); }));
+      exporters::BvhExportOptions bvh = PresetBvhOptions(*target.preset, map);
+      bvh.tpose_first_frame = args.tpose;
+      GEOMOCAP_RETURN_IF_ERROR(exporters::StreamBvh(clip, bvh, [&](std::string_view b) { out->bvh.Write(b); }));
     }
+    GEOMOCAP_RETURN_IF_ERROR(out->scenes.Write(args, *target.preset, map, clip));
     if (!args.glb.empty()) {
       exporters::GltfExportOptions gltf;
       gltf.map = &map;
@@ -270,11 +279,12 @@ void PrintSummary(const CaptureArgs& args, const pipeline::CaptureSummary& summa
   if (!args.quiet || summary.lost_frames() > 0 || summary.merged_frames() > 0 || !summary.warnings.empty()) std::fputs(text.c_str(), out);
   if (args.quiet) return;
   std::string written;
-  for (const std::string& path : {args.bvh, args.glb, args.confidence, args.overlay, args.contact_sheet, args.report}) {
+  for (const std::string& path : {args.bvh, args.glb, args.fbx, args.dae, args.confidence, args.overlay, args.contact_sheet, args.report}) {
     if (!path.empty()) written += (written.empty() ? "" : ", ") + path;
   }
   std::fprintf(out, "capture: %s at %.3g fps, %.2f m tall -> %s\n", retargeted ? ("retargeted onto " + args.target).c_str() : args.target.c_str(),
                summary.fps, args.height_m, written.c_str());
+  std::fputs(FormatCaptureOutputs(summary.outputs, summary.fps).c_str(), out);
 }
 
 }  // namespace
@@ -341,6 +351,7 @@ int RunCapture(const CaptureArgs& args, const CaptureConsole& console) {
     }
     return kExitFailure;
   }
+  result.summary.outputs = DescribeCaptureOutputs(args, target->preset);
   if (Status s = WriteClip(args, *target, *map, result, &outputs); !s.ok()) return Fail(console, s);
   // A signal during the writing still means no output: the uncommitted files remove their
   // temporaries.
@@ -359,6 +370,9 @@ void AddCaptureOptions(CLI::App* cmd, CaptureArgs* a) {
   cmd->add_option("--side", a->side, "A second, lateral video of the same take (camera on the subject's left), frame for frame: 3D from two views");
   cmd->add_option("-o,--out", a->bvh, "The BVH clip to write");
   cmd->add_option("--glb", a->glb, "The GLB to write: a skinned body playing the clip (any glTF viewer)");
+  cmd->add_option("--fbx", a->fbx, "Binary FBX 7.4 to write: the skinned body and the clip, Y up, in the --target preset's unit, its timeline at the clip's rate");
+  cmd->add_option("--dae", a->dae, "Collada to write: the skinned body and the clip, Y up, metres");
+  cmd->add_flag("--tpose", a->tpose, "The BVH's frame 0 is the rest T-pose (for characterisation tools: MotionBuilder, retargeters)");
   cmd->add_option("--confidence", a->confidence, "Per-joint, per-frame confidence CSV (also in the GLB's extras)");
   cmd->add_option("--overlay", a->overlay, "A video of the input with the outline, the labelled points and the fitted skeleton (.mp4 .avi .mkv)");
   cmd->add_option("--contact-sheet", a->contact_sheet, "A PNG of 8 key frames of the overlay");

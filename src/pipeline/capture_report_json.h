@@ -41,6 +41,13 @@ inline nlohmann::ordered_json Header(const CaptureSummary& s) {
                   {"jitter_before_deg", c.jitter_before_deg},
                   {"jitter_after_deg", c.jitter_after_deg}};
   j["warnings"] = s.warnings;
+  if (!s.outputs.empty()) {
+    nlohmann::ordered_json outputs = nlohmann::ordered_json::array();
+    for (const CaptureOutput& o : s.outputs) {
+      outputs.push_back({{"path", o.path}, {"format", o.format}, {"up", o.up}, {"forward", o.forward}, {"unit", o.unit}, {"target", o.target}});
+    }
+    j["outputs"] = outputs;
+  }
   return j;
 }
 

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -169,6 +170,94 @@ TEST(Capture, RetargetsOntoARigFile) {
   size_t ends = 0;
   for (const rig::Joint& j : source->clip.skeleton.joints) ends += j.end_site ? 1u : 0u;
   EXPECT_EQ(bvh->clip.skeleton.joints.size(), source->clip.skeleton.joints.size() + ends);
+  fs::remove_all(dir);
+}
+
+// --fbx, --dae and --tpose beside the BVH and GLB: the same skeleton and clip in each (assimp
+// reads every joint by name at the BVH's positions), the BVH's frame 0 the rest pose, and
+// stderr and the report naming each file's axes and unit for the preset (unreal: Z up, facing
+// +Y, centimetres for the BVH; the FBX in centimetres too).
+TEST(Capture, WritesFbxColladaAndATPoseAndNamesTheirAxesAndUnits) {
+  const fs::path dir = test::MakeTempDir("capture_scenes");
+  const auto r = RunCli("capture " + TwoViewArgs() + " --target unreal --tpose -o " + (dir / "clip.bvh").string() + " --glb " +
+                        (dir / "clip.glb").string() + " --fbx " + (dir / "clip.fbx").string() + " --dae " + (dir / "clip.dae").string() +
+                        " --report " + (dir / "report.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("clip.bvh: +Z up, facing +Y, in centimetres (the unreal preset"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("clip.fbx: +Y up, facing +Z, in centimetres, its timeline at 30 fps"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("clip.glb: +Y up, facing +Z, in metres"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("clip.dae: +Y up, facing +Z, in metres"), std::string::npos) << r.output;
+  std::ifstream report_file(dir / "report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  ASSERT_EQ(report["outputs"].size(), 4u);
+  EXPECT_EQ(report["outputs"][0]["format"], "bvh");
+  EXPECT_EQ(report["outputs"][0]["up"], "+Z");
+  EXPECT_EQ(report["outputs"][0]["forward"], "+Y");
+  EXPECT_EQ(report["outputs"][0]["unit"], "cm");
+  EXPECT_EQ(report["outputs"][0]["target"], "unreal");
+  EXPECT_EQ(report["outputs"][2]["format"], "fbx");
+  EXPECT_EQ(report["outputs"][2]["unit"], "cm");
+  // The BVH: the rest T-pose first, then the clip.
+  auto bvh = rig::ReadBvh(dir / "clip.bvh");
+  ASSERT_TRUE(bvh.ok()) << bvh.status().message();
+  ASSERT_EQ(bvh->clip.num_frames(), kFrames + 1);
+  for (const Eigen::Quaterniond& q : bvh->clip.poses[0].local_rotations) EXPECT_LT(q.angularDistance(Eigen::Quaterniond::Identity()), 1e-9);
+  // The FBX and the Collada: every BVH joint by name, at the BVH's place (unreal's Z up,
+  // centimetres, mapped back to Y up metres), every frame.
+  Eigen::Matrix3d to_ours;  // unreal's axes -> ours: Z up -> Y, Y forward -> Z, X = up x forward -> -X
+  to_ours << -1, 0, 0, 0, 0, 1, 0, 1, 0;
+  for (const auto& [file, metres_per_unit] : {std::pair{"clip.fbx", 0.01}, {"clip.dae", 1.0}}) {
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile((dir / file).string(), 0);
+    ASSERT_NE(scene, nullptr) << file << ": " << importer.GetErrorString();
+    ASSERT_EQ(scene->mNumAnimations, 1u) << file;
+    const aiAnimation* a = scene->mAnimations[0];
+    EXPECT_NEAR(a->mDuration / a->mTicksPerSecond, (kFrames - 1) / 30.0, 1e-4) << file;
+    std::vector<Eigen::Isometry3d> w(bvh->clip.skeleton.joints.size());
+    double worst = 0;
+    for (int f = 0; f < kFrames; f += 9) {
+      rig::ComputeWorldTransforms(bvh->clip.skeleton, bvh->clip.poses[static_cast<size_t>(f + 1)], w);
+      std::map<std::string, Eigen::Vector3d> got;
+      const double seconds = f / 30.0;
+      auto visit = [&](auto&& self, const aiNode* node, const aiMatrix4x4& parent) -> void {
+        aiMatrix4x4 local = node->mTransformation;
+        for (unsigned c = 0; c < a->mNumChannels; ++c) {
+          const aiNodeAnim* ch = a->mChannels[c];
+          if (ch->mNodeName != node->mName) continue;
+          auto key = [&](const auto* keys, unsigned n) {
+            unsigned best = 0;
+            for (unsigned k = 0; k < n; ++k) {
+              if (std::abs(keys[k].mTime / a->mTicksPerSecond - seconds) < std::abs(keys[best].mTime / a->mTicksPerSecond - seconds)) best = k;
+            }
+            return keys[best].mValue;
+          };
+          aiVector3D scale, position;
+          aiQuaternion rotation;
+          local.Decompose(scale, rotation, position);
+          if (ch->mNumPositionKeys > 0) position = key(ch->mPositionKeys, ch->mNumPositionKeys);
+          if (ch->mNumRotationKeys > 0) rotation = key(ch->mRotationKeys, ch->mNumRotationKeys);
+          local = aiMatrix4x4(scale, rotation, position);
+        }
+        const aiMatrix4x4 world = parent * local;
+        got[node->mName.C_Str()] = Eigen::Vector3d(world.a4, world.b4, world.c4);
+        for (unsigned c = 0; c < node->mNumChildren; ++c) self(self, node->mChildren[c], world);
+      };
+      visit(visit, scene->mRootNode, aiMatrix4x4());
+      for (size_t j = 0; j < w.size(); ++j) {
+        const std::string& name = bvh->clip.skeleton.joints[j].name;
+        ASSERT_TRUE(got.count(name)) << file << ": no joint " << name;
+        worst = std::max(worst, (metres_per_unit * got[name] - to_ours * w[j].translation() / 100).norm());
+      }
+    }
+    std::printf("%s: every BVH joint by name, within %.2g m of the BVH's\n", file, worst);
+    EXPECT_LT(worst, 1e-3) << file;
+  }
+  // A rig file as the target: there is nothing for --fbx to write.
+  const auto rig_target = RunCli("capture -q " + FrontArgs() + " --target " + (test::SourceDir() / "tests/data/bvh/cmu_131_01_first6.bvh").string() +
+                                 " --fbx " + (dir / "no.fbx").string());
+  EXPECT_EQ(rig_target.exit_code, 2) << rig_target.output;
+  EXPECT_NE(rig_target.output.find("--fbx, --dae and --tpose write our rig"), std::string::npos) << rig_target.output;
+  EXPECT_FALSE(fs::exists(dir / "no.fbx"));
   fs::remove_all(dir);
 }
 

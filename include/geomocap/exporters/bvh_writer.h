@@ -59,6 +59,13 @@ struct TargetPreset {
 
 // blender (the default), unity, unreal, mixamo, three; nullptr for anything else.
 const TargetPreset* FindTargetPreset(const std::string& name);
+
+// "+Y", "-Z", ... for a unit axis; "?" for anything else.
+std::string AxisName(const Eigen::Vector3d& axis);
+// "m", "cm", or "<units per metre> units a metre".
+std::string UnitName(double units_per_metre);
+// What a file holds, for stderr and reports: "+Y up, facing +Z, in metres".
+std::string DescribeAxes(const FileAxes& axes);
 // "blender, unity, unreal, mixamo, three".
 std::string TargetPresetNames();
 // "+X", "-Y", ... -> unit vector; false for anything else.

@@ -186,9 +186,16 @@ Status CleanUpClip(const retarget::Character& character, const std::vector<rig::
 // The mean horizontal slide of the toes over each contact (metres; 0 without contacts).
 double MeanContactSlide(const rig::Clip& clip, const retarget::Character& character, const std::vector<retarget::Contact>& contacts);
 
+// A clip file the capture wrote, as the report describes it: the format, its axes and unit
+// ("+Y", "+Z", "m"), and the tool the target preset is for ("" for a rig file's clip).
+struct CaptureOutput {
+  std::string path, format, up, forward, unit, target;
+};
+
 struct CaptureSummary {
   std::string input, side_input;
   double fps = 0;
+  std::vector<CaptureOutput> outputs;  // the clip's files, for the report (empty: not listed)
   std::vector<CaptureFrameQuality> frames;
   CleanupReport cleanup;
   std::vector<std::string> warnings;  // the decoders' and the clean-up's
