@@ -4,7 +4,7 @@ view, at real height and on the floor, through Blender's own importers at their 
 skeleton: the same bones, at the same places, along the same axes, rolled alike.
 
     blender -b --factory-startup --python-exit-code 2 --python scripts/blender_check.py -- \
-        [--expect-height H] [--expect-fps R] [--floor TOL] [--frame F]... [--positions-only] FILE...
+        [--expect-height H] [--expect-fps R] [--expect-length S] [--floor TOL] [--frame F]... [--positions-only] FILE...
     blender ... --python scripts/blender_check.py -- --same-skeleton FILE FILE...
 
 Exit code 0: every file passed; 1: a check failed or a file did not import; 2: the script itself
@@ -22,8 +22,12 @@ broke (--python-exit-code). Checks:
     node's world position within 1 mm of the CSV converted to Blender axes, at every frame whose
     time is a keyframe of every animation channel. --positions-only: this check alone, for
     files that are not a standing person (a test chain);
-  - --expect-fps R: the scene's frame rate after the import is R (the FBX importer sets it from
-    the file's GlobalSettings; the others leave Blender's 24), and the action spans the clip;
+  - --expect-fps R: for an FBX, the scene's frame rate after the import is R (the FBX importer
+    sets it from the file's GlobalSettings; the others leave Blender's 24, which is printed), and
+    the action's span is printed for every file;
+  - --expect-length S: the imported action spans S seconds of the clip (BVH: its keyed frames at
+    the file's Frame Time, since Blender keys one BVH frame a scene frame; the others: their
+    keyed frames at the scene's rate after the import), within half a frame;
   - --floor TOL: in every contact frame (the lowest foot joint, a joint named *Foot*, *Toe* or
     *Ankle*, moving under 0.25 m/s horizontally) that joint is within TOL m of Blender's floor;
     the median and worst over those frames are printed.
@@ -565,14 +569,18 @@ def check_file(path, args, log):
                 else [f"--positions-only without {csv_path.name}"])
 
     failures = []
-    if args.expect_fps:
+    if args.expect_fps or args.expect_length:
         _, keyed = skeleton.keyframes()
-        span = (keyed[-1] - keyed[0]) / fps if keyed else 0
+        # A BVH's frames are scene frames whatever its Frame Time: its span is in the file's rate.
+        rate = bvh_rate(path) if suffix == ".bvh" else fps
+        span = (keyed[-1] - keyed[0]) / rate if keyed else 0
         log(f"  scene at {fps:g} fps; the action spans frames {keyed[0]:g}-{keyed[-1]:g}: "
-            f"{span:.4f} s")
-        if abs(fps - args.expect_fps) > 1e-3 * args.expect_fps:
+            f"{span:.4f} s{' at the file' + chr(39) + 's rate' if suffix == '.bvh' else ''}")
+        if args.expect_fps and suffix == ".fbx" and abs(fps - args.expect_fps) > 1e-3 * args.expect_fps:
             failures.append(f"the scene plays at {fps:g} fps after the import, expected "
                             f"{args.expect_fps:g}")
+        if args.expect_length is not None and abs(span - args.expect_length) > 0.5 / rate:
+            failures.append(f"the action spans {span:.4f} s, expected {args.expect_length:g} s")
     if args.floor is not None:
         _, keyed = skeleton.keyframes()
         failures += check_floor(skeleton, keyed, args.floor, log)
@@ -599,12 +607,18 @@ def check_file(path, args, log):
     return failures
 
 
-def bvh_fps(path):
+def bvh_rate(path):
+    """The BVH's frames a second, from its Frame Time (0 without one)."""
     with open(path) as f:
         for line in f:
             if line.strip().lower().startswith("frame time:"):
-                return f"{1 / float(line.split(':')[1]):g} fps"
-    return "frame rate (no Frame Time)"
+                return 1 / float(line.split(':')[1])
+    return 0.0
+
+
+def bvh_fps(path):
+    rate = bvh_rate(path)
+    return f"{rate:g} fps" if rate else "frame rate (no Frame Time)"
 
 
 def parse_args():
@@ -625,7 +639,9 @@ def parse_args():
     parser.add_argument("--any-facing", action="store_true",
                         help="print the facing, do not hold it to -Y (a subject walking across the view)")
     parser.add_argument("--expect-fps", type=float, metavar="R",
-                        help="the scene's frame rate after the import")
+                        help="an FBX's: the scene's frame rate after the import")
+    parser.add_argument("--expect-length", type=float, metavar="S",
+                        help="the imported action's span in seconds")
     parser.add_argument("--floor", type=float, metavar="TOL",
                         help="the lowest foot joint within TOL m of the floor in contact frames")
     parser.add_argument("--expect-action", metavar="NAME",

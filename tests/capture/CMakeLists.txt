@@ -35,30 +35,42 @@ add_test(NAME capture_outputs_make
     --background ${CAPTURE_SEQUENCE_DIR}/front/background.png --side-background ${CAPTURE_SEQUENCE_DIR}/side/background.png
     -o ${CAPTURE_OUT_DIR}/clip.bvh --glb ${CAPTURE_OUT_DIR}/clip.glb --fbx ${CAPTURE_OUT_DIR}/clip.fbx --target three)
 set_tests_properties(capture_outputs_make PROPERTIES FIXTURES_SETUP capture_outputs FIXTURES_REQUIRED capture_sequence TIMEOUT 300)
-# The same capture as the demo writes it (the default blender preset): BVH with its T-pose
-# frame, GLB, FBX and Collada, for Blender's importers.
-set(CAPTURE_BLENDER_DIR ${CMAKE_CURRENT_BINARY_DIR}/out_blender)
-file(MAKE_DIRECTORY ${CAPTURE_BLENDER_DIR})
-add_test(NAME capture_outputs_make_blender
-  COMMAND $<TARGET_FILE:geomocap> capture -q ${CAPTURE_SEQUENCE_DIR}/front/video.avi --side ${CAPTURE_SEQUENCE_DIR}/side/video.avi
-    --background ${CAPTURE_SEQUENCE_DIR}/front/background.png --side-background ${CAPTURE_SEQUENCE_DIR}/side/background.png
-    -o ${CAPTURE_BLENDER_DIR}/clip.bvh --glb ${CAPTURE_BLENDER_DIR}/clip.glb --fbx ${CAPTURE_BLENDER_DIR}/clip.fbx
-    --dae ${CAPTURE_BLENDER_DIR}/clip.dae)
-set_tests_properties(capture_outputs_make_blender PROPERTIES FIXTURES_SETUP capture_outputs_blender FIXTURES_REQUIRED capture_sequence
-  TIMEOUT 300)
+# Every joint at every frame of the capture's BVH as our reader places it: the positions every
+# outside reader of every format is held to (clip_positions.cc), beside the files.
+add_executable(clip_positions clip_positions.cc)
+target_link_libraries(clip_positions PRIVATE geomocap::rig geomocap_warnings geomocap_sanitize)
+add_test(NAME capture_outputs_positions COMMAND clip_positions ${CAPTURE_OUT_DIR}/clip.bvh ${CAPTURE_OUT_DIR}/clip.positions.csv)
+set_tests_properties(capture_outputs_positions PROPERTIES FIXTURES_SETUP capture_outputs DEPENDS capture_outputs_make)
+file(WRITE ${CAPTURE_OUT_DIR}/manifest.tsv "clip.glb\tclip.positions.csv\t0.001\nclip.fbx\tclip.positions.csv\t0.001\n")
 find_program(BLENDER_EXECUTABLE blender)
 if(BLENDER_EXECUTABLE)
+  # The same capture as the demo writes it (the default blender preset): BVH, GLB, FBX and
+  # Collada, for Blender's importers.
+  set(CAPTURE_BLENDER_DIR ${CMAKE_CURRENT_BINARY_DIR}/out_blender)
+  file(MAKE_DIRECTORY ${CAPTURE_BLENDER_DIR})
+  add_test(NAME capture_outputs_make_blender
+    COMMAND $<TARGET_FILE:geomocap> capture -q ${CAPTURE_SEQUENCE_DIR}/front/video.avi --side ${CAPTURE_SEQUENCE_DIR}/side/video.avi
+      --background ${CAPTURE_SEQUENCE_DIR}/front/background.png --side-background ${CAPTURE_SEQUENCE_DIR}/side/background.png
+      -o ${CAPTURE_BLENDER_DIR}/clip.bvh --glb ${CAPTURE_BLENDER_DIR}/clip.glb --fbx ${CAPTURE_BLENDER_DIR}/clip.fbx
+      --dae ${CAPTURE_BLENDER_DIR}/clip.dae)
+  set_tests_properties(capture_outputs_make_blender PROPERTIES FIXTURES_SETUP capture_outputs_blender
+    FIXTURES_REQUIRED capture_sequence TIMEOUT 300)
+  add_test(NAME capture_outputs_positions_blender
+    COMMAND clip_positions ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.positions.csv)
+  set_tests_properties(capture_outputs_positions_blender PROPERTIES FIXTURES_SETUP capture_outputs_blender
+    DEPENDS capture_outputs_make_blender)
   set(BLENDER_CHECK ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 2 --python ${PROJECT_SOURCE_DIR}/scripts/blender_check.py --)
   # Blender's four importers at their defaults: one skeleton (the same 22 bones, heads, axes and
-  # rolls) and every bone at every frame within 1 mm of the BVH's; each file upright at 1.75 m
-  # with its lowest foot joint within 7 cm of the floor where it is still (this walk crosses
-  # the view: the facing is printed, not held); the FBX sets the scene to 30 fps.
-  add_test(NAME capture_blender_same_skeleton COMMAND ${BLENDER_CHECK} --same-skeleton --frames 90 --rate 30
+  # rolls at rest); each file's every joint at every keyed frame within 1 mm of the BVH as our
+  # reader places it (clip.positions.csv), upright at 1.75 m, its action 89 / 30 s long, with its
+  # lowest foot joint within 7 cm of the floor where it is still (this walk crosses the view: the
+  # facing is printed, not held); the FBX sets the scene to 30 fps.
+  add_test(NAME capture_blender_same_skeleton COMMAND ${BLENDER_CHECK} --same-skeleton
     ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.glb ${CAPTURE_BLENDER_DIR}/clip.fbx ${CAPTURE_BLENDER_DIR}/clip.dae)
-  add_test(NAME capture_blender_import COMMAND ${BLENDER_CHECK} --expect-height 1.75 --floor 0.07 --any-facing
-    ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.glb ${CAPTURE_BLENDER_DIR}/clip.fbx ${CAPTURE_BLENDER_DIR}/clip.dae)
-  add_test(NAME capture_blender_fbx_rate COMMAND ${BLENDER_CHECK} --expect-fps 30 --any-facing ${CAPTURE_BLENDER_DIR}/clip.fbx)
-  set_tests_properties(capture_blender_same_skeleton capture_blender_import capture_blender_fbx_rate PROPERTIES
+  add_test(NAME capture_blender_import COMMAND ${BLENDER_CHECK} --expect-height 1.75 --floor 0.07 --any-facing --expect-fps 30
+    --expect-length 2.96667 ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.glb ${CAPTURE_BLENDER_DIR}/clip.fbx
+    ${CAPTURE_BLENDER_DIR}/clip.dae)
+  set_tests_properties(capture_blender_same_skeleton capture_blender_import PROPERTIES
     FIXTURES_REQUIRED capture_outputs_blender TIMEOUT 180)
 else()
   add_test(NAME capture_blender COMMAND ${CMAKE_COMMAND} -E echo "SKIP: blender is not installed (scripts/setup.sh --full installs it)")
@@ -75,10 +87,12 @@ if(NODE_EXECUTABLE)
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/bvh_load.mjs --expect-height 1.75 --expect-frames 90 --floor 0.07
       ${CAPTURE_OUT_DIR}/clip.bvh)
   # three.js's three loaders on the capture: the same 22 joints, every one within 1 mm of the
-  # others at every frame.
+  # others at every frame; GLTFLoader's and FBXLoader's within 1 mm of the BVH as our reader
+  # places it (clip.positions.csv, manifest.tsv), the clip's length.
   add_test(NAME capture_three_same_skeleton COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/same_skeleton.mjs
     ${CAPTURE_OUT_DIR}/clip.bvh ${CAPTURE_OUT_DIR}/clip.glb ${CAPTURE_OUT_DIR}/clip.fbx)
-  set_tests_properties(capture_khronos_validator capture_three_bvh_loader capture_three_same_skeleton PROPERTIES
+  add_test(NAME capture_three_playback COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/js/three_playback.mjs ${CAPTURE_OUT_DIR})
+  set_tests_properties(capture_khronos_validator capture_three_bvh_loader capture_three_same_skeleton capture_three_playback PROPERTIES
     FIXTURES_REQUIRED capture_outputs SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
 

@@ -179,7 +179,7 @@ TEST(Capture, RetargetsOntoARigFile) {
 // +Y, centimetres for the BVH; the FBX in centimetres too).
 TEST(Capture, WritesFbxColladaAndATPoseAndNamesTheirAxesAndUnits) {
   const fs::path dir = test::MakeTempDir("capture_scenes");
-  const auto r = RunCli("capture " + TwoViewArgs() + " --target unreal --tpose -o " + (dir / "clip.bvh").string() + " --glb " +
+  const auto r = RunCli("capture " + FrontArgs() + " --target unreal --tpose -o " + (dir / "clip.bvh").string() + " --glb " +
                         (dir / "clip.glb").string() + " --fbx " + (dir / "clip.fbx").string() + " --dae " + (dir / "clip.dae").string() +
                         " --report " + (dir / "report.json").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
