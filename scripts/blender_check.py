@@ -5,7 +5,7 @@ skeleton: the same bones, at the same places, along the same axes, rolled alike.
 
     blender -b --factory-startup --python-exit-code 2 --python scripts/blender_check.py -- \
         [--expect-height H] [--expect-fps R] [--expect-length S] [--floor TOL] [--frame F]... [--positions-only] FILE...
-    blender ... --python scripts/blender_check.py -- --same-skeleton FILE FILE...
+    blender ... --python scripts/blender_check.py -- --same-skeleton [the checks above] FILE FILE...
 
 Exit code 0: every file passed; 1: a check failed or a file did not import; 2: the script itself
 broke (--python-exit-code). Checks:
@@ -34,11 +34,11 @@ broke (--python-exit-code). Checks:
 --expect-action NAME: this check alone, for an avatar given an animation: the armature's active
 action after the import (the clip it plays) is NAME's (the glTF importer names it
 "<animation>_<armature>" and makes the file's first animation the active one).
---same-skeleton: each file's armature at rest, compared bone by bone with the first file's: the
-same bone names, heads within 1 mm, each bone's Y axis (along the bone) and X axis (its roll)
-within 1 degree, in Blender's world; a bone's length may differ (each importer has its own rule
-for the last bones) and is printed. With --frames N --rate R, also every bone's head at every
-frame of the clip (time k / R, each file's frame as Blender keys it) within 1 mm.
+--same-skeleton: besides the checks above (on the same import of each file), each file's
+armature at rest compared bone by bone with the first file's: the same bone names, heads within
+1 mm, each bone's Y axis (along the bone) and X axis (its roll) within 1 degree, in Blender's
+world; a bone's length may differ (each importer has its own rule for the last bones) and is
+printed. Every joint at every frame is the positions CSV's check.
 
 Frames (--frame F, repeatable) are Blender scene frames, as the timeline shows them; without
 --frame the first, middle and last keyframes of the imported animation are checked.
@@ -516,8 +516,9 @@ def check_frame(skeleton, frame, label, pairs, enforce_facing, log):
     return failures, standing
 
 
-def check_file(path, args, log):
-    """Failures of one file (an empty list: it passed)."""
+def check_file(path, args, log, rest=None):
+    """Failures of one file (an empty list: it passed); with `rest`, rest[path] the armature's
+    bones at rest (rest_bones)."""
     importer = IMPORTERS.get(path.suffix.lower())
     if importer is None:
         return ["not a .bvh, .glb, .gltf, .fbx or .dae file"]
@@ -529,6 +530,11 @@ def check_file(path, args, log):
     except RuntimeError as error:
         return [f"the {importer.kind} importer failed: {last_error_line(error)}"]
     log(f"  imported in {time.perf_counter() - started:.2f} s")
+    if rest is not None:
+        try:
+            rest[path] = rest_bones()
+        except RuntimeError as error:
+            return [str(error)]
     try:
         # End Sites (bone tails) only for BVH: a glTF, FBX or Collada leaf bone's tail is made up
         # by the importer's bone-direction heuristic, not a point of the file.
@@ -647,10 +653,7 @@ def parse_args():
     parser.add_argument("--expect-action", metavar="NAME",
                         help="only check that the armature's active action is NAME's")
     parser.add_argument("--same-skeleton", action="store_true",
-                        help="compare the files' armatures at rest, bone by bone")
-    parser.add_argument("--frames", type=int, metavar="N",
-                        help="with --same-skeleton: also every bone at frames 0..N-1 ...")
-    parser.add_argument("--rate", type=float, metavar="R", help="... of a clip at R fps")
+                        help="also compare the files' armatures at rest, bone by bone")
     parser.add_argument("files", nargs="+", metavar="FILE", type=Path)
     return parser.parse_args(argv)
 
@@ -659,13 +662,9 @@ SAME_HEAD_M = 1e-3
 SAME_AXIS_DEG = 1.0
 
 
-def rest_bones(path, log, frames=0, rate=0.0):
-    """{bone: (head, Y axis, X axis, length, centred)} of the file's armature at rest, Blender
-    world, and with frames > 0 the bones' world heads at times k / rate, k < frames."""
-    importer = IMPORTERS.get(path.suffix.lower())
-    if importer is None:
-        raise RuntimeError("not a .bvh, .glb, .gltf, .fbx or .dae file")
-    importer.load(path, log)
+def rest_bones():
+    """{bone: (head, Y axis, X axis, length, centred)} of the imported armature at rest, in
+    Blender's world."""
     armatures = [o for o in bpy.context.scene.objects if o.type == "ARMATURE"]
     if not armatures:
         raise RuntimeError("no armature imported")
@@ -679,24 +678,16 @@ def rest_bones(path, log, frames=0, rate=0.0):
         out[bone.name] = (m.translation.copy(), rot.col[1].copy(), rot.col[0].copy(),
                           (arm.matrix_world @ bone.tail_local - arm.matrix_world @ bone.head_local).length,
                           centre is not None and (centre - m.translation).length < SAME_HEAD_M)
-    motion = []
-    for k in range(frames):
-        at = scene_frame(path, k, k / rate)
-        whole = math.floor(at)
-        bpy.context.scene.frame_set(whole, subframe=at - whole)
-        motion.append({b.name: (arm.matrix_world @ b.head).copy() for b in arm.pose.bones})
-    return out, motion
+    return out
 
 
-def same_skeleton(files, log, frames=0, rate=0.0):
-    """Failures of the bone-by-bone comparison with the first file (and, with frames, of every
-    bone's position at every frame)."""
-    bones, motions = {}, {}
+def same_skeleton(files, bones, log):
+    """Failures of the bone-by-bone comparison with the first file, from each file's rest bones
+    (`bones`; a file missing there did not import)."""
+    missing = [path.name for path in files if path not in bones]
+    if missing:
+        return [f"not compared: {', '.join(missing)} did not import"]
     for path in files:
-        try:
-            bones[path], motions[path] = rest_bones(path, lambda *a: None, frames, rate)
-        except RuntimeError as error:
-            return [f"{path.name}: {last_error_line(error)}"]
         log(f"{path.name}: {len(bones[path])} bones")
     first = files[0]
     failures = []
@@ -728,42 +719,35 @@ def same_skeleton(files, log, frames=0, rate=0.0):
         for what, (angle, name) in (("direction", worst_y), ("roll", worst_x)):
             if angle > SAME_AXIS_DEG:
                 failures.append(f"{path.name}: {name}'s {what} {angle:.2f} deg from {first.name}'s")
-        if frames:
-            worst = max(((motions[first][k][n] - motions[path][k][n]).length, n, k)
-                        for k in range(frames) for n in a)
-            log(f"{path.name} vs {first.name}: {frames} frames at {rate:g} fps, every bone within "
-                f"{worst[0] * 1000:.3f} mm ({worst[1]}, frame {worst[2]})")
-            if worst[0] > SAME_HEAD_M:
-                failures.append(f"{path.name}: {worst[1]} {worst[0] * 1000:.3f} mm from {first.name}'s "
-                                f"at frame {worst[2]}")
     return failures
 
 
 def main():
     args = parse_args()
     started = time.perf_counter()
-    if args.same_skeleton:
-        failures = same_skeleton(args.files, print, args.frames or 0, args.rate or 0.0)
-        for failure in failures:
-            print(f"  FAIL {failure}")
-        print(f"blender_check --same-skeleton: {'FAIL' if failures else 'OK'}: {len(args.files)} files "
-              f"(Blender {bpy.app.version_string}, {time.perf_counter() - started:.1f} s)")
-        sys.stdout.flush()
-        sys.exit(1 if failures else 0)
     failed = []
+    rest = {} if args.same_skeleton else None
     for path in args.files:
         print(f"{path}:")
-        failures = check_file(path, args, print)
+        failures = check_file(path, args, print, rest)
         for failure in failures:
             print(f"  FAIL {path.name}: {failure}")
         print(f"  {'FAIL' if failures else 'OK'}")
         if failures:
             failed.append(path.name)
-    print(f"blender_check: {'FAIL' if failed else 'OK'}: {len(args.files) - len(failed)} of "
-          f"{len(args.files)} files passed{': failed ' + ', '.join(failed) if failed else ''} "
+    if args.same_skeleton:
+        print("--same-skeleton:")
+        failures = same_skeleton(args.files, rest, print)
+        for failure in failures:
+            print(f"  FAIL {failure}")
+        print(f"  {'FAIL' if failures else 'OK'}")
+    different = bool(args.same_skeleton and failures)
+    print(f"blender_check: {'FAIL' if failed or different else 'OK'}: {len(args.files) - len(failed)} of "
+          f"{len(args.files)} files passed{': failed ' + ', '.join(failed) if failed else ''}"
+          f"{'; not one skeleton' if different else ''} "
           f"(Blender {bpy.app.version_string}, {time.perf_counter() - started:.1f} s)")
     sys.stdout.flush()
-    sys.exit(1 if failed else 0)
+    sys.exit(1 if failed or different else 0)
 
 
 main()

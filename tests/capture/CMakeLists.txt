@@ -60,18 +60,15 @@ if(BLENDER_EXECUTABLE)
   set_tests_properties(capture_outputs_positions_blender PROPERTIES FIXTURES_SETUP capture_outputs_blender
     DEPENDS capture_outputs_make_blender)
   set(BLENDER_CHECK ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 2 --python ${PROJECT_SOURCE_DIR}/scripts/blender_check.py --)
-  # Blender's four importers at their defaults: one skeleton (the same 22 bones, heads, axes and
-  # rolls at rest); each file's every joint at every keyed frame within 1 mm of the BVH as our
-  # reader places it (clip.positions.csv), upright at 1.75 m, its action 89 / 30 s long, with its
-  # lowest foot joint within 7 cm of the floor where it is still (this walk crosses the view: the
-  # facing is printed, not held); the FBX sets the scene to 30 fps.
-  add_test(NAME capture_blender_same_skeleton COMMAND ${BLENDER_CHECK} --same-skeleton
-    ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.glb ${CAPTURE_BLENDER_DIR}/clip.fbx ${CAPTURE_BLENDER_DIR}/clip.dae)
-  add_test(NAME capture_blender_import COMMAND ${BLENDER_CHECK} --expect-height 1.75 --floor 0.07 --any-facing --expect-fps 30
-    --expect-length 2.96667 ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.glb ${CAPTURE_BLENDER_DIR}/clip.fbx
-    ${CAPTURE_BLENDER_DIR}/clip.dae)
-  set_tests_properties(capture_blender_same_skeleton capture_blender_import PROPERTIES
-    FIXTURES_REQUIRED capture_outputs_blender TIMEOUT 180)
+  # Blender's four importers at their defaults, one import each: one skeleton (the same 22
+  # bones, heads, axes and rolls at rest); each file's every joint at every keyed frame within
+  # 1 mm of the BVH as our reader places it (clip.positions.csv), upright at 1.75 m, its action
+  # 89 / 30 s long, with its lowest foot joint within 7 cm of the floor where it is still (this
+  # walk crosses the view: the facing is printed, not held); the FBX sets the scene to 30 fps.
+  add_test(NAME capture_blender_import COMMAND ${BLENDER_CHECK} --same-skeleton --expect-height 1.75 --floor 0.07 --any-facing
+    --expect-fps 30 --expect-length 2.96667 ${CAPTURE_BLENDER_DIR}/clip.bvh ${CAPTURE_BLENDER_DIR}/clip.glb
+    ${CAPTURE_BLENDER_DIR}/clip.fbx ${CAPTURE_BLENDER_DIR}/clip.dae)
+  set_tests_properties(capture_blender_import PROPERTIES FIXTURES_REQUIRED capture_outputs_blender TIMEOUT 180)
 else()
   add_test(NAME capture_blender COMMAND ${CMAKE_COMMAND} -E echo "SKIP: blender is not installed (scripts/setup.sh --full installs it)")
   set_tests_properties(capture_blender PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")

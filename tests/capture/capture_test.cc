@@ -202,11 +202,11 @@ TEST(Capture, WritesFbxColladaAndATPoseAndNamesTheirAxesAndUnits) {
   ASSERT_TRUE(bvh.ok()) << bvh.status().message();
   ASSERT_EQ(bvh->clip.num_frames(), kFrames + 1);
   for (const Eigen::Quaterniond& q : bvh->clip.poses[0].local_rotations) EXPECT_LT(q.angularDistance(Eigen::Quaterniond::Identity()), 1e-9);
-  // The FBX and the Collada: every BVH joint by name, at the BVH's place (unreal's Z up,
-  // centimetres, mapped back to Y up metres), every frame.
+  // The FBX, the Collada and the GLB through assimp: every BVH joint by name, at the BVH's
+  // place (unreal's Z up, centimetres, mapped back to Y up metres), every ninth frame.
   Eigen::Matrix3d to_ours;  // unreal's axes -> ours: Z up -> Y, Y forward -> Z, X = up x forward -> -X
   to_ours << -1, 0, 0, 0, 0, 1, 0, 1, 0;
-  for (const auto& [file, metres_per_unit] : {std::pair{"clip.fbx", 0.01}, {"clip.dae", 1.0}}) {
+  for (const auto& [file, metres_per_unit] : {std::pair{"clip.fbx", 0.01}, {"clip.dae", 1.0}, {"clip.glb", 1.0}}) {
     Assimp::Importer importer;
     const aiScene* scene = importer.ReadFile((dir / file).string(), 0);
     ASSERT_NE(scene, nullptr) << file << ": " << importer.GetErrorString();

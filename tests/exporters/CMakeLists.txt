@@ -81,13 +81,12 @@ if(BLENDER_EXECUTABLE)
   add_test(NAME blender_import_fbx_samples
     COMMAND ${BLENDER_CHECK} --expect-fps 30 ${SCENE_SAMPLES_DIR}/vitruvian_motion.fbx ${SCENE_SAMPLES_DIR}/vitruvian_motion_m.fbx)
   add_test(NAME blender_import_fbx_cmu COMMAND ${BLENDER_CHECK} --positions-only ${SCENE_SAMPLES_DIR}/cmu_131_01_first6.fbx)
-  # One skeleton in Blender's four importers: the same bones, heads, directions and rolls at rest
-  # (--same-skeleton), and each file's every joint at every frame within 1 mm of the clip.
-  add_test(NAME blender_same_skeleton COMMAND ${BLENDER_CHECK} --same-skeleton ${SCENE_SAMPLES_DIR}/skeleton.bvh
-    ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx ${SCENE_SAMPLES_DIR}/skeleton.dae)
-  add_test(NAME blender_import_skeleton_formats COMMAND ${BLENDER_CHECK} --positions-only ${SCENE_SAMPLES_DIR}/skeleton.bvh
-    ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx ${SCENE_SAMPLES_DIR}/skeleton.dae)
-  set_tests_properties(blender_import_fbx_samples blender_import_fbx_cmu blender_same_skeleton blender_import_skeleton_formats
+  # One skeleton in Blender's four importers, one import each: the same bones, heads, directions
+  # and rolls at rest (--same-skeleton), and each file's every joint at every frame within 1 mm
+  # of the clip.
+  add_test(NAME blender_import_skeleton_formats COMMAND ${BLENDER_CHECK} --same-skeleton --positions-only
+    ${SCENE_SAMPLES_DIR}/skeleton.bvh ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx ${SCENE_SAMPLES_DIR}/skeleton.dae)
+  set_tests_properties(blender_import_fbx_samples blender_import_fbx_cmu blender_import_skeleton_formats
     PROPERTIES FIXTURES_REQUIRED scene_samples TIMEOUT 180)
   add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${CAPTURE_CLIP_DIR}/clip.bvh ${CAPTURE_CLIP_DIR}/clip.glb
     ${CAPTURE_CLIP_DIR}/clip.fbx)
