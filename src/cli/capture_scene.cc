@@ -37,6 +37,7 @@ Status SceneOutputs::CheckUsage(const CaptureArgs& args, bool rig_target) {
   if (!args.dae.empty() && Lower(fs::path(args.dae).extension().string()) != ".dae") {
     return InvalidArgumentError("--dae " + args.dae + ": the name must end in .dae");
   }
+  if (args.tpose && args.bvh.empty()) return InvalidArgumentError("--tpose adds the rest pose to the BVH as its frame 0: give -o OUT.bvh");
   if (rig_target && (!args.fbx.empty() || !args.dae.empty() || args.tpose)) {
     return InvalidArgumentError("--fbx, --dae and --tpose write our rig under a preset; with --target " + args.target +
                                 " (a rig file) give -o OUT.bvh or --glb OUT.glb");

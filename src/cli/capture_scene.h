@@ -23,8 +23,9 @@ namespace geomocap::cli {
 class SceneOutputs {
  public:
   ~SceneOutputs();
-  // The names' extensions and, with a rig file as the target, that there is nothing to write
-  // (they hold our rig, not a retargeted one). Usage errors, before any work.
+  // The names' extensions, --tpose with a BVH to hold it, and, with a rig file as the target,
+  // that there is nothing to write (they hold our rig, not a retargeted one). Usage errors,
+  // before any work.
   static Status CheckUsage(const CaptureArgs& args, bool rig_target);
   Status Open(const CaptureArgs& args);
   // The clip in the preset's unit (FBX), metres (Collada), the rig's roles naming the joints.

@@ -258,6 +258,11 @@ TEST(Capture, WritesFbxColladaAndATPoseAndNamesTheirAxesAndUnits) {
   EXPECT_EQ(rig_target.exit_code, 2) << rig_target.output;
   EXPECT_NE(rig_target.output.find("--fbx, --dae and --tpose write our rig"), std::string::npos) << rig_target.output;
   EXPECT_FALSE(fs::exists(dir / "no.fbx"));
+  // --tpose without a BVH: nothing would hold the rest pose.
+  const auto no_bvh = RunCli("capture -q " + FrontArgs() + " --tpose --glb " + (dir / "no.glb").string());
+  EXPECT_EQ(no_bvh.exit_code, 2) << no_bvh.output;
+  EXPECT_NE(no_bvh.output.find("--tpose adds the rest pose to the BVH"), std::string::npos) << no_bvh.output;
+  EXPECT_FALSE(fs::exists(dir / "no.glb"));
   fs::remove_all(dir);
 }
 
