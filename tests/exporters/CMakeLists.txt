@@ -72,21 +72,25 @@ if(BLENDER_EXECUTABLE)
   add_test(NAME blender_import_gltf_samples
     COMMAND ${BLENDER_CHECK} ${GLTF_SAMPLES_DIR}/vitruvian_motion.glb ${GLTF_SAMPLES_DIR}/vitruvian_motion.gltf
       ${GLTF_SAMPLES_DIR}/vitruvian_reduced.glb ${GLTF_SAMPLES_DIR}/vitruvian_bones_only.glb ${GLTF_SAMPLES_DIR}/cmu_131_01_first6.glb)
-  add_test(NAME blender_import_chain COMMAND ${BLENDER_CHECK} --positions-only ${GLTF_SAMPLES_DIR}/six_channels.glb)
-  set_tests_properties(blender_import_gltf_samples blender_import_chain PROPERTIES FIXTURES_REQUIRED gltf_samples TIMEOUT 180)
+  # Every joint at every frame against the clip, nothing else: the test chain with per-joint
+  # translations (a GLB), and real mocap with End Sites as our binary FBX (CMU 131_01, six
+  # frames), in one Blender run.
+  add_test(NAME blender_import_chain COMMAND ${BLENDER_CHECK} --positions-only ${GLTF_SAMPLES_DIR}/six_channels.glb
+    ${SCENE_SAMPLES_DIR}/cmu_131_01_first6.fbx)
+  set_tests_properties(blender_import_gltf_samples PROPERTIES FIXTURES_REQUIRED gltf_samples TIMEOUT 180)
+  set_tests_properties(blender_import_chain PROPERTIES FIXTURES_REQUIRED "gltf_samples;scene_samples" TIMEOUT 180)
   # Our binary FBX through Blender's FBX importer: the scene at the clip's rate, every joint at
   # every frame within 1 mm (centimetre and metre files), upright and facing the front view.
   # (Not six_channels.fbx: the importer connects a bone that starts at its parent's tail, and a
   # connected bone cannot translate, so per-joint translations do not play there; docs/EXPORT.md.)
   add_test(NAME blender_import_fbx_samples
     COMMAND ${BLENDER_CHECK} --expect-fps 30 ${SCENE_SAMPLES_DIR}/vitruvian_motion.fbx ${SCENE_SAMPLES_DIR}/vitruvian_motion_m.fbx)
-  add_test(NAME blender_import_fbx_cmu COMMAND ${BLENDER_CHECK} --positions-only ${SCENE_SAMPLES_DIR}/cmu_131_01_first6.fbx)
   # One skeleton in Blender's four importers, one import each: the same bones, heads, directions
   # and rolls at rest (--same-skeleton), and each file's every joint at every frame within 1 mm
   # of the clip.
   add_test(NAME blender_import_skeleton_formats COMMAND ${BLENDER_CHECK} --same-skeleton --positions-only
     ${SCENE_SAMPLES_DIR}/skeleton.bvh ${SCENE_SAMPLES_DIR}/skeleton.glb ${SCENE_SAMPLES_DIR}/skeleton.fbx ${SCENE_SAMPLES_DIR}/skeleton.dae)
-  set_tests_properties(blender_import_fbx_samples blender_import_fbx_cmu blender_import_skeleton_formats
+  set_tests_properties(blender_import_fbx_samples blender_import_skeleton_formats
     PROPERTIES FIXTURES_REQUIRED scene_samples TIMEOUT 180)
   add_test(NAME blender_import_capture COMMAND ${BLENDER_CHECK} --expect-height 1.75 ${CAPTURE_CLIP_DIR}/clip.bvh ${CAPTURE_CLIP_DIR}/clip.glb
     ${CAPTURE_CLIP_DIR}/clip.fbx)
