@@ -19,6 +19,7 @@
 #include "geomocap/exporters/assimp_writer.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/exporters/confidence_csv.h"
+#include "geomocap/exporters/fbx_writer.h"
 #include "geomocap/exporters/gltf_writer.h"
 #include "geomocap/pipeline/pose3d.h"
 #include "geomocap/pipeline/track3d.h"
@@ -38,7 +39,7 @@ struct Track3dArgs {
   std::string bvh;     // the posed rig as a BVH clip
   std::string glb;     // ... as a glTF: .glb, or .gltf with a .bin beside it
   std::string confidence;  // per-joint confidence CSV
-  std::string dae, fbx;    // ... as Collada, as (ASCII) FBX
+  std::string dae, fbx;    // ... as Collada, as binary FBX
   double reduce_keys_deg = 0;
   std::string target = "blender";
   std::string up, forward;  // override the preset's
@@ -64,8 +65,7 @@ int Fail(const Status& s) { return cli::Fail("track3d", s); }
 Status BvhOptions(const Track3dArgs& args, exporters::BvhExportOptions* o) {
   const exporters::TargetPreset* preset = exporters::FindTargetPreset(args.target);
   if (preset == nullptr) return InvalidArgumentError("--target: unknown preset '" + args.target + "' (" + exporters::TargetPresetNames() + ")");
-  o->axes = preset->axes;
-  o->names = preset->names;
+  exporters::ApplyPreset(*preset, o);
   if (!args.up.empty() && !exporters::ParseAxis(args.up, &o->axes.up)) return InvalidArgumentError("--up: expected +X, -X, +Y, -Y, +Z or -Z");
   if (!args.forward.empty() && !exporters::ParseAxis(args.forward, &o->axes.forward)) {
     return InvalidArgumentError("--forward: expected +X, -X, +Y, -Y, +Z or -Z");
@@ -132,10 +132,10 @@ int RunTrack3d(const Track3dArgs& args) {
   AtomicFile* bin_file = run.outputs.AddFile(gltf_bin, "--glb (its .bin)");
   AtomicFile* gltf_file = run.outputs.AddFile(args.glb, "--glb");
   AtomicFile* confidence_file = run.outputs.AddFile(args.confidence, "--confidence");
+  AtomicFile* fbx_file = run.outputs.AddFile(args.fbx, "--fbx");
+  // assimp writes the Collada itself, into the set's temporary.
   std::vector<ExternalOutput*> scenes;
-  for (const auto& [flag, path] : {std::pair{"--dae", args.dae}, {"--fbx", args.fbx}}) {
-    if (ExternalOutput* scene = run.outputs.AddExternal(path, flag)) scenes.push_back(scene);
-  }
+  if (ExternalOutput* scene = run.outputs.AddExternal(args.dae, "--dae")) scenes.push_back(scene);
   // The rig posed on the points, when asked for.
   std::optional<pipeline::Pose3dRunner> poser;
   std::vector<pipeline::PoseFrame> clip_poses;  // kept for the clip's files
@@ -236,6 +236,14 @@ int RunTrack3d(const Track3dArgs& args) {
       if (!csv.ok()) return Fail(csv.status());
       confidence_file->Write(*csv);
     }
+    if (!args.fbx.empty()) {
+      exporters::FbxExportOptions fbx;
+      fbx.map = &bvh_map;
+      fbx.units_per_metre = bvh.axes.units_per_metre;
+      auto bytes = exporters::FormatFbx(clip, fbx);
+      if (!bytes.ok()) return Fail(bytes.status());
+      fbx_file->Write(*bytes);
+    }
     exporters::AssimpExportOptions scene;
     scene.map = &bvh_map;
     for (ExternalOutput* file : scenes) {
@@ -291,8 +299,8 @@ void AddTrack3dCommand(CLI::App& app, Runner* runner) {
                   "the GLB keeps it in its animation's extras too)");
   cmd->add_option("--dae", args->dae, "Also write the posed rig and its body as Collada (.dae), through assimp");
   cmd->add_option("--fbx", args->fbx,
-                  "Also write the posed rig and its body as ASCII FBX (.fbx, centimetres), through assimp: for tools on the FBX "
-                  "SDK (Unity, Unreal, Maya); Blender reads binary FBX only, give it the GLB or BVH");
+                  "Also write the posed rig and its body as binary FBX 7.4 (.fbx; Blender, Unity, Unreal, Maya, three.js), Y up, "
+                  "in the --target preset's unit");
   cmd->add_option("--reduce-keys", args->reduce_keys_deg,
                   "With --glb: drop the keys that interpolation reproduces within this many degrees (and 1 mm of root travel); "
                   "0 keeps every frame")

@@ -1,11 +1,13 @@
 // BVH export of a clip (issue "Exporters"): what mocap tools, Blender, MotionBuilder and
 // retargeters read.
 //
-//   HIERARCHY  ROOT and JOINTs with OFFSETs along the bones; a leaf joint that is its parent's
-//              only child (a head top, a fingertip, a toe tip) becomes the parent's End Site, as
-//              do End Sites read from a BVH; 6 channels on the root (positions, then rotations),
-//              3 rotations elsewhere (6 everywhere when the clip animates per-joint
-//              translations), one rotation order for the whole file
+//   HIERARCHY  ROOT and JOINTs with OFFSETs along the bones: export_skeleton.h's joints, the same
+//              names and count as every other format writes, so the tips (head top, fingertips,
+//              toe tips) and End Sites read from a BVH are leaf JOINTs ("HeadTop_End",
+//              "<joint>_End"), each closed by a zero End Site as Mixamo's BVH files do; 6
+//              channels on the root (positions, then rotations), 3 rotations elsewhere (6
+//              everywhere when the clip animates per-joint translations), one rotation order
+//              for the whole file
 //   MOTION     "Frames:" equal to the number of lines, "Frame Time:", Euler angles in degrees
 //              decomposed in the file's order with continuity (each frame's angles the triple
 //              nearest the previous frame's, unwrapped: no 180-degree flips), fixed precision,
@@ -50,10 +52,21 @@ struct TargetPreset {
   FileAxes axes;
   BoneNames names;
   const char* importer;  // what the tool's default importer does with it (for --help and docs)
+  // The tool's BVH reader adds a joint's OFFSET to its position channels instead of taking the
+  // channels for the position (three.js's BVHLoader): the file's OFFSETs are 0 where there are
+  // position channels, so that both readings agree.
+  bool reader_adds_offset_to_positions = false;
 };
 
 // blender (the default), unity, unreal, mixamo, three; nullptr for anything else.
 const TargetPreset* FindTargetPreset(const std::string& name);
+
+// "+Y", "-Z", ... for a unit axis; "?" for anything else.
+std::string AxisName(const Eigen::Vector3d& axis);
+// "m", "cm", or "<units per metre> units a metre".
+std::string UnitName(double units_per_metre);
+// What a file holds, for stderr and reports: "+Y up, facing +Z, in metres".
+std::string DescribeAxes(const FileAxes& axes);
 // "blender, unity, unreal, mixamo, three".
 std::string TargetPresetNames();
 // "+X", "-Y", ... -> unit vector; false for anything else.
@@ -68,7 +81,15 @@ struct BvhExportOptions {
   const rig::BoneMap* map = nullptr;
   bool tpose_first_frame = false;  // frame 0 the rest pose, the clip from frame 1
   int decimals = 6;                // digits after the point, 1..9
+  // OFFSET 0 0 0 on every joint with position channels (the root; every joint of a clip with
+  // per-joint translations): the position channels alone place it, whether a reader replaces
+  // the OFFSET with them (the BVH convention) or adds them to it (three.js). The rest pose then
+  // has the hips at the origin. TargetPreset::reader_adds_offset_to_positions sets it.
+  bool zero_position_offsets = false;
 };
+
+// The options a preset gives (axes, names, the OFFSET rule); order, map and the rest as given.
+void ApplyPreset(const TargetPreset& preset, BvhExportOptions* options);
 
 // The file's text. InvalidArgument naming the problem: an invalid clip (rig::Clip::Validate:
 // a non-finite value, a duplicate joint name, ...), no frames, bad options (up and forward not
