@@ -7,12 +7,13 @@ namespace {
 
 class CollectingReporter : public benchmark::ConsoleReporter {
  public:
-  explicit CollectingReporter(Medians* medians) : medians_(medians) {}
+  CollectingReporter(Medians* medians, Medians* cpu) : medians_(medians), cpu_(cpu) {}
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       // A single repetition has no aggregates: its one run stands for the median.
       if (run.run_type == Run::RT_Iteration && run.repetitions <= 1) {
         (*medians_)[run.benchmark_name()] = run.GetAdjustedRealTime() * TimeUnitToNs(run.time_unit);
+        if (cpu_) (*cpu_)[run.benchmark_name()] = run.GetAdjustedCPUTime() * TimeUnitToNs(run.time_unit);
         continue;
       }
       if (run.run_type != Run::RT_Aggregate || run.aggregate_name != "median") continue;
@@ -22,6 +23,7 @@ class CollectingReporter : public benchmark::ConsoleReporter {
         name.resize(name.size() - suffix.size());
       }
       (*medians_)[name] = run.GetAdjustedRealTime() * TimeUnitToNs(run.time_unit);
+      if (cpu_) (*cpu_)[name] = run.GetAdjustedCPUTime() * TimeUnitToNs(run.time_unit);
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -37,6 +39,7 @@ class CollectingReporter : public benchmark::ConsoleReporter {
     return 1.0;
   }
   Medians* medians_;
+  Medians* cpu_;
 };
 
 bool HasFlag(int argc, char** argv, const char* prefix) {
@@ -48,7 +51,7 @@ bool HasFlag(int argc, char** argv, const char* prefix) {
 
 }  // namespace
 
-Medians RunAll(int argc, char** argv) {
+Medians RunAll(int argc, char** argv, Medians* cpu) {
   std::vector<char*> args(argv, argv + argc);
   static char repetitions[] = "--benchmark_repetitions=5";
   static char aggregates[] = "--benchmark_report_aggregates_only=true";
@@ -57,7 +60,7 @@ Medians RunAll(int argc, char** argv) {
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   Medians medians;
-  CollectingReporter reporter(&medians);
+  CollectingReporter reporter(&medians, cpu);
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return medians;

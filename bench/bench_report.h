@@ -16,6 +16,8 @@ using Medians = std::map<std::string, double>;
 // Runs every registered benchmark. Adds --benchmark_repetitions=5 and aggregate-only output
 // unless the command line sets them. Returns the medians, or an empty map when the run was
 // only a listing.
-Medians RunAll(int argc, char** argv);
+// `cpu`, when given, receives the median CPU time per iteration of the benchmark's thread (the
+// figure a loaded machine disturbs least for single-threaded work).
+Medians RunAll(int argc, char** argv, Medians* cpu = nullptr);
 
 }  // namespace geomocap::bench

@@ -1,14 +1,18 @@
-// The whole capture per frame (`geomocap capture`: decode, segment, extract, track, pose by 3D
-// IK) against decoding the same video, measured in the same run: a walk rendered by our
-// synthesiser (textured person, textured room) at 640x480 and 320x240, encoded as H.264.
-//   decode/<size>            FrameSource::Next of one frame (no read-ahead)
-//   capture/<size>           pipeline::Capture, as the CLI runs it, one frame per iteration: decode
-//                            read ahead on a second thread, segment, label, fuse, pose, the pose into
-//                            the clip (the set-up before the first frame and the clean-up after the
-//                            last are not timed)
-//   capture_serial/<size>    the same on one thread: one core's figure
-//   ik8_serial/<size>        capture_serial with at most 8 IK iterations a frame instead of 20
-//   no_ik_serial/<size>      capture_serial without the pose: segment, extract, track, fuse
+// The whole capture per frame (`geomocap capture`: decode, segment, extract, track, pose) against
+// decoding the same video, measured in the same run: a walk rendered by our synthesiser
+// (textured person, textured room) at 640x480 and 320x240, encoded as H.264 and (640x480) as
+// MJPG.
+//   decode/<codec>/<size>          FrameSource::Next of one frame (no read-ahead)
+//   capture/<codec>/<size>         pipeline::Capture, as the CLI runs it, one frame per iteration:
+//                                  decode read ahead on a second thread, segment, label, fuse,
+//                                  pose (the image fit), the pose into the clip (the set-up before
+//                                  the first frame and the clean-up after the last are not timed)
+//   capture_serial/<codec>/<size>  the same on one thread: one core's figure
+//   points_serial/<codec>/<size>   capture_serial with the fit before issue 21 (the fused points,
+//                                  Ceres, 20 iterations): the baseline of the pose's speed-up
+//   no_ik_serial/<codec>/<size>    capture_serial without the pose: segment, extract, track, fuse
+// The ratios are printed on wall time and on the benchmark thread's CPU time (serial rows: all
+// their work is on that thread, so its CPU time is what a loaded machine disturbs least).
 // The offline clean-up and the exporters run once per clip (bench/export_bench, bench/retarget_bench).
 //
 //   build/bench/capture_bench [--benchmark_filter=...] [--benchmark_repetitions=N]
@@ -37,17 +41,18 @@ namespace fs = std::filesystem;
 
 constexpr int kFrames = 120;
 constexpr double kRealTimeFps = 30;
-const cv::Size kSizes[] = {{640, 480}, {320, 240}};
 std::string SizeName(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
 struct Clip {
+  std::string tag;  // "h264/640x480"
   fs::path video;
   cv::Mat background;
 };
 
-// A walk rendered to frames, encoded as H.264 (mp4v where libx264 is missing).
-Clip MakeClip(cv::Size size) {
+// A walk rendered to frames, encoded as H.264 (mp4v where libx264 is missing) or MJPG.
+Clip MakeClip(cv::Size size, bool mjpg) {
   Clip c;
+  c.tag = std::string(mjpg ? "mjpg/" : "h264/") + SizeName(size);
   const fs::path dir = fs::temp_directory_path() / ("geomocap_capture_bench_" + SizeName(size));
   synth::SequenceOptions o;
   o.motion = "walk";
@@ -56,9 +61,14 @@ Clip MakeClip(cv::Size size) {
   o.rgb = true;
   if (!synth::RenderSequence(o, dir).ok()) return c;
   c.background = cv::imread((dir / "front/background.png").string(), cv::IMREAD_COLOR);
-  c.video = fs::temp_directory_path() / ("geomocap_capture_bench_" + SizeName(size) + ".mp4");
-  cv::VideoWriter writer(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), kRealTimeFps, size);
-  if (!writer.isOpened()) writer.open(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), kRealTimeFps, size);
+  c.video = fs::temp_directory_path() / ("geomocap_capture_bench_" + SizeName(size) + (mjpg ? ".avi" : ".mp4"));
+  cv::VideoWriter writer;
+  if (mjpg) {
+    writer.open(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), kRealTimeFps, size);
+  } else {
+    writer.open(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), kRealTimeFps, size);
+    if (!writer.isOpened()) writer.open(c.video.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), kRealTimeFps, size);
+  }
   char name[64];
   for (int f = 0; f < kFrames && writer.isOpened(); ++f) {
     std::snprintf(name, sizeof name, "frame_%05d.png", f);
@@ -101,7 +111,7 @@ class BenchSource : public media::FrameSource {
   int frame_ = 0;
 };
 
-void Capture(benchmark::State& state, const Clip* clip, int prefetch, int ik_iterations) {
+void Capture(benchmark::State& state, const Clip* clip, int prefetch, pipeline::Pose3dOptions::Fit fit) {
   const fs::path rigs = fs::path(GEOMOCAP_SOURCE_DIR) / "rigs";
   auto rig = rig::LoadRigJson(rigs / "vitruvian.json");
   auto map = rig::LoadBoneMapJson(rigs / "maps/vitruvian.json");
@@ -114,7 +124,7 @@ void Capture(benchmark::State& state, const Clip* clip, int prefetch, int ik_ite
   job.front = {&source, clip->video.string(), clip->background, "background"};
   job.rig = &*rig;
   job.map = &*map;
-  if (ik_iterations > 0) job.options.pose.solver.max_iterations = ik_iterations;
+  job.options.pose.fit = fit;
   pipeline::CaptureResult result;
   if (Status s = pipeline::Capture(job, nullptr, &result); !s.ok()) state.SkipWithError(s.message().c_str());
   benchmark::DoNotOptimize(result.clip.poses.data());
@@ -143,41 +153,46 @@ void CaptureWithoutPose(benchmark::State& state, const Clip* clip, int prefetch)
 
 int main(int argc, char** argv) {
   using namespace geomocap::bench;
+  using Fit = geomocap::pipeline::Pose3dOptions::Fit;
   cv::setNumThreads(1);  // one core's figures, OpenCV's own threads included
   std::vector<Clip> clips;
-  clips.reserve(std::size(kSizes));
-  for (cv::Size s : kSizes) {
-    clips.push_back(MakeClip(s));
+  const std::pair<cv::Size, bool> kClips[] = {{{640, 480}, false}, {{640, 480}, true}, {{320, 240}, false}};
+  clips.reserve(std::size(kClips));
+  for (const auto& [size, mjpg] : kClips) {
+    clips.push_back(MakeClip(size, mjpg));
     const Clip* clip = &clips.back();
     if (clip->video.empty() || clip->background.empty()) {
-      std::fprintf(stderr, "capture_bench: could not prepare the %s clip\n", SizeName(s).c_str());
+      std::fprintf(stderr, "capture_bench: could not prepare the %s clip\n", clip->tag.c_str());
       return 1;
     }
-    const std::string tag = SizeName(s);
+    const std::string& tag = clip->tag;
     benchmark::RegisterBenchmark(("decode/" + tag).c_str(), Decode, clip)->UseRealTime();
-    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, 0)->UseRealTime();
-    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, 0)->UseRealTime();
-    benchmark::RegisterBenchmark(("ik8_serial/" + tag).c_str(), Capture, clip, 0, 8)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture/" + tag).c_str(), Capture, clip, 2, Fit::kImages)->UseRealTime();
+    benchmark::RegisterBenchmark(("capture_serial/" + tag).c_str(), Capture, clip, 0, Fit::kImages)->UseRealTime();
+    benchmark::RegisterBenchmark(("points_serial/" + tag).c_str(), Capture, clip, 0, Fit::kPoints)->UseRealTime();
     benchmark::RegisterBenchmark(("no_ik_serial/" + tag).c_str(), CaptureWithoutPose, clip, 0)->UseRealTime();
   }
-  const Medians m = RunAll(argc, argv);
+  Medians cpu;
+  const Medians m = RunAll(argc, argv, &cpu);
   for (const Clip& c : clips) std::filesystem::remove(c.video);
   if (m.empty()) return 0;
-  std::printf("\nPer frame, median of repetitions; ratio = stage / decoding the same frames (same run); x real time at %.0f fps\n",
+  std::printf("\nPer frame, median of repetitions; ratio = stage / decoding the same frames (same run), on wall and on CPU time;\n"
+              "x real time at %.0f fps (wall)\n",
               kRealTimeFps);
-  std::printf("%-16s %9s %11s %10s %10s %12s\n", "stage", "size", "us/frame", "x decode", "frames/s", "x real time");
-  for (cv::Size s : kSizes) {
-    auto find = [&](const std::string& name) {
-      const auto it = m.find(name);
-      return it != m.end() ? it : m.find(name + "/real_time");
+  std::printf("%-16s %14s %11s %10s %10s %10s %12s\n", "stage", "video", "us/frame", "x decode", "CPU x dec", "frames/s", "x real time");
+  for (const Clip& c : clips) {
+    auto find = [&](const Medians& medians, const std::string& name) {
+      const auto it = medians.find(name);
+      return it != medians.end() ? it : medians.find(name + "/real_time");
     };
-    const auto base = find("decode/" + SizeName(s));
+    const auto base = find(m, "decode/" + c.tag), base_cpu = find(cpu, "decode/" + c.tag);
     if (base == m.end()) continue;
-    for (const char* which : {"decode", "capture", "capture_serial", "ik8_serial", "no_ik_serial"}) {
-      const auto it = find(std::string(which) + "/" + SizeName(s));
+    for (const char* which : {"decode", "capture", "capture_serial", "points_serial", "no_ik_serial"}) {
+      const auto it = find(m, std::string(which) + "/" + c.tag), ic = find(cpu, std::string(which) + "/" + c.tag);
       if (it == m.end()) continue;
-      std::printf("%-16s %9s %11.1f %9.2fx %10.0f %11.1fx\n", which, SizeName(s).c_str(), it->second / 1e3, it->second / base->second,
-                  1e9 / it->second, 1e9 / it->second / kRealTimeFps);
+      const double cpu_ratio = ic != cpu.end() && base_cpu != cpu.end() ? ic->second / base_cpu->second : 0;
+      std::printf("%-16s %14s %11.1f %9.2fx %9.2fx %10.0f %11.1fx\n", which, c.tag.c_str(), it->second / 1e3, it->second / base->second,
+                  cpu_ratio, 1e9 / it->second, 1e9 / it->second / kRealTimeFps);
     }
   }
   return 0;

@@ -95,7 +95,8 @@ StatusOr<pipeline::CaptureOptions> OptionsFromArgs(const CaptureArgs& args) {
   GEOMOCAP_ASSIGN_OR_RETURN(options.track.side.tracker.profile,
                             pipeline::FindProfile(args.side_profile.empty() ? args.profile : args.side_profile, args.profiles_dir));
   options.pose.height_m = args.height_m;
-  options.pose.solver.max_iterations = args.ik_iterations;
+  if (!pipeline::ParsePoseFit(args.fit, &options.pose.fit)) return InvalidArgumentError("--fit: unknown '" + args.fit + "'");
+  if (args.ik_iterations > 0) options.pose.solver.max_iterations = options.pose.body_fit.max_iterations = args.ik_iterations;
   return options;
 }
 
@@ -394,9 +395,10 @@ void AddCaptureOptions(CLI::App* cmd, CaptureArgs* a) {
                   "Without a plate or --background-frames: the background is the median of this many first frames (the person must move)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--ik-iterations", a->ik_iterations,
-                  "Most IK solver iterations a frame: 8 takes 28 % less time than 20, within a centimetre on the round-trip benchmarks")
-      ->check(CLI::Range(1, 1000))
+  cmd->add_option("--ik-iterations", a->ik_iterations, "Most IK solver iterations a frame (default: the fit's, 20 for points, 10 for images)")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--fit", a->fit, "How the rig is fitted: images (labels and silhouettes in each view) or points (the fused 3D points)")
+      ->check(CLI::IsMember({"images", "points"}))
       ->capture_default_str();
   cmd->add_option("--rig", a->rig, "Rig definition posed by IK")->capture_default_str();
   cmd->add_option("--rig-map", a->rig_map, "The rig's bone map")->capture_default_str();

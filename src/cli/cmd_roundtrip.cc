@@ -11,6 +11,7 @@
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/pipeline/roundtrip.h"
+#include "geomocap/pipeline/sequence_spec.h"
 #include "geomocap/rig/rig_json.h"
 #include "interrupt.h"
 
@@ -32,7 +33,12 @@ struct RoundtripArgs {
   std::string format = "md";
   std::string out;
   std::string clip;  // the captured clip as BVH
-  int ik_iterations = pipeline::Pose3dOptions{}.solver.max_iterations;
+  int ik_iterations = 0;  // 0: the fit's default
+  std::string sequence;  // a manifest of one sequence (bench/sequences_hard/*.json)
+  double yaw_deg = 0, pitch_deg = 0;
+  std::string body = "average", clothing = "tight";
+  int start_frame = 0;
+  std::string fit = "points";
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
 };
@@ -43,32 +49,63 @@ int Fail(const Status& s) {
 }
 
 int RunRoundtrip(const RoundtripArgs& a) {
-  if (a.motion.empty() == a.bvh.empty()) {
-    std::fprintf(stderr, "geomocap roundtrip: error: give one of --motion NAME or --bvh FILE --map MAP\n");
+  if (a.motion.empty() + a.bvh.empty() + a.sequence.empty() != 2) {
+    std::fprintf(stderr, "geomocap roundtrip: error: give one of --motion NAME, --bvh FILE --map MAP or --sequence MANIFEST\n");
     return kExitUsage;
   }
   pipeline::RoundtripOptions o;
-  o.render.motion = a.motion.empty() ? o.render.motion : a.motion;
-  o.render.bvh_path = a.bvh;
-  o.render.bone_map_path = a.map;
-  o.render.views = a.side ? synth::ViewSet::kBoth : synth::ViewSet::kFront;
-  int w = 0, h = 0;
-  char tail = 0;
-  if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
-    std::fprintf(stderr, "geomocap roundtrip: error: --size '%s': expected WxH, each in [16, 8192]\n", a.size.c_str());
-    return kExitUsage;
+  std::string title;
+  if (!a.sequence.empty()) {
+    // A benchmark manifest's sequence: what it renders (camera, body, clothing, segment of the
+    // clip, size, rate), captured with one view, or two when --side and the manifest has both.
+    auto specs = pipeline::LoadSequenceSpecs({a.sequence});
+    if (!specs.ok()) return Fail(specs.status());
+    if (specs->size() != 1) {
+      std::fprintf(stderr, "geomocap roundtrip: error: --sequence '%s' declares %zu sequences; give a manifest of one\n", a.sequence.c_str(), specs->size());
+      return kExitUsage;
+    }
+    o.render = specs->front().options;
+    if (a.side && o.render.views != synth::ViewSet::kBoth) {
+      std::fprintf(stderr, "geomocap roundtrip: error: --side: sequence '%s' has no side view\n", specs->front().name.c_str());
+      return kExitUsage;
+    }
+    o.render.views = a.side ? synth::ViewSet::kBoth : synth::ViewSet::kFront;
+    o.render.noise = synth::NoiseOptions{};  // the masks' noise models: the capture segments the video itself
+    title = specs->front().name;
+  } else {
+    o.render.motion = a.motion.empty() ? o.render.motion : a.motion;
+    o.render.bvh_path = a.bvh;
+    o.render.bone_map_path = a.map;
+    o.render.views = a.side ? synth::ViewSet::kBoth : synth::ViewSet::kFront;
+    int w = 0, h = 0;
+    char tail = 0;
+    if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) {
+      std::fprintf(stderr, "geomocap roundtrip: error: --size '%s': expected WxH, each in [16, 8192]\n", a.size.c_str());
+      return kExitUsage;
+    }
+    o.render.camera.image_size = cv::Size(w, h);
+    o.render.num_frames = a.frames;
+    o.render.max_frames = a.max_frames;
+    o.render.start_frame = a.start_frame;
+    o.render.frame_rate_hz = a.fps;
+    o.render.body.height_m = a.height_m;
+    o.render.yaw_deg = a.yaw_deg;
+    o.render.pitch_deg = a.pitch_deg;
+    synth::ParseBodyShape(a.body, &o.render.body.shape);  // CLI11 checked them
+    synth::ParseClothing(a.clothing, &o.render.body.clothing);
+    title = a.bvh.empty() ? a.motion : fs::path(a.bvh).filename().string();
   }
-  o.render.camera.image_size = cv::Size(w, h);
-  o.render.num_frames = a.frames;
-  o.render.max_frames = a.max_frames;
-  o.render.frame_rate_hz = a.fps;
-  o.render.body.height_m = a.height_m;
+  title += a.side ? ", two views" : ", one view";
   if (Status s = o.render.Validate(); !s.ok()) return Fail(s);
   pipeline::SmoothLevel level = pipeline::SmoothLevel::kMedium;
   pipeline::ParseSmoothLevel(a.smooth, &level);  // CLI11 checked it
-  pipeline::SetSmoothing(level, pipeline::Smoother::kButterworth, a.fps, &o.cleanup);  // as capture's defaults
+  pipeline::SetSmoothing(level, pipeline::Smoother::kButterworth, o.render.frame_rate_hz, &o.cleanup);  // as capture's defaults
   o.work_dir = a.keep;
-  o.capture.pose.solver.max_iterations = a.ik_iterations;
+  pipeline::ParsePoseFit(a.fit, &o.capture.pose.fit);
+  if (a.ik_iterations > 0) {
+    o.capture.pose.solver.max_iterations = a.ik_iterations;
+    o.capture.pose.body_fit.max_iterations = a.ik_iterations;
+  }
   o.cancelled = [] { return Interrupted(); };
   AtomicFile out, clip;
   if (!a.out.empty()) {
@@ -96,7 +133,6 @@ int RunRoundtrip(const RoundtripArgs& a) {
                                           [&](std::string_view bytes) { clip.Write(bytes); });
     if (!s.ok()) return Fail(s);
   }
-  const std::string title = (a.bvh.empty() ? a.motion : fs::path(a.bvh).filename().string()) + (a.side ? ", two views" : ", one view");
   const std::string text = a.format == "json" ? pipeline::FormatRoundtripJson(*result, title) : pipeline::FormatRoundtripMarkdown(*result, title);
   if (a.out.empty()) {
     std::fputs(text.c_str(), stdout);
@@ -135,9 +171,21 @@ void AddRoundtripCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--out", a->out, "Write the tables to this file instead of stdout");
   cmd->add_option("--clip", a->clip,
                   "Also write the captured clip (no foot lock) as BVH, as geomocap capture -o writes it from the rendered video with its defaults");
-  cmd->add_option("--ik-iterations", a->ik_iterations, "Most solver iterations a frame (speed against accuracy)")
-      ->check(CLI::Range(1, 1000))
+  cmd->add_option("--sequence", a->sequence,
+                  "A benchmark manifest of one sequence (bench/sequences_hard/*.json): its motion, camera, body and clothing")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--yaw", a->yaw_deg, "Camera turned about the subject, degrees (> 0 toward its left)")->check(CLI::Range(-180.0, 180.0));
+  cmd->add_option("--pitch", a->pitch_deg, "Camera tilt, degrees (> 0 looks down)")->check(CLI::Range(-80.0, 80.0));
+  cmd->add_option("--body", a->body, "Body shape: average, thin, broad, child")
+      ->check(CLI::IsMember({"average", "thin", "broad", "child"}))
       ->capture_default_str();
+  cmd->add_option("--clothing", a->clothing, "Clothing: tight, loose, skirt")->check(CLI::IsMember({"tight", "loose", "skirt"}))->capture_default_str();
+  cmd->add_option("--start-frame", a->start_frame, "Output frames skipped at the motion's start")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--fit", a->fit, "How the rig is fitted: images (labels and silhouettes in each view) or points (the fused 3D points)")
+      ->check(CLI::IsMember({"images", "points"}))
+      ->capture_default_str();
+  cmd->add_option("--ik-iterations", a->ik_iterations, "Most solver iterations a frame (speed against accuracy; default: the fit's)")
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--rig", a->rig, "Rig definition posed by IK")->capture_default_str();
   cmd->add_option("--rig-map", a->rig_map, "The rig's bone map")->capture_default_str();
   cmd->callback([a, runner] { *runner = [a] { return RunRoundtrip(*a); }; });

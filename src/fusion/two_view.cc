@@ -10,6 +10,7 @@ namespace {
 struct Normalised {
   int label;
   double u, v;  // (x - centre) / height, (bottom - y) / height
+  ImagePoint pixel;
 };
 
 std::vector<Normalised> Normalise(const ViewFrame& view) {
@@ -19,7 +20,7 @@ std::vector<Normalised> Normalise(const ViewFrame& view) {
   for (const ViewPoint& p : view.points) {
     if (p.label < 0 || p.label >= kNumLabels || !std::isfinite(p.position.x) || !std::isfinite(p.position.y)) continue;
     const double x = p.position.x, y = p.position.y, centre = view.centre_x, bottom = view.bottom_y;
-    out.push_back({p.label, (x - centre) / h, (bottom - y) / h});
+    out.push_back({p.label, (x - centre) / h, (bottom - y) / h, p.position});
   }
   return out;
 }
@@ -54,7 +55,7 @@ std::vector<Point3d> FuseViews(const ViewFrame& front, const ViewFrame& side, co
       if (used_f[i] || used_s[j] || f[i].label != s[j].label || std::abs(f[i].v - s[j].v) > options.y_tolerance) continue;
       if (has(f[i].label)) continue;
       used_f[i] = used_s[j] = true;
-      out.push_back({f[i].label, World(f[i].u, s[j].u, (f[i].v + s[j].v) / 2), Source::kBothViews, false});
+      out.push_back({f[i].label, World(f[i].u, s[j].u, (f[i].v + s[j].v) / 2), Source::kBothViews, false, {f[i].pixel, s[j].pixel}});
     }
   }
   // 2. Different labels at the same height: one point, the more reliable view's label
@@ -77,16 +78,16 @@ std::vector<Point3d> FuseViews(const ViewFrame& front, const ViewFrame& side, co
     const int label = front_wins ? f[p.i].label : s[p.j].label;
     if (has(label)) continue;
     used_f[p.i] = used_s[p.j] = true;
-    out.push_back({label, World(f[p.i].u, s[p.j].u, (f[p.i].v + s[p.j].v) / 2), Source::kBothViews, true});
+    out.push_back({label, World(f[p.i].u, s[p.j].u, (f[p.i].v + s[p.j].v) / 2), Source::kBothViews, true, {f[p.i].pixel, s[p.j].pixel}});
   }
   // 3. Seen in one view only: the missing coordinate from the other view's section.
   for (size_t i = 0; i < f.size(); ++i) {
     if (used_f[i] || has(f[i].label)) continue;
-    out.push_back({f[i].label, World(f[i].u, SectionMiddle(side, f[i].v), f[i].v), Source::kFrontOnly, false});
+    out.push_back({f[i].label, World(f[i].u, SectionMiddle(side, f[i].v), f[i].v), Source::kFrontOnly, false, {f[i].pixel, std::nullopt}});
   }
   for (size_t j = 0; j < s.size(); ++j) {
     if (used_s[j] || has(s[j].label)) continue;
-    out.push_back({s[j].label, World(SectionMiddle(front, s[j].v), s[j].u, s[j].v), Source::kSideOnly, false});
+    out.push_back({s[j].label, World(SectionMiddle(front, s[j].v), s[j].u, s[j].v), Source::kSideOnly, false, {std::nullopt, s[j].pixel}});
   }
   return out;
 }

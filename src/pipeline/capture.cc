@@ -83,7 +83,13 @@ Status CaptureRunner::Push(int frame, const cv::Mat& front, const cv::Mat& side,
   if (s.two_views && s.side.report.missing) s.side.mask.setTo(0);
   GEOMOCAP_RETURN_IF_ERROR(s.track.Run(s.front.mask, s.two_views ? s.side.mask : cv::Mat(), frame, &s.points));
   const size_t before = ready->size();
-  GEOMOCAP_RETURN_IF_ERROR(s.poser.Push(frame, s.points, ready));
+  // The image fit sees each view's person (the labeller's kept silhouette).
+  PoseImages images;
+  for (int v = 0; v < (s.two_views ? 2 : 1); ++v) {
+    const TrackLabeller& labeller = v == 0 ? s.track.front() : s.track.side();
+    if (!labeller.candidates().empty()) images.views[static_cast<size_t>(v)] = {&labeller.silhouette(), labeller.candidates().silhouette.bounding_box};
+  }
+  GEOMOCAP_RETURN_IF_ERROR(s.poser.Push(frame, s.points, images, ready));
 
   CaptureFrameQuality& q = *quality;
   q = CaptureFrameQuality{};
@@ -105,7 +111,15 @@ Status CaptureRunner::Push(int frame, const cv::Mat& front, const cv::Mat& side,
     }
     q.origin[static_cast<size_t>(k)] = o;
   }
-  if (ready->size() > before) q.residual_m = ready->back().residual_m;
+  if (ready->size() > before) {
+    const PoseFrame& p = ready->back();
+    q.residual_m = p.residual_m;
+    q.silhouette_iou = p.silhouette_iou;
+    q.label_distance = p.label_distance;
+    q.foot_contact = p.foot_contact;
+    for (double iou : p.silhouette_iou) q.poor_fit = q.poor_fit || (iou >= 0 && iou < s.options.poor_fit_iou);
+    q.poor_fit = q.poor_fit || p.label_distance > s.options.poor_fit_label_distance;
+  }
   return Status::Ok();
 }
 
@@ -264,6 +278,23 @@ long CaptureSummary::lost_frames() const {
 }
 long CaptureSummary::merged_frames() const {
   return std::count_if(frames.begin(), frames.end(), [](const CaptureFrameQuality& q) { return q.merged; });
+}
+long CaptureSummary::poor_fit_frames() const {
+  return std::count_if(frames.begin(), frames.end(), [](const CaptureFrameQuality& q) { return q.poor_fit; });
+}
+double CaptureSummary::median_silhouette_iou(int view) const {
+  std::vector<double> v;
+  for (const CaptureFrameQuality& q : frames) {
+    if (q.silhouette_iou[static_cast<size_t>(view != 0)] >= 0) v.push_back(q.silhouette_iou[static_cast<size_t>(view != 0)]);
+  }
+  return v.empty() ? -1 : Percentile(v, 0.5);
+}
+double CaptureSummary::median_label_distance() const {
+  std::vector<double> v;
+  for (const CaptureFrameQuality& q : frames) {
+    if (q.label_distance >= 0) v.push_back(q.label_distance);
+  }
+  return v.empty() ? -1 : Percentile(v, 0.5);
 }
 long CaptureSummary::inferred_frames() const {
   return std::count_if(frames.begin(), frames.end(), [](const CaptureFrameQuality& q) { return q.inferred(); });

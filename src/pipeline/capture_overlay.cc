@@ -1,5 +1,6 @@
 #include "geomocap/pipeline/capture_overlay.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -59,7 +60,42 @@ void DrawCaptureOverlay(const CaptureRunner& runner, const PoseFrame* pose, cons
     std::vector<std::vector<cv::Point>> outline{labeller.candidates().contour};
     cv::polylines(*bgr, outline, true, cv::Scalar(0, 230, 255), 1, cv::LINE_AA);
   }
-  if (pose != nullptr) {
+  const auto& camera = runner.points().cameras[0];
+  if (pose != nullptr && camera && pose->frame == quality.frame) {
+    // The fitted body through the very camera the fit used: its capsules' outlines (cyan), the
+    // skeleton (white), the fit's quality in the corner.
+    const Pose3dRunner& poser = runner.poser();
+    const rig::Skeleton& s = poser.skeleton();
+    std::vector<Eigen::Isometry3d> world(s.joints.size());
+    if (rig::ComputeWorldTransforms(s, pose->pose, world)) {
+      ik::JointFrames frames;
+      for (const Eigen::Isometry3d& w : world) frames.position.push_back(w.translation()), frames.rotation.push_back(w.rotation());
+      const ik::AffineCamera cam = poser.Camera(*camera);
+      std::vector<ik::ProjectedCapsule> body;
+      ik::ProjectBody(poser.body(), frames, cam, &body);
+      auto pt = [](const Eigen::Vector2d& p) { return cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))); };
+      const cv::Scalar cyan(255, 220, 0);
+      for (const ik::ProjectedCapsule& c : body) {
+        const Eigen::Vector2d d = c.b - c.a;
+        const Eigen::Vector2d n = d.norm() > 1e-9 ? Eigen::Vector2d(-d.y(), d.x()) / d.norm() : Eigen::Vector2d(1, 0);
+        cv::line(*bgr, pt(c.a + c.radius_a * n), pt(c.b + c.radius_b * n), cyan, 1, cv::LINE_AA);
+        cv::line(*bgr, pt(c.a - c.radius_a * n), pt(c.b - c.radius_b * n), cyan, 1, cv::LINE_AA);
+        cv::circle(*bgr, pt(c.a), static_cast<int>(std::lround(c.radius_a)), cyan, 1, cv::LINE_AA);
+        cv::circle(*bgr, pt(c.b), static_cast<int>(std::lround(c.radius_b)), cyan, 1, cv::LINE_AA);
+      }
+      for (size_t j = 0; j < s.joints.size(); ++j) {
+        const cv::Point a = pt(cam.Project(world[j].translation()));
+        if (s.joints[j].parent >= 0) cv::line(*bgr, pt(cam.Project(world[static_cast<size_t>(s.joints[j].parent)].translation())), a, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+        if (s.joints[j].end_site) cv::line(*bgr, a, pt(cam.Project(world[j] * *s.joints[j].end_site)), cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+      }
+      for (size_t j = 0; j < s.joints.size(); ++j) cv::circle(*bgr, pt(cam.Project(world[j].translation())), 2, cv::Scalar(40, 40, 40), cv::FILLED, cv::LINE_AA);
+      char fit[96];
+      std::snprintf(fit, sizeof fit, "IoU %.2f  labels %.1f%%", quality.silhouette_iou[0], 100 * std::max(0.0, quality.label_distance));
+      const cv::Scalar colour = quality.poor_fit ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 255, 255);
+      cv::putText(*bgr, fit, cv::Point(6, 36), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+      cv::putText(*bgr, fit, cv::Point(6, 36), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1, cv::LINE_AA);
+    }
+  } else if (pose != nullptr) {
     const Pose3dRunner& poser = runner.poser();
     const rig::Skeleton& s = poser.skeleton();
     std::vector<Eigen::Isometry3d> world(s.joints.size());
@@ -96,6 +132,7 @@ void DrawCaptureOverlay(const CaptureRunner& runner, const PoseFrame* pose, cons
   if (quality.lost()) text += "  SILHOUETTE LOST";
   if (quality.merged) text += "  MERGED";
   if (quality.inferred()) text += "  inferred";
+  if (quality.poor_fit) text += "  POOR FIT";
   const cv::Scalar colour = quality.lost() || quality.merged ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 255, 255);
   cv::putText(*bgr, text, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
   cv::putText(*bgr, text, cv::Point(6, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1, cv::LINE_AA);

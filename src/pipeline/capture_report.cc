@@ -1,4 +1,5 @@
 // The capture's report: every frame's quality flags as JSON, and a summary for the terminal.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -50,6 +51,15 @@ std::string FormatCaptureSummary(const CaptureSummary& s) {
     }
     out += "capture:   not seen (held or guessed): " + parts + " frames; first " +
            FirstFrames(s, [](const auto& q) { return q.inferred(); }) + "\n";
+  }
+  if (s.median_silhouette_iou(0) >= 0) {
+    char side[32] = "";
+    if (!s.side_input.empty()) std::snprintf(side, sizeof side, " (side %.2f)", s.median_silhouette_iou(1));
+    std::snprintf(line, sizeof line,
+                  "capture: fit against the images: silhouette IoU median %.2f%s, labels %.1f %% of the height from the body; poor fit in %ld frames\n",
+                  s.median_silhouette_iou(0), side, 100 * std::max(0.0, s.median_label_distance()), s.poor_fit_frames());
+    out += line;
+    if (s.poor_fit_frames() > 0) out += "capture:   poor fit in frames " + FirstFrames(s, [](const auto& q) { return q.poor_fit; }) + "\n";
   }
   const CleanupReport& c = s.cleanup;
   std::snprintf(line, sizeof line,

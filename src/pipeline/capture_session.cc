@@ -123,7 +123,9 @@ std::pair<int, int> TrimmedFrames(CaptureSummary* summary) {
 Status Run(const CaptureJob& job, CaptureSink* sink, CaptureResult* result, std::string* at) {
   GEOMOCAP_RETURN_IF_ERROR(ValidateJob(job));
   const bool two_views = job.side.source != nullptr;
-  GEOMOCAP_ASSIGN_OR_RETURN(CaptureRunner runner, CaptureRunner::Create(*job.rig, *job.map, job.options, two_views));
+  CaptureOptions options = job.options;
+  options.pose.frame_rate_hz = CaptureFps(job.fps, job.front.source->info());  // the pose's speeds are per second
+  GEOMOCAP_ASSIGN_OR_RETURN(CaptureRunner runner, CaptureRunner::Create(*job.rig, *job.map, options, two_views));
   ViewReader front, side;
   front.source = job.front.source;
   side.source = job.side.source;

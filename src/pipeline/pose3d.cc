@@ -7,6 +7,8 @@
 #include <numbers>
 #include <span>
 
+#include <opencv2/imgproc.hpp>
+
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/rig/kinematics.h"
@@ -67,7 +69,27 @@ bool Pose3dOptions::IsValid(std::string* error) const {
   if (!(centre_height > 0 && centre_height < 1)) return fail("centre_height must be in (0, 1)");
   if (proportion_frames < 0) return fail("proportion_frames must be >= 0");
   if (!(proportion_range >= 0 && proportion_range < 0.5)) return fail("proportion_range must be in [0, 0.5)");
+  if (!body_fit.IsValid(error)) return false;
+  if (!(radius_scale > 0.2 && radius_scale < 5)) return fail("radius_scale must be in (0.2, 5)");
+  if (field_cells < 16 || field_cells > 1000) return fail("field_cells must be in [16, 1000]");
+  if (cover_samples < 0 || cover_samples > 10000) return fail("cover_samples must be in [0, 10000]");
+  if (!(frame_rate_hz > 0 && frame_rate_hz < 10000)) return fail("frame_rate_hz must be positive");
+  if (!(walk_speed > 0) || !(heading_window_s > 0) || !(heading_weight >= 0)) return fail("walk_speed and heading_window_s must be positive, heading_weight >= 0");
+  if (!(assumed_fov_deg > 5 && assumed_fov_deg < 170)) return fail("assumed_fov_deg must be in (5, 170)");
+  if (!(contact_band >= 0 && contact_band < 0.5) || !(contact_speed >= 0)) return fail("contact_band must be in [0, 0.5), contact_speed >= 0");
+  if (!(floor_weight >= 0 && std::isfinite(floor_weight)) || !(lock_weight >= 0 && std::isfinite(lock_weight))) {
+    return fail("floor_weight and lock_weight must be finite and >= 0");
+  }
   return true;
+}
+
+const char* PoseFitName(Pose3dOptions::Fit fit) { return fit == Pose3dOptions::Fit::kPoints ? "points" : "images"; }
+
+bool ParsePoseFit(const std::string& name, Pose3dOptions::Fit* fit) {
+  for (const auto f : {Pose3dOptions::Fit::kImages, Pose3dOptions::Fit::kPoints}) {
+    if (name == PoseFitName(f)) return *fit = f, true;
+  }
+  return false;
 }
 
 StatusOr<Pose3dRunner> Pose3dRunner::Create(const rig::RigDefinition& rig, const rig::BoneMap& map, const Pose3dOptions& options) {
@@ -135,6 +157,95 @@ void Pose3dRunner::BuildSkeleton() {
   if (so.stiffness.empty()) so.stiffness = rig_.stiffness;
   solver_.emplace(skeleton_, rig_.limits, so);
   warm_ = rig::RestPose(skeleton_);
+  // The capsule body and its fitter on the same skeleton; the soles below the ankles and toes
+  // (the rest pose stands on y = 0).
+  auto body = ik::MakeBodyModel(skeleton_, roles_, h, options_.radius_scale);
+  body_ = body.ok() ? std::move(*body) : ik::BodyModel{};
+  ik::BodyFitter::Options fo = options_.body_fit;
+  if (fo.stiffness.empty()) fo.stiffness = rig_.stiffness;
+  fitter_.emplace(skeleton_, rig_.limits, body_, fo);
+  const std::vector<Eigen::Isometry3d> scaled_rest = RestWorld(skeleton_);
+  const R ankles[2] = {R::kLeftAnkle, R::kRightAnkle}, toes[2] = {R::kLeftToe, R::kRightToe};
+  for (int side = 0; side < 2; ++side) {
+    const double ankle_y = RolePosition(skeleton_, scaled_rest, roles_[static_cast<size_t>(ankles[side])]).y();
+    const double toe_y = RolePosition(skeleton_, scaled_rest, roles_[static_cast<size_t>(toes[side])]).y();
+    const rig::ResolvedBonePoint& toe = roles_[static_cast<size_t>(toes[side])];
+    sole_local_heel_[static_cast<size_t>(side)] = Eigen::Vector3d(0, -ankle_y, 0);
+    sole_local_toe_[static_cast<size_t>(side)] =
+        Eigen::Vector3d(0, -toe_y, 0) + (toe.end_site ? *skeleton_.joints[static_cast<size_t>(toe.joint)].end_site : Eigen::Vector3d::Zero());
+  }
+}
+
+ik::AffineCamera Pose3dRunner::Camera(const fusion::ViewCamera& c) const {
+  ik::AffineCamera a;
+  const double s = c.px_per_height / options_.height_m;  // pixels per metre
+  if (c.side) {
+    a.a << 0, 0, -s, 0, -s, 0;
+  } else {
+    a.a << s, 0, 0, 0, -s, 0;
+  }
+  a.b = Eigen::Vector2d(c.origin_x, c.origin_y);
+  return a;
+}
+
+void Pose3dRunner::BuildField(const PoseViewImage& image, Fields* fields, int v) const {
+  fields->valid[static_cast<size_t>(v)] = false;
+  if (image.mask == nullptr || image.mask->empty() || image.box.height < 4 || image.box.width < 1) return;
+  const cv::Mat& mask = *image.mask;
+  ik::SilhouetteField& f = fields->view[static_cast<size_t>(v)];
+  const double cell = std::max(0.5, image.box.height / static_cast<double>(options_.field_cells));
+  const double margin = 0.3 * image.box.height;
+  const int cols = std::max(2, static_cast<int>(std::ceil((image.box.width + 2 * margin) / cell)));
+  const int rows = std::max(2, static_cast<int>(std::ceil((image.box.height + 2 * margin) / cell)));
+  f.cols = cols, f.rows = rows, f.cell_px = cell;
+  f.origin = Eigen::Vector2d(image.box.x - margin + 0.5 * cell, image.box.y - margin + 0.5 * cell);
+  f.height_px = image.box.height;
+  field_mask_.create(rows, cols, CV_8UC1);
+  long inside = 0;
+  for (int r = 0; r < rows; ++r) {
+    uint8_t* out = field_mask_.ptr<uint8_t>(r);
+    const int y = static_cast<int>(std::lround(f.origin.y() + r * cell));
+    const uint8_t* row = y >= 0 && y < mask.rows ? mask.ptr<uint8_t>(y) : nullptr;
+    for (int c = 0; c < cols; ++c) {
+      const int x = static_cast<int>(std::lround(f.origin.x() + c * cell));
+      out[c] = row != nullptr && x >= 0 && x < mask.cols && row[x] ? 255 : 0;
+      inside += out[c] ? 1 : 0;
+    }
+  }
+  if (inside == 0) return;
+  cv::distanceTransform(field_mask_, field_in_, cv::DIST_L2, cv::DIST_MASK_3);
+  cv::bitwise_not(field_mask_, field_mask_);
+  cv::distanceTransform(field_mask_, field_out_, cv::DIST_L2, cv::DIST_MASK_3);
+  f.signed_distance.resize(static_cast<size_t>(rows) * static_cast<size_t>(cols));
+  for (int r = 0; r < rows; ++r) {
+    const float* din = field_in_.ptr<float>(r);
+    const float* dout = field_out_.ptr<float>(r);
+    float* sd = f.signed_distance.data() + static_cast<size_t>(r) * static_cast<size_t>(cols);
+    // The boundary lies half a cell from the first cell past it.
+    for (int c = 0; c < cols; ++c) sd[c] = static_cast<float>(cell) * (din[c] > 0 ? din[c] - 0.5f : -(dout[c] - 0.5f));
+  }
+  // Samples to cover: per block of k x k cells, its most interior cell inside the person, so
+  // that a thin limb crossing a block gives a sample on its axis.
+  f.samples.clear();
+  if (options_.cover_samples > 0) {
+    const int k = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(inside) / options_.cover_samples))));
+    for (int r0 = 0; r0 < rows; r0 += k) {
+      for (int c0 = 0; c0 < cols; c0 += k) {
+        float best = 0;
+        int br = -1, bc = -1;
+        for (int r = r0; r < std::min(rows, r0 + k); ++r) {
+          const float* sd = f.signed_distance.data() + static_cast<size_t>(r) * static_cast<size_t>(cols);
+          for (int c = c0; c < std::min(cols, c0 + k); ++c) {
+            if (sd[c] > best) best = sd[c], br = r, bc = c;
+          }
+        }
+        if (br >= 0) f.samples.push_back(f.origin + cell * Eigen::Vector2d(bc, br));
+      }
+    }
+  }
+  fields->bottom_px[static_cast<size_t>(v)] = static_cast<float>(image.box.y + image.box.height - 1);
+  fields->image_rows[static_cast<size_t>(v)] = mask.rows;
+  fields->valid[static_cast<size_t>(v)] = true;
 }
 
 std::vector<ik::Target> Pose3dRunner::Targets(const fusion::TrackedFrame3d& points) const {
@@ -186,18 +297,138 @@ std::vector<float> Pose3dRunner::Confidence(const fusion::TrackedFrame3d& points
   return out;
 }
 
-Status Pose3dRunner::SolveFrame(int frame, const fusion::TrackedFrame3d& points, PoseFrame* out) {
-  const std::vector<ik::Target> targets = Targets(points);
+Status Pose3dRunner::SolveFrame(int frame, const fusion::TrackedFrame3d& points, const Fields* fields, PoseFrame* out) {
   out->frame = frame;
   out->targets = static_cast<int>(std::count_if(points.points.begin(), points.points.end(), [](const auto& p) { return p.has_value(); }));
   const auto start = std::chrono::steady_clock::now();
-  ik::Solver::Summary summary;
-  GEOMOCAP_RETURN_IF_ERROR(solver_->Solve(targets, &warm_, &summary).WithContext("frame " + std::to_string(frame) + ": "));
+  if (options_.fit == Pose3dOptions::Fit::kImages) {
+    GEOMOCAP_RETURN_IF_ERROR(SolveImages(points, fields, out).WithContext("frame " + std::to_string(frame) + ": "));
+  } else {
+    const std::vector<ik::Target> targets = Targets(points);
+    ik::Solver::Summary summary;
+    GEOMOCAP_RETURN_IF_ERROR(solver_->Solve(targets, &warm_, &summary).WithContext("frame " + std::to_string(frame) + ": "));
+    out->residual_m = summary.residual;
+  }
   out->solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   out->pose = warm_;
-  out->residual_m = summary.residual;
   out->confidence = Confidence(points);
+  if (fields != nullptr) Measure(points, *fields, out);
   return Status::Ok();
+}
+
+Status Pose3dRunner::SolveImages(const fusion::TrackedFrame3d& points, const Fields* fields, PoseFrame* out) {
+  ik::FitProblem problem;
+  const bool images = fields != nullptr && (fields->valid[0] || fields->valid[1]);
+  if (!images) {
+    // No silhouettes: the fused points as 3D targets, as the points fit takes them.
+    problem.targets = Targets(points);
+  } else {
+    for (int v = 0; v < 2; ++v) {
+      const auto& camera = points.cameras[static_cast<size_t>(v)];
+      if (!camera || !fields->valid[static_cast<size_t>(v)]) continue;
+      ik::ViewEvidence view;
+      view.camera = Camera(*camera);
+      view.silhouette = &fields->view[static_cast<size_t>(v)];
+      for (int k = 0; k < fusion::kNumLabels; ++k) {
+        const auto& p = points.points[static_cast<size_t>(k)];
+        if (!p || p->source == fusion::Source::kHeld || !p->image[static_cast<size_t>(v)]) continue;
+        const rig::ResolvedBonePoint& role = roles_[static_cast<size_t>(kExtremityRoles[static_cast<size_t>(k)])];
+        const ImagePoint& px = *p->image[static_cast<size_t>(v)];
+        view.targets.push_back({role.joint, role.end_site, Eigen::Vector3d::Zero(), Eigen::Vector2d(px.x, px.y), 1.0});
+      }
+      problem.views.push_back(std::move(view));
+    }
+  }
+  // Heading from the travel: the silhouettes' displacement over the window. One camera sees no
+  // depth; a person walking toward it grows: z = D0 (1 - s0 / s) for a pinhole at distance D0
+  // (heights) = focal / s0.
+  Eigen::Vector3d travel = points.travel;
+  if (images && !points.cameras[1] && points.cameras[0] && fields->valid[0]) {
+    const double s = points.cameras[0]->px_per_height;
+    if (first_px_per_height_ <= 0) first_px_per_height_ = s;
+    const double focal = 0.5 * fields->image_rows[0] / std::tan(0.5 * options_.assumed_fov_deg * std::numbers::pi / 180);
+    if (s > 0) travel.z() = focal / first_px_per_height_ * (1 - first_px_per_height_ / s);
+  }
+  travel_history_.push_back(travel);
+  const size_t window = static_cast<size_t>(std::max(1L, std::lround(options_.heading_window_s * options_.frame_rate_hz)));
+  if (travel_history_.size() > window + 1) travel_history_.erase(travel_history_.begin());
+  if (travel_history_.size() == window + 1) {
+    const Eigen::Vector3d v = (travel_history_.back() - travel_history_.front()) * options_.frame_rate_hz / static_cast<double>(window);
+    const double speed = std::hypot(v.x(), v.z());
+    if (speed > options_.walk_speed && options_.heading_weight > 0) {
+      const double ramp = std::clamp((speed - options_.walk_speed) / options_.walk_speed, 0.0, 1.0);
+      problem.facing = Eigen::Vector3d(v.x(), 0, v.z());
+      problem.facing_weight = options_.heading_weight * ramp * ramp * (3 - 2 * ramp);
+      out->heading_from_travel = problem.facing_weight > 0;
+    }
+  }
+  // Foot contacts from the images: a foot label at the silhouette's bottom, still.
+  const R ankles[2] = {R::kLeftAnkle, R::kRightAnkle}, toes[2] = {R::kLeftToe, R::kRightToe};
+  for (int side = 0; side < 2; ++side) {
+    Foot& foot = feet_[static_cast<size_t>(side)];
+    const auto& p = points.points[static_cast<size_t>(3 + side)];
+    bool contact = false;
+    for (int v = 0; v < 2 && images; ++v) {
+      const auto& camera = points.cameras[static_cast<size_t>(v)];
+      std::optional<Eigen::Vector2d> px;
+      if (p && p->source != fusion::Source::kHeld && p->image[static_cast<size_t>(v)]) px = Eigen::Vector2d(p->image[static_cast<size_t>(v)]->x, p->image[static_cast<size_t>(v)]->y);
+      if (camera && fields->valid[static_cast<size_t>(v)] && px && foot.last_px[static_cast<size_t>(v)]) {
+        const double hp = camera->px_per_height;
+        const bool low = static_cast<double>(fields->bottom_px[static_cast<size_t>(v)]) - px->y() <= options_.contact_band * hp;
+        const bool still = (*px - *foot.last_px[static_cast<size_t>(v)]).norm() <= options_.contact_speed * hp;
+        contact = contact || (low && still);
+      }
+      foot.last_px[static_cast<size_t>(v)] = px;
+    }
+    if (!contact) foot.locked.reset();
+    foot.contact = contact;
+    out->foot_contact[static_cast<size_t>(side)] = contact;
+    if (!contact) continue;
+    const int ankle = roles_[static_cast<size_t>(ankles[side])].joint;
+    const rig::ResolvedBonePoint& toe = roles_[static_cast<size_t>(toes[side])];
+    ik::Target heel{ankle, false, Eigen::Vector3d::Zero(), options_.floor_weight, sole_local_heel_[static_cast<size_t>(side)], Eigen::Vector3d(0, 1, 0)};
+    ik::Target ball{toe.joint, false, Eigen::Vector3d::Zero(), options_.floor_weight, sole_local_toe_[static_cast<size_t>(side)], Eigen::Vector3d(0, 1, 0)};
+    if (options_.floor_weight > 0) problem.targets.push_back(heel), problem.targets.push_back(ball);
+    if (options_.foot_lock && foot.locked && options_.lock_weight > 0) {
+      problem.targets.push_back({ankle, false, *foot.locked, options_.lock_weight, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 1)});
+    }
+  }
+  ik::BodyFitter::Summary summary;
+  GEOMOCAP_RETURN_IF_ERROR(fitter_->Solve(problem, &warm_, &summary));
+  out->residual_m = images ? summary.label_rms : summary.target_rms;
+  // A contact that began this frame is locked where the fit put its ankle.
+  for (int side = 0; side < 2; ++side) {
+    Foot& foot = feet_[static_cast<size_t>(side)];
+    if (foot.contact && !foot.locked) foot.locked = fitter_->frames().position[static_cast<size_t>(roles_[static_cast<size_t>(ankles[side])].joint)];
+  }
+  return Status::Ok();
+}
+
+void Pose3dRunner::Measure(const fusion::TrackedFrame3d& points, const Fields& fields, PoseFrame* out) {
+  ik::JointFrames frames;
+  std::vector<Eigen::Isometry3d> world(skeleton_.joints.size());
+  if (!rig::ComputeWorldTransforms(skeleton_, out->pose, world)) return;
+  frames.position.resize(world.size());
+  frames.rotation.resize(world.size());
+  for (size_t j = 0; j < world.size(); ++j) frames.position[j] = world[j].translation(), frames.rotation[j] = world[j].rotation();
+  double distance = 0;
+  int labels = 0;
+  for (int v = 0; v < 2; ++v) {
+    const auto& camera = points.cameras[static_cast<size_t>(v)];
+    if (!camera || !fields.valid[static_cast<size_t>(v)] || body_.capsules.empty()) continue;
+    const ik::AffineCamera cam = Camera(*camera);
+    ik::ProjectBody(body_, frames, cam, &projected_);
+    out->silhouette_iou[static_cast<size_t>(v)] = ik::SilhouetteIoU(projected_, fields.view[static_cast<size_t>(v)], &scratch_);
+    for (int k = 0; k < fusion::kNumLabels; ++k) {
+      const auto& p = points.points[static_cast<size_t>(k)];
+      if (!p || p->source == fusion::Source::kHeld || !p->image[static_cast<size_t>(v)]) continue;
+      const Eigen::Vector3d tip = RolePosition(skeleton_, world, roles_[static_cast<size_t>(kExtremityRoles[static_cast<size_t>(k)])]);
+      const ImagePoint& px = *p->image[static_cast<size_t>(v)];
+      distance += (cam.Project(tip) - Eigen::Vector2d(px.x, px.y)).norm() / camera->px_per_height;
+      ++labels;
+    }
+  }
+  if (labels > 0) out->label_distance = distance / labels;
 }
 
 Status Pose3dRunner::FitProportions() {
@@ -223,8 +454,13 @@ Status Pose3dRunner::FitProportions() {
     std::vector<double> ratios[3];
     std::vector<Eigen::Isometry3d> world(skeleton_.joints.size());
     PoseFrame scratch;
-    for (const auto& [frame, points] : buffered_) {
-      GEOMOCAP_RETURN_IF_ERROR(SolveFrame(frame, points, &scratch));
+    travel_history_.clear();
+    first_px_per_height_ = 0;
+    feet_ = {};
+    for (const Buffered& b : buffered_) {
+      const int frame = b.frame;
+      const fusion::TrackedFrame3d& points = b.points;
+      GEOMOCAP_RETURN_IF_ERROR(SolveFrame(frame, points, b.fields ? &*b.fields : nullptr, &scratch));
       rig::ComputeWorldTransforms(skeleton_, scratch.pose, world);
       for (const Limb& l : limbs) {
         const std::optional<fusion::Point3d>& p = points.points[static_cast<size_t>(l.label)];
@@ -257,12 +493,26 @@ Status Pose3dRunner::FitProportions() {
 
 Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& points, std::vector<PoseFrame>* ready) {
   if (!fitted_) {
-    buffered_.emplace_back(frame, points);
+    buffered_.push_back({frame, points, std::nullopt});
     if (static_cast<int>(buffered_.size()) < options_.proportion_frames) return Status::Ok();
     return Finish(ready);
   }
   PoseFrame out;
-  GEOMOCAP_RETURN_IF_ERROR(SolveFrame(frame, points, &out));
+  GEOMOCAP_RETURN_IF_ERROR(SolveFrame(frame, points, nullptr, &out));
+  ready->push_back(std::move(out));
+  return Status::Ok();
+}
+
+Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& points, const PoseImages& images, std::vector<PoseFrame>* ready) {
+  Fields fields;
+  for (int v = 0; v < 2; ++v) BuildField(images.views[static_cast<size_t>(v)], &fields, v);
+  if (!fitted_) {
+    buffered_.push_back({frame, points, std::move(fields)});
+    if (static_cast<int>(buffered_.size()) < options_.proportion_frames) return Status::Ok();
+    return Finish(ready);
+  }
+  PoseFrame out;
+  GEOMOCAP_RETURN_IF_ERROR(SolveFrame(frame, points, &fields, &out));
   ready->push_back(std::move(out));
   return Status::Ok();
 }
@@ -272,9 +522,13 @@ Status Pose3dRunner::Finish(std::vector<PoseFrame>* ready) {
   GEOMOCAP_RETURN_IF_ERROR(FitProportions());
   fitted_ = true;
   warm_ = rig::RestPose(skeleton_);
-  for (const auto& [frame, points] : buffered_) {
+  fitter_->Reset();
+  travel_history_.clear();
+  first_px_per_height_ = 0;
+  feet_ = {};
+  for (const Buffered& b : buffered_) {
     PoseFrame out;
-    GEOMOCAP_RETURN_IF_ERROR(SolveFrame(frame, points, &out));
+    GEOMOCAP_RETURN_IF_ERROR(SolveFrame(b.frame, b.points, b.fields ? &*b.fields : nullptr, &out));
     ready->push_back(std::move(out));
   }
   buffered_.clear();

@@ -132,6 +132,19 @@ Status Track3dRunner::Run(const cv::Mat& front_mask, const cv::Mat& side_mask, i
   const bool has_front = travel(f, &front_origin_, &fx, &fy);
   const bool has_side = !side_mask.empty() && travel(s, &side_origin_, &sx, &sy);
   out->travel = Eigen::Vector3d(has_front ? fx : 0, has_front && has_side ? (fy + sy) / 2 : has_front ? fy : sy, has_side ? -sx : 0);
+  // Each view's camera under the same model: x = first centre + h (axis . P), and the floor
+  // where this view's travel puts it (its own rise, so that the camera reproduces its image).
+  auto camera = [](const fusion::ViewFrame& v, const std::optional<std::array<float, 2>>& origin, double up, bool side) {
+    fusion::ViewCamera c;
+    c.px_per_height = fusion::NormalisingHeight(v);
+    c.origin_x = (*origin)[0];
+    c.origin_y = static_cast<double>(v.bottom_y) + up * c.px_per_height;
+    c.side = side;
+    return c;
+  };
+  out->cameras = {};
+  if (has_front) out->cameras[0] = camera(f, front_origin_, fy, false);
+  if (has_side) out->cameras[1] = camera(s, side_origin_, sy, true);
   return Status::Ok();
 }
 

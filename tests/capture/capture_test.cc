@@ -301,7 +301,8 @@ TEST(Roundtrip, JumpingJacksComeBackWithinTheirMeasuredError) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->frames, 60);
   EXPECT_EQ(r->frames_lost, 0);
-  ASSERT_EQ(r->rows.size(), 3u);
+  ASSERT_EQ(r->rows.size(), 5u);
+  for (const auto& row : r->rows) std::printf("%s: median %.2f %s\n", row.what.c_str(), row.median, row.unit.c_str());
   EXPECT_LT(r->rows[0].median, 3.0) << "end effectors 2D, % height";
   EXPECT_LT(r->rows[1].median, 9.0) << "end effectors 3D, cm";
   EXPECT_LT(r->rows[2].median, 9.0) << "elbows and knees 3D, cm";
@@ -343,7 +344,7 @@ TEST(Roundtrip, ClipIsByteForByteWhatCaptureMakesOfTheSameVideo) {
 TEST(Roundtrip, CommandLineNeedsOneMotion) {
   auto r = RunCli("roundtrip");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--motion NAME or --bvh FILE"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--motion NAME, --bvh FILE --map MAP or --sequence MANIFEST"), std::string::npos) << r.output;
   r = RunCli("roundtrip --bvh /no/such.bvh --map /no/such.json");
   EXPECT_EQ(r.exit_code, 1) << r.output;
 }

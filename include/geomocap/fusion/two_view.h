@@ -67,6 +67,10 @@ struct Point3d {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // subject heights, DESIGN.md axes
   Source source = Source::kBothViews;
   bool relabelled = false;  // the label came from the other view's (reliability) or the tracker
+  // The view points it was fused from, image pixels of each view (front, side): what each
+  // camera saw, for a pose fitted in the images. None for the view that did not see it, and
+  // none at all for a held point.
+  std::array<std::optional<ImagePoint>, 2> image;
 };
 
 // One frame's fusion. At most one point per label; labels seen in neither view are absent.
@@ -76,6 +80,18 @@ struct Tracker3dOptions {
   double max_jump = 0.15;  // subject heights per frame: a farther match is no match
   int hold_frames = 5;     // a lost point keeps its last position this long (thesis 4.1.3)
   bool IsValid() const { return max_jump > 0 && hold_frames >= 0; }
+};
+
+// image x = origin_x + px_per_height * (axis . P), image y = origin_y - px_per_height * P.y,
+// with axis = +X for the front view and -Z for the side view (its image right).
+struct ViewCamera {
+  double px_per_height = 0;          // image pixels per subject height
+  double origin_x = 0, origin_y = 0;  // image pixels of the world origin (the first frame's floor point)
+  bool side = false;                 // the side view: its image x follows -Z
+  // Image pixels of P (subject heights).
+  Eigen::Vector2d Project(const Eigen::Vector3d& p) const {
+    return {origin_x + px_per_height * (side ? -p.z() : p.x()), origin_y - px_per_height * p.y()};
+  }
 };
 
 struct TrackedFrame3d {
@@ -88,6 +104,11 @@ struct TrackedFrame3d {
   // points above are relative to each frame's silhouette: this is the root motion). Assumes
   // static cameras. Set by the callers that know the views over time, not by Tracker3d.
   Eigen::Vector3d travel = Eigen::Vector3d::Zero();
+  // Per view (front, side), how a world point P (subject heights, DESIGN.md axes, travel
+  // included) lands on that view's image under the uncalibrated orthographic model the
+  // normalisation above implies; absent without a silhouette in that view. Set by the callers
+  // that normalise the views (pipeline::Track3dRunner), not by Tracker3d.
+  std::array<std::optional<ViewCamera>, 2> cameras;
 };
 
 class Tracker3d {

@@ -37,6 +37,11 @@ struct CaptureOptions {
   // A frame's confidence is scaled by 1 / (1 + (residual / residual_scale_m)^2): the IK's RMS
   // miss of its targets says how far the rig could follow what the views saw.
   double residual_scale_m = 0.05;
+  // A frame's fit is flagged poor (CaptureFrameQuality::poor_fit) when the fitted body's
+  // silhouette IoU in a view falls below poor_fit_iou or the labels lie farther than
+  // poor_fit_label_distance (fraction of the height, mean) from their extremities.
+  double poor_fit_iou = 0.6;
+  double poor_fit_label_distance = 0.05;
 };
 
 // Where a frame's extremity came from, worst first.
@@ -53,6 +58,13 @@ struct CaptureFrameQuality {
   // front view saw counts as kOneView.
   std::array<PointOrigin, fusion::kNumLabels> origin{};
   double residual_m = 0;  // the IK's RMS target miss
+  // The fit against the images, no truth needed (PoseFrame): per view (front, side) the
+  // projected body's IoU with the silhouette, and the labels' mean distance from their
+  // extremities on the fitted body, fraction of the height; -1: not measured.
+  std::array<double, 2> silhouette_iou{-1, -1};
+  double label_distance = -1;
+  bool poor_fit = false;  // below CaptureOptions::poor_fit_iou or above poor_fit_label_distance
+  std::array<bool, 2> foot_contact{};  // left, right foot found standing in the image (PoseFrame)
   bool lost() const { return front_lost || side_lost; }
   // Some extremity was not seen in this frame: held from earlier or guessed by the rig.
   bool inferred() const;
@@ -195,6 +207,11 @@ struct CaptureSummary {
   long lost_frames() const;
   long merged_frames() const;
   long inferred_frames() const;
+  long poor_fit_frames() const;
+  // Medians over the frames that measured them (-1 when none): the front view's fitted-body
+  // IoU (view 1: the side's) and the labels' distance from the body, fraction of the height.
+  double median_silhouette_iou(int view = 0) const;
+  double median_label_distance() const;
   // Frames where label k was not seen (held or not seen at all).
   std::array<long, fusion::kNumLabels> inferred_by_label() const;
 };

@@ -21,6 +21,25 @@
 // [1 - proportion_range, 1 + proportion_range]. The trunk and head take up the rest of the
 // standing height, so the body stays 1 height tall. Those frames are solved again on the fitted
 // body; every later frame once.
+//
+// Fitted in the images (Fit::kImages, --fit images; issue 21): with the views' silhouettes
+// (Push with PoseImages), the rig is fitted by ik::BodyFitter to what each camera saw, not to
+// the fused points: each label where its view saw it (a point one view missed has no guessed
+// coordinate, a held point no target at all), the capsule body inside each silhouette and
+// covering it, and three priors of a walking person:
+//   heading   while the silhouettes travel faster than walk_speed (heights per second, over
+//             heading_window_s), the pelvis faces the travel: a walker seen side-on is in
+//             profile even when one camera cannot see depth
+//   contact   a foot label at the silhouette's bottom (within contact_band of the height) that
+//             moves less than contact_speed heights a frame stands on the floor: its sole is
+//             pulled to the floor (y = 0, the first frame's soles) ...
+//   foot lock ... and held where it stood when the contact began (its horizontal position),
+//             so that the foot does not skate while the body moves over it
+// Without images (Push without them) the same fitter takes the fused points as 3D targets.
+// Fit::kPoints (the default) fits the fused points and the silhouettes' centre of gravity as
+// 3D targets of ik::Solver (Ceres). It stays the default until the image fit measures better
+// on the round trips (docs/ACCURACY.md, "Pose fit"). Either way, with images, each frame's fit
+// is measured against them (PoseFrame::silhouette_iou, label_distance).
 #pragma once
 
 #include <array>
@@ -29,8 +48,11 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "geomocap/core/status.h"
 #include "geomocap/fusion/two_view.h"
+#include "geomocap/ik/body_fit.h"
 #include "geomocap/ik/solver.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/pose.h"
@@ -64,7 +86,40 @@ struct Pose3dOptions {
   // half a percent, more than the fit's own error.
   int proportion_frames = 0;
   double proportion_range = 0.15;
+
+  enum class Fit { kImages, kPoints };
+  Fit fit = Fit::kPoints;
+  ik::BodyFitter::Options body_fit;  // kImages
+  double radius_scale = 1.0;         // the capsule body's radii (ik::MakeBodyModel)
+  int field_cells = 80;              // silhouette field cells over the person's height
+  int cover_samples = 120;           // about this many silhouette samples to cover per view
+  double frame_rate_hz = 30;         // of the frames pushed (the heading's window, speeds)
+  double walk_speed = 0.2;           // heights per second (0.35 m/s at 1.75 m)
+  // One camera: the travel toward it from the person's growth in the image, for the heading,
+  // under a pinhole of this vertical field of view (typical of webcams and phones: 40-70).
+  double assumed_fov_deg = 45;
+  double heading_window_s = 0.5;
+  double heading_weight = 0.05;      // of the facing term at twice walk_speed and above
+  double contact_band = 0.03;        // fraction of the height in the image
+  double contact_speed = 0.012;      // fraction of the height per frame
+  double floor_weight = 2;           // per sole point (heel, toe), squared skeleton units
+  double lock_weight = 1;            // the locked ankle's horizontal position
+  bool foot_lock = true;
   bool IsValid(std::string* error) const;
+};
+
+// "images" / "points" (for options parsers); false for anything else.
+bool ParsePoseFit(const std::string& name, Pose3dOptions::Fit* fit);
+const char* PoseFitName(Pose3dOptions::Fit fit);
+
+// One view's silhouette for the image fit: the person's mask (CV_8UC1, non-zero = person, the
+// view's image size) and its bounding box. Null mask: none.
+struct PoseViewImage {
+  const cv::Mat* mask = nullptr;
+  cv::Rect box;
+};
+struct PoseImages {
+  std::array<PoseViewImage, 2> views;  // front, side
 };
 
 // Scales of the rig's segments fitted to the subject (1 = the rig's proportions).
@@ -85,6 +140,14 @@ struct PoseFrame {
   // 0.5, held by the tracker 0.2, not seen 0 (the neck is the head's limb); the trunk takes the centre of gravity's
   // (1 from two views, 0.5 from one camera, 0 without a silhouette).
   std::vector<float> confidence;
+  // The fit measured against the images, needing no truth (-1: not measured, e.g. no
+  // silhouette): per view (front, side) the intersection over union of the projected capsule
+  // body with the silhouette, and the mean distance from each label to its extremity on the
+  // fitted body over the views, as a fraction of the height.
+  std::array<double, 2> silhouette_iou{-1, -1};
+  double label_distance = -1;
+  std::array<bool, 2> foot_contact{};  // left, right: found in the image and held on the floor
+  bool heading_from_travel = false;    // the pelvis was turned toward the travel this frame
 };
 
 class Pose3dRunner {
@@ -97,6 +160,8 @@ class Pose3dRunner {
   // solved: none while the first proportion_frames are buffered, then all of those at once,
   // then one per call (with proportion_frames 0, one per call from the start).
   Status Push(int frame, const fusion::TrackedFrame3d& points, std::vector<PoseFrame>* ready);
+  // The same with the views' silhouettes (the image fit; points.cameras places them).
+  Status Push(int frame, const fusion::TrackedFrame3d& points, const PoseImages& images, std::vector<PoseFrame>* ready);
   // Solves whatever is still buffered (a clip shorter than proportion_frames).
   Status Finish(std::vector<PoseFrame>* ready);
 
@@ -107,13 +172,26 @@ class Pose3dRunner {
   const BodyProportions& proportions() const { return proportions_; }
   // Role -> joint on skeleton().
   const rig::ResolvedBoneMap& roles() const { return roles_; }
+  // The capsule body on skeleton() (the quality measures and the overlay draw it).
+  const ik::BodyModel& body() const { return body_; }
+  // A fusion camera as an affine camera of the world in metres.
+  ik::AffineCamera Camera(const fusion::ViewCamera& camera) const;
 
  private:
   Pose3dRunner() = default;
   void BuildSkeleton();
   std::vector<float> Confidence(const fusion::TrackedFrame3d& points) const;
   std::vector<ik::Target> Targets(const fusion::TrackedFrame3d& points) const;
-  Status SolveFrame(int frame, const fusion::TrackedFrame3d& points, PoseFrame* out);
+  struct Fields {
+    std::array<ik::SilhouetteField, 2> view;
+    std::array<bool, 2> valid{};
+    std::array<float, 2> bottom_px{};  // the silhouette's last row
+    std::array<int, 2> image_rows{};   // the view's image height, pixels
+  };
+  Status SolveFrame(int frame, const fusion::TrackedFrame3d& points, const Fields* fields, PoseFrame* out);
+  Status SolveImages(const fusion::TrackedFrame3d& points, const Fields* fields, PoseFrame* out);
+  void Measure(const fusion::TrackedFrame3d& points, const Fields& fields, PoseFrame* out);
+  void BuildField(const PoseViewImage& image, Fields* fields, int view) const;
   Status FitProportions();
 
   rig::RigDefinition rig_;  // fractions of height
@@ -122,10 +200,31 @@ class Pose3dRunner {
   BodyProportions proportions_;
   rig::Skeleton skeleton_;  // metres, scaled
   std::optional<ik::Solver> solver_;
+  std::optional<ik::BodyFitter> fitter_;
+  ik::BodyModel body_;
   rig::Pose warm_;
   bool fitted_ = false;
-  std::vector<std::pair<int, fusion::TrackedFrame3d>> buffered_;
+  struct Buffered {
+    int frame;
+    fusion::TrackedFrame3d points;
+    std::optional<Fields> fields;
+  };
+  std::vector<Buffered> buffered_;
   std::vector<int> limb_of_joint_;  // label whose extremity places the joint; -1: the trunk
+
+  // The image fit's state across frames.
+  std::vector<Eigen::Vector3d> travel_history_;  // the last frames' travel, subject heights
+  double first_px_per_height_ = 0;               // one camera: the first frame's scale
+  struct Foot {
+    std::array<std::optional<Eigen::Vector2d>, 2> last_px;  // per view, last frame's label
+    bool contact = false;
+    std::optional<Eigen::Vector3d> locked;  // the ankle where the contact began, metres
+  };
+  std::array<Foot, 2> feet_;
+  std::array<Eigen::Vector3d, 2> sole_local_heel_{}, sole_local_toe_{};  // in the ankle's and toe's frames
+  mutable std::vector<ik::ProjectedCapsule> projected_;
+  mutable std::vector<uint8_t> scratch_;
+  mutable cv::Mat field_mask_, field_in_, field_out_;
 };
 
 // The poses as a clip on `skeleton` at `frame_time_s`; frames missing from `poses` (a gap in
