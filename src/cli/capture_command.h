@@ -37,7 +37,7 @@ struct CaptureArgs {
   int background_frames = 0;  // the first N frames show the empty scene
   int learn_frames = segment::SegmentOptions{}.background_frames;
   int ik_iterations = 0;  // 0: the fit's default
-  std::string fit = "points";  // pipeline::ParsePoseFit
+  std::string fit = "images";  // pipeline::ParsePoseFit
   std::string rig = (std::filesystem::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
   bool quiet = false;

@@ -395,7 +395,7 @@ void AddCaptureOptions(CLI::App* cmd, CaptureArgs* a) {
                   "Without a plate or --background-frames: the background is the median of this many first frames (the person must move)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--ik-iterations", a->ik_iterations, "Most IK solver iterations a frame (default: the fit's, 20 for points, 10 for images)")
+  cmd->add_option("--ik-iterations", a->ik_iterations, "Most IK solver iterations a frame (default: the fit's, 10 for images, 20 for points)")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--fit", a->fit, "How the rig is fitted: images (labels and silhouettes in each view) or points (the fused 3D points)")
       ->check(CLI::IsMember({"images", "points"}))

@@ -38,7 +38,7 @@ struct RoundtripArgs {
   double yaw_deg = 0, pitch_deg = 0;
   std::string body = "average", clothing = "tight";
   int start_frame = 0;
-  std::string fit = "points";
+  std::string fit = "images";
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
 };

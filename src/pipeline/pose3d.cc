@@ -71,6 +71,7 @@ bool Pose3dOptions::IsValid(std::string* error) const {
   if (!(proportion_range >= 0 && proportion_range < 0.5)) return fail("proportion_range must be in [0, 0.5)");
   if (!body_fit.IsValid(error)) return false;
   if (!(radius_scale > 0.2 && radius_scale < 5)) return fail("radius_scale must be in (0.2, 5)");
+  if (!(points_weight >= 0 && std::isfinite(points_weight))) return fail("points_weight must be finite and >= 0");
   if (field_cells < 16 || field_cells > 1000) return fail("field_cells must be in [16, 1000]");
   if (cover_samples < 0 || cover_samples > 10000) return fail("cover_samples must be in [0, 10000]");
   if (!(frame_rate_hz > 0 && frame_rate_hz < 10000)) return fail("frame_rate_hz must be positive");
@@ -337,6 +338,14 @@ Status Pose3dRunner::SolveImages(const fusion::TrackedFrame3d& points, const Fie
         view.targets.push_back({role.joint, role.end_site, Eigen::Vector3d::Zero(), Eigen::Vector2d(px.x, px.y), 1.0});
       }
       problem.views.push_back(std::move(view));
+    }
+    if (options_.points_weight > 0) {
+      // The fused points too, weakly: where two views agree they hold the depth, and the
+      // centre of gravity places the trunk, the basin the image terms then refine in.
+      for (ik::Target t : Targets(points)) {
+        t.weight *= options_.points_weight;
+        problem.targets.push_back(t);
+      }
     }
   }
   // Heading from the travel: the silhouettes' displacement over the window. One camera sees no

@@ -22,7 +22,7 @@
 // standing height, so the body stays 1 height tall. Those frames are solved again on the fitted
 // body; every later frame once.
 //
-// Fitted in the images (Fit::kImages, --fit images; issue 21): with the views' silhouettes
+// Fitted in the images (Fit::kImages, the default; issue 21): with the views' silhouettes
 // (Push with PoseImages), the rig is fitted by ik::BodyFitter to what each camera saw, not to
 // the fused points: each label where its view saw it (a point one view missed has no guessed
 // coordinate, a held point no target at all), the capsule body inside each silhouette and
@@ -36,10 +36,11 @@
 //   foot lock ... and held where it stood when the contact began (its horizontal position),
 //             so that the foot does not skate while the body moves over it
 // Without images (Push without them) the same fitter takes the fused points as 3D targets.
-// Fit::kPoints (the default) fits the fused points and the silhouettes' centre of gravity as
-// 3D targets of ik::Solver (Ceres). It stays the default until the image fit measures better
-// on the round trips (docs/ACCURACY.md, "Pose fit"). Either way, with images, each frame's fit
-// is measured against them (PoseFrame::silhouette_iou, label_distance).
+// The fused points stay in the fit as 3D targets (points_weight). Fit::kPoints (--fit points)
+// is the fit before issue 21: the fused points and the silhouettes' centre of gravity as 3D
+// targets of ik::Solver (Ceres), kept for comparison (docs/ACCURACY.md, "Pose fit"). Either
+// way, with images, each frame's fit is measured against them (PoseFrame::silhouette_iou,
+// label_distance).
 #pragma once
 
 #include <array>
@@ -88,8 +89,14 @@ struct Pose3dOptions {
   double proportion_range = 0.15;
 
   enum class Fit { kImages, kPoints };
-  Fit fit = Fit::kPoints;
+  Fit fit = Fit::kImages;
   ik::BodyFitter::Options body_fit;  // kImages
+  // kImages: the fused points (as kPoints takes them, the centre of gravity included) as 3D
+  // targets too, their weights times this; 0: the images alone. They keep the fit in the
+  // basin the points give (the trunk where the silhouette's mass is, depth where two views
+  // agree), which the image terms then refine: on the round trips of docs/ACCURACY.md 1
+  // beat 0 (two-view jumping jacks 1.9 % against 4.3 %) and 0.3 or 3 on most clips.
+  double points_weight = 1;
   double radius_scale = 1.0;         // the capsule body's radii (ik::MakeBodyModel)
   int field_cells = 80;              // silhouette field cells over the person's height
   int cover_samples = 120;           // about this many silhouette samples to cover per view
