@@ -283,6 +283,29 @@ TEST(BodyFit, TwoViewsRecoverDepth) {
   EXPECT_LT(LimbError2d(f, fitted, truth, f.side, kLimbs), kRecoveredTwo);
 }
 
+// A body in profile to one camera: its labels and silhouette hardly tell which way it faces
+// (fitted without a wish, from a cold start facing the camera, the pelvis ends about 65
+// degrees off). The facing wish (the pipeline's travel direction) turns the pelvis into
+// profile while the labels stay fitted.
+TEST(BodyFit, FacingTurnsAProfileBodyToItsTravel) {
+  const Fixture f = MakeFixture();
+  rig::Pose truth = TruePose(f.rig.skeleton);
+  truth.local_rotations[0] = Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()));  // forward +Z -> +X
+  const SilhouetteField field = RenderField(f, truth, f.front);
+  FitProblem problem;
+  problem.views.push_back({f.front, &field, Labels(f, truth, f.front)});
+  problem.facing = Eigen::Vector3d(2, 0, 0);  // travelling along +X (need not be unit)
+  problem.facing_weight = 0.05;               // the pipeline's heading_weight
+  BodyFitter fitter(f.rig.skeleton, f.rig.limits, f.body, BodyFitter::Options{});
+  rig::Pose fitted = rig::RestPose(f.rig.skeleton);
+  fitted.root_translation.x() = truth.root_translation.x();
+  BodyFitter::Summary summary;
+  ASSERT_TRUE(fitter.Solve(problem, &fitted, &summary).ok());
+  const Eigen::Vector3d forward = fitted.local_rotations[0] * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(std::atan2(forward.x(), forward.z()) * 180 / kPi, 90, 20);
+  EXPECT_LT(summary.label_rms, 0.03 * kHeight) << "the labels, skeleton units";
+}
+
 TEST(BodyFit, BadInputsAreNamed) {
   const Fixture f = MakeFixture();
   BodyFitter fitter(f.rig.skeleton, f.rig.limits, f.body, BodyFitter::Options{});
