@@ -122,6 +122,14 @@ TEST(Capture, WritesFilesOurReadersAndAssimpRead) {
   ASSERT_EQ(report["per_frame"].size(), static_cast<size_t>(kFrames));
   EXPECT_EQ(report["summary"]["silhouette_lost_frames"], 0);
   EXPECT_TRUE(report["cleanup"]["foot_locked"].get<bool>());
+  // The fit measured against the images (no truth): measured 0.76 and 0.82 IoU, labels 1.4 %
+  // of the height from the fitted body, 5 poor frames.
+  EXPECT_GT(report["summary"]["silhouette_iou_median"].get<double>(), 0.65);
+  EXPECT_GT(report["summary"]["side_silhouette_iou_median"].get<double>(), 0.65);
+  EXPECT_LT(report["summary"]["label_distance_median_pct"].get<double>(), 3.0);
+  EXPECT_LT(report["summary"]["poor_fit_frames"].get<int>(), 20);
+  EXPECT_TRUE(report["per_frame"][10].contains("silhouette_iou"));
+  EXPECT_NE(r.output.find("capture: fit against the images: silhouette IoU median"), std::string::npos) << r.output;
 
   cv::VideoCapture overlay((dir / "overlay.avi").string());
   ASSERT_TRUE(overlay.isOpened());
