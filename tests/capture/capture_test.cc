@@ -123,6 +123,14 @@ TEST(Capture, WritesFilesOurReadersAndAssimpRead) {
   ASSERT_EQ(report["per_frame"].size(), static_cast<size_t>(kFrames));
   EXPECT_EQ(report["summary"]["silhouette_lost_frames"], 0);
   EXPECT_TRUE(report["cleanup"]["foot_locked"].get<bool>());
+  // The fit measured against the images (no truth): measured 0.76 and 0.82 IoU, labels 1.4 %
+  // of the height from the fitted body, 5 poor frames.
+  EXPECT_GT(report["summary"]["silhouette_iou_median"].get<double>(), 0.65);
+  EXPECT_GT(report["summary"]["side_silhouette_iou_median"].get<double>(), 0.65);
+  EXPECT_LT(report["summary"]["label_distance_median_pct"].get<double>(), 3.0);
+  EXPECT_LT(report["summary"]["poor_fit_frames"].get<int>(), 20);
+  EXPECT_TRUE(report["per_frame"][10].contains("silhouette_iou"));
+  EXPECT_NE(r.output.find("capture: fit against the images: silhouette IoU median"), std::string::npos) << r.output;
 
   cv::VideoCapture overlay((dir / "overlay.avi").string());
   ASSERT_TRUE(overlay.isOpened());
@@ -398,7 +406,8 @@ TEST(Roundtrip, JumpingJacksComeBackWithinTheirMeasuredError) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->frames, 60);
   EXPECT_EQ(r->frames_lost, 0);
-  ASSERT_EQ(r->rows.size(), 3u);
+  ASSERT_EQ(r->rows.size(), 5u);
+  for (const auto& row : r->rows) std::printf("%s: median %.2f %s\n", row.what.c_str(), row.median, row.unit.c_str());
   EXPECT_LT(r->rows[0].median, 3.0) << "end effectors 2D, % height";
   EXPECT_LT(r->rows[1].median, 9.0) << "end effectors 3D, cm";
   EXPECT_LT(r->rows[2].median, 9.0) << "elbows and knees 3D, cm";
@@ -440,7 +449,7 @@ TEST(Roundtrip, ClipIsByteForByteWhatCaptureMakesOfTheSameVideo) {
 TEST(Roundtrip, CommandLineNeedsOneMotion) {
   auto r = RunCli("roundtrip");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--motion NAME or --bvh FILE"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--motion NAME, --bvh FILE --map MAP or --sequence MANIFEST"), std::string::npos) << r.output;
   r = RunCli("roundtrip --bvh /no/such.bvh --map /no/such.json");
   EXPECT_EQ(r.exit_code, 1) << r.output;
 }
