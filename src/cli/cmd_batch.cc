@@ -417,9 +417,11 @@ int RunBatchEvalTrack(const BatchArgs& a) {
         options.sequence = a.sequence;
         if (a.no_joined_feet) options.sequence_options.joined_feet = 0;
         GEOMOCAP_ASSIGN_OR_RETURN(pipeline::TrackEvalResult r, pipeline::EvaluateTracking(view_dir, options, scoring));
-        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.csv", r.track_csv));
-        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes.candidates.csv", CandidatesCsv(r.candidates)));
-        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "track_bayes_eval.json", eval::FormatJson(r.report)));
+        // One set of files per labeller, so that evaluating one never overwrites the other's.
+        const std::string stem = a.sequence ? "track_sequence" : "track_bayes";
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / (stem + ".csv"), r.track_csv));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / (stem + ".candidates.csv"), CandidatesCsv(r.candidates)));
+        GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / (stem + "_eval.json"), eval::FormatJson(r.report)));
         r.track_csv.clear();
         r.candidates.clear();
         return TrackRow{spec.name, view, name, r.report, std::move(r), !spec.options.noise.IsIdentity()};

@@ -7,10 +7,14 @@
 #include <array>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "commands.h"
 #include "geomocap/core/atomic_file.h"
+#include "geomocap/eval/ground_truth.h"
 #include "geomocap/eval/metric.h"
+#include "geomocap/eval/oracle.h"
 #include "geomocap/eval/report_format.h"
 #include "geomocap/eval/track_csv.h"
 #include "geomocap/io/candidates_csv.h"
@@ -42,6 +46,7 @@ struct EvalArgs {
   std::string format = "md";  // md or json
   double tolerance_px = eval::EvalOptions{}.tolerance_px;
   bool oracle = false;  // score against the oracle on the candidates (eval/oracle.h)
+  std::string frames_out;  // --track: every frame's outcome per label, beside the oracle's
   bool quiet = false;
 };
 
@@ -55,6 +60,62 @@ std::filesystem::path SiblingCandidates(const std::string& track) {
 int Fail(const Status& status) {
   std::fprintf(stderr, "geomocap eval: error: %s\n", status.message().c_str());
   return kExitFailure;
+}
+
+const char* OutcomeName(eval::Outcome o) {
+  switch (o) {
+    case eval::Outcome::kCorrect: return "correct";
+    case eval::Outcome::kLabelError: return "label_error";
+    case eval::Outcome::kMissedDetection: return "missed";
+  }
+  return "?";
+}
+
+// --frames-out: one row per truth frame and scored label, the track's outcome and position beside
+// the oracle's (when candidates are given), to find the frames where a labeller loses points.
+// Reads one region mask at a time. Errors name the file.
+Status WriteFrameOutcomes(const std::string& view_dir, const eval::Track& track, const std::vector<FrameCandidates>* candidates,
+                          const eval::EvalOptions& options, const std::string& path) {
+  GEOMOCAP_ASSIGN_OR_RETURN(eval::GroundTruth truth, eval::ReadTruthJson(view_dir));
+  std::string out = "frame,label,visible,outcome,x,y,regions,oracle_outcome,oracle_x,oracle_y,tip_x,tip_y\n";
+  size_t t = 0, c = 0;
+  char line[256];
+  for (const eval::TruthFrame& tf : truth.frames) {
+    GEOMOCAP_ASSIGN_OR_RETURN(eval::RegionMask regions,
+                              eval::ReadRegionMask(eval::RegionMaskPath(view_dir, tf.frame), truth.image_width, truth.image_height));
+    while (t < track.frames.size() && track.frames[t].frame < tf.frame) ++t;
+    const eval::TrackFrame* tr = t < track.frames.size() && track.frames[t].frame == tf.frame ? &track.frames[t] : nullptr;
+    const eval::FrameOutcome mine = eval::ScoreFrame(tf, regions, tr, options.tolerance_px);
+    eval::TrackFrame oracle;
+    eval::FrameOutcome best{};
+    if (candidates != nullptr) {
+      while (c < candidates->size() && (*candidates)[c].frame < tf.frame) ++c;
+      const FrameCandidates* fc = c < candidates->size() && (*candidates)[c].frame == tf.frame ? &(*candidates)[c] : nullptr;
+      oracle = eval::OracleFrame(tf, regions, fc, options);
+      best = eval::ScoreFrame(tf, regions, &oracle, options.tolerance_px);
+    }
+    for (int k = 0; k < eval::kNumLabels; ++k) {
+      if (!options.scored[static_cast<size_t>(k)]) continue;
+      const bool has = tr != nullptr && tr->present[static_cast<size_t>(k)];
+      const bool has_oracle = candidates != nullptr && oracle.present[static_cast<size_t>(k)];
+      const ImagePoint p = has ? tr->position[static_cast<size_t>(k)] : ImagePoint{};
+      const ImagePoint q = has_oracle ? oracle.position[static_cast<size_t>(k)] : ImagePoint{};
+      const ImagePoint tip = tf.tips[static_cast<size_t>(k)];
+      std::string inside;  // the regions the label lies in: where a wrong label went
+      for (int j = 0; has && j < eval::kNumLabels; ++j) {
+        if (!eval::InsideRegion(regions, j, p, options.tolerance_px)) continue;
+        inside += (inside.empty() ? "" : "+") + std::string(eval::kLabelNames[static_cast<size_t>(j)]);
+      }
+      std::snprintf(line, sizeof line, "%d,%s,%d,%s,%s,%s,%s,%s,%s,%s,%.1f,%.1f\n", tf.frame, eval::kLabelNames[static_cast<size_t>(k)].data(),
+                    tf.visible[static_cast<size_t>(k)] ? 1 : 0, OutcomeName(mine.label_level[static_cast<size_t>(k)]),
+                    has ? std::to_string(p.x).c_str() : "", has ? std::to_string(p.y).c_str() : "", inside.c_str(),
+                    candidates != nullptr ? OutcomeName(best.label_level[static_cast<size_t>(k)]) : "",
+                    has_oracle ? std::to_string(q.x).c_str() : "", has_oracle ? std::to_string(q.y).c_str() : "",
+                    static_cast<double>(tip.x), static_cast<double>(tip.y));
+      out += line;
+    }
+  }
+  return WriteFileAtomically(path, out);
 }
 
 // The report to --out (atomically) or standard output.
@@ -234,12 +295,20 @@ int RunEval(const EvalArgs& args) {
     auto track = eval::ReadTrackCsv(args.track);
     if (!track.ok()) return Fail(track.status());
     StatusOr<eval::EvalReport> report = Status::Ok();
+    std::vector<FrameCandidates> candidates;
     if (candidates_path.empty()) {
       report = eval::EvaluateTrack(args.truth, *track, options);
     } else {
-      auto candidates = io::ReadCandidatesCsv(candidates_path);
-      if (!candidates.ok()) return Fail(candidates.status());
-      report = eval::EvaluateTrackWithOracle(args.truth, *track, *candidates, options, candidates_path);
+      auto read = io::ReadCandidatesCsv(candidates_path);
+      if (!read.ok()) return Fail(read.status());
+      candidates = std::move(*read);
+      report = eval::EvaluateTrackWithOracle(args.truth, *track, candidates, options, candidates_path);
+    }
+    if (report.ok() && !args.frames_out.empty()) {
+      if (Status s = WriteFrameOutcomes(args.truth, *track, candidates_path.empty() ? nullptr : &candidates, options, args.frames_out);
+          !s.ok()) {
+        return Fail(s);
+      }
     }
     if (!report.ok()) return Fail(report.status());
     text = args.format == "json" ? eval::FormatJson(*report) : eval::FormatMarkdown(*report);
@@ -352,6 +421,11 @@ void AddEvalCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--labels", args->labels,
                   "--track: the labels to score, comma-separated (e.g. head,left_hand,right_hand for a wheelchair user)")
       ->capture_default_str();
+  CLI::Option* frames_out = cmd->add_option(
+      "--frames-out", args->frames_out,
+      "--track: also write every frame's outcome per label (frame,label,visible,outcome,x,y,regions the label lies in, and with candidates "
+      "the oracle's oracle_outcome,oracle_x,oracle_y; tip_x,tip_y) as CSV, to find where a labeller loses");
+  frames_out->needs(track);
   cmd->add_option("--out", args->out, "Write the report here (atomically) instead of standard output");
   cmd->add_flag("--quiet,-q", args->quiet, "No warnings on stderr");
   // Exactly one input: CLI11 enforces "not both"; "not neither" is checked here so that the

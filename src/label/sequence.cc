@@ -334,6 +334,39 @@ class Labeller {
     return s;
   }
 
+  // The feet's depth order, for the side of a piece seen off the front (a profile, a yawed
+  // camera): standing on the floor below the camera, the nearer foot is the lower one in the
+  // image, and the side nearer the camera is the side the subject faces away from on screen
+  // (facing image-left shows the left side), which the toes tell: they point the way the body
+  // faces, so the feet's mean lies ahead of the CoG. Per frame where both pieces hold a foot,
+  // the evidence that p's foot is the left one is depth_gain x (p's foot lower, x h) x (the
+  // feet's mean left of the CoG on screen, x h), within +-depth_evidence: nothing in a frontal view (feet level,
+  // centred) and the say of a frame in profile.
+  double FeetDepth(std::span<const int> p, std::span<const int> q) const {
+    if (p.empty() || q.empty() || !(o_.depth_gain > 0)) return 0;
+    const int first = tracklets_[static_cast<size_t>(p.front())].first, last = tracklets_[static_cast<size_t>(p.back())].last;
+    std::vector<const Member*> at(static_cast<size_t>(last - first + 1), nullptr);
+    for (int t : p) {
+      const Tracklet& tr = tracklets_[static_cast<size_t>(t)];
+      for (size_t i = tr.begin; i < tr.end; ++i) at[static_cast<size_t>(members_[i].frame - first)] = &members_[i];
+    }
+    double s = 0;
+    for (int t : q) {
+      const Tracklet& tr = tracklets_[static_cast<size_t>(t)];
+      for (size_t i = tr.begin; i < tr.end; ++i) {
+        const int f = members_[i].frame;
+        if (f < first || f > last || at[static_cast<size_t>(f - first)] == nullptr) continue;
+        const PriorMaps& maps = maps_[static_cast<size_t>(f)];
+        if (!maps.valid) continue;
+        const ImagePoint a = At(frames_, *at[static_cast<size_t>(f - first)]), b = At(frames_, members_[i]);
+        const double lower = (static_cast<double>(a.y) - b.y) / maps.h;
+        const double toes_left = (static_cast<double>(maps.cog.x) - 0.5 * (static_cast<double>(a.x) + b.x)) / maps.h;
+        s += std::clamp(o_.depth_gain * lower * toes_left, -o_.depth_evidence, o_.depth_evidence);
+      }
+    }
+    return s;
+  }
+
   // The two paths of a pair as the flow chained them, cut where both break at about the same
   // time (a junction: the feet joining and parting, the hands meeting): at each junction the
   // pieces after it may continue either path. Which piece is left and which right is decided
@@ -375,8 +408,12 @@ class Labeller {
       pi = pe, qi = qe;
     }
     // State 0: piece k of p is left (q's right); 1: the other way.
+    std::vector<double> depth(n, 0.0);
+    if (left == kLeftFoot) {
+      for (size_t k = 0; k < n; ++k) depth[k] = FeetDepth(pp[k], qq[k]);
+    }
     auto emit = [&](size_t k, int state) {
-      const double d = Side(pp[k], left, right) - Side(qq[k], left, right);
+      const double d = Side(pp[k], left, right) - Side(qq[k], left, right) + depth[k];
       return state == 0 ? -d : d;
     };
     auto link = [&](std::span<const int> from, std::span<const int> to) {
@@ -580,6 +617,8 @@ bool SequenceOptions::IsValid(std::string* error) const {
   if (!(path_cost >= 0 && std::isfinite(path_cost))) return fail("path_cost must be >= 0");
   if (!(min_likelihood > 0 && min_likelihood < 1)) return fail("min_likelihood must be in (0, 1)");
   if (!(side_evidence > 0 && std::isfinite(side_evidence))) return fail("side_evidence must be positive");
+  if (!(depth_gain >= 0 && std::isfinite(depth_gain))) return fail("depth_gain must be >= 0");
+  if (!(depth_evidence > 0 && std::isfinite(depth_evidence))) return fail("depth_evidence must be positive");
   if (!(joined_feet >= 0 && joined_feet < 1)) return fail("joined_feet must be in [0, 1) (of the silhouette height)");
   return true;
 }

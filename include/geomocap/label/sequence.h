@@ -62,6 +62,12 @@ struct SequenceOptions {
   double min_likelihood = 1e-3;
   // A frame's say on a piece's side: log p(z|left) / p(z|right) within +-side_evidence.
   double side_evidence = 0.02;
+  // The feet's depth order (off the front: the nearer foot is the lower one, the nearer side
+  // the one the toes point away from on screen): a frame's say on the feet's side is
+  // depth_gain x (height difference, x h) x (the feet's offset from the CoG, x h), within
+  // +-depth_evidence; 0 = off.
+  double depth_gain = 10;
+  double depth_evidence = 0.05;
   // Joined feet (thesis 2.3.3): a foot missing from its path while the other foot's point lies
   // within joined_feet x h of where the path puts it (interpolated over the gap) is that point.
   double joined_feet = 0.08;
