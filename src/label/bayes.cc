@@ -155,6 +155,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
     return false;
   };
   if (hold_frames < 0 || hold_frames > 1000) return fail("hold_frames must be in [0, 1000]");
+  if (!(track_min_intensity >= 0 && track_min_intensity < 1)) return fail("track_min_intensity must be in [0, 1) (of the silhouette height)");
   if (!(swap_ratio >= 1 && std::isfinite(swap_ratio))) return fail("swap_ratio must be >= 1");
   if (swap_frames < 1) return fail("swap_frames must be >= 1");
   if (!(fps > 0 && std::isfinite(fps))) return fail("fps must be positive");
@@ -214,6 +215,7 @@ void BayesTracker::Classify(const BayesObservation& obs, TrackedFrame* out) {
         if (taken_[i]) continue;
         const Candidate& z = obs.candidates[i];
         if (pass == 1 && !(static_cast<double>(z.intensity) >= p.soft_intensity * h)) continue;
+        if (k != kHead && !(static_cast<double>(z.intensity) >= options_.track_min_intensity * h)) continue;
         const double map = map_[i * kNumClasses + static_cast<size_t>(k)];
         if (!(map > gate)) continue;  // the product cannot pass either: the walk is at most 1
         const double evidence = map * RandomWalk(c, h, before.position, z.position);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <queue>
 
@@ -79,6 +80,31 @@ void Link(std::span<const BayesObservation> frames, const SequenceOptions& o, st
         }
         if (!mutual || e2 < o.ambiguity_ratio * d1) continue;
         taken_by[best] = active[a];
+      }
+      // Merges and splits: a link whose candidate also lies within the gate of a tracklet that
+      // ends here (two points became one), or whose tracklet's gate also holds a candidate that
+      // starts a tracklet here (one became two), is cut: which of the two continues is for the
+      // paths to decide, not for the nearest.
+      if (o.cut_events) {
+        std::vector<int> linked(active.size(), -1);
+        for (size_t c = 0; c < n; ++c) {
+          for (size_t a = 0; a < active.size() && taken_by[c] >= 0; ++a) {
+            if (active[a] == taken_by[c]) linked[a] = static_cast<int>(c);
+          }
+        }
+        std::vector<uint8_t> cut(n, 0);
+        for (size_t a = 0; a < active.size(); ++a) {
+          if (linked[a] < 0) continue;
+          for (size_t b = 0; b < active.size() && !cut[static_cast<size_t>(linked[a])]; ++b) {
+            if (b != a && linked[b] < 0 && dist[b * n + static_cast<size_t>(linked[a])] < kInf) cut[static_cast<size_t>(linked[a])] = 1;
+          }
+          for (size_t c = 0; c < n && !cut[static_cast<size_t>(linked[a])]; ++c) {
+            if (taken_by[c] < 0 && dist[a * n + c] < kInf) cut[static_cast<size_t>(linked[a])] = 1;
+          }
+        }
+        for (size_t c = 0; c < n; ++c) {
+          if (cut[c]) taken_by[c] = -1;
+        }
       }
     }
     // Continue the linked tracklets; the others end.
@@ -452,6 +478,7 @@ class Labeller {
       for (size_t i = tr.begin; i < tr.end; ++i) {
         const Member& m = members_[i];
         const Candidate& c = frames_[static_cast<size_t>(m.frame)].candidates[static_cast<size_t>(m.candidate)];
+        if (cls != kHead && static_cast<double>(c.intensity) < o_.min_intensity * maps_[static_cast<size_t>(m.frame)].h) continue;
         TrackedLabel& l = (*out)[static_cast<size_t>(m.frame)].labels[static_cast<size_t>(cls)];
         l.state = LabelState::kTracked;
         l.position = c.position;
@@ -619,6 +646,7 @@ bool SequenceOptions::IsValid(std::string* error) const {
   if (!(side_evidence > 0 && std::isfinite(side_evidence))) return fail("side_evidence must be positive");
   if (!(depth_gain >= 0 && std::isfinite(depth_gain))) return fail("depth_gain must be >= 0");
   if (!(depth_evidence > 0 && std::isfinite(depth_evidence))) return fail("depth_evidence must be positive");
+  if (!(min_intensity >= 0 && min_intensity < 1)) return fail("min_intensity must be in [0, 1) (of the silhouette height)");
   if (!(joined_feet >= 0 && joined_feet < 1)) return fail("joined_feet must be in [0, 1) (of the silhouette height)");
   return true;
 }

@@ -319,6 +319,24 @@ TEST(BayesTracker, NoSilhouetteOrGarbageGivesADefinedFrame) {
   EXPECT_EQ(f.noise, 0);
 }
 
+TEST(BayesTracker, TrackingDoesNotFollowAHandOntoAFaintMaximum) {
+  // The left hand is drawn against the body: its maximum fades to an elbow's (intensity 2 px of
+  // a 200 px figure, 0.01 h) a few pixels on. Tracked by default only above 0.02 h; with the
+  // floor off, the tracking step takes it as the thesis's does.
+  for (const double floor : {0.02, 0.0}) {
+    TrackerOptions o = Plain();
+    o.track_min_intensity = floor;
+    BayesTracker t(o);
+    TrackedFrame f;
+    t.Step(Observe(0, StarCandidates()), &f);
+    std::vector<Candidate> faint = StarCandidates();
+    faint[1] = Candidate{{236, 64}, 2, 1};
+    t.Step(Observe(1, faint), &f);
+    EXPECT_EQ(f.present(kLeftHand), floor == 0.0) << floor;
+    EXPECT_TRUE(f.present(kRightHand));
+  }
+}
+
 TEST(TrackerOptions, InvalidValuesAreRejectedWithTheField) {
   TrackerOptions o;
   o.profile.classes[kLeftHand].walk_sigma = {0, 1};
@@ -328,6 +346,9 @@ TEST(TrackerOptions, InvalidValuesAreRejectedWithTheField) {
   EXPECT_NE(s.message().find("classes.left_hand.walk_sigma"), std::string::npos) << s.message();
   o = TrackerOptions{};
   o.hold_frames = -1;
+  EXPECT_FALSE(BayesTracker(o).Validate().ok());
+  o = TrackerOptions{};
+  o.track_min_intensity = -0.1;
   EXPECT_FALSE(BayesTracker(o).Validate().ok());
   o = TrackerOptions{};
   o.profile.gate_soft = 2 * o.profile.gate_hard;

@@ -224,6 +224,50 @@ TEST(SequenceLabeller, ATurnThroughProfileKeepsTheNamesContinuityGives) {
   EXPECT_LE(sequence.wrong[kLeftHand] + sequence.wrong[kRightHand], 10);  // the profile frames at most
 }
 
+TEST(SequenceLabeller, FeetSeenFromTheSideTakeTheirSidesFromTheDepthOrder) {
+  // A subject in profile, standing: the feet ahead of the CoG on screen (the toes point the way
+  // the body faces), the nearer foot lower in the image. Facing image-left shows the left side,
+  // so the lower foot is the left one; facing image-right, the right one. In both cases the
+  // prior maps (drawn facing the camera) say the other way round by image x.
+  for (const bool facing_left : {true, false}) {
+    const float near_x = facing_left ? 138.0f : 182.0f, far_x = facing_left ? 146.0f : 174.0f;
+    const Clip clip = Make(40, [&](int) {
+      Tips t = Star();
+      t[kLeftHand] = ImagePoint{facing_left ? 130.0f : 190.0f, 120};
+      t[kRightHand].reset();
+      t[facing_left ? kLeftFoot : kRightFoot] = ImagePoint{near_x, 218};
+      t[facing_left ? kRightFoot : kLeftFoot] = ImagePoint{far_x, 206};
+      return t;
+    });
+    std::vector<TrackedFrame> out;
+    ASSERT_TRUE(LabelSequence(clip.frames, SequenceOptions{}, &out).ok());
+    const Score with_depth = Judge(clip, out);
+    EXPECT_EQ(with_depth.wrong[kLeftFoot] + with_depth.wrong[kRightFoot], 0) << facing_left;
+    SequenceOptions no_depth;
+    no_depth.depth_gain = 0;
+    ASSERT_TRUE(LabelSequence(clip.frames, no_depth, &out).ok());
+    const Score without = Judge(clip, out);
+    EXPECT_EQ(without.wrong[kLeftFoot] + without.wrong[kRightFoot], 80) << facing_left;  // the maps alone: swapped
+  }
+}
+
+TEST(SequenceLabeller, AFaintMaximumOnAHandsTrackIsNotLabelled) {
+  // The left hand comes in against the body for frames 10..19: its maximum fades to 2 px of
+  // dynamics (0.01 h), where an elbow or a fold would be, while its tracklet goes on.
+  Clip clip = Make(30, [](int) { return Star(); });
+  for (int f = 10; f < 20; ++f) {
+    const int c = clip.truth[static_cast<size_t>(f)][kLeftHand];
+    clip.frames[static_cast<size_t>(f)].candidates[static_cast<size_t>(c)].intensity = 2;
+    clip.truth[static_cast<size_t>(f)][kLeftHand] = -1;  // not to be labelled
+  }
+  EXPECT_EQ(RunSequence(clip).total(), 0);
+  SequenceOptions o;
+  o.min_intensity = 0;
+  std::vector<TrackedFrame> out;
+  ASSERT_TRUE(LabelSequence(clip.frames, o, &out).ok());
+  EXPECT_EQ(Judge(clip, out).wrong[kLeftHand], 10);  // without the floor: labelled
+}
+
 TEST(SequenceLabeller, NoiseCandidatesAreLeftUnlabelled) {
   // Two specks of noise each frame at random places inside the body.
   uint32_t seed = 1;

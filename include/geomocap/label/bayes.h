@@ -143,6 +143,11 @@ struct OneEuroOptions {
 
 struct TrackerOptions {
   TrackingProfile profile = DefaultProfile();
+  // The tracking step follows a hand or a foot only onto candidates of intensity >= this (x h;
+  // the detection step's m_a is the thesis's floor for new labels only): a hand drawn against
+  // the body leaves a faint maximum (an elbow, a fold) that tracking would otherwise take.
+  // 0.02 measured best of 0 / 0.02 / 0.03 / 0.05 on both benchmark suites (docs/ACCURACY.md).
+  double track_min_intensity = 0.02;
   // Hold a lost label at its last position for at most this many frames, flagged inferred
   // (0 = off, as the thesis).
   int hold_frames = 0;

@@ -45,6 +45,11 @@ struct SequenceOptions {
   double link_gate = 0.1;
   double link_speed = 0.5;
   double ambiguity_ratio = 1.5;
+  // A link is also cut where two points merge or one splits: its candidate lies within the
+  // gate of a tracklet ending there, or its tracklet's gate holds a candidate starting a
+  // tracklet there (feet crossing in a turn: the nearest is not the one that continues). The
+  // paths then decide which piece goes on; true measured better on the two suites' means.
+  bool cut_events = true;
   // Chaining tracklets into a path: across at most max_gap_frames missing frames; the first
   // tracklet's predicted position misses the second's start by d, which costs
   // (d / (join_sigma x h x sqrt(gap)))^2 / 2 + gap_cost x (gap - 1), no chaining beyond
@@ -68,6 +73,10 @@ struct SequenceOptions {
   // +-depth_evidence; 0 = off.
   double depth_gain = 10;
   double depth_evidence = 0.05;
+  // A hand or foot is labelled only on candidates of intensity >= min_intensity x h (the
+  // thesis's m_a, eq 3.13): a hand held against the body leaves a faint maximum (an elbow, a
+  // fold of cloth) that its tracklet would otherwise carry; such frames stay unlabelled.
+  double min_intensity = 0.03;
   // Joined feet (thesis 2.3.3): a foot missing from its path while the other foot's point lies
   // within joined_feet x h of where the path puts it (interpolated over the gap) is that point.
   double joined_feet = 0.08;
