@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -119,6 +121,31 @@ TEST_F(EvalCli, OracleFromTheTrackSiblingDumpOrAlone) {
   EXPECT_DOUBLE_EQ(j["average"]["oracle_error_rate_percent"].get<double>(), 20.0);
   EXPECT_DOUBLE_EQ(j["average"]["loss_percent"].get<double>(), 20.0);
   EXPECT_EQ(j["oracle"]["candidates"], (dir_ / "seen.csv").string());
+  // --frames-out: one row per frame and label, the track's outcome beside the oracle's; their
+  // counts are the table's (3 label errors and 5 missed; the oracle misses frame 3's 4 visible).
+  const fs::path frames = dir_ / "frames.csv";
+  const auto per_frame = test::RunCli("eval --truth " + view_.string() + " --track " + track_.string() + " --candidates " +
+                                      (dir_ / "seen.csv").string() + " --frames-out " + frames.string());
+  ASSERT_EQ(per_frame.exit_code, 0) << per_frame.output;
+  std::istringstream rows(Slurp(frames));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "frame,label,visible,outcome,x,y,regions,oracle_outcome,oracle_x,oracle_y,tip_x,tip_y");
+  int n = 0, label_errors = 0, missed = 0, oracle_missed = 0;
+  while (std::getline(rows, line)) {
+    std::vector<std::string> f;
+    std::stringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) f.push_back(c);
+    ASSERT_GE(f.size(), 8u) << line;
+    ++n;
+    label_errors += f[3] == "label_error";
+    missed += f[3] == "missed";
+    oracle_missed += f[7] == "missed";
+  }
+  EXPECT_EQ(n, 4 * eval::kNumLabels);
+  EXPECT_EQ(label_errors, 3);
+  EXPECT_EQ(missed, 5);
+  EXPECT_EQ(oracle_missed, 4);
   // --oracle with the candidates alone: the oracle's own table.
   const auto alone = test::RunCli("eval --oracle --truth " + view_.string() + " --candidates " + (dir_ / "seen.csv").string());
   ASSERT_EQ(alone.exit_code, 0) << alone.output;
