@@ -9,7 +9,7 @@
 //   tracklets   candidates linked frame to frame where the link is unambiguous: the nearest
 //               candidate to the tracklet's predicted position (constant velocity), within a
 //               gate, and clearly nearer than the next (a tracklet ends at a crossing, where
-//               two candidates merge or one splits, rather than guess)
+//               two candidates merge or one splits, rather than guess; cut_events)
 //   paths       per class (head, then feet, then hands: the thesis's order of reliability,
 //               3.2.2), the best set of at most one (head) or two (hands, feet) disjoint chains
 //               of tracklets, by min-cost flow over the tracklets ordered in time: a tracklet's
@@ -20,7 +20,10 @@
 //               predicted position in units that grow with the gap (a random walk, eq 3.4)
 //   sides       left or right decided once per path, by the prior maps' side over every frame
 //               of it, not per frame: a person who turns through profile keeps the identities
-//               continuity gives
+//               continuity gives; for the feet also by their depth order off the front (the
+//               nearer foot is the lower one, on the side the toes point away from on screen)
+//   faint       hand and foot frames of intensity below min_intensity x h (m_a) are left
+//               unlabelled: a hand held against the body leaves an elbow's faint maximum
 //
 // Per-frame exclusivity holds by construction: a tracklet is one label's at most, and a path
 // never holds two tracklets at one frame. Memory is linear in the clip's length (the
