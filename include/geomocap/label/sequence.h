@@ -9,7 +9,7 @@
 //   tracklets   candidates linked frame to frame where the link is unambiguous: the nearest
 //               candidate to the tracklet's predicted position (constant velocity), within a
 //               gate, and clearly nearer than the next (a tracklet ends at a crossing, where
-//               two candidates merge or one splits, rather than guess)
+//               two candidates merge or one splits, rather than guess; cut_events)
 //   paths       per class (head, then feet, then hands: the thesis's order of reliability,
 //               3.2.2), the best set of at most one (head) or two (hands, feet) disjoint chains
 //               of tracklets, by min-cost flow over the tracklets ordered in time: a tracklet's
@@ -20,7 +20,10 @@
 //               predicted position in units that grow with the gap (a random walk, eq 3.4)
 //   sides       left or right decided once per path, by the prior maps' side over every frame
 //               of it, not per frame: a person who turns through profile keeps the identities
-//               continuity gives
+//               continuity gives; for the feet also by their depth order off the front (the
+//               nearer foot is the lower one, on the side the toes point away from on screen)
+//   faint       hand and foot frames of intensity below min_intensity x h (m_a) are left
+//               unlabelled: a hand held against the body leaves an elbow's faint maximum
 //
 // Per-frame exclusivity holds by construction: a tracklet is one label's at most, and a path
 // never holds two tracklets at one frame. Memory is linear in the clip's length (the
@@ -45,6 +48,11 @@ struct SequenceOptions {
   double link_gate = 0.1;
   double link_speed = 0.5;
   double ambiguity_ratio = 1.5;
+  // A link is also cut where two points merge or one splits: its candidate lies within the
+  // gate of a tracklet ending there, or its tracklet's gate holds a candidate starting a
+  // tracklet there (feet crossing in a turn: the nearest is not the one that continues). The
+  // paths then decide which piece goes on; true measured better on the two suites' means.
+  bool cut_events = true;
   // Chaining tracklets into a path: across at most max_gap_frames missing frames; the first
   // tracklet's predicted position misses the second's start by d, which costs
   // (d / (join_sigma x h x sqrt(gap)))^2 / 2 + gap_cost x (gap - 1), no chaining beyond
@@ -62,6 +70,16 @@ struct SequenceOptions {
   double min_likelihood = 1e-3;
   // A frame's say on a piece's side: log p(z|left) / p(z|right) within +-side_evidence.
   double side_evidence = 0.02;
+  // The feet's depth order (off the front: the nearer foot is the lower one, the nearer side
+  // the one the toes point away from on screen): a frame's say on the feet's side is
+  // depth_gain x (height difference, x h) x (the feet's offset from the CoG, x h), within
+  // +-depth_evidence; 0 = off.
+  double depth_gain = 10;
+  double depth_evidence = 0.05;
+  // A hand or foot is labelled only on candidates of intensity >= min_intensity x h (the
+  // thesis's m_a, eq 3.13): a hand held against the body leaves a faint maximum (an elbow, a
+  // fold of cloth) that its tracklet would otherwise carry; such frames stay unlabelled.
+  double min_intensity = 0.03;
   // Joined feet (thesis 2.3.3): a foot missing from its path while the other foot's point lies
   // within joined_feet x h of where the path puts it (interpolated over the gap) is that point.
   double joined_feet = 0.08;
