@@ -34,7 +34,7 @@ struct CaptureArgs {
   std::string bvh, glb, confidence, overlay, contact_sheet, report;
   std::string fbx, dae;  // our rig as binary FBX and Collada (capture_scene.h)
   bool tpose = false;    // the BVH's frame 0 the rest T-pose
-  std::string method = "wht";
+  std::string method = "gauss";
   std::string background, side_background;
   int background_frames = 0;  // the first N frames show the empty scene
   int learn_frames = segment::SegmentOptions{}.background_frames;

@@ -384,7 +384,7 @@ void AddCaptureOptions(CLI::App* cmd, CaptureArgs* a) {
   cmd->add_option("--smoother", a->smoother, "butterworth (zero lag, offline) or one-euro (causal, as live)")
       ->check(CLI::IsMember({"butterworth", "one-euro"}))
       ->capture_default_str();
-  cmd->add_option("--method", a->method, "Segmentation: wht (Walsh-Hadamard blocks), naive, mog2 or knn")
+  cmd->add_option("--method", a->method, "Segmentation: gauss (a Gaussian per pixel, colour and texture, hysteresis), wht (Walsh-Hadamard blocks), naive, mog2 or knn")
       ->check(CLI::IsMember({"gauss", "wht", "naive", "mog2", "knn"}))
       ->capture_default_str();
   cmd->add_option("--background", a->background, "A plate of the empty scene (front view)");

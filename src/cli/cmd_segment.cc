@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 struct SegmentArgs {
   std::string input;
   std::string out;
-  std::string method = "wht";
+  std::string method = "gauss";
   std::string background;
   int background_frames = segment::SegmentOptions{}.background_frames;
   std::string preview;
@@ -213,7 +213,7 @@ void AddSegmentCommand(CLI::App& app, Runner* runner) {
   CLI::App* cmd = app.add_subcommand("segment", "Person masks from a video, an image sequence or a camera (thesis 2.2)");
   cmd->add_option("--input", args->input, "A video file, a folder or glob of images, or a camera index")->required();
   cmd->add_option("--out", args->out, "A folder for mask_NNNNN.png, or a lossless video (.avi .mkv)")->required();
-  cmd->add_option("--method", args->method, "wht (Walsh-Hadamard blocks), naive, mog2 or knn")
+  cmd->add_option("--method", args->method, "gauss (a Gaussian per pixel, colour and texture, hysteresis, temporal prior), wht (Walsh-Hadamard blocks), naive, mog2 or knn")
       ->check(CLI::IsMember({"gauss", "wht", "naive", "mog2", "knn"}))
       ->capture_default_str();
   cmd->add_option("--background", args->background, "A plate of the empty scene (else the median of the first frames)");
@@ -223,7 +223,7 @@ void AddSegmentCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--threshold", args->threshold, "wht: block change threshold, grey levels")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--adapt-rate", args->adapt_rate, "wht, naive: background adaptation per frame where no one is (0: static)")
+  cmd->add_option("--adapt-rate", args->adapt_rate, "gauss, wht, naive: background adaptation per frame where no one is (0: static)")
       ->capture_default_str();
   cmd->add_option("--open-radius", args->open_radius, "Clean-up: opening radius in pixels (removes specks; 0: off)")
       ->capture_default_str();

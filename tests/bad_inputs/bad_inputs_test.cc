@@ -1027,15 +1027,17 @@ std::vector<Case> Cases() {
                .make = BigRig(200),
                .args = Capture(video, {"--rig", "{in}/rig.json", "-o", "{out}/clip.bvh"}),
                .messages = {"222 joints, more than the 128 the IK poses"}});
-  // The largest rig the IK poses: its frames are long, and Ctrl-C stops them inside the frame
-  // (the solver's iteration callback) within one iteration, leaving nothing: asserted within 3 s,
-  // which a loaded or sanitized build keeps; 0.2-0.6 s measured in Release. (Before, signals
-  // were read between frames only: SIGINT took 11 s, SIGTERM was ignored for 98 s.)
+  // The largest rig the IK poses: its frames are long with the Ceres points fit (`--fit
+  // points`; the image fit, the default, poses this rig in about a millisecond a frame and ends
+  // before the signal), and Ctrl-C stops them inside the frame (the solver's iteration callback)
+  // within one iteration, leaving nothing: asserted within 3 s, which a loaded or sanitized build
+  // keeps; 0.2-0.6 s measured in Release. (Before, signals were read between frames only: SIGINT
+  // took 11 s, SIGTERM was ignored for 98 s.)
   for (const auto& [name, sig] : std::vector<std::pair<std::string, int>>{{"sigint", SIGINT}, {"sigterm", SIGTERM}}) {
     c.push_back({.id = "rig_json_large_" + name,
                  .command = "capture --rig",
                  .make = BigRig(kLargeRigExtraJoints),
-                 .args = Capture(video, {"--rig", "{in}/rig.json", "-o", "{out}/clip.bvh", "--report", "{out}/report.json"}),
+                 .args = Capture(video, {"--rig", "{in}/rig.json", "--fit", "points", "-o", "{out}/clip.bvh", "--report", "{out}/report.json"}),
                  .exit_code = 130,
                  .messages = {"geomocap capture: interrupted after"},
                  .signal = sig,

@@ -91,7 +91,10 @@ double Median(std::vector<double> v) {
 TEST(Capture, WritesFilesOurReadersAndAssimpRead) {
   const fs::path dir = test::MakeTempDir("capture_files");
   const auto r = RunCli("capture " + TwoViewArgs() + " -o " + (dir / "clip.bvh").string() + " --glb " + (dir / "clip.glb").string() +
-                        " --confidence " + (dir / "conf.csv").string() + " --foot-lock always --report " + (dir / "report.json").string() + " --overlay " +
+                        " --confidence " + (dir / "conf.csv").string() + " --foot-lock always --report " + (dir / "report.json").string() +
+                        // The figures below were measured on WHT's masks (gauss's, closer to the
+                        // truth, 0.990 against 0.988 IoU, leave this clip no foot contact to lock).
+                        " --method wht --overlay " +
                         (dir / "overlay.avi").string() + " --contact-sheet " + (dir / "sheet.png").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("capture: 90 frames (two views)"), std::string::npos) << r.output;

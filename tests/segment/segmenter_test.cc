@@ -200,10 +200,13 @@ TEST(Segmenter, NoGhostWhereAPersonAndTheirShadowStoodWhileTheLightChanged) {
   }
 }
 
+// kWht's block test (kGauss has its own, on a shadow that fades out: gauss_test.cc; this one's
+// edge is a step, which kGauss keeps as the person's).
 TEST(Segmenter, CastShadowIsSuppressed) {
   for (bool suppress : {false, true}) {
     Scene scene;
     SegmentOptions o;
+    o.method = Method::kWht;
     o.shadow.enabled = suppress;
     Segmenter seg(o);
     ASSERT_TRUE(seg.LearnBackground(EmptyFrames(&scene, 10)).ok());

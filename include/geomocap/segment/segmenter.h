@@ -149,9 +149,12 @@ struct CleanupOptions {
 };
 
 struct SegmentOptions {
-  Method method = Method::kWht;
+  // kGauss: on bench/segmentation_hard (20 views of camouflage, drift, shadows, codecs, shake)
+  // 93 % of the visible tips inside the mask and mean IoU 0.935, against kWht's 41 % and 0.684
+  // (docs/ACCURACY.md).
+  Method method = Method::kGauss;
   int background_frames = 25;     // frames whose median is the background when no plate is given
-  double adapt_rate = 0.02;       // per frame, background pixels only (kWht, kNaive); 0 = static
+  double adapt_rate = 0.02;       // per frame, background pixels only (kGauss, kWht, kNaive); 0 = static
   bool compensate_gain = true;    // global lighting gain
   double naive_threshold = 30.0;  // kNaive: grey levels, largest channel difference
   // kMog2, kKnn: per frame after training (1 / history 2000). Both call a mode background once
