@@ -245,20 +245,28 @@ void LocalGain(Segmenter::State* state) {
 }
 
 // The gain of the pixels [x0, x1) of row y: `gain` times the local gain, bilinear between the
-// cells' centres (constant beyond the outer ones), into out[x0, x1).
-void GainRow(const Segmenter::State& s, float gain, int y, int x0, int x1, float* out) {
-  const float fy = std::clamp((static_cast<float>(y) + 0.5f) / static_cast<float>(s.gain_cell) - 0.5f, 0.f, static_cast<float>(s.cells_y - 1));
+// cells' centres (constant beyond the outer ones), into out[x0, x1). The row's cell values
+// first, then each span between two centres as a ramp (an addition a pixel: this runs on every
+// row the segmenter reads).
+void GainRow(Segmenter::State* state, float gain, int y, int x0, int x1, float* out) {
+  Segmenter::State& s = *state;
+  const float cell = static_cast<float>(s.gain_cell);
+  const float fy = std::clamp((static_cast<float>(y) + 0.5f) / cell - 0.5f, 0.f, static_cast<float>(s.cells_y - 1));
   const int y0 = static_cast<int>(fy), y1 = std::min(y0 + 1, s.cells_y - 1);
   const float ty = fy - static_cast<float>(y0);
   const float* a = s.cell_gain.data() + static_cast<size_t>(y0 * s.cells_x);
   const float* b = s.cell_gain.data() + static_cast<size_t>(y1 * s.cells_x);
-  for (int x = x0; x < x1; ++x) {
-    const float fx = std::clamp((static_cast<float>(x) + 0.5f) / static_cast<float>(s.gain_cell) - 0.5f, 0.f, static_cast<float>(s.cells_x - 1));
-    const int c0 = static_cast<int>(fx), c1 = std::min(c0 + 1, s.cells_x - 1);
-    const float tx = fx - static_cast<float>(c0);
-    const float top = a[c0] + tx * (a[c1] - a[c0]), bottom = b[c0] + tx * (b[c1] - b[c0]);
-    out[x] = gain * (top + ty * (bottom - top));
+  float* v = s.cell_row.data();
+  for (int c = 0; c < s.cells_x; ++c) v[c] = gain * (a[c] + ty * (b[c] - a[c]));
+  auto centre = [cell](int c) { return (static_cast<float>(c) + 0.5f) * cell - 0.5f; };
+  int x = x0;
+  for (; x < x1 && static_cast<float>(x) < centre(0); ++x) out[x] = v[0];
+  for (int c = 0; c + 1 < s.cells_x && x < x1; ++c) {
+    const float step = (v[c + 1] - v[c]) / cell;
+    float value = v[c] + (static_cast<float>(x) - centre(c)) * step;
+    for (; x < x1 && static_cast<float>(x) < centre(c + 1); ++x, value += step) out[x] = value;
   }
+  for (; x < x1; ++x) out[x] = v[s.cells_x - 1];
 }
 
 // One look at a 4x4 grid of the frame: the sensor noise (grey levels, one channel), from the
@@ -279,6 +287,7 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
   s.cell_n.assign(cells, 0);
   s.cell_gain.resize(cells);
   s.cell_tmp.resize(cells);
+  s.cell_row.resize(static_cast<size_t>(s.cells_x));
   // Away from the person and the shadow about them: the last silhouette's box, widened.
   cv::Rect away;
   if (s.has_previous && !s.previous_box.empty()) {
@@ -310,7 +319,7 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
     const uint8_t* f = bgr.ptr<uint8_t>(y);
     const uint8_t* m = s.background8.ptr<uint8_t>(y);
     const uint8_t* prev = s.has_previous ? s.previous.ptr<uint8_t>(y) : nullptr;
-    GainRow(s, gain, y, 0, bgr.cols, s.gain_row.data());
+    GainRow(&s, gain, y, 0, bgr.cols, s.gain_row.data());
     for (int x = kStep / 2; x < bgr.cols; x += kStep) {
       const float g = s.gain_row[static_cast<size_t>(x)];
       float d = 0;
@@ -389,7 +398,7 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float glob
     float* dr = s.dark_ratio.ptr<float>(y);
     uint8_t* seed = s.shadow.ptr<uint8_t>(y);
     float* gains = s.gain_row.data();
-    GainRow(s, global_gain, y, roi.x, roi.x + roi.width, gains);
+    GainRow(&s, global_gain, y, roi.x, roi.x + roi.width, gains);
     for (int x = std::max(1, roi.x); x < std::min(w - 1, roi.x + roi.width); ++x) {
       if (!m[x]) continue;
       const float gain = gains[x];
@@ -540,7 +549,7 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
   float* gains = s.gain_row.data();
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const int o = 3 * roi.x;
-    GainRow(s, gain, y, roi.x, roi.x + roi.width, gains);
+    GainRow(&s, gain, y, roi.x, roi.x + roi.width, gains);
     ColourRow(bgr.ptr<uint8_t>(y) + o, s.lo8.ptr<uint8_t>(y) + o, s.hi8.ptr<uint8_t>(y) + o, gains + roi.x, roi.width,
               s.gain_row3.data(), s.channel_row.data(), s.evidence.ptr<float>(y) + roi.x);
   }
@@ -551,7 +560,7 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
   const float seed2 = static_cast<float>(go.seed_sigmas * go.seed_sigmas);
   const float prior2 = static_cast<float>(go.prior_sigmas * go.prior_sigmas);
   for (int y = roi.y; y < roi.y + roi.height; ++y) {
-    GainRow(s, gain, y, wide.x, wide.x + wide.width, gains);
+    GainRow(&s, gain, y, wide.x, wide.x + wide.width, gains);
     TextureRow(s.luma, s.luma_bg, gains, tw, y, wide.x, wide.x + wide.width, texture);
     const int x = roi.x;
     ClassifyRow(s.evidence.ptr<float>(y) + x, s.smooth.ptr<float>(y) + x, texture + x, s.excess.ptr<float>(y) + x,
@@ -605,7 +614,7 @@ void GaussAdapt(const cv::Mat& bgr, const cv::Mat& near, const GaussOptions& opt
   s.gain_row.resize(static_cast<size_t>(w));
   s.adapt_phase = (s.adapt_phase + 1) % kAdaptRowGroups;
   for (int y = s.adapt_phase; y < h; y += kAdaptRowGroups) {
-    GainRow(s, gain, y, 0, w, s.gain_row.data());
+    GainRow(&s, gain, y, 0, w, s.gain_row.data());
     ColourRow(bgr.ptr<uint8_t>(y), s.lo8.ptr<uint8_t>(y), s.hi8.ptr<uint8_t>(y), s.gain_row.data(), w, s.gain_row3.data(),
               s.channel_row.data(), row.data());
     const uint8_t* n = near.ptr<uint8_t>(y);
