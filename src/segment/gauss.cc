@@ -304,10 +304,10 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
     for (int x = kStep / 2; x < bgr.cols; x += kStep) {
       if (row_near && x >= away.x && x < away.x + away.width) continue;
       const int a = f[3 * x], b = f[3 * x + 1], c = f[3 * x + 2];
-      if (std::max({a, b, c}) >= kSaturated) continue;
+      if (static_cast<float>(std::max({a, b, c})) >= kSaturated) continue;
       const size_t cell = row + static_cast<size_t>(x / s.gain_cell);
       s.cell_f[cell] += a + b + c;
-      s.cell_m[cell] += gain * static_cast<float>(m[3 * x] + m[3 * x + 1] + m[3 * x + 2]);
+      s.cell_m[cell] += static_cast<double>(gain) * (m[3 * x] + m[3 * x + 1] + m[3 * x + 2]);
       ++s.cell_n[cell];
     }
   }
