@@ -54,8 +54,9 @@ GEOMOCAP_VECTOR_CLONES void LumaRow(const uint8_t* __restrict bgr, int w, float*
 // The colour change of a row: the largest channel's distance from f to [g lo, g hi], the
 // model's bounds (Bounds: its value widened toward its 3x3 range, so that a camera that moved by
 // a pixel or a codec that blurred an edge changes little), each times the pixel's gain. A frame
-// channel saturated says nothing below the bound, nor above it where the bound is bright. Channel by channel over the interleaved row (so that it
-// vectorises), then the largest of each pixel's three; `scratch` holds 3 w values.
+// channel saturated says nothing below the bound, nor above it where the bound is bright.
+// Channel by channel over the interleaved row (so that it vectorises), then the largest of each
+// pixel's three; `scratch` holds 3 w values.
 GEOMOCAP_VECTOR_CLONES void ChannelDistances(const uint8_t* __restrict f, const uint8_t* __restrict lo, const uint8_t* __restrict hi,
                                              const float* __restrict gain, int n, float* __restrict out) {
   for (int i = 0; i < n; ++i) {
