@@ -11,22 +11,12 @@
 
 #include <gtest/gtest.h>
 
+#include "upright_figure.h"
+
 namespace geomocap::label {
 namespace {
 
-constexpr int kHead = 0, kLeftHand = 1, kRightHand = 2, kLeftFoot = 3, kRightFoot = 4;
-
-// An upright figure 200 px tall: top at y = 20, floor at y = 219, CoG at (160, 120).
-SilhouetteMeasures Upright() {
-  SilhouetteMeasures m;
-  m.centre_of_gravity = {160, 120};
-  m.height = 200;
-  m.head_limit_y = 20;
-  m.bottom_y = 219;
-  m.torso_valid = true;
-  m.torso_angle = 3.14159265f / 2;
-  return m;
-}
+using testing::kHead, testing::kLeftHand, testing::kRightHand, testing::kLeftFoot, testing::kRightFoot, testing::Upright;
 
 // Where each extremity is at frame f (nullopt: no candidate for it), its candidates in a fixed
 // order, so that the truth of every candidate is known.
