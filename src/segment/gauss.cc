@@ -14,6 +14,9 @@ namespace {
 // For a noise of deviation s per channel, the median of the largest of the three channels'
 // absolute changes is 1.265 s: (2 Phi(t / s) - 1)^3 = 1/2.
 constexpr float kNoiseOfMedian = 1.265f;
+// A cell of the sparse look has something in it when its hits pass the noise's rate by this
+// many binomial deviations (Sample).
+constexpr double kHitSigmas = 4.0;
 // Saturated channels say nothing: a brighter frame clips where the model did not.
 constexpr float kSaturated = 250.f;
 // The local gain: cells of a twentieth of the frame's width (a multiple of the sparse grid's
@@ -306,9 +309,13 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
       if (row_near && x >= away.x && x < away.x + away.width) continue;
       const int a = f[3 * x], b = f[3 * x + 1], c = f[3 * x + 2];
       if (static_cast<float>(std::max({a, b, c})) >= kSaturated) continue;
+      // A ratio beyond the local gain's range is no lighting: a limb away from the last box,
+      // or the whole person after a jump (their colour made the cells about them 1.3).
+      const float sf = static_cast<float>(a + b + c), sm = gain * static_cast<float>(m[3 * x] + m[3 * x + 1] + m[3 * x + 2]);
+      if (sf > kMaxLocalGain * sm || sf * kMaxLocalGain < sm) continue;
       const size_t cell = row + static_cast<size_t>(x / s.gain_cell);
-      s.cell_f[cell] += a + b + c;
-      s.cell_m[cell] += static_cast<double>(gain) * (m[3 * x] + m[3 * x + 1] + m[3 * x + 2]);
+      s.cell_f[cell] += sf;
+      s.cell_m[cell] += sm;
       ++s.cell_n[cell];
     }
   }
@@ -337,14 +344,53 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
     std::nth_element(s.samples.begin(), mid, s.samples.end());
     s.noise_sigma = std::max(floor, *mid / kNoiseOfMedian);
   }
+  // Where the person can be: the cells whose hits stand out of the noise's, either by their
+  // number (a camouflaged limb passes half the growth threshold at most of its pixels) or by two
+  // clear ones (above the growth threshold itself); then the box of those cells' hits. A box of
+  // every hit was the whole frame under noise of 2 grey levels (a grid pixel passes by chance
+  // 1 - (1 - 0.0238)^3 = 7 % of the time), so every pixel was decided. The noise's rate is the
+  // Gaussian one or the median cell's, whichever is higher (a codec's blocks are heavier-tailed).
   const float noise2 = s.noise_sigma * s.noise_sigma, k2 = 0.5f * grow2;
-  int x0 = bgr.cols, y0 = bgr.rows, x1 = -1, y1 = -1;
+  s.cell_hits.assign(cells, 0);
+  s.cell_clear.assign(cells, 0);
+  s.cell_points.assign(cells, 0);
   size_t i = 0;
   for (int y = kStep / 2; y < bgr.rows; y += kStep) {
     const float* x2 = s.excess.ptr<float>(y);
+    const size_t row = static_cast<size_t>(y / s.gain_cell) * static_cast<size_t>(s.cells_x);
     for (int x = kStep / 2; x < bgr.cols; x += kStep, ++i) {
-      const float d = s.grid[i];
-      if (d * d <= k2 * (noise2 + x2[x])) continue;
+      const size_t cell = row + static_cast<size_t>(x / s.gain_cell);
+      ++s.cell_points[cell];
+      const float d2 = s.grid[i] * s.grid[i], dev2 = noise2 + x2[x];
+      if (d2 <= k2 * dev2) continue;
+      ++s.cell_hits[cell];
+      if (d2 > grow2 * dev2) ++s.cell_clear[cell];
+    }
+  }
+  const double one = std::erf(std::sqrt(0.5 * static_cast<double>(k2)));  // P(|z| < t), t^2 = k2
+  double rate = 1 - one * one * one;
+  s.samples.clear();
+  for (size_t c = 0; c < cells; ++c) {
+    if (s.cell_points[c] >= 8) s.samples.push_back(static_cast<float>(s.cell_hits[c]) / static_cast<float>(s.cell_points[c]));
+  }
+  if (!s.samples.empty()) {
+    const auto mid = s.samples.begin() + static_cast<long>(s.samples.size() / 2);
+    std::nth_element(s.samples.begin(), mid, s.samples.end());
+    rate = std::min(0.5, std::max(rate, static_cast<double>(*mid)));
+  }
+  for (size_t c = 0; c < cells; ++c) {
+    const double n = s.cell_points[c];
+    const double most = n * rate + kHitSigmas * std::sqrt(n * rate * (1 - rate));
+    s.cell_tmp[c] = s.cell_clear[c] >= 2 || s.cell_hits[c] > most ? 1.f : 0.f;
+  }
+  int x0 = bgr.cols, y0 = bgr.rows, x1 = -1, y1 = -1;
+  i = 0;
+  for (int y = kStep / 2; y < bgr.rows; y += kStep) {
+    const float* x2 = s.excess.ptr<float>(y);
+    const size_t row = static_cast<size_t>(y / s.gain_cell) * static_cast<size_t>(s.cells_x);
+    for (int x = kStep / 2; x < bgr.cols; x += kStep, ++i) {
+      if (s.cell_tmp[row + static_cast<size_t>(x / s.gain_cell)] == 0.f) continue;
+      if (s.grid[i] * s.grid[i] <= k2 * (noise2 + x2[x])) continue;
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
   }
@@ -533,6 +579,7 @@ void GaussDecide(const cv::Mat& bgr, const SegmentOptions& options, float gain, 
   const float grow2 = static_cast<float>(go.grow_sigmas * go.grow_sigmas);
   const cv::Rect roi = Sample(bgr, &s, gain, static_cast<float>(go.min_noise), grow2);
   report->noise_sigma = s.noise_sigma;
+  report->decided = roi;
   s.luma.create(s.size, CV_32FC1);
   s.evidence.create(s.size, CV_32FC1);
   s.smooth.create(s.size, CV_32FC1);

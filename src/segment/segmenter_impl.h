@@ -58,6 +58,7 @@ struct Segmenter::State {
   // a gradient turning across the room, a saturated wall that dims (gauss.cc, Sample).
   std::vector<double> cell_f, cell_m;
   std::vector<int> cell_n;
+  std::vector<int> cell_hits, cell_clear, cell_points;  // the sparse look's hits per cell (gauss.cc, Sample)
   std::vector<float> cell_gain, cell_tmp, cell_row, gain_row, gain_row3;
   int gain_cell = 0, cells_x = 0, cells_y = 0;
   float noise_sigma = 0;           // this frame's sensor noise, grey levels

@@ -245,6 +245,38 @@ TEST(Gauss, MeasuresTheSensorNoise) {
   }
 }
 
+// Sensor noise of 2 grey levels passes the sparse look's hit threshold at one grid pixel in 14
+// all over the frame; the region decided pixel by pixel must still be the person's, and follow
+// them when they jump away from where they were.
+TEST(Gauss, DecidesPixelByPixelOnlyWhereThePersonCanBe) {
+  cv::Mat room;
+  cv::resize(Room(7), room, cv::Size(640, 480), 0, 0, cv::INTER_LINEAR);
+  std::mt19937 rng(9);
+  SegmentOptions o;
+  o.method = Method::kGauss;
+  Segmenter seg(o);
+  ASSERT_TRUE(seg.SetBackground(room).ok());
+  for (int i = 0; i < 6; ++i) {
+    // Frames 0-2 on the left, then a jump of 200 px to the right.
+    const cv::Rect person(i < 3 ? 100 : 300, 150, 60, 180);
+    cv::Mat scene = room.clone();
+    scene(person).setTo(cv::Scalar(60, 40, 150));
+    cv::Mat mask;
+    FrameReport r;
+    ASSERT_TRUE(seg.Apply(Expose(scene, 1.0, &rng), i, &mask, &r).ok());
+    EXPECT_EQ(r.decided & person, person) << "frame " << i;
+    const double share = static_cast<double>(r.decided.area()) / (640.0 * 480.0);
+    cv::Mat truth = cv::Mat::zeros(room.size(), CV_8UC1);
+    truth(person).setTo(255);
+    const double iou = MaskIoU(mask, truth);
+    std::printf("frame %d: decided %d x %d px, %.1f %% of the frame, IoU %.3f\n", i, r.decided.width, r.decided.height, 100 * share, iou);
+    // The person's box (30 % of it a margin), and after the jump the last box too (the person
+    // might have stayed there).
+    EXPECT_LT(share, i == 3 ? 0.4 : 0.15) << "frame " << i;
+    EXPECT_GT(iou, 0.95) << "frame " << i;
+  }
+}
+
 TEST(Gauss, OptionsAreValidated) {
   SegmentOptions o;
   o.method = Method::kGauss;

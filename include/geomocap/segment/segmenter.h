@@ -184,6 +184,8 @@ struct FrameReport {
   double noise_sigma = 0;         // kGauss: the sensor noise measured, grey levels
   double gain = 1;                // lighting gain measured
   long shadow_pixels = 0;         // foreground pixels relabelled as shadow
+  cv::Rect decided;               // kGauss: the region decided pixel by pixel; the rest of the
+                                  // frame was background at a sparse look (empty: all of it was)
 };
 
 // One sequence at a time: frames in order, all of one size. Owns its buffers.
