@@ -46,6 +46,12 @@ constexpr float kPenumbraStep = 0.2f;
 // or a lit object its edge is a step too.
 constexpr float kShadowRim = 0.8f;
 constexpr double kShadowSoftRim = 0.4;
+// Or the component keeps the floor's texture (RemoveShadows): a floor varying by at least
+// kTextureMinCv of its luma (and 3 noise deviations), over at least kTextureTestMinPixels, and
+// a ratio varying by at most kTextureRatioShare of that.
+constexpr double kTextureMinCv = 0.05;
+constexpr double kTextureTestMinPixels = 40;
+constexpr double kTextureRatioShare = 0.4;
 
 // (B + 2G + R) / 4 of a row.
 GEOMOCAP_VECTOR_CLONES void LumaRow(const uint8_t* __restrict bgr, int w, float* __restrict out) {
@@ -525,19 +531,53 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float glob
     }
   };
   const Rim rim{raw, &s.dark, &s.shadow, &s.dark_ratio, box.tl()};
-  const RunScore rim_soft = [r = &rim](int y, int x0, int x1) {
-    double n = 0;
-    const float* q = r->ratio->ptr<float>(y + r->at.y);
-    for (int x = x0 + r->at.x; x < x1 + r->at.x; ++x) n += q[x] >= kShadowRim && r->Is(y + r->at.y, x) ? 1.0 : 0.0;
-    return n;
+  // Per component: its rim pixels, those soft (ratio kShadowRim or lighter), and, for the
+  // texture test, its pixels' count and sums of ratio, ratio^2, model luma and luma^2.
+  enum { kRim, kSoft, kN, kR, kR2, kM, kM2, kSums };
+  const cv::Mat* model_luma = &s.luma_bg;
+  const RunSums add = [r = &rim, model_luma](int y, int x0, int x1, double* sums) {
+    const int iy = y + r->at.y;
+    const float* q = r->ratio->ptr<float>(iy);
+    const float* m = model_luma->ptr<float>(iy);
+    for (int x = x0 + r->at.x; x < x1 + r->at.x; ++x) {
+      if (r->Is(iy, x)) {
+        sums[kRim] += 1;
+        sums[kSoft] += q[x] >= kShadowRim ? 1 : 0;
+      }
+      sums[kN] += 1;
+      sums[kR] += q[x];
+      sums[kR2] += static_cast<double>(q[x]) * q[x];
+      sums[kM] += m[x];
+      sums[kM2] += static_cast<double>(m[x]) * m[x];
+    }
   };
-  const RunScore rim_count = [r = &rim](int y, int x0, int x1) {
-    double n = 0;
-    for (int x = x0 + r->at.x; x < x1 + r->at.x; ++x) n += r->Is(y + r->at.y, x) ? 1.0 : 0.0;
-    return n;
+  // A hard-edged shadow (a small or distant light) ends in a step too, but where the floor has
+  // a texture, a shadow darkens it by one ratio: the ratio varies far less than the floor does.
+  // A shoe or a hem hides the floor: its ratio follows the floor's texture inverted, or its own
+  // (bench/segmentation_hard's feet: the ratio's variation 1.5-10 times the floor's; a cast
+  // shadow's on bench/segmentation 0.13 times). A shoe of the floor's colour and the shadow's
+  // darkness that stands in the shadow joins its component and goes with it (the floor's
+  // edges it hides did not tell: the per-pixel texture test fails as often at the shadow's
+  // own step).
+  const double noise = s.noise_sigma;
+  const auto keep = [noise](const double* sums) {
+    if (sums[kRim] <= 0) return false;  // shading inside the silhouette: the person's
+    if (sums[kSoft] >= kShadowSoftRim * sums[kRim]) return true;
+    const double n = sums[kN];
+    if (n < kTextureTestMinPixels) return false;
+    const double mean_r = sums[kR] / n, mean_m = sums[kM] / n;
+    const double var_r = std::max(0.0, sums[kR2] / n - mean_r * mean_r);
+    const double var_m = std::max(0.0, sums[kM2] / n - mean_m * mean_m);
+    // The floor's texture must stand well out of the noise, and the ratio's variation, less
+    // the noise's share (of a ratio of channel sums: about 0.58 noise / luma), stay within
+    // kTextureRatioShare of the floor's relative variation.
+    if (mean_m <= 0 || var_m < 9 * noise * noise || var_m < kTextureMinCv * kTextureMinCv * mean_m * mean_m) return false;
+    const double noise_r = 0.58 * noise / mean_m * 2;
+    const double share = kTextureRatioShare * mean_r / mean_m;
+    return var_r <= share * share * var_m + noise_r * noise_r;
   };
   cv::Mat grown_box = s.shadow(box);
-  s.labeller.KeepMeanAtLeast(grown_box, rim_soft, rim_count, kShadowSoftRim);
+  s.labeller.KeepIf(grown_box, kSums, add, keep);
   long shadows = 0;
   for (int y = box.y; y < box.y + box.height; ++y) {
     const uint8_t* grown = s.shadow.ptr<uint8_t>(y);

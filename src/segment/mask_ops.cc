@@ -253,19 +253,18 @@ long RunLabeller::KeepSeeded(cv::Mat& mask, const cv::Mat& seeds) {
   return kept;
 }
 
-long RunLabeller::KeepMeanAtLeast(cv::Mat& mask, const RunScore& score, const RunScore& weight, double min_mean) {
+long RunLabeller::KeepIf(cv::Mat& mask, int n, const RunSums& add, const std::function<bool(const double* sums)>& keep) {
   Label(mask, true, 8);
-  score_.assign(runs_.size(), 0.0);
-  weight_.assign(runs_.size(), 0.0);
-  for (const Run& run : runs_) {
-    const size_t root = static_cast<size_t>(run.parent);
-    score_[root] += score(run.y, run.x0, run.x1);
-    weight_[root] += weight(run.y, run.x0, run.x1);
-  }
+  const size_t k = static_cast<size_t>(n);
+  sums_.assign(runs_.size() * k, 0.0);
+  for (const Run& run : runs_) add(run.y, run.x0, run.x1, sums_.data() + static_cast<size_t>(run.parent) * k);
+  // flag_: per root, 0 undecided, 1 kept, 2 cleared.
+  flag_.assign(runs_.size(), 0);
   long kept = 0;
   for (const Run& run : runs_) {
     const size_t root = static_cast<size_t>(run.parent);
-    if (weight_[root] > 0 && score_[root] >= min_mean * weight_[root]) {
+    if (flag_[root] == 0) flag_[root] = keep(sums_.data() + root * k) ? 1 : 2;
+    if (flag_[root] == 1) {
       kept += run.x1 - run.x0;
     } else {
       std::memset(mask.ptr<uint8_t>(run.y) + run.x0, 0, static_cast<size_t>(run.x1 - run.x0));

@@ -36,6 +36,8 @@ struct BlobStats {
 
 // The sum of a per-pixel score over the pixels [x0, x1) of row y (of the mask given).
 using RunScore = std::function<double(int y, int x0, int x1)>;
+// Several such sums at once, added into sums[0 .. n).
+using RunSums = std::function<void(int y, int x0, int x1, double* sums)>;
 
 class RunLabeller {
  public:
@@ -54,9 +56,10 @@ class RunLabeller {
   // Clears the 8-connected components of non-zero pixels of `mask` that hold no non-zero pixel
   // of `seeds` (same size; hysteresis). Returns the pixels kept.
   long KeepSeeded(cv::Mat& mask, const cv::Mat& seeds);
-  // Clears the 8-connected components of non-zero pixels of `mask` whose summed `score` over
-  // their summed `weight` is below `min_mean`, or whose weight is zero. Returns the pixels kept.
-  long KeepMeanAtLeast(cv::Mat& mask, const RunScore& score, const RunScore& weight, double min_mean);
+  // Clears the 8-connected components of non-zero pixels of `mask` for which `keep` is false,
+  // given the component's totals of the `n` sums `add` adds up run by run. Returns the pixels
+  // kept.
+  long KeepIf(cv::Mat& mask, int n, const RunSums& add, const std::function<bool(const double* sums)>& keep);
 
  private:
   // Runs of pixels that are non-zero (`value` true) or zero, row by row; connectivity 8 or 4.
@@ -68,7 +71,7 @@ class RunLabeller {
   std::vector<long> area_;      // per root run
   std::vector<uint8_t> flag_;   // per root run
   std::vector<double> score_;   // per root run
-  std::vector<double> weight_;  // per root run
+  std::vector<double> sums_;    // per root run, KeepIf's n sums
 };
 
 }  // namespace geomocap::segment::detail

@@ -76,6 +76,21 @@ cv::Mat Draw(const cv::Mat& room, const Figure& fig, double arm_offset, int gap,
   return f;
 }
 
+// A shadow on the floor (y >= 90), 0.6 of the light, an ellipse about `centre`: soft-edged, or
+// hard (a step). Not over the person.
+void AddShadow(cv::Point centre, bool soft, const cv::Mat& truth, cv::Mat* scene) {
+  cv::Mat shade(scene->size(), CV_32FC1, cv::Scalar(0));
+  cv::ellipse(shade, centre, cv::Size(40, 6), 0, 0, 360, cv::Scalar(1), -1);
+  if (soft) cv::GaussianBlur(shade, shade, cv::Size(0, 0), 1.5);
+  for (int y = 90; y < scene->rows; ++y) {
+    for (int x = 0; x < scene->cols; ++x) {
+      if (truth.at<uint8_t>(y, x)) continue;
+      cv::Vec3b& p = scene->at<cv::Vec3b>(y, x);
+      for (int ch = 0; ch < 3; ++ch) p[ch] = cv::saturate_cast<uint8_t>(p[ch] * (1 - 0.4 * static_cast<double>(shade.at<float>(y, x))));
+    }
+  }
+}
+
 double DistanceToMask(const cv::Mat& mask, cv::Point p) {
   double best = 1e9;
   for (int y = 0; y < mask.rows; ++y) {
@@ -179,24 +194,44 @@ TEST(Gauss, ACastShadowOnATexturedFloorIsNotThePerson) {
   cv::Mat truth, mask;
   FrameReport r;
   cv::Mat scene = Draw(room, fig, 40, 0, &truth);
-  // A shadow on the floor beside the feet, 0.6 of the light, soft-edged.
-  cv::Mat shade(scene.size(), CV_32FC1, cv::Scalar(0));
-  cv::ellipse(shade, cv::Point(80, 91), cv::Size(40, 6), 0, 0, 360, cv::Scalar(1), -1);
-  cv::GaussianBlur(shade, shade, cv::Size(0, 0), 1.5);
-  for (int y = 90; y < scene.rows; ++y) {
-    for (int x = 0; x < scene.cols; ++x) {
-      if (truth.at<uint8_t>(y, x)) continue;
-      cv::Vec3b& p = scene.at<cv::Vec3b>(y, x);
-      for (int ch = 0; ch < 3; ++ch) p[ch] = cv::saturate_cast<uint8_t>(p[ch] * (1 - 0.4 * static_cast<double>(shade.at<float>(y, x))));
-    }
-  }
+  AddShadow(cv::Point(80, 91), /*soft=*/true, truth, &scene);
   // Two frames: the second has the previous silhouette.
   ASSERT_TRUE(seg.Apply(Expose(scene, 1.0, &rng), 0, &mask, &r).ok());
   ASSERT_TRUE(seg.Apply(Expose(scene, 1.0, &rng), 1, &mask, &r).ok());
   const cv::Mat shadow_pixels = mask & ~truth;
-  EXPECT_LT(cv::countNonZero(shadow_pixels), 40) << "of " << cv::countNonZero(shade > 0.2) << " shadow pixels";
+  EXPECT_LT(cv::countNonZero(shadow_pixels), 40);
   EXPECT_GT(MaskIoU(mask, truth), 0.9);
   EXPECT_GT(r.shadow_pixels, 100);
+}
+
+// A hard-edged shadow (a small light) ends in a step, like a dark shoe of the floor's colour
+// does; the shadow darkens the floor's mottle and tiles by one ratio, the shoe hides them. Both
+// on the same frame, of about the same darkening; the shadow away from the shoes (one touching
+// them would take them with it: gauss.cc, RemoveShadows).
+TEST(Gauss, AHardShadowIsNotThePersonADarkShoeOfTheFloorsColourIs) {
+  const cv::Mat room = Room(5);
+  std::mt19937 rng(7);
+  SegmentOptions o;
+  o.method = Method::kGauss;
+  Segmenter seg(o);
+  ASSERT_TRUE(seg.SetBackground(room).ok());
+  Figure fig;
+  fig.legs.height = 33;  // standing on the floor (y >= 90) up to y 97
+  cv::Mat truth, mask;
+  FrameReport r;
+  cv::Mat scene = Draw(room, fig, 40, 0, &truth);
+  const cv::Rect shoes(fig.legs.x - 2, 92, fig.legs.width + 4, 6);
+  truth(shoes).setTo(255);
+  // The shoes: plain, 0.55 of the floor's base colour (its chromaticity).
+  scene(shoes).setTo(cv::Scalar(0.55 * 150, 0.55 * 155, 0.55 * 160));
+  AddShadow(cv::Point(40, 104), /*soft=*/false, truth, &scene);
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(seg.Apply(Expose(scene, 1.0, &rng), i, &mask, &r).ok());
+  const double shoes_kept = cv::countNonZero(mask(shoes)) / static_cast<double>(shoes.area());
+  const int shadow_kept = cv::countNonZero(mask & ~truth);
+  std::printf("shoes kept %.1f %%, shadow pixels kept %d, IoU %.3f\n", 100 * shoes_kept, shadow_kept, MaskIoU(mask, truth));
+  EXPECT_GT(shoes_kept, 0.9);
+  EXPECT_LT(shadow_kept, 40);
+  EXPECT_GT(MaskIoU(mask, truth), 0.9);
 }
 
 TEST(Gauss, APlateOffByOnePixelIsNotThePerson) {

@@ -200,26 +200,28 @@ TEST(Segmenter, NoGhostWhereAPersonAndTheirShadowStoodWhileTheLightChanged) {
   }
 }
 
-// kWht's block test (kGauss has its own, on a shadow that fades out: gauss_test.cc; this one's
-// edge is a step, which kGauss keeps as the person's).
+// A shadow band with a step edge on the textured floor: kWht's block test, and kGauss's floor
+// texture darkened by one ratio (its soft-edged shadows: gauss_test.cc).
 TEST(Segmenter, CastShadowIsSuppressed) {
-  for (bool suppress : {false, true}) {
-    Scene scene;
-    SegmentOptions o;
-    o.method = Method::kWht;
-    o.shadow.enabled = suppress;
-    Segmenter seg(o);
-    ASSERT_TRUE(seg.LearnBackground(EmptyFrames(&scene, 10)).ok());
-    cv::Mat truth, mask;
-    FrameReport r;
-    const cv::Mat f = scene.Frame(cv::Rect(50, 20, 37, 50), 1.0, &truth, /*shadow=*/0.6);
-    ASSERT_TRUE(seg.Apply(f, 0, &mask, &r).ok());
-    const double iou = MaskIoU(mask, truth);
-    if (suppress) {
-      EXPECT_GT(iou, 0.93);
-      EXPECT_GT(r.shadow_pixels, 300);
-    } else {
-      EXPECT_LT(iou, 0.85) << "the shadow band joins the silhouette";
+  for (Method m : {Method::kGauss, Method::kWht}) {
+    for (bool suppress : {false, true}) {
+      Scene scene;
+      SegmentOptions o;
+      o.method = m;
+      o.shadow.enabled = suppress;
+      Segmenter seg(o);
+      ASSERT_TRUE(seg.LearnBackground(EmptyFrames(&scene, 10)).ok());
+      cv::Mat truth, mask;
+      FrameReport r;
+      const cv::Mat f = scene.Frame(cv::Rect(50, 20, 37, 50), 1.0, &truth, /*shadow=*/0.6);
+      ASSERT_TRUE(seg.Apply(f, 0, &mask, &r).ok());
+      const double iou = MaskIoU(mask, truth);
+      if (suppress) {
+        EXPECT_GT(iou, 0.93) << MethodName(m);
+        EXPECT_GT(r.shadow_pixels, 300) << MethodName(m);
+      } else {
+        EXPECT_LT(iou, 0.85) << MethodName(m) << ": the shadow band joins the silhouette";
+      }
     }
   }
 }
