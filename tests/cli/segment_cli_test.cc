@@ -38,7 +38,7 @@ TEST(SegmentCli, RgbVideoWithAShadowToMasksForEveryMethod) {
                                   (dir / "seq").string());
   ASSERT_EQ(synth.exit_code, 0) << synth.output;
   const fs::path view = dir / "seq" / "front";
-  for (const char* method : {"wht", "naive", "mog2", "knn"}) {
+  for (const char* method : {"gauss", "wht", "naive", "mog2", "knn"}) {
     const fs::path out = dir / method;
     const auto r = test::RunCli(std::string("segment --method ") + method + " --input " + (view / "video.avi").string() +
                                 " --background " + (view / "background.png").string() + " --out " + out.string() +
