@@ -268,15 +268,23 @@ void GainRow(Segmenter::State* state, float gain, int y, int x0, int x1, float* 
   const float* b = s.cell_gain.data() + static_cast<size_t>(y1 * s.cells_x);
   float* v = s.cell_row.data();
   for (int c = 0; c < s.cells_x; ++c) v[c] = gain * (a[c] + ty * (b[c] - a[c]));
-  auto centre = [cell](int c) { return (static_cast<float>(c) + 0.5f) * cell - 0.5f; };
+  // Cell c's centre is at x = c cell + cell / 2 - 0.5 (gain_cell is even): pixels below
+  // c cell + cell / 2 lie before it. Each span is written from its start, so that it vectorises.
+  const int half = s.gain_cell / 2, last = s.cells_x - 1;
+  auto ramp = [out](int from, int to, float base, float step) {
+    for (int i = from; i < to; ++i) out[i] = base + static_cast<float>(i - from) * step;
+  };
   int x = x0;
-  for (; x < x1 && static_cast<float>(x) < centre(0); ++x) out[x] = v[0];
-  for (int c = 0; c + 1 < s.cells_x && x < x1; ++c) {
+  const int lead = std::min(x1, half);
+  if (x < lead) std::fill(out + x, out + lead, v[0]), x = lead;
+  for (int c = 0; c < last && x < x1; ++c) {
+    const int end = std::min(x1, (c + 1) * s.gain_cell + half);
+    if (x >= end) continue;
     const float step = (v[c + 1] - v[c]) / cell;
-    float value = v[c] + (static_cast<float>(x) - centre(c)) * step;
-    for (; x < x1 && static_cast<float>(x) < centre(c + 1); ++x, value += step) out[x] = value;
+    ramp(x, end, v[c] + (static_cast<float>(x - c * s.gain_cell - half) + 0.5f) * step, step);
+    x = end;
   }
-  for (; x < x1; ++x) out[x] = v[s.cells_x - 1];
+  if (x < x1) std::fill(out + x, out + x1, v[last]);
 }
 
 // One look at a 4x4 grid of the frame: the sensor noise (grey levels, one channel), from the
@@ -320,8 +328,8 @@ cv::Rect Sample(const cv::Mat& bgr, Segmenter::State* state, float gain, float f
       const float sf = static_cast<float>(a + b + c), sm = gain * static_cast<float>(m[3 * x] + m[3 * x + 1] + m[3 * x + 2]);
       if (sf > kMaxLocalGain * sm || sf * kMaxLocalGain < sm) continue;
       const size_t cell = row + static_cast<size_t>(x / s.gain_cell);
-      s.cell_f[cell] += sf;
-      s.cell_m[cell] += sm;
+      s.cell_f[cell] += static_cast<double>(sf);
+      s.cell_m[cell] += static_cast<double>(sm);
       ++s.cell_n[cell];
     }
   }
@@ -545,10 +553,11 @@ long RemoveShadows(const cv::Mat& bgr, const SegmentOptions& options, float glob
         sums[kSoft] += q[x] >= kShadowRim ? 1 : 0;
       }
       sums[kN] += 1;
-      sums[kR] += q[x];
-      sums[kR2] += static_cast<double>(q[x]) * q[x];
-      sums[kM] += m[x];
-      sums[kM2] += static_cast<double>(m[x]) * m[x];
+      const double ratio = static_cast<double>(q[x]), lm = static_cast<double>(m[x]);
+      sums[kR] += ratio;
+      sums[kR2] += ratio * ratio;
+      sums[kM] += lm;
+      sums[kM2] += lm * lm;
     }
   };
   // A hard-edged shadow (a small or distant light) ends in a step too, but where the floor has
