@@ -25,6 +25,8 @@
 //   shadows           darker than the background by a bounded ratio, with its colour and (kWht,
 //                     kGauss) its texture: cast shadow, not person (kMog2, kKnn: their own
 //                     shadow label); kGauss grows the shadow from such pixels into its penumbra
+//                     and keeps it as shadow when its rim fades out, or when, on a textured
+//                     floor, its darkening varies far less than the floor (a hard edge)
 //   clean-up          open, close, fill holes below a size (a hole between an arm and the body
 //                     is real and stays; kGauss also fills a larger one whose pixels changed
 //                     clearly: the camouflaged middle of a limb), keep the largest blob and the
