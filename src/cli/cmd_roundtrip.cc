@@ -41,6 +41,7 @@ struct RoundtripArgs {
   std::string body = "average", clothing = "tight";
   int start_frame = 0;
   std::string fit = "images";
+  std::string labels = "tracked";
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (fs::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
 };
@@ -98,6 +99,7 @@ int RunRoundtrip(const RoundtripArgs& a) {
   pipeline::SetSmoothing(level, pipeline::Smoother::kButterworth, o.render.frame_rate_hz, &o.cleanup);  // as capture's defaults
   o.work_dir = a.keep;
   pipeline::ParsePoseFit(a.fit, &o.capture.pose.fit);
+  o.truth_labels = a.labels == "truth";
   if (a.ik_iterations > 0) {
     o.capture.pose.solver.max_iterations = a.ik_iterations;
     o.capture.pose.body_fit.max_iterations = a.ik_iterations;
@@ -173,6 +175,10 @@ void AddRoundtripCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--start-frame", a->start_frame, "Output frames skipped at the motion's start")->check(CLI::NonNegativeNumber);
   cmd->add_option("--fit", a->fit, "How the rig is fitted: images (labels and silhouettes in each view) or points (the fused 3D points)")
       ->check(CLI::IsMember({"images", "points"}))
+      ->capture_default_str();
+  cmd->add_option("--labels", a->labels,
+                  "The labels the fit is given: tracked (as capture) or truth (the rendered tips where visible: the fit's own share of the error)")
+      ->check(CLI::IsMember({"tracked", "truth"}))
       ->capture_default_str();
   cmd->add_option("--ik-iterations", a->ik_iterations, "Most solver iterations a frame (speed against accuracy; default: the fit's)")
       ->check(CLI::Range(1, 1000));

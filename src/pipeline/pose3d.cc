@@ -501,7 +501,9 @@ Status Pose3dRunner::FitProportions() {
   return Status::Ok();
 }
 
-Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& points, std::vector<PoseFrame>* ready) {
+Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& tracked, std::vector<PoseFrame>* ready) {
+  fusion::TrackedFrame3d points = tracked;
+  if (options_.relabel) options_.relabel(frame, &points);
   if (!fitted_) {
     buffered_.push_back({frame, points, std::nullopt});
     if (static_cast<int>(buffered_.size()) < options_.proportion_frames) return Status::Ok();
@@ -513,7 +515,9 @@ Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& points, std::
   return Status::Ok();
 }
 
-Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& points, const PoseImages& images, std::vector<PoseFrame>* ready) {
+Status Pose3dRunner::Push(int frame, const fusion::TrackedFrame3d& tracked, const PoseImages& images, std::vector<PoseFrame>* ready) {
+  fusion::TrackedFrame3d points = tracked;
+  if (options_.relabel) options_.relabel(frame, &points);
   Fields fields;
   for (int v = 0; v < 2; ++v) BuildField(images.views[static_cast<size_t>(v)], &fields, v);
   if (!fitted_) {

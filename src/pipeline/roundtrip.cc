@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -86,6 +87,54 @@ Toes ClipToes(const rig::Clip& clip, const retarget::Character& c) {
   return toes;
 }
 
+// Replaces each frame's labels by the truth's visible tips (RoundtripOptions::truth_labels). A
+// tip seen in both views is placed by both (x and height from the front, depth from the side);
+// in one view, its other coordinate is the tracker's, or the silhouette's centre plane; seen
+// in neither, there is no point (nothing held).
+struct TruthRelabel {
+  std::array<std::optional<eval::GroundTruth>, 2> views;  // front, side
+  void operator()(int frame, fusion::TrackedFrame3d* points) const {
+    for (int k = 0; k < fusion::kNumLabels; ++k) {
+      std::array<std::optional<ImagePoint>, 2> seen;
+      std::array<std::optional<Eigen::Vector3d>, 2> world;  // the point each view puts it at (travel included)
+      for (int v = 0; v < 2; ++v) {
+        const auto& truth = views[static_cast<size_t>(v)];
+        const auto& camera = points->cameras[static_cast<size_t>(v)];
+        if (!truth || !camera || frame < 0) continue;
+        const auto it = std::lower_bound(truth->frames.begin(), truth->frames.end(), frame,
+                                         [](const eval::TruthFrame& t, int f) { return t.frame < f; });
+        if (it == truth->frames.end() || it->frame != frame || !it->visible[static_cast<size_t>(k)]) continue;
+        const ImagePoint px = it->tips[static_cast<size_t>(k)];
+        seen[static_cast<size_t>(v)] = px;
+        const double across = (px.x - camera->origin_x) / camera->px_per_height, up = (camera->origin_y - px.y) / camera->px_per_height;
+        world[static_cast<size_t>(v)] = v == 0 ? Eigen::Vector3d(across, up, 0) : Eigen::Vector3d(0, up, -across);
+      }
+      std::optional<fusion::Point3d>& p = points->points[static_cast<size_t>(k)];
+      if (!seen[0] && !seen[1]) {
+        p.reset();
+        continue;
+      }
+      const Eigen::Vector3d tracked = p ? Eigen::Vector3d(p->position + points->travel) : points->travel;
+      fusion::Point3d q;
+      q.label = k;
+      q.image = seen;
+      Eigen::Vector3d at;
+      if (seen[0] && seen[1]) {
+        q.source = fusion::Source::kBothViews;
+        at = Eigen::Vector3d(world[0]->x(), 0.5 * (world[0]->y() + world[1]->y()), world[1]->z());
+      } else if (seen[0]) {
+        q.source = fusion::Source::kFrontOnly;
+        at = Eigen::Vector3d(world[0]->x(), world[0]->y(), tracked.z());
+      } else {
+        q.source = fusion::Source::kSideOnly;
+        at = Eigen::Vector3d(tracked.x(), world[1]->y(), world[1]->z());
+      }
+      q.position = at - points->travel;
+      p = q;
+    }
+  }
+};
+
 }  // namespace
 
 StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const rig::RigDefinition& rig, const rig::BoneMap& map) {
@@ -128,6 +177,13 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
   job.fps = render.frame_rate_hz;
   job.keep_solved_clip = true;
   job.cancelled = options.cancelled;
+  if (options.truth_labels) {
+    auto relabel = std::make_shared<TruthRelabel>();
+    for (int v = 0; v < (two_views ? 2 : 1); ++v) {
+      GEOMOCAP_ASSIGN_OR_RETURN(relabel->views[static_cast<size_t>(v)], eval::ReadTruthJson(dir / views[v]));
+    }
+    job.options.pose.relabel = [relabel](int frame, fusion::TrackedFrame3d* points) { (*relabel)(frame, points); };
+  }
   const auto start = std::chrono::steady_clock::now();
   CaptureResult captured;
   GEOMOCAP_RETURN_IF_ERROR(Capture(job, nullptr, &captured).WithContext("roundtrip: capture: "));

@@ -45,6 +45,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -112,6 +113,10 @@ struct Pose3dOptions {
   double floor_weight = 2;           // per sole point (heel, toe), squared skeleton units
   double lock_weight = 1;            // the locked ankle's horizontal position
   bool foot_lock = true;
+  // Evaluation only: called on each frame's points (the input frame index) before the fit, to
+  // replace what the trackers labelled (roundtrip --labels truth puts the truth's tips there,
+  // which splits the error between the labels and the fit). Empty: the points as tracked.
+  std::function<void(int frame, fusion::TrackedFrame3d* points)> relabel;
   bool IsValid(std::string* error) const;
 };
 

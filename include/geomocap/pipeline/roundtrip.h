@@ -50,6 +50,11 @@ struct RoundtripOptions {
   double contact_height_m = 0.05;
   double skate_distance_m = 0.025;
   double floor_tolerance_m = 0.02;
+  // The labels the fit is given: false, the trackers' (what capture does); true, the truth's
+  // extremity tips in each view (truth.json "tips"), only where truth.json calls them visible,
+  // with the trackers' silhouettes, cameras and travel: what the fit makes of perfect labels,
+  // which splits the error between the labelling and the fit.
+  bool truth_labels = false;
   // Polled while rendering and, through the capture, per frame: true stops with Cancelled.
   std::function<bool()> cancelled;
 };
