@@ -99,7 +99,9 @@ int RunRoundtrip(const RoundtripArgs& a) {
   pipeline::SetSmoothing(level, pipeline::Smoother::kButterworth, o.render.frame_rate_hz, &o.cleanup);  // as capture's defaults
   o.work_dir = a.keep;
   pipeline::ParsePoseFit(a.fit, &o.capture.pose.fit);
-  o.truth_labels = a.labels == "truth";
+  o.labels = a.labels == "truth" ? pipeline::RoundtripOptions::Labels::kTruthVisible
+             : a.labels == "truth-all" ? pipeline::RoundtripOptions::Labels::kTruthAll
+                                       : pipeline::RoundtripOptions::Labels::kTracked;
   if (a.ik_iterations > 0) {
     o.capture.pose.solver.max_iterations = a.ik_iterations;
     o.capture.pose.body_fit.max_iterations = a.ik_iterations;
@@ -177,8 +179,8 @@ void AddRoundtripCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::IsMember({"images", "points"}))
       ->capture_default_str();
   cmd->add_option("--labels", a->labels,
-                  "The labels the fit is given: tracked (as capture) or truth (the rendered tips where visible: the fit's own share of the error)")
-      ->check(CLI::IsMember({"tracked", "truth"}))
+                  "The labels the fit is given: tracked (as capture), truth (the rendered tips where visible) or truth-all (every tip): the fit's own share of the error")
+      ->check(CLI::IsMember({"tracked", "truth", "truth-all"}))
       ->capture_default_str();
   cmd->add_option("--ik-iterations", a->ik_iterations, "Most solver iterations a frame (speed against accuracy; default: the fit's)")
       ->check(CLI::Range(1, 1000));

@@ -73,6 +73,9 @@ bool Pose3dOptions::IsValid(std::string* error) const {
   if (cover_samples < 0 || cover_samples > 10000) return fail("cover_samples must be in [0, 10000]");
   if (!(frame_rate_hz > 0 && frame_rate_hz < 10000)) return fail("frame_rate_hz must be positive");
   if (!(walk_speed > 0) || !(heading_window_s > 0) || !(heading_weight >= 0)) return fail("walk_speed and heading_window_s must be positive, heading_weight >= 0");
+  if (!(heading_steady_s >= heading_window_s && heading_steady_s < 60) || !(heading_straightness > 0 && heading_straightness <= 1)) {
+    return fail("heading_steady_s must be in [heading_window_s, 60), heading_straightness in (0, 1]");
+  }
   if (!(assumed_fov_deg > 5 && assumed_fov_deg < 170)) return fail("assumed_fov_deg must be in (5, 170)");
   if (!(contact_band >= 0 && contact_band < 0.5) || !(contact_speed >= 0)) return fail("contact_band must be in [0, 0.5), contact_speed >= 0");
   if (!(floor_weight >= 0 && std::isfinite(floor_weight)) || !(lock_weight >= 0 && std::isfinite(lock_weight))) {
@@ -109,6 +112,14 @@ StatusOr<Pose3dRunner> Pose3dRunner::Create(const rig::RigDefinition& rig, const
     return DataError("bone map '" + map.name + "': hips must be the rig's root joint '" + rig.skeleton.joints[0].name + "'");
   }
   r.fitted_ = options.proportion_frames == 0;
+  ik::TravelHeadingOptions ho;
+  ho.frame_rate_hz = options.frame_rate_hz;
+  ho.walk_speed = options.walk_speed;
+  ho.window_s = options.heading_window_s;
+  ho.steady_window_s = options.heading_steady_s;
+  ho.min_straightness = options.heading_straightness;
+  ho.weight = options.heading_weight;
+  r.heading_.emplace(ho);
   r.BuildSkeleton();
   // A limb: the joints from its extremity up to, not including, the first joint another
   // extremity also hangs from (the chest for an arm, the hips for a leg).
@@ -165,6 +176,7 @@ void Pose3dRunner::BuildSkeleton() {
   body_ = body.ok() ? std::move(*body) : ik::BodyModel{};
   ik::BodyFitter::Options fo = options_.body_fit;
   if (fo.stiffness.empty()) fo.stiffness = rig_.stiffness;
+  if (!fo.cancelled) fo.cancelled = options_.solver.cancelled;  // one flag stops either fit inside a frame
   fitter_.emplace(skeleton_, rig_.limits, body_, fo);
   const std::vector<Eigen::Isometry3d> scaled_rest = RestWorld(skeleton_);
   const R ankles[2] = {R::kLeftAnkle, R::kRightAnkle}, toes[2] = {R::kLeftToe, R::kRightToe};
@@ -359,18 +371,12 @@ Status Pose3dRunner::SolveImages(const fusion::TrackedFrame3d& points, const Fie
     const double focal = 0.5 * fields->image_rows[0] / std::tan(0.5 * options_.assumed_fov_deg * std::numbers::pi / 180);
     if (s > 0) travel.z() = focal / first_px_per_height_ * (1 - first_px_per_height_ / s);
   }
-  travel_history_.push_back(travel);
-  const size_t window = static_cast<size_t>(std::max(1L, std::lround(options_.heading_window_s * options_.frame_rate_hz)));
-  if (travel_history_.size() > window + 1) travel_history_.erase(travel_history_.begin());
-  if (travel_history_.size() == window + 1) {
-    const Eigen::Vector3d v = (travel_history_.back() - travel_history_.front()) * options_.frame_rate_hz / static_cast<double>(window);
-    const double speed = std::hypot(v.x(), v.z());
-    if (speed > options_.walk_speed && options_.heading_weight > 0) {
-      const double ramp = std::clamp((speed - options_.walk_speed) / options_.walk_speed, 0.0, 1.0);
-      problem.facing = Eigen::Vector3d(v.x(), 0, v.z());
-      problem.facing_weight = options_.heading_weight * ramp * ramp * (3 - 2 * ramp);
-      out->heading_from_travel = problem.facing_weight > 0;
-    }
+  Eigen::Vector3d facing;
+  const double facing_weight = heading_->Push(travel, &facing);
+  if (facing_weight > 0) {
+    problem.facing = facing;
+    problem.facing_weight = facing_weight;
+    out->heading_from_travel = true;
   }
   // Foot contacts from the images: a foot label at the silhouette's bottom, still.
   const R ankles[2] = {R::kLeftAnkle, R::kRightAnkle}, toes[2] = {R::kLeftToe, R::kRightToe};
@@ -464,7 +470,7 @@ Status Pose3dRunner::FitProportions() {
     std::vector<double> ratios[3];
     std::vector<Eigen::Isometry3d> world(skeleton_.joints.size());
     PoseFrame scratch;
-    travel_history_.clear();
+    heading_->Reset();
     first_px_per_height_ = 0;
     feet_ = {};
     for (const Buffered& b : buffered_) {
@@ -537,7 +543,7 @@ Status Pose3dRunner::Finish(std::vector<PoseFrame>* ready) {
   fitted_ = true;
   warm_ = rig::RestPose(skeleton_);
   fitter_->Reset();
-  travel_history_.clear();
+  heading_->Reset();
   first_px_per_height_ = 0;
   feet_ = {};
   for (const Buffered& b : buffered_) {

@@ -87,12 +87,13 @@ Toes ClipToes(const rig::Clip& clip, const retarget::Character& c) {
   return toes;
 }
 
-// Replaces each frame's labels by the truth's visible tips (RoundtripOptions::truth_labels). A
+// Replaces each frame's labels by the truth's tips (RoundtripOptions::labels), visible ones or all. A
 // tip seen in both views is placed by both (x and height from the front, depth from the side);
 // in one view, its other coordinate is the tracker's, or the silhouette's centre plane; seen
 // in neither, there is no point (nothing held).
 struct TruthRelabel {
   std::array<std::optional<eval::GroundTruth>, 2> views;  // front, side
+  bool all = false;                                        // every tip, visible or not
   void operator()(int frame, fusion::TrackedFrame3d* points) const {
     for (int k = 0; k < fusion::kNumLabels; ++k) {
       std::array<std::optional<ImagePoint>, 2> seen;
@@ -103,7 +104,7 @@ struct TruthRelabel {
         if (!truth || !camera || frame < 0) continue;
         const auto it = std::lower_bound(truth->frames.begin(), truth->frames.end(), frame,
                                          [](const eval::TruthFrame& t, int f) { return t.frame < f; });
-        if (it == truth->frames.end() || it->frame != frame || !it->visible[static_cast<size_t>(k)]) continue;
+        if (it == truth->frames.end() || it->frame != frame || (!all && !it->visible[static_cast<size_t>(k)])) continue;
         const ImagePoint px = it->tips[static_cast<size_t>(k)];
         seen[static_cast<size_t>(v)] = px;
         const double across = (px.x - camera->origin_x) / camera->px_per_height, up = (camera->origin_y - px.y) / camera->px_per_height;
@@ -177,8 +178,9 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
   job.fps = render.frame_rate_hz;
   job.keep_solved_clip = true;
   job.cancelled = options.cancelled;
-  if (options.truth_labels) {
+  if (options.labels != RoundtripOptions::Labels::kTracked) {
     auto relabel = std::make_shared<TruthRelabel>();
+    relabel->all = options.labels == RoundtripOptions::Labels::kTruthAll;
     for (int v = 0; v < (two_views ? 2 : 1); ++v) {
       GEOMOCAP_ASSIGN_OR_RETURN(relabel->views[static_cast<size_t>(v)], eval::ReadTruthJson(dir / views[v]));
     }

@@ -328,6 +328,35 @@ TEST(BodyFit, BadInputsAreNamed) {
   EXPECT_FALSE(BodyFitter(f.rig.skeleton, {}, f.body, BodyFitter::Options{}).Validate().ok());
 }
 
+// The cancel flag is polled between iterations: a flag raised on the third poll stops the
+// cold solve there (not after its 80 iterations), returns Cancelled and leaves the pose alone;
+// the next solve, not cancelled, runs as usual.
+TEST(BodyFit, CancelStopsBetweenIterations) {
+  const Fixture f = MakeFixture();
+  const rig::Pose truth = TruePose(f.rig.skeleton);
+  const SilhouetteField field = RenderField(f, truth, f.front);
+  FitProblem problem;
+  problem.views.push_back({f.front, &field, Labels(f, truth, f.front)});
+  int polls = 0;
+  bool cancel = true;
+  BodyFitter::Options o;
+  o.cancelled = [&] { return ++polls >= 3 && cancel; };
+  BodyFitter fitter(f.rig.skeleton, f.rig.limits, f.body, o);
+  const rig::Pose rest = rig::RestPose(f.rig.skeleton);
+  rig::Pose pose = rest;
+  BodyFitter::Summary summary;
+  const Status s = fitter.Solve(problem, &pose, &summary);
+  EXPECT_EQ(s.code(), StatusCode::kCancelled) << s.message();
+  EXPECT_EQ(polls, 3);
+  EXPECT_EQ(pose.root_translation, rest.root_translation);
+  for (size_t j = 0; j < rest.local_rotations.size(); ++j) EXPECT_TRUE(pose.local_rotations[j].isApprox(rest.local_rotations[j])) << j;
+  cancel = false;
+  pose.root_translation.x() = truth.root_translation.x();
+  ASSERT_TRUE(fitter.Solve(problem, &pose, &summary).ok());
+  EXPECT_GT(summary.iterations, 3);
+  EXPECT_LT(LimbError2d(f, pose, truth, f.front, kLimbs), kRecovered);
+}
+
 // The normal equations' gradient is the cost's: every term's Jacobian (labels, inside,
 // coverage) against a central difference, on a pose partway to the truth (so that each term
 // has residuals) and each term alone.

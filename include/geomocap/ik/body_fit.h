@@ -28,6 +28,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -96,6 +97,10 @@ class BodyFitter {
     // solve, from the rest pose; warm: every later frame).
     double cold_loss_widening = 16;
     double warm_loss_widening = 4;
+    // Polled before every Levenberg-Marquardt iteration: true stops the solve, and Solve()
+    // returns Cancelled with the pose as it came in, so Ctrl-C stops a capture inside the frame
+    // (a cold first frame runs up to 2 x first_frame_iterations). Empty: never.
+    std::function<bool()> cancelled;
     bool IsValid(std::string* error) const;
   };
   struct Summary {
@@ -119,7 +124,8 @@ class BodyFitter {
 
   // `pose`: the warm start in (its Euler angles unwrapped near the last solve's), the result
   // out, every joint within its limits. InvalidArgument for a target on no joint, a missing End
-  // Site, non-finite values, a silhouette field that does not validate.
+  // Site, non-finite values, a silhouette field that does not validate; Cancelled (the pose
+  // untouched, the warm start of the next solve as before) when Options::cancelled said so.
   Status Solve(const FitProblem& problem, rig::Pose* pose, Summary* summary);
 
   // For tests of the analytic Jacobians: per parameter, the gradient of the cost at `pose` (the

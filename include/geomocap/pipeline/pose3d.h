@@ -28,8 +28,9 @@
 // coordinate, a held point no target at all), the capsule body inside each silhouette and
 // covering it, and three priors of a walking person:
 //   heading   while the silhouettes travel faster than walk_speed (heights per second, over
-//             heading_window_s), the pelvis faces the travel: a walker seen side-on is in
-//             profile even when one camera cannot see depth
+//             heading_window_s) and steadily (nearly straight over heading_steady_s), the
+//             pelvis faces the travel: a walker seen side-on is in profile even when one
+//             camera cannot see depth, and a side step or a sway is left alone
 //   contact   a foot label at the silhouette's bottom (within contact_band of the height) that
 //             moves less than contact_speed heights a frame stands on the floor: its sole is
 //             pulled to the floor (y = 0, the first frame's soles) ...
@@ -56,6 +57,7 @@
 #include "geomocap/fusion/two_view.h"
 #include "geomocap/ik/body_fit.h"
 #include "geomocap/ik/solver.h"
+#include "geomocap/ik/travel_heading.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/pose.h"
 #include "geomocap/rig/rig_json.h"
@@ -91,7 +93,9 @@ struct Pose3dOptions {
 
   enum class Fit { kImages, kPoints };
   Fit fit = Fit::kImages;
-  ik::BodyFitter::Options body_fit;  // kImages
+  // kImages. Its `cancelled`, when empty, is solver.cancelled: one flag stops either fit
+  // inside a frame (Push and Finish then return Cancelled).
+  ik::BodyFitter::Options body_fit;
   // kImages: the fused points (as kPoints takes them, the centre of gravity included) as 3D
   // targets too, their weights times this; 0: the images alone. They keep the fit in the
   // basin the points give (the trunk where the silhouette's mass is, depth where two views
@@ -108,6 +112,11 @@ struct Pose3dOptions {
   double assumed_fov_deg = 45;
   double heading_window_s = 0.5;
   double heading_weight = 0.05;      // of the facing term at twice walk_speed and above
+  // The travel must be steady to give a heading (ik/travel_heading.h): over this window its
+  // net displacement at least heading_straightness of its path (a side step or a sway faces
+  // across its travel).
+  double heading_steady_s = 1.5;
+  double heading_straightness = 0.8;
   double contact_band = 0.03;        // fraction of the height in the image
   double contact_speed = 0.012;      // fraction of the height per frame
   double floor_weight = 2;           // per sole point (heel, toe), squared skeleton units
@@ -225,7 +234,7 @@ class Pose3dRunner {
   std::vector<int> limb_of_joint_;  // label whose extremity places the joint; -1: the trunk
 
   // The image fit's state across frames.
-  std::vector<Eigen::Vector3d> travel_history_;  // the last frames' travel, subject heights
+  std::optional<ik::TravelHeading> heading_;     // the facing wish from the travel
   double first_px_per_height_ = 0;               // one camera: the first frame's scale
   struct Foot {
     std::array<std::optional<Eigen::Vector2d>, 2> last_px;  // per view, last frame's label

@@ -50,11 +50,13 @@ struct RoundtripOptions {
   double contact_height_m = 0.05;
   double skate_distance_m = 0.025;
   double floor_tolerance_m = 0.02;
-  // The labels the fit is given: false, the trackers' (what capture does); true, the truth's
-  // extremity tips in each view (truth.json "tips"), only where truth.json calls them visible,
-  // with the trackers' silhouettes, cameras and travel: what the fit makes of perfect labels,
-  // which splits the error between the labelling and the fit.
-  bool truth_labels = false;
+  // The labels the fit is given, with the trackers' silhouettes, cameras and travel either
+  // way: what capture does (kTracked), or the truth's extremity tips in each view (truth.json
+  // "tips") where truth.json calls them visible (kTruthVisible: a perfect labeller) or
+  // everywhere (kTruthAll: the fit's own error, with nothing missing). The gap between them
+  // splits the error between the labelling and the fit.
+  enum class Labels { kTracked, kTruthVisible, kTruthAll };
+  Labels labels = Labels::kTracked;
   // Polled while rendering and, through the capture, per frame: true stops with Cancelled.
   std::function<bool()> cancelled;
 };
