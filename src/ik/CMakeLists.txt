@@ -2,6 +2,6 @@
 # the 2D animation model of 4.2.2 on a rig's proportions, and the 3D solver on a rig with Ceres
 # (private: nothing of Ceres in the headers).
 geomocap_module(ik
-  SOURCES two_link.cc planar_body.cc solver.cc body_model.cc body_fit.cc body_fit_cost.cc travel_heading.cc
+  SOURCES two_link.cc planar_body.cc solver.cc body_model.cc body_fit.cc body_fit_cost.cc foot_contact.cc travel_heading.cc
   PUBLIC_DEPS geomocap::core geomocap::rig
   PRIVATE_DEPS nlohmann_json::nlohmann_json Ceres::ceres)

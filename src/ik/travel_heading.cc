@@ -7,16 +7,19 @@ namespace geomocap::ik {
 
 bool TravelHeadingOptions::IsValid() const {
   return frame_rate_hz > 0 && std::isfinite(frame_rate_hz) && walk_speed > 0 && window_s > 0 && steady_window_s >= window_s &&
-         steady_window_s < 60 && min_straightness > 0 && min_straightness <= 1 && weight >= 0 && std::isfinite(weight);
+         steady_window_s < 60 && steady_share >= 0 && steady_share <= 1 && weight >= 0 && std::isfinite(weight);
 }
 
 TravelHeading::TravelHeading(const TravelHeadingOptions& options) : options_(options) {
   window_ = std::max(1, static_cast<int>(std::lround(options.window_s * options.frame_rate_hz)));
-  steady_ = std::max(window_, static_cast<int>(std::lround(options.steady_window_s * options.frame_rate_hz)));
-  ring_.assign(static_cast<size_t>(steady_) + 1, Eigen::Vector2d::Zero());
+  windows_ = std::max(1, static_cast<int>(std::lround(options.steady_window_s / options.window_s)));
+  ring_.assign(static_cast<size_t>(windows_ * window_) + 1, Eigen::Vector2d::Zero());
 }
 
-void TravelHeading::Reset() { pushed_ = 0; }
+void TravelHeading::Reset() {
+  pushed_ = 0;
+  walking_ = false;
+}
 
 double TravelHeading::Push(const Eigen::Vector3d& travel, Eigen::Vector3d* facing) {
   const long size = static_cast<long>(ring_.size());
@@ -26,15 +29,20 @@ double TravelHeading::Push(const Eigen::Vector3d& travel, Eigen::Vector3d* facin
   auto at = [&](long back) { return ring_[static_cast<size_t>((pushed_ - 1 - back) % size)]; };  // back frames ago
   const Eigen::Vector2d v = (at(0) - at(window_)) * options_.frame_rate_hz / window_;
   const double speed = v.norm();
-  if (!(speed > options_.walk_speed)) return 0;
-  // Steadiness over the history there is (the speed's window at least), the path in steps of
-  // a third of the speed's window: frame-to-frame jitter of the travel (one camera's depth
-  // from the body's growth) would lengthen a path of single frames.
-  const long span = std::min<long>(steady_, pushed_ - 1), step = std::max(1, window_ / 3);
-  double path = 0;
-  for (long k = 0; k < span; k += step) path += (at(k) - at(std::min(span, k + step))).norm();
-  const double net = (at(0) - at(span)).norm();
-  if (!(path > 0) || net < options_.min_straightness * path) return 0;
+  if (!(speed > options_.walk_speed)) {
+    walking_ = false;
+    return 0;
+  }
+  // Steadiness over the history there is (the current window at least): every earlier window
+  // went this way too.
+  // Once walking, only a stop ends it: one camera's jittering depth turns the window's
+  // direction from frame to frame, and a sway stops at each turn.
+  const Eigen::Vector2d along = v / speed;
+  for (long k = 1; !walking_ && k < windows_ && (k + 1) * window_ < pushed_; ++k) {
+    const Eigen::Vector2d earlier = (at(k * window_) - at((k + 1) * window_)) * options_.frame_rate_hz / window_;
+    if (earlier.dot(along) < options_.steady_share * options_.walk_speed) return 0;
+  }
+  walking_ = true;
   const double ramp = std::clamp((speed - options_.walk_speed) / options_.walk_speed, 0.0, 1.0);
   *facing = Eigen::Vector3d(v.x(), 0, v.y());
   return options_.weight * ramp * ramp * (3 - 2 * ramp);

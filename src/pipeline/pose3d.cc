@@ -73,11 +73,15 @@ bool Pose3dOptions::IsValid(std::string* error) const {
   if (cover_samples < 0 || cover_samples > 10000) return fail("cover_samples must be in [0, 10000]");
   if (!(frame_rate_hz > 0 && frame_rate_hz < 10000)) return fail("frame_rate_hz must be positive");
   if (!(walk_speed > 0) || !(heading_window_s > 0) || !(heading_weight >= 0)) return fail("walk_speed and heading_window_s must be positive, heading_weight >= 0");
-  if (!(heading_steady_s >= heading_window_s && heading_steady_s < 60) || !(heading_straightness > 0 && heading_straightness <= 1)) {
-    return fail("heading_steady_s must be in [heading_window_s, 60), heading_straightness in (0, 1]");
+  if (!(heading_steady_s >= heading_window_s && heading_steady_s < 60) || !(heading_steady_share >= 0 && heading_steady_share <= 1)) {
+    return fail("heading_steady_s must be in [heading_window_s, 60), heading_steady_share in [0, 1]");
   }
   if (!(assumed_fov_deg > 5 && assumed_fov_deg < 170)) return fail("assumed_fov_deg must be in (5, 170)");
-  if (!(contact_band >= 0 && contact_band < 0.5) || !(contact_speed >= 0)) return fail("contact_band must be in [0, 0.5), contact_speed >= 0");
+  if (!(contact_band >= 0 && contact_band < 0.5) || !(contact_label_speed >= 0)) return fail("contact_band must be in [0, 0.5), contact_label_speed >= 0");
+  if (!(contact_height > 0 && contact_height < 0.5) || !(contact_speed > 0) || !(contact_release > 0 && contact_release < 0.5) ||
+      contact_window_frames < 2 || contact_window_frames > 100) {
+    return fail("contact_height and contact_release must be in (0, 0.5), contact_speed positive, contact_window_frames in [2, 100]");
+  }
   if (!(floor_weight >= 0 && std::isfinite(floor_weight)) || !(lock_weight >= 0 && std::isfinite(lock_weight))) {
     return fail("floor_weight and lock_weight must be finite and >= 0");
   }
@@ -117,9 +121,16 @@ StatusOr<Pose3dRunner> Pose3dRunner::Create(const rig::RigDefinition& rig, const
   ho.walk_speed = options.walk_speed;
   ho.window_s = options.heading_window_s;
   ho.steady_window_s = options.heading_steady_s;
-  ho.min_straightness = options.heading_straightness;
+  ho.steady_share = options.heading_steady_share;
   ho.weight = options.heading_weight;
   r.heading_.emplace(ho);
+  ik::FootContactOptions co;
+  co.frame_rate_hz = options.frame_rate_hz;
+  co.height = options.contact_height * options.height_m;
+  co.speed = options.contact_speed * options.height_m;
+  co.window_frames = options.contact_window_frames;
+  co.release = options.contact_release * options.height_m;
+  for (auto& c : r.contacts_) c.emplace(co);
   r.BuildSkeleton();
   // A limb: the joints from its extremity up to, not including, the first joint another
   // extremity also hangs from (the chest for an arm, the hips for a leg).
@@ -378,46 +389,64 @@ Status Pose3dRunner::SolveImages(const fusion::TrackedFrame3d& points, const Fie
     problem.facing_weight = facing_weight;
     out->heading_from_travel = true;
   }
-  // Foot contacts from the images: a foot label at the silhouette's bottom, still.
-  const R ankles[2] = {R::kLeftAnkle, R::kRightAnkle}, toes[2] = {R::kLeftToe, R::kRightToe};
-  for (int side = 0; side < 2; ++side) {
-    Foot& foot = feet_[static_cast<size_t>(side)];
-    const auto& p = points.points[static_cast<size_t>(3 + side)];
-    bool contact = false;
-    for (int v = 0; v < 2 && images; ++v) {
-      const auto& camera = points.cameras[static_cast<size_t>(v)];
-      std::optional<Eigen::Vector2d> px;
-      if (p && p->source != fusion::Source::kHeld && p->image[static_cast<size_t>(v)]) px = Eigen::Vector2d(p->image[static_cast<size_t>(v)]->x, p->image[static_cast<size_t>(v)]->y);
-      if (camera && fields->valid[static_cast<size_t>(v)] && px && foot.last_px[static_cast<size_t>(v)]) {
-        const double hp = camera->px_per_height;
-        const bool low = static_cast<double>(fields->bottom_px[static_cast<size_t>(v)]) - px->y() <= options_.contact_band * hp;
-        const bool still = (*px - *foot.last_px[static_cast<size_t>(v)]).norm() <= options_.contact_speed * hp;
-        contact = contact || (low && still);
-      }
-      foot.last_px[static_cast<size_t>(v)] = px;
-    }
-    if (!contact) foot.locked.reset();
-    foot.contact = contact;
-    out->foot_contact[static_cast<size_t>(side)] = contact;
-    if (!contact) continue;
-    const int ankle = roles_[static_cast<size_t>(ankles[side])].joint;
-    const rig::ResolvedBonePoint& toe = roles_[static_cast<size_t>(toes[side])];
-    ik::Target heel{ankle, false, Eigen::Vector3d::Zero(), options_.floor_weight, sole_local_heel_[static_cast<size_t>(side)], Eigen::Vector3d(0, 1, 0)};
-    ik::Target ball{toe.joint, false, Eigen::Vector3d::Zero(), options_.floor_weight, sole_local_toe_[static_cast<size_t>(side)], Eigen::Vector3d(0, 1, 0)};
-    if (options_.floor_weight > 0) problem.targets.push_back(heel), problem.targets.push_back(ball);
-    if (options_.foot_lock && foot.locked && options_.lock_weight > 0) {
-      problem.targets.push_back({ankle, false, *foot.locked, options_.lock_weight, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 0, 1)});
-    }
-  }
+  ContactTargets(points, images ? fields : nullptr, &problem, out);
   ik::BodyFitter::Summary summary;
   GEOMOCAP_RETURN_IF_ERROR(fitter_->Solve(problem, &warm_, &summary));
   out->residual_m = images ? summary.label_rms : summary.target_rms;
-  // A contact that began this frame is locked where the fit put its ankle.
-  for (int side = 0; side < 2; ++side) {
-    Foot& foot = feet_[static_cast<size_t>(side)];
-    if (foot.contact && !foot.locked) foot.locked = fitter_->frames().position[static_cast<size_t>(roles_[static_cast<size_t>(ankles[side])].joint)];
-  }
+  PushSoles();
   return Status::Ok();
+}
+
+// Foot contacts. A foot standing by its fitted motion (ik/foot_contact.h) has its ball held on
+// the floor where it stands; one whose label stands still at the silhouette's bottom (within
+// contact_band of the height, moving less than contact_label_speed heights a frame) has its
+// ball pulled to the floor; either way the heel too while it was low in the last fit.
+void Pose3dRunner::ContactTargets(const fusion::TrackedFrame3d& points, const Fields* fields, ik::FitProblem* problem, PoseFrame* out) {
+  const R toes[2] = {R::kLeftToe, R::kRightToe}, ankles[2] = {R::kLeftAnkle, R::kRightAnkle};
+  for (int side = 0; side < 2; ++side) {
+    const size_t sd = static_cast<size_t>(side);
+    std::array<std::optional<Eigen::Vector2d>, 2>& last = label_feet_[sd];
+    const auto& p = points.points[static_cast<size_t>(3 + side)];
+    bool still = false;
+    for (int v = 0; v < 2; ++v) {
+      const size_t vv = static_cast<size_t>(v);
+      std::optional<Eigen::Vector2d> px;
+      if (fields != nullptr && p && p->source != fusion::Source::kHeld && p->image[vv]) px = Eigen::Vector2d(p->image[vv]->x, p->image[vv]->y);
+      const auto& camera = points.cameras[vv];
+      if (px && last[vv] && camera && fields->valid[vv]) {
+        const double hp = camera->px_per_height;
+        const bool low = static_cast<double>(fields->bottom_px[vv]) - px->y() <= options_.contact_band * hp;
+        still = still || (low && (*px - *last[vv]).norm() <= options_.contact_label_speed * hp);
+      }
+      last[vv] = px;
+    }
+    const std::optional<Eigen::Vector3d>& lock = contacts_[sd]->lock();
+    out->foot_contact[sd] = lock.has_value() || still;
+    if (!out->foot_contact[sd]) continue;
+    const int toe = roles_[static_cast<size_t>(toes[side])].joint;
+    const double held = lock && options_.foot_lock ? options_.lock_weight : 0.0;
+    const Eigen::Vector3d axes(held, options_.floor_weight, held);
+    const Eigen::Vector3d at = lock ? *lock : Eigen::Vector3d::Zero();
+    if (axes.maxCoeff() > 0) problem->targets.push_back({toe, false, at, 1.0, sole_local_toe_[sd], axes});
+    if ((heel_low_[sd] || still) && options_.floor_weight > 0) {
+      const int ankle = roles_[static_cast<size_t>(ankles[side])].joint;
+      problem->targets.push_back({ankle, false, Eigen::Vector3d::Zero(), options_.floor_weight, sole_local_heel_[sd], Eigen::Vector3d(0, 1, 0)});
+    }
+  }
+}
+
+// The fitted soles, for the next frame's contacts.
+void Pose3dRunner::PushSoles() {
+  const R toes[2] = {R::kLeftToe, R::kRightToe}, ankles[2] = {R::kLeftAnkle, R::kRightAnkle};
+  const ik::JointFrames& frames = fitter_->frames();
+  for (int side = 0; side < 2; ++side) {
+    const size_t sd = static_cast<size_t>(side);
+    const size_t toe = static_cast<size_t>(roles_[static_cast<size_t>(toes[side])].joint);
+    const size_t ankle = static_cast<size_t>(roles_[static_cast<size_t>(ankles[side])].joint);
+    contacts_[sd]->Push(frames.position[toe] + frames.rotation[toe] * sole_local_toe_[sd]);
+    const Eigen::Vector3d heel = frames.position[ankle] + frames.rotation[ankle] * sole_local_heel_[sd];
+    heel_low_[sd] = heel.y() <= options_.contact_height * options_.height_m;
+  }
 }
 
 void Pose3dRunner::Measure(const fusion::TrackedFrame3d& points, const Fields& fields, PoseFrame* out) {
@@ -472,7 +501,9 @@ Status Pose3dRunner::FitProportions() {
     PoseFrame scratch;
     heading_->Reset();
     first_px_per_height_ = 0;
-    feet_ = {};
+    for (auto& c : contacts_) c->Reset();
+    heel_low_ = {};
+    label_feet_ = {};
     for (const Buffered& b : buffered_) {
       const int frame = b.frame;
       const fusion::TrackedFrame3d& points = b.points;
@@ -545,7 +576,9 @@ Status Pose3dRunner::Finish(std::vector<PoseFrame>* ready) {
   fitter_->Reset();
   heading_->Reset();
   first_px_per_height_ = 0;
-  feet_ = {};
+  for (auto& c : contacts_) c->Reset();
+  heel_low_ = {};
+  label_feet_ = {};
   for (const Buffered& b : buffered_) {
     PoseFrame out;
     GEOMOCAP_RETURN_IF_ERROR(SolveFrame(b.frame, b.points, b.fields ? &*b.fields : nullptr, &out));

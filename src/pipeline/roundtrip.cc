@@ -107,7 +107,7 @@ struct TruthRelabel {
         if (it == truth->frames.end() || it->frame != frame || (!all && !it->visible[static_cast<size_t>(k)])) continue;
         const ImagePoint px = it->tips[static_cast<size_t>(k)];
         seen[static_cast<size_t>(v)] = px;
-        const double across = (px.x - camera->origin_x) / camera->px_per_height, up = (camera->origin_y - px.y) / camera->px_per_height;
+        const double across = (static_cast<double>(px.x) - camera->origin_x) / camera->px_per_height, up = (camera->origin_y - static_cast<double>(px.y)) / camera->px_per_height;
         world[static_cast<size_t>(v)] = v == 0 ? Eigen::Vector3d(across, up, 0) : Eigen::Vector3d(0, up, -across);
       }
       std::optional<fusion::Point3d>& p = points->points[static_cast<size_t>(k)];

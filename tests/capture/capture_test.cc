@@ -419,6 +419,26 @@ TEST(Roundtrip, JumpingJacksComeBackWithinTheirMeasuredError) {
   EXPECT_NE(md.find("| end effectors 3D | cm |"), std::string::npos) << md;
 }
 
+TEST(Roundtrip, TruthLabelsSplitTheErrorBetweenLabelsAndFit) {
+  // The fit given every true tip (RoundtripOptions::Labels::kTruthAll) on the two views of
+  // the test above: measured 3.8 cm in 3D against the tracked labels' 5.3 (docs/ACCURACY.md,
+  // "Pose fit against the images"). A relabelling that did nothing would stay at 5.3.
+  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
+  auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
+  ASSERT_TRUE(rig.ok() && map.ok());
+  pipeline::RoundtripOptions o;
+  o.render.motion = "jumping_jacks";
+  o.render.views = synth::ViewSet::kBoth;
+  o.render.camera.image_size = cv::Size(320, 240);
+  o.render.num_frames = 60;
+  o.labels = pipeline::RoundtripOptions::Labels::kTruthAll;
+  auto r = pipeline::RunRoundtrip(o, *rig, *map);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->rows.size(), 5u);
+  EXPECT_LT(r->rows[1].median, 4.5) << "end effectors 3D, cm";
+  EXPECT_LT(r->rows[0].median, 2.5) << "end effectors 2D, % height";
+}
+
 std::string ReadBytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream bytes;

@@ -1,12 +1,15 @@
 // Which way a walker faces, from where the body travels (issue 21): one camera cannot tell a
 // body in profile from one facing it by the silhouette alone (the capsules are round), but a
 // person who walks steadily faces the way they go. The wish is given only for travel that is
-// fast (over `window_s`) and steady: its path over `steady_window_s` nearly straight (net
-// displacement over path length at least `min_straightness`). A side step or a sway goes back
+// fast (faster than walk_speed over the last `window_s`) and steady: over each earlier
+// `window_s` of the last `steady_window_s` the body also went that way, at least
+// `steady_share` of walk_speed along the current direction; then until it slows below
+// walk_speed. A side step or a sway goes back
 // and forth (the procedural dodge's sway, 0.22 heights at 0.45 Hz, moves up to 0.6 heights a
 // second, three times walk_speed) and faces across its travel, not along it: without the
-// steadiness test the wish turned dodge_yaw_pitch's pelvis 96 degrees off
-// (docs/ACCURACY.md, "Pose fit against the images").
+// steadiness test the wish turned dodge_yaw_pitch's pelvis 62-96 degrees off (docs/ACCURACY.md,
+// "Pose fit against the images"). Velocities over whole windows, not a path of frames: one
+// camera's depth, from the body's growth in the image, jitters from frame to frame.
 #pragma once
 
 #include <vector>
@@ -19,8 +22,8 @@ struct TravelHeadingOptions {
   double frame_rate_hz = 30;     // of the frames pushed
   double walk_speed = 0.2;       // heights per second (0.35 m/s at 1.75 m): slower is no walk
   double window_s = 0.5;         // the speed's window
-  double steady_window_s = 1.5;  // the straightness's window (at most this much history)
-  double min_straightness = 0.8;  // in (0, 1]
+  double steady_window_s = 1.5;  // at most this much history (a whole number of windows)
+  double steady_share = 0.5;     // in [0, 1]
   double weight = 0.05;          // at twice walk_speed and above (a smooth ramp from walk_speed)
   bool IsValid() const;
 };
@@ -36,9 +39,10 @@ class TravelHeading {
 
  private:
   TravelHeadingOptions options_;
-  int window_ = 1, steady_ = 1;        // frames
-  std::vector<Eigen::Vector2d> ring_;  // the last steady_ + 1 horizontal travels (x, z)
+  int window_ = 1, windows_ = 1;       // frames a window, windows of history
+  std::vector<Eigen::Vector2d> ring_;  // the last windows_ x window_ + 1 horizontal travels (x, z)
   long pushed_ = 0;
+  bool walking_ = false;  // steady travel began and has not stopped (slower than walk_speed)
 };
 
 }  // namespace geomocap::ik

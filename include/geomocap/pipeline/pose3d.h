@@ -28,14 +28,20 @@
 // coordinate, a held point no target at all), the capsule body inside each silhouette and
 // covering it, and three priors of a walking person:
 //   heading   while the silhouettes travel faster than walk_speed (heights per second, over
-//             heading_window_s) and steadily (nearly straight over heading_steady_s), the
+//             heading_window_s) and steadily (the same way over heading_steady_s), the
 //             pelvis faces the travel: a walker seen side-on is in profile even when one
 //             camera cannot see depth, and a side step or a sway is left alone
-//   contact   a foot label at the silhouette's bottom (within contact_band of the height) that
-//             moves less than contact_speed heights a frame stands on the floor: its sole is
-//             pulled to the floor (y = 0, the first frame's soles) ...
-//   foot lock ... and held where it stood when the contact began (its horizontal position),
-//             so that the foot does not skate while the body moves over it
+//   contact   a foot whose fitted sole point (the ball, under the toe) stayed within
+//             contact_height of the floor and slower than contact_speed over the last
+//             contact_window_frames solved frames stands (ik/foot_contact.h), and so does one
+//             whose label stands still (contact_label_speed) at the silhouette's bottom
+//             (contact_band): from the next frame on (the label's: this frame), its ball is
+//             held on the floor (y = 0, the first frame's soles), its heel too while the heel
+//             was that low ...
+//   foot lock ... and, standing by its fitted motion, the ball held where it stood
+//             (horizontally) until the fit lifts it above contact_height or pulls it
+//             contact_release from there, so that the foot does not skate while the body moves
+//             over it (the labels of a walk's feet jump too much to be still for long)
 // Without images (Push without them) the same fitter takes the fused points as 3D targets.
 // The fused points stay in the fit as 3D targets (points_weight). Fit::kPoints (--fit points)
 // is the fit before issue 21: the fused points and the silhouettes' centre of gravity as 3D
@@ -56,6 +62,7 @@
 #include "geomocap/core/status.h"
 #include "geomocap/fusion/two_view.h"
 #include "geomocap/ik/body_fit.h"
+#include "geomocap/ik/foot_contact.h"
 #include "geomocap/ik/solver.h"
 #include "geomocap/ik/travel_heading.h"
 #include "geomocap/pipeline/track3d.h"
@@ -112,15 +119,21 @@ struct Pose3dOptions {
   double assumed_fov_deg = 45;
   double heading_window_s = 0.5;
   double heading_weight = 0.05;      // of the facing term at twice walk_speed and above
-  // The travel must be steady to give a heading (ik/travel_heading.h): over this window its
-  // net displacement at least heading_straightness of its path (a side step or a sway faces
-  // across its travel).
+  // The travel must be steady to give a heading (ik/travel_heading.h): over each earlier
+  // heading_window_s of the last heading_steady_s, at least heading_steady_share of walk_speed
+  // the same way (a side step or a sway faces across its travel).
   double heading_steady_s = 1.5;
-  double heading_straightness = 0.8;
-  double contact_band = 0.03;        // fraction of the height in the image
-  double contact_speed = 0.012;      // fraction of the height per frame
-  double floor_weight = 2;           // per sole point (heel, toe), squared skeleton units
-  double lock_weight = 1;            // the locked ankle's horizontal position
+  double heading_steady_share = 0.5;
+  double contact_height = 0.03;      // fraction of the height (5 cm at 1.75 m)
+  double contact_speed = 0.43;       // heights per second (0.75 m/s; a swinging foot moves 2-5)
+  int contact_window_frames = 3;
+  double contact_release = 0.023;    // fraction of the height (4 cm)
+  // A foot label this close to the silhouette's bottom (fraction of the height in the image)
+  // and moving less than contact_label_speed heights a frame: its sole is pulled to the floor.
+  double contact_band = 0.03;
+  double contact_label_speed = 0.012;
+  double floor_weight = 2;           // per sole point (heel, ball), squared skeleton units
+  double lock_weight = 1;            // the locked ball's horizontal position
   bool foot_lock = true;
   // Evaluation only: called on each frame's points (the input frame index) before the fit, to
   // replace what the trackers labelled (roundtrip --labels truth puts the truth's tips there,
@@ -167,7 +180,7 @@ struct PoseFrame {
   // fitted body over the views, as a fraction of the height.
   std::array<double, 2> silhouette_iou{-1, -1};
   double label_distance = -1;
-  std::array<bool, 2> foot_contact{};  // left, right: found in the image and held on the floor
+  std::array<bool, 2> foot_contact{};  // left, right: standing (from the fitted feet) and held on the floor
   bool heading_from_travel = false;    // the pelvis was turned toward the travel this frame
 };
 
@@ -211,6 +224,8 @@ class Pose3dRunner {
   };
   Status SolveFrame(int frame, const fusion::TrackedFrame3d& points, const Fields* fields, PoseFrame* out);
   Status SolveImages(const fusion::TrackedFrame3d& points, const Fields* fields, PoseFrame* out);
+  void ContactTargets(const fusion::TrackedFrame3d& points, const Fields* fields, ik::FitProblem* problem, PoseFrame* out);
+  void PushSoles();
   void Measure(const fusion::TrackedFrame3d& points, const Fields& fields, PoseFrame* out);
   void BuildField(const PoseViewImage& image, Fields* fields, int view) const;
   Status FitProportions();
@@ -236,12 +251,9 @@ class Pose3dRunner {
   // The image fit's state across frames.
   std::optional<ik::TravelHeading> heading_;     // the facing wish from the travel
   double first_px_per_height_ = 0;               // one camera: the first frame's scale
-  struct Foot {
-    std::array<std::optional<Eigen::Vector2d>, 2> last_px;  // per view, last frame's label
-    bool contact = false;
-    std::optional<Eigen::Vector3d> locked;  // the ankle where the contact began, metres
-  };
-  std::array<Foot, 2> feet_;
+  std::array<std::optional<ik::FootContact>, 2> contacts_;  // left, right
+  std::array<bool, 2> heel_low_{};                          // the heel was on the floor in the last fit
+  std::array<std::array<std::optional<Eigen::Vector2d>, 2>, 2> label_feet_;  // per foot, per view: last frame's label
   std::array<Eigen::Vector3d, 2> sole_local_heel_{}, sole_local_toe_{};  // in the ankle's and toe's frames
   mutable std::vector<ik::ProjectedCapsule> projected_;
   mutable std::vector<uint8_t> scratch_;
