@@ -16,10 +16,7 @@ TravelHeading::TravelHeading(const TravelHeadingOptions& options) : options_(opt
   ring_.assign(static_cast<size_t>(windows_ * window_) + 1, Eigen::Vector2d::Zero());
 }
 
-void TravelHeading::Reset() {
-  pushed_ = 0;
-  walking_ = false;
-}
+void TravelHeading::Reset() { pushed_ = 0; }
 
 double TravelHeading::Push(const Eigen::Vector3d& travel, Eigen::Vector3d* facing) {
   const long size = static_cast<long>(ring_.size());
@@ -29,20 +26,14 @@ double TravelHeading::Push(const Eigen::Vector3d& travel, Eigen::Vector3d* facin
   auto at = [&](long back) { return ring_[static_cast<size_t>((pushed_ - 1 - back) % size)]; };  // back frames ago
   const Eigen::Vector2d v = (at(0) - at(window_)) * options_.frame_rate_hz / window_;
   const double speed = v.norm();
-  if (!(speed > options_.walk_speed)) {
-    walking_ = false;
-    return 0;
-  }
+  if (!(speed > options_.walk_speed)) return 0;
   // Steadiness over the history there is (the current window at least): every earlier window
   // went this way too.
-  // Once walking, only a stop ends it: one camera's jittering depth turns the window's
-  // direction from frame to frame, and a sway stops at each turn.
   const Eigen::Vector2d along = v / speed;
-  for (long k = 1; !walking_ && k < windows_ && (k + 1) * window_ < pushed_; ++k) {
+  for (long k = 1; k < windows_ && (k + 1) * window_ < pushed_; ++k) {
     const Eigen::Vector2d earlier = (at(k * window_) - at((k + 1) * window_)) * options_.frame_rate_hz / window_;
     if (earlier.dot(along) < options_.steady_share * options_.walk_speed) return 0;
   }
-  walking_ = true;
   const double ramp = std::clamp((speed - options_.walk_speed) / options_.walk_speed, 0.0, 1.0);
   *facing = Eigen::Vector3d(v.x(), 0, v.y());
   return options_.weight * ramp * ramp * (3 - 2 * ramp);

@@ -389,11 +389,11 @@ Status Pose3dRunner::SolveImages(const fusion::TrackedFrame3d& points, const Fie
     problem.facing_weight = facing_weight;
     out->heading_from_travel = true;
   }
-  ContactTargets(points, images ? fields : nullptr, &problem, out);
+  if (images) ContactTargets(points, fields, &problem, out);  // without silhouettes, the points fit's targets alone
   ik::BodyFitter::Summary summary;
   GEOMOCAP_RETURN_IF_ERROR(fitter_->Solve(problem, &warm_, &summary));
   out->residual_m = images ? summary.label_rms : summary.target_rms;
-  PushSoles();
+  if (images) PushSoles();
   return Status::Ok();
 }
 
@@ -411,7 +411,7 @@ void Pose3dRunner::ContactTargets(const fusion::TrackedFrame3d& points, const Fi
     for (int v = 0; v < 2; ++v) {
       const size_t vv = static_cast<size_t>(v);
       std::optional<Eigen::Vector2d> px;
-      if (fields != nullptr && p && p->source != fusion::Source::kHeld && p->image[vv]) px = Eigen::Vector2d(p->image[vv]->x, p->image[vv]->y);
+      if (p && p->source != fusion::Source::kHeld && p->image[vv]) px = Eigen::Vector2d(p->image[vv]->x, p->image[vv]->y);
       const auto& camera = points.cameras[vv];
       if (px && last[vv] && camera && fields->valid[vv]) {
         const double hp = camera->px_per_height;
@@ -425,7 +425,8 @@ void Pose3dRunner::ContactTargets(const fusion::TrackedFrame3d& points, const Fi
     if (!out->foot_contact[sd]) continue;
     const int toe = roles_[static_cast<size_t>(toes[side])].joint;
     const double held = lock && options_.foot_lock ? options_.lock_weight : 0.0;
-    const Eigen::Vector3d axes(held, options_.floor_weight, held);
+    // One camera: held across the image only; the depth it stood at was the priors' guess.
+    const Eigen::Vector3d axes(held, options_.floor_weight, options_.one_camera ? 0.0 : held);
     const Eigen::Vector3d at = lock ? *lock : Eigen::Vector3d::Zero();
     if (axes.maxCoeff() > 0) problem->targets.push_back({toe, false, at, 1.0, sole_local_toe_[sd], axes});
     if ((heel_low_[sd] || still) && options_.floor_weight > 0) {

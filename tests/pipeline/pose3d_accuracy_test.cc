@@ -126,5 +126,25 @@ TEST(Pose3dRunner, BadOptionsAndMapsAreNamed) {
   EXPECT_TRUE(clip.Validate().ok()) << clip.Validate().message();
 }
 
+// The solver's cancel flag stops the image fit inside the frame too (Pose3dOptions::body_fit
+// takes it when its own is empty): Ctrl-C in capture does not wait for a cold first frame.
+TEST(Pose3dRunner, TheCancelFlagStopsTheImageFit) {
+  auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
+  auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
+  ASSERT_TRUE(rig.ok() && map.ok());
+  Pose3dOptions o;
+  int polls = 0;
+  o.solver.cancelled = [&] { return ++polls > 2; };
+  auto runner = Pose3dRunner::Create(*rig, *map, o);
+  ASSERT_TRUE(runner.ok());
+  fusion::TrackedFrame3d points;
+  points.centre = Eigen::Vector3d(0, 0.55, 0);
+  std::vector<PoseFrame> ready;
+  const Status s = runner->Push(0, points, &ready);
+  EXPECT_EQ(s.code(), StatusCode::kCancelled) << s.message();
+  EXPECT_EQ(polls, 3) << "polled between iterations, stopped at the first raised flag";
+  EXPECT_TRUE(ready.empty());
+}
+
 }  // namespace
 }  // namespace geomocap::pipeline

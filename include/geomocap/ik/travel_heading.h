@@ -3,8 +3,7 @@
 // person who walks steadily faces the way they go. The wish is given only for travel that is
 // fast (faster than walk_speed over the last `window_s`) and steady: over each earlier
 // `window_s` of the last `steady_window_s` the body also went that way, at least
-// `steady_share` of walk_speed along the current direction; then until it slows below
-// walk_speed. A side step or a sway goes back
+// `steady_share` of walk_speed along the current direction. A side step or a sway goes back
 // and forth (the procedural dodge's sway, 0.22 heights at 0.45 Hz, moves up to 0.6 heights a
 // second, three times walk_speed) and faces across its travel, not along it: without the
 // steadiness test the wish turned dodge_yaw_pitch's pelvis 62-96 degrees off (docs/ACCURACY.md,
@@ -42,7 +41,6 @@ class TravelHeading {
   int window_ = 1, windows_ = 1;       // frames a window, windows of history
   std::vector<Eigen::Vector2d> ring_;  // the last windows_ x window_ + 1 horizontal travels (x, z)
   long pushed_ = 0;
-  bool walking_ = false;  // steady travel began and has not stopped (slower than walk_speed)
 };
 
 }  // namespace geomocap::ik
