@@ -425,8 +425,9 @@ void Pose3dRunner::ContactTargets(const fusion::TrackedFrame3d& points, const Fi
     if (!out->foot_contact[sd]) continue;
     const int toe = roles_[static_cast<size_t>(toes[side])].joint;
     const double held = lock && options_.foot_lock ? options_.lock_weight : 0.0;
-    // One camera: held across the image only; the depth it stood at was the priors' guess.
-    const Eigen::Vector3d axes(held, options_.floor_weight, options_.one_camera ? 0.0 : held);
+    // Depth too, with one camera: held across the image only, the feet drifted in depth (the
+    // toes' slide over the true contacts 2-2.5x) and the kick's heading went 16 -> 49 degrees.
+    const Eigen::Vector3d axes(held, options_.floor_weight, held);
     const Eigen::Vector3d at = lock ? *lock : Eigen::Vector3d::Zero();
     if (axes.maxCoeff() > 0) problem->targets.push_back({toe, false, at, 1.0, sole_local_toe_[sd], axes});
     if ((heel_low_[sd] || still) && options_.floor_weight > 0) {

@@ -421,8 +421,8 @@ TEST(Roundtrip, JumpingJacksComeBackWithinTheirMeasuredError) {
 
 TEST(Roundtrip, TruthLabelsSplitTheErrorBetweenLabelsAndFit) {
   // The fit given every true tip (RoundtripOptions::Labels::kTruthAll) on the two views of
-  // the test above: measured 3.8 cm in 3D against the tracked labels' 5.3 (docs/ACCURACY.md,
-  // "Pose fit against the images"). A relabelling that did nothing would stay at 5.3.
+  // the test above: measured 3.5 cm in 3D against the tracked labels' 5.2 (docs/ACCURACY.md,
+  // "Pose fit against the images"). A relabelling that did nothing would stay at 5.2.
   auto rig = rig::LoadRigJson(test::SourceDir() / "rigs/vitruvian.json");
   auto map = rig::LoadBoneMapJson(test::SourceDir() / "rigs/maps/vitruvian.json");
   ASSERT_TRUE(rig.ok() && map.ok());
