@@ -136,6 +136,127 @@ struct TruthRelabel {
   }
 };
 
+// The captured clip (`captured.clip`, and `locked`: the same with foot locking) against the
+// truth rendered in `dir`: the rows, the foot skating and the ground measures of `result`.
+Status CompareWithTruth(const RoundtripOptions& options, const fs::path& dir, const CaptureResult& captured, const rig::Clip& locked,
+                        RoundtripResult* result) {
+  const rig::Clip& clip = captured.clip;
+  const retarget::Character& character = captured.character;
+  const synth::SequenceOptions& render = options.render;
+  GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(dir / "front"));
+  std::vector<R> wanted(std::begin(kEffectors), std::end(kEffectors));
+  wanted.insert(wanted.end(), std::begin(kMiddles), std::end(kMiddles));
+  const size_t compared = wanted.size();
+  for (R r : {R::kLeftHip, R::kRightHip, R::kLeftAnkle, R::kRightAnkle}) wanted.push_back(r);
+  GEOMOCAP_ASSIGN_OR_RETURN(const std::vector<int> truth_index, TruthRoleIndices(truth, wanted, dir / "front"));
+  // The clip starts at the first frame with a person (Capture trims the others).
+  const size_t first = static_cast<size_t>(captured.first_frame);
+  const size_t n = std::min(static_cast<size_t>(clip.num_frames()), truth.frames.size() - std::min(first, truth.frames.size()));
+  std::vector<double> effector_2d, effector_3d, middle_3d, middle_2d, heading;
+  std::vector<Eigen::Isometry3d> w(clip.skeleton.joints.size());
+  Toes true_toes, our_toes;
+  std::vector<double> lowest_sole;
+  const double h = render.body.height_m;
+  // World to the front camera's axes as the capture sees them: X its image right, Y its image
+  // up, Z toward it (synth camera: x right, y down, z forward).
+  const Eigen::Matrix3d to_camera =
+      Eigen::Vector3d(1, -1, -1).asDiagonal() * synth::ViewRotation({"front", render.yaw_deg, render.pitch_deg}).transpose();
+  // Our soles: the ankle and toe at their rest heights above the floor are on it.
+  std::vector<Eigen::Isometry3d> rest(clip.skeleton.joints.size());
+  rig::ComputeWorldTransforms(clip.skeleton, rig::RestPose(clip.skeleton), rest);
+  const double rest_ankle[2] = {retarget::RolePosition(character, rest, R::kLeftAnkle).y(), retarget::RolePosition(character, rest, R::kRightAnkle).y()};
+  const double rest_toe[2] = {retarget::RolePosition(character, rest, R::kLeftToe).y(), retarget::RolePosition(character, rest, R::kRightToe).y()};
+  auto forward = [](const Eigen::Vector3d& left_hip, const Eigen::Vector3d& right_hip) {
+    const Eigen::Vector3d f = (left_hip - right_hip).cross(Eigen::Vector3d::UnitY());
+    return std::atan2(f.x(), f.z());
+  };
+  for (size_t f = 0; f < n; ++f) {
+    const eval::TruthFrame& t = truth.frames[first + f];
+    if (t.roles_3d.size() != truth.role_names.size()) return DataError("roundtrip: truth.json frames[" + std::to_string(first + f) + "] has no roles_3d");
+    auto truth_at = [&](size_t i) {
+      const auto& p = t.roles_3d[static_cast<size_t>(truth_index[i])];
+      return Eigen::Vector3d(p[0], p[1], p[2]);
+    };
+    rig::ComputeWorldTransforms(clip.skeleton, clip.poses[f], w);
+    std::vector<Eigen::Vector3d> ours, theirs;
+    for (size_t i = 0; i < wanted.size(); ++i) {
+      ours.push_back(retarget::RolePosition(character, w, wanted[i]));
+      theirs.push_back(to_camera * truth_at(i));
+    }
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < compared; ++i) offset += ours[i] - theirs[i];
+    offset /= static_cast<double>(compared);
+    for (size_t i = 0; i < compared; ++i) {
+      const Eigen::Vector3d d = ours[i] - offset - theirs[i];
+      if (i < std::size(kEffectors)) {
+        effector_3d.push_back(100 * d.norm());
+        effector_2d.push_back(100 * std::hypot(d.x(), d.y()) / h);
+      } else {
+        middle_3d.push_back(100 * d.norm());
+        middle_2d.push_back(100 * std::hypot(d.x(), d.y()) / h);
+      }
+    }
+    double dh = forward(ours[compared], ours[compared + 1]) - forward(theirs[compared], theirs[compared + 1]);
+    dh = std::remainder(dh, 2 * std::numbers::pi);
+    heading.push_back(std::abs(dh) * 180 / std::numbers::pi);
+    true_toes.push_back({truth_at(3), truth_at(4)});
+    our_toes.push_back({ours[3], ours[4]});
+    double low = std::numeric_limits<double>::infinity();
+    for (int side = 0; side < 2; ++side) {
+      low = std::min({low, ours[compared + 2 + static_cast<size_t>(side)].y() - rest_ankle[side], ours[3 + static_cast<size_t>(side)].y() - rest_toe[side]});
+    }
+    lowest_sole.push_back(low);
+  }
+  result->frames = static_cast<long>(n);
+  result->rows = {Row("end effectors 2D (front image plane)", "% height", effector_2d), Row("end effectors 3D", "cm", effector_3d),
+                 Row("elbows and knees 3D", "cm", middle_3d), Row("elbows and knees 2D (front image plane)", "% height", middle_2d),
+                 Row("pelvis heading", "deg", heading)};
+  result->truth = MeasureSkating(true_toes, options.contact_height_m, options.skate_distance_m);
+  result->unlocked = MeasureSkating(ClipToes(clip, character), options.contact_height_m, options.skate_distance_m);
+  result->locked = MeasureSkating(ClipToes(locked, character), options.contact_height_m, options.skate_distance_m);
+  // The truth's planted feet: low and still. Its floor is where its toes go lowest (a clip's
+  // ground need not be at 0: CMU 02_01's planted toes stand 3-8 cm up).
+  std::vector<double> lowest_true;
+  for (const auto& t : true_toes) lowest_true.push_back(std::min(t[0].y(), t[1].y()));
+  const double true_floor = Percentile(lowest_true, 0.05);
+  double slide = 0;
+  for (int side = 0; side < 2; ++side) {
+    int begin = -1;
+    for (size_t f = 0; f <= n; ++f) {
+      bool planted = false;
+      if (f < n) {
+        const Eigen::Vector3d& p = true_toes[f][static_cast<size_t>(side)];
+        const Eigen::Vector3d d = f > 0 ? Eigen::Vector3d(p - true_toes[f - 1][static_cast<size_t>(side)]) : Eigen::Vector3d::Zero();
+        planted = p.y() - true_floor < options.contact_height_m && std::hypot(d.x(), d.z()) <= options.skate_distance_m;
+      }
+      if (planted && begin < 0) begin = static_cast<int>(f);
+      if (!planted && begin >= 0) {
+        if (static_cast<int>(f) - begin >= 3) {
+          const Eigen::Vector3d d = our_toes[f - 1][static_cast<size_t>(side)] - our_toes[static_cast<size_t>(begin)][static_cast<size_t>(side)];
+          slide += std::hypot(d.x(), d.z());
+          ++result->true_contacts;
+        }
+        begin = -1;
+      }
+    }
+  }
+  result->slide_true_contact_cm = result->true_contacts > 0 ? 100 * slide / result->true_contacts : 0;
+  long on_floor = 0;
+  for (size_t f = 0; f < n; ++f) {
+    bool planted = false;
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector3d& p = true_toes[f][static_cast<size_t>(side)];
+      const Eigen::Vector3d d = f > 0 ? Eigen::Vector3d(p - true_toes[f - 1][static_cast<size_t>(side)]) : Eigen::Vector3d::Zero();
+      planted = planted || (p.y() - true_floor < options.contact_height_m && std::hypot(d.x(), d.z()) <= options.skate_distance_m);
+    }
+    if (!planted) continue;
+    ++result->true_contact_frames;
+    on_floor += std::abs(lowest_sole[f]) <= options.floor_tolerance_m ? 1 : 0;
+  }
+  result->floor_share = result->true_contact_frames > 0 ? static_cast<double>(on_floor) / static_cast<double>(result->true_contact_frames) : 0;
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const rig::RigDefinition& rig, const rig::BoneMap& map) {
@@ -204,117 +325,7 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
   result.capture_fps = static_cast<double>(captured.summary.frames.size()) /
                        std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 
-  GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(dir / "front"));
-  std::vector<R> wanted(std::begin(kEffectors), std::end(kEffectors));
-  wanted.insert(wanted.end(), std::begin(kMiddles), std::end(kMiddles));
-  const size_t compared = wanted.size();
-  for (R r : {R::kLeftHip, R::kRightHip, R::kLeftAnkle, R::kRightAnkle}) wanted.push_back(r);
-  GEOMOCAP_ASSIGN_OR_RETURN(const std::vector<int> truth_index, TruthRoleIndices(truth, wanted, dir / "front"));
-  // The clip starts at the first frame with a person (Capture trims the others).
-  const size_t first = static_cast<size_t>(captured.first_frame);
-  const size_t n = std::min(static_cast<size_t>(clip.num_frames()), truth.frames.size() - std::min(first, truth.frames.size()));
-  std::vector<double> effector_2d, effector_3d, middle_3d, middle_2d, heading;
-  std::vector<Eigen::Isometry3d> w(clip.skeleton.joints.size());
-  Toes true_toes, our_toes;
-  std::vector<double> lowest_sole;
-  const double h = render.body.height_m;
-  // World to the front camera's axes as the capture sees them: X its image right, Y its image
-  // up, Z toward it (synth camera: x right, y down, z forward).
-  const Eigen::Matrix3d to_camera =
-      Eigen::Vector3d(1, -1, -1).asDiagonal() * synth::ViewRotation({"front", render.yaw_deg, render.pitch_deg}).transpose();
-  // Our soles: the ankle and toe at their rest heights above the floor are on it.
-  std::vector<Eigen::Isometry3d> rest(clip.skeleton.joints.size());
-  rig::ComputeWorldTransforms(clip.skeleton, rig::RestPose(clip.skeleton), rest);
-  const double rest_ankle[2] = {retarget::RolePosition(character, rest, R::kLeftAnkle).y(), retarget::RolePosition(character, rest, R::kRightAnkle).y()};
-  const double rest_toe[2] = {retarget::RolePosition(character, rest, R::kLeftToe).y(), retarget::RolePosition(character, rest, R::kRightToe).y()};
-  auto forward = [](const Eigen::Vector3d& left_hip, const Eigen::Vector3d& right_hip) {
-    const Eigen::Vector3d f = (left_hip - right_hip).cross(Eigen::Vector3d::UnitY());
-    return std::atan2(f.x(), f.z());
-  };
-  for (size_t f = 0; f < n; ++f) {
-    const eval::TruthFrame& t = truth.frames[first + f];
-    if (t.roles_3d.size() != truth.role_names.size()) return DataError("roundtrip: truth.json frames[" + std::to_string(first + f) + "] has no roles_3d");
-    auto truth_at = [&](size_t i) {
-      const auto& p = t.roles_3d[static_cast<size_t>(truth_index[i])];
-      return Eigen::Vector3d(p[0], p[1], p[2]);
-    };
-    rig::ComputeWorldTransforms(clip.skeleton, clip.poses[f], w);
-    std::vector<Eigen::Vector3d> ours, theirs;
-    for (size_t i = 0; i < wanted.size(); ++i) {
-      ours.push_back(retarget::RolePosition(character, w, wanted[i]));
-      theirs.push_back(to_camera * truth_at(i));
-    }
-    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < compared; ++i) offset += ours[i] - theirs[i];
-    offset /= static_cast<double>(compared);
-    for (size_t i = 0; i < compared; ++i) {
-      const Eigen::Vector3d d = ours[i] - offset - theirs[i];
-      if (i < std::size(kEffectors)) {
-        effector_3d.push_back(100 * d.norm());
-        effector_2d.push_back(100 * std::hypot(d.x(), d.y()) / h);
-      } else {
-        middle_3d.push_back(100 * d.norm());
-        middle_2d.push_back(100 * std::hypot(d.x(), d.y()) / h);
-      }
-    }
-    double dh = forward(ours[compared], ours[compared + 1]) - forward(theirs[compared], theirs[compared + 1]);
-    dh = std::remainder(dh, 2 * std::numbers::pi);
-    heading.push_back(std::abs(dh) * 180 / std::numbers::pi);
-    true_toes.push_back({truth_at(3), truth_at(4)});
-    our_toes.push_back({ours[3], ours[4]});
-    double low = std::numeric_limits<double>::infinity();
-    for (int side = 0; side < 2; ++side) {
-      low = std::min({low, ours[compared + 2 + static_cast<size_t>(side)].y() - rest_ankle[side], ours[3 + static_cast<size_t>(side)].y() - rest_toe[side]});
-    }
-    lowest_sole.push_back(low);
-  }
-  result.frames = static_cast<long>(n);
-  result.rows = {Row("end effectors 2D (front image plane)", "% height", effector_2d), Row("end effectors 3D", "cm", effector_3d),
-                 Row("elbows and knees 3D", "cm", middle_3d), Row("elbows and knees 2D (front image plane)", "% height", middle_2d),
-                 Row("pelvis heading", "deg", heading)};
-  result.truth = MeasureSkating(true_toes, options.contact_height_m, options.skate_distance_m);
-  result.unlocked = MeasureSkating(ClipToes(clip, character), options.contact_height_m, options.skate_distance_m);
-  result.locked = MeasureSkating(ClipToes(locked, character), options.contact_height_m, options.skate_distance_m);
-  // The truth's planted feet: low and still. Its floor is where its toes go lowest (a clip's
-  // ground need not be at 0: CMU 02_01's planted toes stand 3-8 cm up).
-  std::vector<double> lowest_true;
-  for (const auto& t : true_toes) lowest_true.push_back(std::min(t[0].y(), t[1].y()));
-  const double true_floor = Percentile(lowest_true, 0.05);
-  double slide = 0;
-  for (int side = 0; side < 2; ++side) {
-    int begin = -1;
-    for (size_t f = 0; f <= n; ++f) {
-      bool planted = false;
-      if (f < n) {
-        const Eigen::Vector3d& p = true_toes[f][static_cast<size_t>(side)];
-        const Eigen::Vector3d d = f > 0 ? Eigen::Vector3d(p - true_toes[f - 1][static_cast<size_t>(side)]) : Eigen::Vector3d::Zero();
-        planted = p.y() - true_floor < options.contact_height_m && std::hypot(d.x(), d.z()) <= options.skate_distance_m;
-      }
-      if (planted && begin < 0) begin = static_cast<int>(f);
-      if (!planted && begin >= 0) {
-        if (static_cast<int>(f) - begin >= 3) {
-          const Eigen::Vector3d d = our_toes[f - 1][static_cast<size_t>(side)] - our_toes[static_cast<size_t>(begin)][static_cast<size_t>(side)];
-          slide += std::hypot(d.x(), d.z());
-          ++result.true_contacts;
-        }
-        begin = -1;
-      }
-    }
-  }
-  result.slide_true_contact_cm = result.true_contacts > 0 ? 100 * slide / result.true_contacts : 0;
-  long on_floor = 0;
-  for (size_t f = 0; f < n; ++f) {
-    bool planted = false;
-    for (int side = 0; side < 2; ++side) {
-      const Eigen::Vector3d& p = true_toes[f][static_cast<size_t>(side)];
-      const Eigen::Vector3d d = f > 0 ? Eigen::Vector3d(p - true_toes[f - 1][static_cast<size_t>(side)]) : Eigen::Vector3d::Zero();
-      planted = planted || (p.y() - true_floor < options.contact_height_m && std::hypot(d.x(), d.z()) <= options.skate_distance_m);
-    }
-    if (!planted) continue;
-    ++result.true_contact_frames;
-    on_floor += std::abs(lowest_sole[f]) <= options.floor_tolerance_m ? 1 : 0;
-  }
-  result.floor_share = result.true_contact_frames > 0 ? static_cast<double>(on_floor) / static_cast<double>(result.true_contact_frames) : 0;
+  GEOMOCAP_RETURN_IF_ERROR(CompareWithTruth(options, dir, captured, locked, &result));
   result.silhouette_iou_median = captured.summary.median_silhouette_iou(0);
   result.label_distance_median = captured.summary.median_label_distance();
   result.clip = std::move(clip);
