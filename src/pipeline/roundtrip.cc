@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -86,66 +87,62 @@ Toes ClipToes(const rig::Clip& clip, const retarget::Character& c) {
   return toes;
 }
 
-}  // namespace
-
-StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const rig::RigDefinition& rig, const rig::BoneMap& map) {
-  synth::SequenceOptions render = options.render;
-  render.rgb = true;
-  render.video = true;
-  if (render.views == synth::ViewSet::kSide) return InvalidArgumentError("roundtrip: the front view is needed (front or both)");
-  const bool two_views = render.views == synth::ViewSet::kBoth;
-  TempDir temp;
-  fs::path dir = options.work_dir;
-  if (dir.empty()) {
-    temp.path = fs::temp_directory_path() / ("geomocap-roundtrip-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
-    dir = temp.path;
+// Replaces each frame's labels by the truth's tips (RoundtripOptions::labels), visible ones or all. A
+// tip seen in both views is placed by both (x and height from the front, depth from the side);
+// in one view, its other coordinate is the tracker's, or the silhouette's centre plane; seen
+// in neither, there is no point (nothing held).
+struct TruthRelabel {
+  std::array<std::optional<eval::GroundTruth>, 2> views;  // front, side
+  bool all = false;                                        // every tip, visible or not
+  void operator()(int frame, fusion::TrackedFrame3d* points) const {
+    for (int k = 0; k < fusion::kNumLabels; ++k) {
+      std::array<std::optional<ImagePoint>, 2> seen;
+      std::array<std::optional<Eigen::Vector3d>, 2> world;  // the point each view puts it at (travel included)
+      for (int v = 0; v < 2; ++v) {
+        const auto& truth = views[static_cast<size_t>(v)];
+        const auto& camera = points->cameras[static_cast<size_t>(v)];
+        if (!truth || !camera || frame < 0) continue;
+        const auto it = std::lower_bound(truth->frames.begin(), truth->frames.end(), frame,
+                                         [](const eval::TruthFrame& t, int f) { return t.frame < f; });
+        if (it == truth->frames.end() || it->frame != frame || (!all && !it->visible[static_cast<size_t>(k)])) continue;
+        const ImagePoint px = it->tips[static_cast<size_t>(k)];
+        seen[static_cast<size_t>(v)] = px;
+        const double across = (static_cast<double>(px.x) - camera->origin_x) / camera->px_per_height, up = (camera->origin_y - static_cast<double>(px.y)) / camera->px_per_height;
+        world[static_cast<size_t>(v)] = v == 0 ? Eigen::Vector3d(across, up, 0) : Eigen::Vector3d(0, up, -across);
+      }
+      std::optional<fusion::Point3d>& p = points->points[static_cast<size_t>(k)];
+      if (!seen[0] && !seen[1]) {
+        p.reset();
+        continue;
+      }
+      const Eigen::Vector3d tracked = p ? Eigen::Vector3d(p->position + points->travel) : points->travel;
+      fusion::Point3d q;
+      q.label = k;
+      q.image = seen;
+      Eigen::Vector3d at;
+      if (seen[0] && seen[1]) {
+        q.source = fusion::Source::kBothViews;
+        at = Eigen::Vector3d(world[0]->x(), 0.5 * (world[0]->y() + world[1]->y()), world[1]->z());
+      } else if (seen[0]) {
+        q.source = fusion::Source::kFrontOnly;
+        at = Eigen::Vector3d(world[0]->x(), world[0]->y(), tracked.z());
+      } else {
+        q.source = fusion::Source::kSideOnly;
+        at = Eigen::Vector3d(tracked.x(), world[1]->y(), world[1]->z());
+      }
+      q.position = at - points->travel;
+      p = q;
+    }
   }
-  const synth::SequenceProgress keep_going = [&](int, int) { return !(options.cancelled && options.cancelled()); };
-  GEOMOCAP_RETURN_IF_ERROR(synth::RenderSequence(render, dir, keep_going).WithContext("roundtrip: rendering: "));
+};
 
-  // The capture as `geomocap capture` runs it, on the rendered video against the rendered
-  // plates; the foot lock measured both ways on the same solved clip.
-  std::unique_ptr<media::FrameSource> sources[2];
-  CaptureJob job;
-  const char* views[2] = {"front", "side"};
-  for (int v = 0; v < (two_views ? 2 : 1); ++v) {
-    media::FrameSourceOptions so;
-    so.prefetch = 2;
-    CaptureView& view = v == 0 ? job.front : job.side;
-    view.name = (dir / views[v] / "video.avi").string();
-    GEOMOCAP_ASSIGN_OR_RETURN(sources[v], media::FrameSource::Open(view.name, so));
-    view.source = sources[v].get();
-    view.plate_name = (dir / views[v] / "background.png").string();
-    view.plate = cv::imread(view.plate_name, cv::IMREAD_COLOR);
-    if (view.plate.empty()) return DataError("roundtrip: '" + view.plate_name + "' is not readable");
-  }
-  job.rig = &rig;
-  job.map = &map;
-  job.options = options.capture;
-  job.options.pose.height_m = render.body.height_m;
-  job.cleanup = options.cleanup;
-  job.cleanup.foot_lock = FootLockMode::kNever;
-  job.fps = render.frame_rate_hz;
-  job.keep_solved_clip = true;
-  job.cancelled = options.cancelled;
-  const auto start = std::chrono::steady_clock::now();
-  CaptureResult captured;
-  GEOMOCAP_RETURN_IF_ERROR(Capture(job, nullptr, &captured).WithContext("roundtrip: capture: "));
-  rig::Clip& clip = captured.clip;
+// The captured clip (`captured.clip`, and `locked`: the same with foot locking) against the
+// truth rendered in `dir`: the rows, the foot skating and the ground measures of `result`.
+Status CompareWithTruth(const RoundtripOptions& options, const fs::path& dir, const CaptureResult& captured, const rig::Clip& locked,
+                        RoundtripResult* result) {
+  const rig::Clip& clip = captured.clip;
   const retarget::Character& character = captured.character;
-  rig::Clip locked = std::move(captured.solved_clip);
-  CleanupOptions cleanup = job.cleanup;
-  CleanupReport report;
-  cleanup.foot_lock = FootLockMode::kAlways;
-  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, captured.limits, cleanup, &locked, &report));
-  RoundtripResult result;
-  result.two_views = two_views;
-  result.frames_lost = captured.summary.lost_frames();
-  result.frames_inferred = captured.summary.inferred_frames();
-  result.warnings = captured.summary.warnings;
-  result.capture_fps = static_cast<double>(captured.summary.frames.size()) /
-                       std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-
+  const synth::SequenceOptions& render = options.render;
   GEOMOCAP_ASSIGN_OR_RETURN(const eval::GroundTruth truth, eval::ReadTruthJson(dir / "front"));
   std::vector<R> wanted(std::begin(kEffectors), std::end(kEffectors));
   wanted.insert(wanted.end(), std::begin(kMiddles), std::end(kMiddles));
@@ -210,13 +207,13 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
     }
     lowest_sole.push_back(low);
   }
-  result.frames = static_cast<long>(n);
-  result.rows = {Row("end effectors 2D (front image plane)", "% height", effector_2d), Row("end effectors 3D", "cm", effector_3d),
+  result->frames = static_cast<long>(n);
+  result->rows = {Row("end effectors 2D (front image plane)", "% height", effector_2d), Row("end effectors 3D", "cm", effector_3d),
                  Row("elbows and knees 3D", "cm", middle_3d), Row("elbows and knees 2D (front image plane)", "% height", middle_2d),
                  Row("pelvis heading", "deg", heading)};
-  result.truth = MeasureSkating(true_toes, options.contact_height_m, options.skate_distance_m);
-  result.unlocked = MeasureSkating(ClipToes(clip, character), options.contact_height_m, options.skate_distance_m);
-  result.locked = MeasureSkating(ClipToes(locked, character), options.contact_height_m, options.skate_distance_m);
+  result->truth = MeasureSkating(true_toes, options.contact_height_m, options.skate_distance_m);
+  result->unlocked = MeasureSkating(ClipToes(clip, character), options.contact_height_m, options.skate_distance_m);
+  result->locked = MeasureSkating(ClipToes(locked, character), options.contact_height_m, options.skate_distance_m);
   // The truth's planted feet: low and still. Its floor is where its toes go lowest (a clip's
   // ground need not be at 0: CMU 02_01's planted toes stand 3-8 cm up).
   std::vector<double> lowest_true;
@@ -237,13 +234,13 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
         if (static_cast<int>(f) - begin >= 3) {
           const Eigen::Vector3d d = our_toes[f - 1][static_cast<size_t>(side)] - our_toes[static_cast<size_t>(begin)][static_cast<size_t>(side)];
           slide += std::hypot(d.x(), d.z());
-          ++result.true_contacts;
+          ++result->true_contacts;
         }
         begin = -1;
       }
     }
   }
-  result.slide_true_contact_cm = result.true_contacts > 0 ? 100 * slide / result.true_contacts : 0;
+  result->slide_true_contact_cm = result->true_contacts > 0 ? 100 * slide / result->true_contacts : 0;
   long on_floor = 0;
   for (size_t f = 0; f < n; ++f) {
     bool planted = false;
@@ -253,10 +250,82 @@ StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const ri
       planted = planted || (p.y() - true_floor < options.contact_height_m && std::hypot(d.x(), d.z()) <= options.skate_distance_m);
     }
     if (!planted) continue;
-    ++result.true_contact_frames;
+    ++result->true_contact_frames;
     on_floor += std::abs(lowest_sole[f]) <= options.floor_tolerance_m ? 1 : 0;
   }
-  result.floor_share = result.true_contact_frames > 0 ? static_cast<double>(on_floor) / static_cast<double>(result.true_contact_frames) : 0;
+  result->floor_share = result->true_contact_frames > 0 ? static_cast<double>(on_floor) / static_cast<double>(result->true_contact_frames) : 0;
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<RoundtripResult> RunRoundtrip(const RoundtripOptions& options, const rig::RigDefinition& rig, const rig::BoneMap& map) {
+  synth::SequenceOptions render = options.render;
+  render.rgb = true;
+  render.video = true;
+  if (render.views == synth::ViewSet::kSide) return InvalidArgumentError("roundtrip: the front view is needed (front or both)");
+  const bool two_views = render.views == synth::ViewSet::kBoth;
+  TempDir temp;
+  fs::path dir = options.work_dir;
+  if (dir.empty()) {
+    temp.path = fs::temp_directory_path() / ("geomocap-roundtrip-" + std::to_string(::getpid()) + "-" + std::to_string(std::random_device{}()));
+    dir = temp.path;
+  }
+  const synth::SequenceProgress keep_going = [&](int, int) { return !(options.cancelled && options.cancelled()); };
+  GEOMOCAP_RETURN_IF_ERROR(synth::RenderSequence(render, dir, keep_going).WithContext("roundtrip: rendering: "));
+
+  // The capture as `geomocap capture` runs it, on the rendered video against the rendered
+  // plates; the foot lock measured both ways on the same solved clip.
+  std::unique_ptr<media::FrameSource> sources[2];
+  CaptureJob job;
+  const char* views[2] = {"front", "side"};
+  for (int v = 0; v < (two_views ? 2 : 1); ++v) {
+    media::FrameSourceOptions so;
+    so.prefetch = 2;
+    CaptureView& view = v == 0 ? job.front : job.side;
+    view.name = (dir / views[v] / "video.avi").string();
+    GEOMOCAP_ASSIGN_OR_RETURN(sources[v], media::FrameSource::Open(view.name, so));
+    view.source = sources[v].get();
+    view.plate_name = (dir / views[v] / "background.png").string();
+    view.plate = cv::imread(view.plate_name, cv::IMREAD_COLOR);
+    if (view.plate.empty()) return DataError("roundtrip: '" + view.plate_name + "' is not readable");
+  }
+  job.rig = &rig;
+  job.map = &map;
+  job.options = options.capture;
+  job.options.pose.height_m = render.body.height_m;
+  job.cleanup = options.cleanup;
+  job.cleanup.foot_lock = FootLockMode::kNever;
+  job.fps = render.frame_rate_hz;
+  job.keep_solved_clip = true;
+  job.cancelled = options.cancelled;
+  if (options.labels != RoundtripOptions::Labels::kTracked) {
+    auto relabel = std::make_shared<TruthRelabel>();
+    relabel->all = options.labels == RoundtripOptions::Labels::kTruthAll;
+    for (int v = 0; v < (two_views ? 2 : 1); ++v) {
+      GEOMOCAP_ASSIGN_OR_RETURN(relabel->views[static_cast<size_t>(v)], eval::ReadTruthJson(dir / views[v]));
+    }
+    job.options.pose.relabel = [relabel](int frame, fusion::TrackedFrame3d* points) { (*relabel)(frame, points); };
+  }
+  const auto start = std::chrono::steady_clock::now();
+  CaptureResult captured;
+  GEOMOCAP_RETURN_IF_ERROR(Capture(job, nullptr, &captured).WithContext("roundtrip: capture: "));
+  rig::Clip& clip = captured.clip;
+  const retarget::Character& character = captured.character;
+  rig::Clip locked = std::move(captured.solved_clip);
+  CleanupOptions cleanup = job.cleanup;
+  CleanupReport report;
+  cleanup.foot_lock = FootLockMode::kAlways;
+  GEOMOCAP_RETURN_IF_ERROR(CleanUpClip(character, captured.limits, cleanup, &locked, &report));
+  RoundtripResult result;
+  result.two_views = two_views;
+  result.frames_lost = captured.summary.lost_frames();
+  result.frames_inferred = captured.summary.inferred_frames();
+  result.warnings = captured.summary.warnings;
+  result.capture_fps = static_cast<double>(captured.summary.frames.size()) /
+                       std::max(1e-9, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+
+  GEOMOCAP_RETURN_IF_ERROR(CompareWithTruth(options, dir, captured, locked, &result));
   result.silhouette_iou_median = captured.summary.median_silhouette_iou(0);
   result.label_distance_median = captured.summary.median_label_distance();
   result.clip = std::move(clip);
