@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 
 namespace geomocap::label {
@@ -159,6 +160,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(track_min_intensity >= 0 && track_min_intensity < 1)) return fail("track_min_intensity must be in [0, 1) (of the silhouette height)");
   if (!(swap_ratio >= 1 && std::isfinite(swap_ratio))) return fail("swap_ratio must be >= 1");
   if (swap_frames < 1) return fail("swap_frames must be >= 1");
+  if (head_first_after < 0) return fail("head_first_after must be >= 0");
+  if (!(head_first_max_intensity > 0)) return fail("head_first_max_intensity must be positive");
   if (!(fps > 0 && std::isfinite(fps))) return fail("fps must be positive");
   if (smoothing.enabled && !(smoothing.min_cutoff_hz > 0 && smoothing.beta >= 0 && smoothing.d_cutoff_hz > 0)) {
     return fail("One Euro: min_cutoff_hz and d_cutoff_hz must be positive, beta >= 0");
@@ -179,6 +182,7 @@ void BayesTracker::Reset() {
   previous_ = TrackedFrame{};
   lost_for_.fill(0);
   swap_votes_.fill(0);
+  head_lost_ = 0;
   euro_.fill(Euro{});
 }
 
@@ -202,48 +206,56 @@ void BayesTracker::Classify(const BayesObservation& obs, TrackedFrame* out) {
     l.score = score;
     taken_[i] = 1;
   };
-  // Tracking step, two gating passes; only classes that were labelled in the previous frame.
-  for (int pass = 0; pass < 2 && has_previous_; ++pass) {
-    const double gate = pass == 0 ? p.gate_hard : p.gate_soft;
-    for (int k : p.order) {
-      const ClassProfile& c = p.classes[static_cast<size_t>(k)];
-      if (!c.enabled || out->present(k)) continue;
-      const TrackedLabel& before = previous_.labels[static_cast<size_t>(k)];
-      if (before.state == LabelState::kNone || before.state == LabelState::kInferred) continue;
-      double best = 0;
-      size_t best_i = n;
-      for (size_t i = 0; i < n; ++i) {
-        if (taken_[i]) continue;
-        const Candidate& z = obs.candidates[i];
-        if (pass == 1 && !(static_cast<double>(z.intensity) >= p.soft_intensity * h)) continue;
-        if (k != kHead && !(static_cast<double>(z.intensity) >= options_.track_min_intensity * h)) continue;
-        const double map = map_[i * kNumClasses + static_cast<size_t>(k)];
-        if (!(map > gate)) continue;  // the product cannot pass either: the walk is at most 1
-        const double evidence = map * RandomWalk(c, h, before.position, z.position);
-        if (!(evidence > gate)) continue;
-        const double posterior = evidence * c.prior;
-        if (posterior > best) best = posterior, best_i = i;
-      }
-      if (best_i < n) assign(k, best_i, LabelState::kTracked, best);
-    }
-  }
-  // Detection step: what tracking left, against the classes left, in the same order.
-  for (int k : p.order) {
+  // Tracking step for class k, one gating pass; only classes labelled in the previous frame.
+  auto track = [&](int k, int pass) {
     const ClassProfile& c = p.classes[static_cast<size_t>(k)];
-    if (!c.enabled || out->present(k)) continue;
+    if (!has_previous_ || !c.enabled || out->present(k)) return;
+    const TrackedLabel& before = previous_.labels[static_cast<size_t>(k)];
+    if (before.state == LabelState::kNone || before.state == LabelState::kInferred) return;
+    const double gate = pass == 0 ? p.gate_hard : p.gate_soft;
+    double best = 0;
+    size_t best_i = n;
+    for (size_t i = 0; i < n; ++i) {
+      if (taken_[i]) continue;
+      const Candidate& z = obs.candidates[i];
+      if (pass == 1 && !(static_cast<double>(z.intensity) >= p.soft_intensity * h)) continue;
+      if (k != kHead && !(static_cast<double>(z.intensity) >= options_.track_min_intensity * h)) continue;
+      const double map = map_[i * kNumClasses + static_cast<size_t>(k)];
+      if (!(map > gate)) continue;  // the product cannot pass either: the walk is at most 1
+      const double evidence = map * RandomWalk(c, h, before.position, z.position);
+      if (!(evidence > gate)) continue;
+      const double posterior = evidence * c.prior;
+      if (posterior > best) best = posterior, best_i = i;
+    }
+    if (best_i < n) assign(k, best_i, LabelState::kTracked, best);
+  };
+  // Detection step for class k: the maximum of p(z|w) P(w) over what is left.
+  auto detect = [&](int k, double max_intensity) {
+    const ClassProfile& c = p.classes[static_cast<size_t>(k)];
+    if (!c.enabled || out->present(k)) return;
     double best = 0;
     size_t best_i = n;
     for (size_t i = 0; i < n; ++i) {
       if (taken_[i]) continue;
       const double intensity = static_cast<double>(obs.candidates[i].intensity);
-      if (!(intensity >= p.m_a * h)) continue;  // eq 3.13
+      if (!(intensity >= p.m_a * h) || intensity > max_intensity * h) continue;  // eq 3.13
       const double map = map_[i * kNumClasses + static_cast<size_t>(k)];
       if (!(map > p.delta_2)) continue;         // eq 3.17: noise
       const double posterior = map * c.prior;   // p(I|w) is the same for every class (eq 3.12)
       if (posterior > best) best = posterior, best_i = i;
     }
     if (best_i < n) assign(k, best_i, LabelState::kDetected, best);
+  };
+  if (options_.head_first_after > 0 && head_lost_ >= options_.head_first_after) {
+    track(kHead, 0);
+    track(kHead, 1);
+    detect(kHead, options_.head_first_max_intensity);
   }
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k : p.order) track(k, pass);
+  }
+  // Detection: what tracking left, against the classes left, in the same order.
+  for (int k : p.order) detect(k, std::numeric_limits<double>::infinity());
   for (size_t i = 0; i < n; ++i) out->noise += taken_[i] ? 0 : 1;
 
   if (options_.joined_feet) {
@@ -342,6 +354,7 @@ void BayesTracker::Step(const BayesObservation& obs, TrackedFrame* out) {
   } else {
     out->noise = static_cast<int>(obs.candidates.size());
   }
+  head_lost_ = out->present(kHead) ? 0 : head_lost_ + 1;
   FillGaps(out);
   previous_ = *out;
   has_previous_ = true;

@@ -326,6 +326,36 @@ TEST(BayesTracker, TrackingDoesNotFollowAHandOntoAFaintMaximum) {
   }
 }
 
+TEST(BayesTracker, ALostHeadTakesItsPointBackFromAHandThatWalkedOntoIt) {
+  // The head's point vanishes (the body turning over) while the right hand rises to where the
+  // head was and tracks on there; the head's point comes back under it and the hand's own
+  // point reappears at the side. The thesis's order (tracking before detection) leaves the
+  // hand on the head for good; detecting a head lost for 5 frames first gives it back.
+  for (const int after : {5, 0}) {
+    TrackerOptions o = Plain();
+    o.head_first_after = after;
+    BayesTracker t(o);
+    TrackedFrame f;
+    const Star star;
+    t.Step(Observe(0, StarCandidates(star, 30)), &f);
+    for (int i = 1; i <= 8; ++i) {
+      const float a = static_cast<float>(i) / 8;
+      const ImagePoint hand{star.right_hand.x + a * (160 - star.right_hand.x), star.right_hand.y + a * (24 - star.right_hand.y)};
+      t.Step(Observe(i, {Candidate{star.left_hand, 30, 0}, Candidate{hand, 30, 1}, Candidate{star.left_foot, 30, 2},
+                         Candidate{star.right_foot, 30, 3}}),
+             &f);
+    }
+    for (int i = 9; i < 12; ++i) t.Step(Observe(i, StarCandidates(Star{{160, 24}}, 30)), &f);
+    if (after > 0) {
+      ExpectLabel(f, kHead, {160, 24}, LabelState::kTracked);
+      ExpectLabel(f, kRightHand, star.right_hand, LabelState::kTracked);
+    } else {
+      EXPECT_FALSE(f.present(kHead));
+      ExpectLabel(f, kRightHand, {160, 24}, LabelState::kTracked);
+    }
+  }
+}
+
 TEST(TrackerOptions, InvalidValuesAreRejectedWithTheField) {
   TrackerOptions o;
   o.profile.classes[kLeftHand].walk_sigma = {0, 1};
@@ -338,6 +368,12 @@ TEST(TrackerOptions, InvalidValuesAreRejectedWithTheField) {
   EXPECT_FALSE(BayesTracker(o).Validate().ok());
   o = TrackerOptions{};
   o.track_min_intensity = -0.1;
+  EXPECT_FALSE(BayesTracker(o).Validate().ok());
+  o = TrackerOptions{};
+  o.head_first_after = -1;
+  EXPECT_FALSE(BayesTracker(o).Validate().ok());
+  o = TrackerOptions{};
+  o.head_first_max_intensity = 0;
   EXPECT_FALSE(BayesTracker(o).Validate().ok());
   o = TrackerOptions{};
   o.profile.gate_soft = 2 * o.profile.gate_hard;

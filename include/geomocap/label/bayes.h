@@ -148,6 +148,15 @@ struct TrackerOptions {
   // the body leaves a faint maximum (an elbow, a fold) that tracking would otherwise take.
   // 0.02 measured best of 0 / 0.02 / 0.03 / 0.05 on both benchmark suites (docs/ACCURACY.md).
   double track_min_intensity = 0.02;
+  // A head lost for this many frames in a row is detected before any other class is tracked
+  // (the thesis detects it after every tracking step): otherwise a hand tracked up to the head
+  // takes its crucial point, and the head, left without a candidate, stays lost while the hand
+  // holds it (a dance turning upside down and back: the head lost for 140 frames). Not at once:
+  // hands joined above the head, briefly the silhouette's top, would take the head. 0 = never.
+  int head_first_after = 5;
+  // ... and only on a candidate of intensity <= this (x h): a head sticks out of the shoulders
+  // by a neck and a head (about 0.1-0.2 h); raised arms stick out far more (0.2 measured better than 0.3 on the noisy views).
+  double head_first_max_intensity = 0.2;
   // Hold a lost label at its last position for at most this many frames, flagged inferred
   // (0 = off, as the thesis).
   int hold_frames = 0;
@@ -190,6 +199,7 @@ class BayesTracker {
   bool has_previous_ = false;
   std::array<int, kNumClasses> lost_for_{};
   std::array<int, 2> swap_votes_{};   // hands, feet
+  int head_lost_ = 0;                 // frames in a row without a head label
   struct Euro {
     bool init = false;
     double x = 0, y = 0, dx = 0, dy = 0;
