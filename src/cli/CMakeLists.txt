@@ -7,7 +7,7 @@ target_link_libraries(geomocap_cli_common
   PUBLIC geomocap::core geomocap::media CLI11::CLI11 opencv_core
   PRIVATE PkgConfig::xxhash geomocap_warnings geomocap_sanitize)
 
-add_executable(geomocap main.cc cmd_features.cc cmd_eval.cc cmd_synth.cc cmd_batch.cc cmd_label.cc cmd_track.cc cmd_segment.cc cmd_track3d.cc cmd_retarget.cc cmd_capture.cc capture_scene.cc cmd_roundtrip.cc cmd_check.cc cmd_view.cc mask_run.cc)
+add_executable(geomocap main.cc cmd_features.cc cmd_eval.cc cmd_synth.cc cmd_batch.cc cmd_label.cc cmd_track.cc label_flags.cc cmd_segment.cc cmd_track3d.cc cmd_retarget.cc cmd_capture.cc capture_scene.cc cmd_roundtrip.cc cmd_check.cc cmd_view.cc mask_run.cc)
 target_compile_definitions(geomocap PRIVATE GEOMOCAP_VERSION="${PROJECT_VERSION}"
   GEOMOCAP_SOURCE_RIGS_DIR="${PROJECT_SOURCE_DIR}/rigs"
   GEOMOCAP_INSTALL_RIGS_SUBDIR="${CMAKE_INSTALL_DATADIR}/geomocap/rigs"

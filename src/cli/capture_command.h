@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "label_flags.h"
 #include "geomocap/core/status.h"
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/pipeline/pose3d.h"
@@ -42,6 +43,7 @@ struct CaptureArgs {
   std::string fit = "images";  // pipeline::ParsePoseFit
   std::string rig = (std::filesystem::path(DefaultRigsDir()) / "vitruvian.json").string();
   std::string rig_map = (std::filesystem::path(DefaultRigsDir()) / "maps" / "vitruvian.json").string();
+  LabelFlags label;  // the frame-by-frame tracker's knobs (label_flags.h)
   bool quiet = false;
 };
 

@@ -100,6 +100,8 @@ StatusOr<pipeline::CaptureOptions> OptionsFromArgs(const CaptureArgs& args) {
   GEOMOCAP_ASSIGN_OR_RETURN(options.track.front.tracker.profile, pipeline::FindProfile(args.profile, args.profiles_dir));
   GEOMOCAP_ASSIGN_OR_RETURN(options.track.side.tracker.profile,
                             pipeline::FindProfile(args.side_profile.empty() ? args.profile : args.side_profile, args.profiles_dir));
+  ApplyTrackerFlags(args.label, &options.track.front.tracker);
+  ApplyTrackerFlags(args.label, &options.track.side.tracker);
   options.pose.height_m = args.height_m;
   if (!pipeline::ParsePoseFit(args.fit, &options.pose.fit)) return InvalidArgumentError("--fit: unknown '" + args.fit + "'");
   if (args.ik_iterations > 0) options.pose.solver.max_iterations = options.pose.body_fit.max_iterations = args.ik_iterations;
@@ -368,6 +370,7 @@ void AddCaptureOptions(CLI::App* cmd, CaptureArgs* a) {
   cmd->add_option("--report", a->report, "JSON: per-frame quality flags (silhouette lost or merged, extremity inferred) and the clean-up's figures");
   cmd->add_option("--profile", a->profile, "Tracking profile: biped_standing, wheelchair, tennis or a JSON file")->capture_default_str();
   cmd->add_option("--side-profile", a->side_profile, "The side view's profile (default: --profile)");
+  AddTrackerFlags(cmd, &a->label);
   cmd->add_option("--height", a->height_m, "The subject's height, metres: the clip's scale")->check(CLI::Range(0.3, 3.0))->capture_default_str();
   cmd->add_option("--fps", a->fps, "The clip's frame rate (default: the video's, else 30)")->check(CLI::PositiveNumber);
   cmd->add_option("--target", a->target,

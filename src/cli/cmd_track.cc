@@ -24,6 +24,7 @@
 #include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/track_eval.h"
 #include "interrupt.h"
+#include "label_flags.h"
 #include "mask_run.h"
 
 #ifndef GEOMOCAP_SOURCE_RIGS_DIR
@@ -69,6 +70,7 @@ struct TrackArgs {
   bool no_swap_repair = false;
   bool smooth = false;
   bool sequence = false;  // the whole sequence at once (label/sequence.h) instead of frame by frame
+  LabelFlags label;
   double fps = 30;
   std::string pose2d;  // the 2D animation model's joints (thesis 4.2.2)
   std::string rig = (fs::path(DefaultRigsDir()) / "vitruvian.json").string();
@@ -214,7 +216,9 @@ int RunTrack(const TrackArgs& args) {
   options.tracker.smoothing.enabled = args.smooth;
   options.tracker.fps = args.fps;
   options.sequence = args.sequence;
+  ApplyTrackerFlags(args.label, &options.tracker);
   options.sequence_options.profile = *profile;
+  ApplySequenceFlags(args.label, &options.sequence_options);
   if (args.no_joined_feet) options.sequence_options.joined_feet = 0;
   if (!args.candidates.empty()) return RunTrackFromFiles(args, options);
   pipeline::TrackLabeller labeller(options);
@@ -362,6 +366,8 @@ void AddTrackCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--sequence", args->sequence,
                 "Label the whole sequence at once (tracklets chained by min-cost paths, sides per piece) instead of "
                 "frame by frame, each from the previous ones (the thesis's tracker, the default)");
+  AddTrackerFlags(cmd, &args->label);
+  AddSequenceFlags(cmd, &args->label);
   cmd->add_option("--fps", args->fps, "Frame rate (the One Euro filter and the overlay video)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

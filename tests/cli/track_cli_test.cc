@@ -365,6 +365,28 @@ TEST(TrackCli, CandidatesOutFeedsTheOracle) {
   fs::remove_all(out);
 }
 
+// The labelling options reach the labellers: with a floor above every crucial point's
+// intensity no hand is tracked frame by frame (each frame detects it afresh, at the thesis's
+// m_a) and none is labelled over the sequence; the head keeps its label.
+TEST(TrackCli, LabellingOptionsReachTheLabellers) {
+  const fs::path out = test::MakeTempDir("track-cli-label-options");
+  for (const std::string options : {"", "--track-min-intensity 0.9", "--sequence", "--sequence --min-intensity 0.9"}) {
+    const auto r = test::RunCli("track --masks " + SampleMasks().string() + " --out " + (out / "t.csv").string() + " -q " + options);
+    ASSERT_EQ(r.exit_code, 0) << options << ": " << r.output;
+    std::ifstream in(out / "t.csv");
+    std::string line;
+    long heads = 0, tracked_hands = 0;
+    while (std::getline(in, line)) {
+      heads += line.find(",head,") != std::string::npos ? 1 : 0;
+      tracked_hands += line.find("_hand,") != std::string::npos && line.ends_with(",tracked") ? 1 : 0;
+    }
+    EXPECT_GT(heads, 40) << options;
+    if (options.find("0.9") != std::string::npos) EXPECT_EQ(tracked_hands, 0) << options;
+    else EXPECT_GT(tracked_hands, 60) << options;
+  }
+  fs::remove_all(out);
+}
+
 TEST(TrackCli, BadInputsFailClearlyAndWriteNothing) {
   const fs::path dir = test::MakeTempDir("track-cli-bad");
   const fs::path text_file = dir / "text" / "frame_000.png";
@@ -394,6 +416,14 @@ TEST(TrackCli, BadInputsFailClearlyAndWriteNothing) {
   }
   EXPECT_EQ(test::RunCli("track --out /tmp/x.csv").exit_code, 2);
   EXPECT_EQ(test::RunCli("track --masks " + SampleMasks().string() + " --out /tmp/x.csv --hold -1").exit_code, 2);
+  // The labelling options: out of range is a usage error naming the option, nothing written.
+  for (const std::string bad : {"--track-min-intensity 1.5", "--head-first-after -1", "--min-intensity -0.1", "--max-gap 5000",
+                                "--link-gate 0", "--path-cost -1", "--depth-gain -2"}) {
+    const auto r = test::RunCli("track --masks " + SampleMasks().string() + " --out " + (out / "t.csv").string() + " " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << r.output;
+    EXPECT_EQ(test::CountFiles(out), 0u) << bad;
+  }
   fs::remove_all(dir);
 }
 
