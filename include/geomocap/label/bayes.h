@@ -165,9 +165,12 @@ struct TrackerOptions {
   bool joined_feet = true;
   // Left/right repair: when the swapped assignment of a pair explains both points better by the
   // prior maps alone (ratio >= swap_ratio) for swap_frames frames in a row, swap (thesis 3.5,
-  // Fig. 3.20: inversions after fusion "eventually get corrected"; this makes it prompt).
+  // Fig. 3.20: inversions after fusion "eventually get corrected"; this makes it prompt). The
+  // maps are drawn for a subject facing the camera, so off the front (a profile, a yawed
+  // camera) they "repair" right labels into wrong ones: swap_ratio 6 (was 4) measured best of
+  // 2 / 4 / 6 / 8 / 16 / off on the two suites' clean means, the noisy ones flat (ACCURACY.md).
   bool swap_repair = true;
-  double swap_ratio = 4.0;
+  double swap_ratio = 6.0;
   int swap_frames = 3;
   OneEuroOptions smoothing;
   double fps = 30;             // for the One Euro filter
