@@ -2,6 +2,7 @@
 // overlay as PNGs and as a video, profiles by name and by file, and bad inputs (exit code, the
 // file or field named, nothing left behind).
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -388,21 +389,20 @@ TEST(TrackCli, LabellingOptionsReachTheLabellers) {
   fs::remove_all(out);
 }
 
-// Real hand-annotated masks (DAVIS 2016: a woman walking seen from the side, a tennis player
-// lunging): no truth for the extremities, so the class-level check the data allows, against
-// the mask's own box: the head label in its top 15 %, the feet labels in its bottom 20 %
-// (docs/ACCURACY.md, "On real masks"; the hiker's backpack and the dancer cut by plants fail
-// it, and are not asserted).
+// Real hand-annotated masks (DAVIS 2016): no truth for the extremities, so the class-level
+// check the data allows, against the mask's own box: the head label in its top 15 %, the feet
+// labels in its bottom 20 %, the hands in neither band. Printed for the four clips and both
+// labellers (docs/ACCURACY.md, "On real masks"); asserted frame by frame on the woman walking
+// seen from the side and the tennis player lunging (the hiker's backpack takes the head, the
+// dancer's mask is cut by plants: printed, not asserted).
 TEST(TrackCli, DavisLabelsLieInTheirClassesBands) {
   GEOMOCAP_SKIP_WITHOUT_SHARED();
   const fs::path out = test::MakeTempDir("track-cli-davis");
-  for (const char* clip : {"lucia", "tennis"}) {
+  for (const std::string clip : {"lucia", "hike", "tennis", "dance-jump"}) {
     const fs::path masks = test::SharedDataDir() / "silhouettes" / "davis2016" / clip / "Annotations";
-    const auto r = test::RunCli("track --masks " + masks.string() + " --out " + (out / "t.csv").string() + " -q");
-    ASSERT_EQ(r.exit_code, 0) << clip << ": " << r.output;
-    std::vector<std::pair<int, int>> rows;  // the mask's top and bottom row, per frame
     std::vector<fs::path> files(fs::directory_iterator(masks), fs::directory_iterator{});
     std::sort(files.begin(), files.end());
+    std::vector<std::pair<int, int>> rows;  // the mask's top and bottom row, per frame
     for (const fs::path& f : files) {
       const cv::Mat m = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
       ASSERT_FALSE(m.empty()) << f;
@@ -414,26 +414,35 @@ TEST(TrackCli, DavisLabelsLieInTheirClassesBands) {
       }
       rows.push_back({top, bottom});
     }
-    std::ifstream in(out / "t.csv");
-    std::string line;
-    std::getline(in, line);
-    long heads = 0, heads_in = 0, feet = 0, feet_in = 0;
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string frame, label, x, y;
-      std::getline(ss, frame, ',');
-      std::getline(ss, label, ',');
-      std::getline(ss, x, ',');
-      std::getline(ss, y, ',');
-      const auto [top, bottom] = rows.at(static_cast<size_t>(std::stoi(frame)));
-      const double rel = (std::stod(y) - top) / (bottom - top + 1);
-      if (label == "head") heads += 1, heads_in += rel <= 0.15 ? 1 : 0;
-      if (label.ends_with("_foot")) feet += 1, feet_in += rel >= 0.8 ? 1 : 0;
+    for (const std::string labeller : {"", "--sequence"}) {
+      const auto r = test::RunCli("track --masks " + masks.string() + " --out " + (out / "t.csv").string() + " -q " + labeller);
+      ASSERT_EQ(r.exit_code, 0) << clip << ": " << r.output;
+      std::ifstream in(out / "t.csv");
+      std::string line;
+      std::getline(in, line);
+      long heads = 0, heads_in = 0, feet = 0, feet_in = 0, hands = 0, hands_in = 0;
+      while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::string frame, label, x, y;
+        std::getline(ss, frame, ',');
+        std::getline(ss, label, ',');
+        std::getline(ss, x, ',');
+        std::getline(ss, y, ',');
+        const auto [top, bottom] = rows.at(static_cast<size_t>(std::stoi(frame)));
+        const double rel = (std::stod(y) - top) / (bottom - top + 1);
+        if (label == "head") heads += 1, heads_in += rel <= 0.15 ? 1 : 0;
+        if (label.ends_with("_foot")) feet += 1, feet_in += rel >= 0.8 ? 1 : 0;
+        if (label.ends_with("_hand")) hands += 1, hands_in += rel > 0.15 && rel < 0.8 ? 1 : 0;
+      }
+      std::printf("%-10s %-14s %zu frames: head %ld / %ld in the top 15 %%, feet %ld / %ld in the bottom 20 %%, hands %ld / %ld between\n",
+                  clip.c_str(), labeller.empty() ? "frame by frame" : "sequence", rows.size(), heads_in, heads, feet_in, feet, hands_in,
+                  hands);
+      if (!labeller.empty() || (clip != "lucia" && clip != "tennis")) continue;
+      EXPECT_GT(heads, 60) << clip;
+      EXPECT_GE(heads_in, heads * 95 / 100) << clip;
+      EXPECT_GT(feet, 100) << clip;
+      EXPECT_GE(feet_in, feet * 85 / 100) << clip;
     }
-    EXPECT_GT(heads, 60) << clip;
-    EXPECT_GE(heads_in, heads * 95 / 100) << clip;
-    EXPECT_GT(feet, 100) << clip;
-    EXPECT_GE(feet_in, feet * 85 / 100) << clip;
   }
   fs::remove_all(out);
 }

@@ -19,7 +19,8 @@
 // Beyond the thesis, each switchable in TrackerOptions and measured in docs/ACCURACY.md: short
 // gaps filled by holding the last position (flagged inferred), joined feet (one foot point
 // labelling both feet, as thesis 2.3.3 does intra-image), left/right repair after same-class
-// fusion, and a One Euro filter on the output trajectories.
+// fusion, an intensity floor on tracking hands and feet, a lost head detected before the other
+// classes are tracked, and a One Euro filter on the output trajectories.
 #pragma once
 
 #include <array>
