@@ -1,6 +1,8 @@
 // geomocap track end to end: the bundled sample masks to a track with states that eval reads, an
 // overlay as PNGs and as a video, profiles by name and by file, and bad inputs (exit code, the
 // file or field named, nothing left behind).
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -365,6 +367,86 @@ TEST(TrackCli, CandidatesOutFeedsTheOracle) {
   fs::remove_all(out);
 }
 
+// The labelling options reach the labellers: with a floor above every crucial point's
+// intensity no hand is tracked frame by frame (each frame detects it afresh, at the thesis's
+// m_a) and none is labelled over the sequence; the head keeps its label.
+TEST(TrackCli, LabellingOptionsReachTheLabellers) {
+  const fs::path out = test::MakeTempDir("track-cli-label-options");
+  for (const std::string options : {"", "--track-min-intensity 0.9", "--sequence", "--sequence --min-intensity 0.9"}) {
+    const auto r = test::RunCli("track --masks " + SampleMasks().string() + " --out " + (out / "t.csv").string() + " -q " + options);
+    ASSERT_EQ(r.exit_code, 0) << options << ": " << r.output;
+    std::ifstream in(out / "t.csv");
+    std::string line;
+    long heads = 0, tracked_hands = 0;
+    while (std::getline(in, line)) {
+      heads += line.find(",head,") != std::string::npos ? 1 : 0;
+      tracked_hands += line.find("_hand,") != std::string::npos && line.ends_with(",tracked") ? 1 : 0;
+    }
+    EXPECT_GT(heads, 40) << options;
+    if (options.find("0.9") != std::string::npos) EXPECT_EQ(tracked_hands, 0) << options;
+    else EXPECT_GT(tracked_hands, 60) << options;
+  }
+  fs::remove_all(out);
+}
+
+// Real hand-annotated masks (DAVIS 2016): no truth for the extremities, so the class-level
+// check the data allows, against the mask's own box: the head label in its top 15 %, the feet
+// labels in its bottom 20 %, the hands in neither band. Printed for the four clips and both
+// labellers (docs/ACCURACY.md, "On real masks"); asserted frame by frame on the woman walking
+// seen from the side and the tennis player lunging (the hiker's backpack takes the head, the
+// dancer's mask is cut by plants: printed, not asserted).
+TEST(TrackCli, DavisLabelsLieInTheirClassesBands) {
+  GEOMOCAP_SKIP_WITHOUT_SHARED();
+  const fs::path out = test::MakeTempDir("track-cli-davis");
+  for (const std::string clip : {"lucia", "hike", "tennis", "dance-jump"}) {
+    const fs::path masks = test::SharedDataDir() / "silhouettes" / "davis2016" / clip / "Annotations";
+    std::vector<fs::path> files(fs::directory_iterator(masks), fs::directory_iterator{});
+    std::sort(files.begin(), files.end());
+    std::vector<std::pair<int, int>> rows;  // the mask's top and bottom row, per frame
+    for (const fs::path& f : files) {
+      const cv::Mat m = cv::imread(f.string(), cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(m.empty()) << f;
+      int top = -1, bottom = -1;
+      for (int y = 0; y < m.rows; ++y) {
+        if (cv::countNonZero(m.row(y)) == 0) continue;
+        if (top < 0) top = y;
+        bottom = y;
+      }
+      rows.push_back({top, bottom});
+    }
+    for (const std::string labeller : {"", "--sequence"}) {
+      const auto r = test::RunCli("track --masks " + masks.string() + " --out " + (out / "t.csv").string() + " -q " + labeller);
+      ASSERT_EQ(r.exit_code, 0) << clip << ": " << r.output;
+      std::ifstream in(out / "t.csv");
+      std::string line;
+      std::getline(in, line);
+      long heads = 0, heads_in = 0, feet = 0, feet_in = 0, hands = 0, hands_in = 0;
+      while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::string frame, label, x, y;
+        std::getline(ss, frame, ',');
+        std::getline(ss, label, ',');
+        std::getline(ss, x, ',');
+        std::getline(ss, y, ',');
+        const auto [top, bottom] = rows.at(static_cast<size_t>(std::stoi(frame)));
+        const double rel = (std::stod(y) - top) / (bottom - top + 1);
+        if (label == "head") heads += 1, heads_in += rel <= 0.15 ? 1 : 0;
+        if (label.ends_with("_foot")) feet += 1, feet_in += rel >= 0.8 ? 1 : 0;
+        if (label.ends_with("_hand")) hands += 1, hands_in += rel > 0.15 && rel < 0.8 ? 1 : 0;
+      }
+      std::printf("%-10s %-14s %zu frames: head %ld / %ld in the top 15 %%, feet %ld / %ld in the bottom 20 %%, hands %ld / %ld between\n",
+                  clip.c_str(), labeller.empty() ? "frame by frame" : "sequence", rows.size(), heads_in, heads, feet_in, feet, hands_in,
+                  hands);
+      if (!labeller.empty() || (clip != "lucia" && clip != "tennis")) continue;
+      EXPECT_GT(heads, 60) << clip;
+      EXPECT_GE(heads_in, heads * 95 / 100) << clip;
+      EXPECT_GT(feet, 100) << clip;
+      EXPECT_GE(feet_in, feet * 85 / 100) << clip;
+    }
+  }
+  fs::remove_all(out);
+}
+
 TEST(TrackCli, BadInputsFailClearlyAndWriteNothing) {
   const fs::path dir = test::MakeTempDir("track-cli-bad");
   const fs::path text_file = dir / "text" / "frame_000.png";
@@ -394,6 +476,14 @@ TEST(TrackCli, BadInputsFailClearlyAndWriteNothing) {
   }
   EXPECT_EQ(test::RunCli("track --out /tmp/x.csv").exit_code, 2);
   EXPECT_EQ(test::RunCli("track --masks " + SampleMasks().string() + " --out /tmp/x.csv --hold -1").exit_code, 2);
+  // The labelling options: out of range is a usage error naming the option, nothing written.
+  for (const std::string bad : {"--track-min-intensity 1.5", "--head-first-after -1", "--min-intensity -0.1", "--max-gap 5000",
+                                "--link-gate 0", "--path-cost -1", "--depth-gain -2"}) {
+    const auto r = test::RunCli("track --masks " + SampleMasks().string() + " --out " + (out / "t.csv").string() + " " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << ": " << r.output;
+    EXPECT_EQ(test::CountFiles(out), 0u) << bad;
+  }
   fs::remove_all(dir);
 }
 

@@ -19,7 +19,8 @@
 // Beyond the thesis, each switchable in TrackerOptions and measured in docs/ACCURACY.md: short
 // gaps filled by holding the last position (flagged inferred), joined feet (one foot point
 // labelling both feet, as thesis 2.3.3 does intra-image), left/right repair after same-class
-// fusion, and a One Euro filter on the output trajectories.
+// fusion, an intensity floor on tracking hands and feet, a lost head detected before the other
+// classes are tracked, and a One Euro filter on the output trajectories.
 #pragma once
 
 #include <array>
@@ -148,6 +149,15 @@ struct TrackerOptions {
   // the body leaves a faint maximum (an elbow, a fold) that tracking would otherwise take.
   // 0.02 measured best of 0 / 0.02 / 0.03 / 0.05 on both benchmark suites (docs/ACCURACY.md).
   double track_min_intensity = 0.02;
+  // A head lost for this many frames in a row is detected before any other class is tracked
+  // (the thesis detects it after every tracking step): otherwise a hand tracked up to the head
+  // takes its crucial point, and the head, left without a candidate, stays lost while the hand
+  // holds it (a dance turning upside down and back: the head lost for 140 frames). Not at once:
+  // hands joined above the head, briefly the silhouette's top, would take the head. 0 = never.
+  int head_first_after = 5;
+  // ... and only on a candidate of intensity <= this (x h): a head sticks out of the shoulders
+  // by a neck and a head (about 0.1-0.2 h); raised arms stick out far more (0.2 measured better than 0.3 on the noisy views).
+  double head_first_max_intensity = 0.2;
   // Hold a lost label at its last position for at most this many frames, flagged inferred
   // (0 = off, as the thesis).
   int hold_frames = 0;
@@ -156,9 +166,12 @@ struct TrackerOptions {
   bool joined_feet = true;
   // Left/right repair: when the swapped assignment of a pair explains both points better by the
   // prior maps alone (ratio >= swap_ratio) for swap_frames frames in a row, swap (thesis 3.5,
-  // Fig. 3.20: inversions after fusion "eventually get corrected"; this makes it prompt).
+  // Fig. 3.20: inversions after fusion "eventually get corrected"; this makes it prompt). The
+  // maps are drawn for a subject facing the camera, so off the front (a profile, a yawed
+  // camera) they "repair" right labels into wrong ones: swap_ratio 6 (was 4) measured best of
+  // 2 / 4 / 6 / 8 / 16 / off on the two suites' clean means, the noisy ones flat (ACCURACY.md).
   bool swap_repair = true;
-  double swap_ratio = 4.0;
+  double swap_ratio = 6.0;
   int swap_frames = 3;
   OneEuroOptions smoothing;
   double fps = 30;             // for the One Euro filter
@@ -190,6 +203,7 @@ class BayesTracker {
   bool has_previous_ = false;
   std::array<int, kNumClasses> lost_for_{};
   std::array<int, 2> swap_votes_{};   // hands, feet
+  int head_lost_ = 0;                 // frames in a row without a head label
   struct Euro {
     bool init = false;
     double x = 0, y = 0, dx = 0, dy = 0;
