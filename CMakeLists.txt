@@ -39,6 +39,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
+# liblo for `geomocap live --vmc` (OSC over UDP); Boost.Beast (header-only) is found in src/live.
+pkg_check_modules(liblo REQUIRED IMPORTED_TARGET liblo)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -20,7 +20,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libceres-dev libassimp-dev libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libxxhash-dev libcpp-httplib-dev
+  libxxhash-dev libcpp-httplib-dev libboost-dev liblo-dev
   ffmpeg
   chromium
   clang libclang-rt-14-dev valgrind

@@ -1,5 +1,6 @@
 #!/usr/bin/env node
-// Bundles viewer.js and the parts of three.js it imports into viewer.bundle.js: one classic,
+// Bundles viewer.js (the clip viewer) and live.js (the live page) with the parts of three.js
+// they import into viewer.bundle.js and live.bundle.js: each one classic,
 // minified script, so that index.html works opened as a file (Chromium loads no ES modules from
 // file://) and `geomocap view` needs no node. three.js and esbuild are the versions
 // tests/js/package.json pins (scripts/setup.sh installs them); the bundle is committed, and
@@ -15,7 +16,7 @@ import { fileURLToPath } from 'node:url';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const jsDir = path.resolve(here, '../../tests/js');
-const bundlePath = path.join(here, 'viewer.bundle.js');
+const entries = [['viewer.js', 'viewer.bundle.js', 'clip viewer'], ['live.js', 'live.bundle.js', 'live page']];
 
 const args = process.argv.slice(2);
 if (args.length > 1 || (args.length === 1 && args[0] !== '--check')) {
@@ -41,40 +42,46 @@ for (const pkg of ['esbuild', 'three']) {
 }
 const esbuild = createRequire(path.join(jsDir, 'package.json'))('esbuild');
 
-let result;
-try {
-  result = await esbuild.build({
-    entryPoints: [path.join(here, 'viewer.js')],
-    absWorkingDir: here,
-    nodePaths: [path.join(jsDir, 'node_modules')],
-    bundle: true,
-    format: 'iife',
-    target: 'es2022',
-    minify: true,
-    legalComments: 'eof',
-    charset: 'utf8',
-    banner: {
-      js: `// geomocap clip viewer: viewer.js bundled with three.js ${pinned.three} (MIT licence: LICENSE-three.txt) ` +
-        `by build.mjs (esbuild ${pinned.esbuild}). Generated: edit viewer.js and run node build.mjs.`,
-    },
-    write: false,
-    logLevel: 'silent',
-  });
-} catch (err) {
-  console.error(`build failed: ${err.message}`);
-  process.exit(2);
-}
-for (const warning of result.warnings) console.error(`warning: ${warning.text}`);
-const built = Buffer.from(result.outputFiles[0].contents);
-
-if (check) {
-  const committed = existsSync(bundlePath) ? readFileSync(bundlePath) : Buffer.alloc(0);
-  if (!built.equals(committed)) {
-    console.error(`${bundlePath} is stale (${committed.length} bytes, a rebuild gives ${built.length}): run node examples/viewer/build.mjs and commit it`);
-    process.exit(1);
+let stale = false;
+for (const [source, bundle, what] of entries) {
+  const bundlePath = path.join(here, bundle);
+  let result;
+  try {
+    result = await esbuild.build({
+      entryPoints: [path.join(here, source)],
+      absWorkingDir: here,
+      nodePaths: [path.join(jsDir, 'node_modules')],
+      bundle: true,
+      format: 'iife',
+      target: 'es2022',
+      minify: true,
+      legalComments: 'eof',
+      charset: 'utf8',
+      banner: {
+        js: `// geomocap ${what}: ${source} bundled with three.js ${pinned.three} (MIT licence: LICENSE-three.txt) ` +
+          `by build.mjs (esbuild ${pinned.esbuild}). Generated: edit ${source} and run node build.mjs.`,
+      },
+      write: false,
+      logLevel: 'silent',
+    });
+  } catch (err) {
+    console.error(`build of ${source} failed: ${err.message}`);
+    process.exit(2);
   }
-  console.log(`viewer.bundle.js is up to date (${built.length} bytes)`);
-} else {
-  writeFileSync(bundlePath, built);
-  console.log(`wrote ${bundlePath} (${built.length} bytes)`);
+  for (const warning of result.warnings) console.error(`warning: ${warning.text}`);
+  const built = Buffer.from(result.outputFiles[0].contents);
+
+  if (check) {
+    const committed = existsSync(bundlePath) ? readFileSync(bundlePath) : Buffer.alloc(0);
+    if (!built.equals(committed)) {
+      console.error(`${bundlePath} is stale (${committed.length} bytes, a rebuild gives ${built.length}): run node examples/viewer/build.mjs and commit it`);
+      stale = true;
+    } else {
+      console.log(`${bundle} is up to date (${built.length} bytes)`);
+    }
+  } else {
+    writeFileSync(bundlePath, built);
+    console.log(`wrote ${bundlePath} (${built.length} bytes)`);
+  }
 }
+if (stale) process.exit(1);

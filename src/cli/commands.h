@@ -25,6 +25,7 @@ void AddCaptureCommand(CLI::App& app, Runner* runner);
 void AddRoundtripCommand(CLI::App& app, Runner* runner);
 void AddCheckCommand(CLI::App& app, Runner* runner);
 void AddViewCommand(CLI::App& app, Runner* runner);
+void AddLiveCommand(CLI::App& app, Runner* runner);
 
 // Where rig data lives: $GEOMOCAP_RIGS_DIR when set, else an installed command's
 // <prefix>/share/geomocap/rigs, else the source tree's rigs/ (compiled in); the tracking

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   geomocap::cli::AddRoundtripCommand(app, &runner);
   geomocap::cli::AddCheckCommand(app, &runner);
   geomocap::cli::AddViewCommand(app, &runner);
+  geomocap::cli::AddLiveCommand(app, &runner);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
