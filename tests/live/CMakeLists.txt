@@ -4,3 +4,13 @@
 find_package(Boost 1.74 REQUIRED)
 geomocap_test(live_library_test SOURCES live_library_test.cc LIBS geomocap::live geomocap::rig nlohmann_json::nlohmann_json opencv_imgproc)
 geomocap_test(live_server_test SOURCES ws_server_test.cc LIBS geomocap_live_net Boost::headers nlohmann_json::nlohmann_json)
+
+# End to end, on tests/capture's sequence (its fixture makes it).
+add_executable(live_cli_test live_cli_test.cc)
+target_link_libraries(live_cli_test PRIVATE geomocap::rig Boost::headers PkgConfig::liblo nlohmann_json::nlohmann_json
+  geomocap_test_support GTest::gtest_main geomocap_warnings geomocap_sanitize)
+target_compile_definitions(live_cli_test PRIVATE
+  GEOMOCAP_CLI="$<TARGET_FILE:geomocap>"
+  CAPTURE_SEQUENCE_DIR="${PROJECT_BINARY_DIR}/tests/capture/sequence")
+add_dependencies(live_cli_test geomocap)
+gtest_discover_tests(live_cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED capture_sequence)
