@@ -73,6 +73,7 @@ function loadAvatar(message) {
     if (missing.length > 0) return fail(`the avatar has no bones named ${missing.join(', ')}`);
     scene.add(avatar);
     state.avatarLoaded = true;
+    dirty = true;
     if (pending) applyPose(pending);
   }, undefined, (err) => fail(`cannot load the avatar ${message.avatar}: ${err.message ?? err}`));
 }
@@ -86,6 +87,7 @@ function applyPose(m) {
   }
   bones[0].position.set(m.root[0], m.root[1], m.root[2]);
   avatar.updateMatrixWorld(true);
+  follow(m.root);
   const p = new THREE.Vector3();
   let worst = 0;
   const positions = {}, streamed = {};
@@ -98,9 +100,19 @@ function applyPose(m) {
   }
   state.lastError = worst;
   state.worstError = Math.max(state.worstError, worst);
+  dirty = true;
   state.positions = positions;
   state.streamed = streamed;
   ++state.poses;
+}
+
+// The camera keeps its offset from the subject (as the user last orbited it) and follows the
+// hips over the floor, so that a person walking about stays in view.
+function follow(root) {
+  const offset = camera.position.clone().sub(controls.target);
+  controls.target.set(root[0], controls.target.y, root[2]);
+  camera.position.copy(controls.target).add(offset);
+  controls.update();
 }
 
 // The corner: the silhouette's outline and the labels, in the front image's pixels scaled in.
@@ -131,7 +143,9 @@ function drawCorner(m) {
     c.beginPath();
     c.arc(ox + l.x * k, oy + l.y * k, 3.5, 0, 2 * Math.PI);
     c.fill();
-    c.fillText(name.replace('_', ' '), ox + l.x * k + 5, oy + l.y * k - 4);
+    const x = ox + l.x * k, right = x > canvas.width / 2;  // the name on the side with room
+    c.textAlign = right ? 'right' : 'left';
+    c.fillText(name.replace('_', ' '), right ? x - 5 : x + 5, oy + l.y * k - 4);
   }
 }
 
@@ -185,9 +199,17 @@ function connect() {
   };
 }
 
+// Drawn only when something changed (a pose, the avatar, the camera, the window): the page is
+// idle between poses, and leaves the CPU to the capture when both share a machine.
+let dirty = true;
+controls.addEventListener('change', () => { dirty = true; });
+window.addEventListener('resize', () => { dirty = true; });
 function render() {
-  resize();
-  renderer.render(scene, camera);
+  if (dirty) {
+    dirty = false;
+    resize();
+    renderer.render(scene, camera);
+  }
   requestAnimationFrame(render);
 }
 connect();

@@ -4,6 +4,7 @@
 // get the newest), a client that leaves, clients that send garbage (dropped, the reason
 // logged), the Host and Origin checks, a port in use.
 #include "ws_server.h"
+#include "vmc_sender.h"
 
 // GCC 12 at -O2: -Wnull-dereference inside Asio once inlined here (a false positive, as in
 // src/live/ws_server.cc).
@@ -203,6 +204,22 @@ TEST(WsServer, APortInUseIsAnErrorNamingIt) {
   ASSERT_FALSE(second.ok());
   EXPECT_NE(second.status().message().find("127.0.0.1:" + std::to_string(first->port())), std::string::npos) << second.status().message();
   EXPECT_NE(second.status().message().find("in use"), std::string::npos) << second.status().message();
+}
+
+TEST(VmcSender, TheDestinationIsCheckedAtOnce) {
+  for (const char* bad : {"39539", ":39539", "host:", "host:0", "host:70000", "host:12x"}) {
+    auto s = VmcSender::Open(bad);
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(s.status().message().find("HOST:PORT"), std::string::npos) << s.status().message();
+  }
+  auto unresolved = VmcSender::Open("no-such-host.invalid:39539");
+  ASSERT_FALSE(unresolved.ok());
+  EXPECT_EQ(unresolved.status().code(), StatusCode::kIoError);
+  EXPECT_NE(unresolved.status().message().find("cannot resolve 'no-such-host.invalid'"), std::string::npos) << unresolved.status().message();
+  auto local = VmcSender::Open("127.0.0.1:39539");  // nothing need listen: UDP cannot tell
+  ASSERT_TRUE(local.ok()) << local.status().message();
+  EXPECT_FALSE((*local)->has_skeleton());
 }
 
 }  // namespace
