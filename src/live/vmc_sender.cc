@@ -30,7 +30,7 @@ StatusOr<std::unique_ptr<VmcSender>> VmcSender::Open(const std::string& host_por
   const std::string host = host_port.substr(0, colon), port_text = host_port.substr(colon + 1);
   const auto r = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
   if (r.ec != std::errc() || r.ptr != port_text.data() + port_text.size() || port < 1 || port > 65535) {
-    return InvalidArgumentError("--vmc '" + host_port + "': the port must be a number in 1-65535");
+    return InvalidArgumentError("--vmc '" + host_port + "': expected HOST:PORT with a port in 1-65535");
   }
   // Resolved and routed here, so that a typo fails at once and not at the first frame.
   addrinfo hints{};
