@@ -39,8 +39,9 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(xxhash REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(httplib REQUIRED IMPORTED_TARGET cpp-httplib)
-# liblo for `geomocap live --vmc` (OSC over UDP); Boost.Beast (header-only) is found in src/live.
+# `geomocap live`: liblo for --vmc (OSC over UDP), Boost.Beast (header-only) for its server.
 pkg_check_modules(liblo REQUIRED IMPORTED_TARGET liblo)
+find_package(Boost 1.74 REQUIRED)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

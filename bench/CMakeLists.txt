@@ -89,3 +89,10 @@ if(GEOMOCAP_BUILD_TESTS)
   add_test(NAME bench.capture_smoke COMMAND capture_bench --benchmark_filter=320x240 --benchmark_min_time=0.001
                    --benchmark_repetitions=1)
 endif()
+
+# `geomocap live`'s chain played at the video's rate (bench/live_bench.cc): the latency from a
+# frame's arrival to its pose message and the frames dropped, against decoding.
+add_executable(live_bench live_bench.cc)
+target_link_libraries(live_bench PRIVATE geomocap_bench_common geomocap::pipeline geomocap::live geomocap_live_net geomocap::media
+  geomocap::synth geomocap::rig geomocap::export_bvh Boost::headers opencv_videoio opencv_imgcodecs geomocap_warnings)
+target_compile_definitions(live_bench PRIVATE GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -6,7 +6,6 @@ geomocap_module(live
   PUBLIC_DEPS geomocap::core geomocap::media geomocap::rig geomocap::label opencv_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc)
 
-find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 add_library(geomocap_live_net STATIC ws_server.cc vmc_sender.cc)
 target_include_directories(geomocap_live_net PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
