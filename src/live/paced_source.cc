@@ -12,6 +12,10 @@ PacedSource::PacedSource(media::FrameSource* inner, const PacedSourceOptions& op
 }
 
 StatusOr<bool> PacedSource::Next(cv::Mat* bgr, int* index) {
+  // The frame a camera would hand over now is the newest one due when asked: frames whose
+  // successor was due by then are stale. Judged against the time of asking, not of decoding, so
+  // that a decoder slower than real time still yields a frame per call.
+  const Clock::time_point asked = Clock::now();
   for (;;) {
     if (pace_.stop && pace_.stop()) {
       stopped_ = true;
@@ -39,7 +43,7 @@ StatusOr<bool> PacedSource::Next(cv::Mat* bgr, int* index) {
           std::this_thread::sleep_until(std::min(mine, Clock::now() + std::chrono::milliseconds(50)));
         }
         arrival = mine;
-      } else if (arrival >= due(*index + 1)) {
+      } else if (asked >= due(*index + 1)) {
         // A newer frame has arrived: this one is stale.
         ++dropped_;
         if (follower_ != nullptr) {

@@ -79,6 +79,30 @@ TEST(PacedSource, SkipsStaleFramesWhenTheConsumerFallsBehindAndKeepsTheViewsPair
   EXPECT_EQ(paced.returned(), got);
 }
 
+// A video that decodes slower than its rate (25 ms a frame at 100 fps) still gives a frame per
+// call: staleness is judged when the frame is asked for, not once it is decoded.
+class SlowSource : public MemorySource {
+ public:
+  using MemorySource::MemorySource;
+  StatusOr<bool> Next(cv::Mat* bgr, int* index) override {
+    std::this_thread::sleep_for(25ms);
+    return MemorySource::Next(bgr, index);
+  }
+};
+
+TEST(PacedSource, ADecoderSlowerThanTheRateStillYieldsFrames) {
+  SlowSource inner(24, 100);
+  PacedSource paced(&inner, {});
+  cv::Mat f;
+  int index = -1, last = -1;
+  while (*paced.Next(&f, &index)) {
+    EXPECT_GT(index, last);
+    last = index;
+  }
+  EXPECT_GE(paced.returned(), 4);  // judged after decoding, only the first frame would be returned
+  EXPECT_EQ(paced.returned() + paced.dropped(), 24);
+}
+
 TEST(PacedSource, StopEndsTheInputLikeItsEnd) {
   MemorySource inner(1000, 10);
   bool stop = false;

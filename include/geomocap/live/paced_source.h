@@ -2,9 +2,10 @@
 // own rate (frame k at start + k / fps, wall clock), so that `geomocap live` on a file is the
 // same real-time session as on a camera, and testable without one.
 //
-// When the work downstream falls behind, a frame whose successor is already due is stale: it is
-// skipped (counted in dropped(), as a camera's driver overwrites an unread buffer) and the next
-// one is returned. The chain itself never waits for a later frame. Each frame's arrival time
+// When the work downstream falls behind, a frame whose successor was already due when Next was
+// called is stale: it is skipped (counted in dropped(), as a camera's driver overwrites an
+// unread buffer) and the next one is returned. (Judged at the call, not after decoding: a
+// video that decodes slower than its rate still gives a frame per call, each one late.) The chain itself never waits for a later frame. Each frame's arrival time
 // (when it was due, or when a camera handed it over) is kept for the last kArrivals frames, so
 // that a sink can measure the latency from a frame's arrival to its pose.
 //
