@@ -64,13 +64,49 @@ function resize() {
   }
 }
 
+// An --avatar (message.avatar_bones not empty) is retargeted: each of its bones at a role of the
+// bone maps turns in the world as our bone at that role turns from the rest pose, about the
+// avatar's own rest (both rest poses alike: a T-pose), the motion turned toward the avatar's
+// facing; its hips travel as ours, scaled by the hip heights.
+let retarget = null;
+function prepareRetarget(message) {
+  const drive = [];
+  for (const b of message.avatar_bones) {
+    const node = avatar.getObjectByName(THREE.PropertyBinding.sanitizeNodeName(b.node));
+    if (!node) return fail(`the avatar has no node named ${b.node} (role ${b.role})`);
+    let depth = 0;
+    for (let p = node.parent; p; p = p.parent) ++depth;
+    drive.push({ ...b, node, depth });
+  }
+  drive.sort((a, b) => a.depth - b.depth);
+  avatar.updateMatrixWorld(true);
+  for (const d of drive) d.restWorld = d.node.getWorldQuaternion(new THREE.Quaternion());
+  const hips = drive.find((d) => d.role === 'hips');
+  if (!hips) return fail('the avatar has no hips in its bone map');
+  const f = message.avatar_forward;
+  const turn = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), Math.atan2(f[0], f[2]));
+  const ourHips = new THREE.Vector3(...message.bones[hips.bone].offset);  // the root's rest position
+  const avatarHips = hips.node.getWorldPosition(new THREE.Vector3());
+  // Pairs of driven bones whose our bones are parent and child: their directions are compared.
+  const byBone = new Map(drive.map((d) => [d.bone, d]));
+  const pairs = drive.filter((d) => byBone.has(message.bones[d.bone].parent)).map((d) => [byBone.get(message.bones[d.bone].parent), d]);
+  retarget = { drive, hips, turn, ourHips, avatarHips, scale: avatarHips.y / ourHips.y, pairs };
+  state.retargeted = true;
+  state.drivenBones = drive.map((d) => `${d.role}:${d.node.name}`);
+}
+
 function loadAvatar(message) {
   new GLTFLoader().load(message.avatar, (gltf) => {
     if (avatar) scene.remove(avatar);
     avatar = gltf.scene;
-    bones = message.bones.map((b) => avatar.getObjectByName(b.name) ?? null);
-    const missing = message.bones.filter((b, i) => bones[i] === null).map((b) => b.name);
-    if (missing.length > 0) return fail(`the avatar has no bones named ${missing.join(', ')}`);
+    if (message.avatar_bones.length > 0) {
+      prepareRetarget(message);
+      if (!retarget) return;
+    } else {
+      bones = message.bones.map((b) => avatar.getObjectByName(b.name) ?? null);
+      const missing = message.bones.filter((b, i) => bones[i] === null).map((b) => b.name);
+      if (missing.length > 0) return fail(`the avatar has no bones named ${missing.join(', ')}`);
+    }
     scene.add(avatar);
     state.avatarLoaded = true;
     dirty = true;
@@ -78,9 +114,47 @@ function loadAvatar(message) {
   }, undefined, (err) => fail(`cannot load the avatar ${message.avatar}: ${err.message ?? err}`));
 }
 
+function applyRetargeted(m) {
+  const r = retarget;
+  const world = [];  // our bones' world rotations (the rest pose identity)
+  for (let j = 0; j < skeleton.bones.length; ++j) {
+    const q = new THREE.Quaternion(...m.rotations[j]);
+    const parent = skeleton.bones[j].parent;
+    world.push(parent < 0 ? q : world[parent].clone().multiply(q));
+  }
+  const turnInverse = r.turn.clone().invert();
+  const parentWorld = new THREE.Quaternion();
+  for (const d of r.drive) {
+    const target = r.turn.clone().multiply(world[d.bone]).multiply(turnInverse).multiply(d.restWorld);
+    d.node.parent.updateWorldMatrix(true, false);
+    d.node.parent.getWorldQuaternion(parentWorld);
+    d.node.quaternion.copy(parentWorld.invert().multiply(target));
+    if (d === r.hips) {
+      const p = new THREE.Vector3(...m.root).sub(r.ourHips).multiplyScalar(r.scale).applyQuaternion(r.turn).add(r.avatarHips);
+      d.node.position.copy(d.node.parent.worldToLocal(p));
+    }
+    d.node.updateMatrixWorld(true);
+  }
+  avatar.updateMatrixWorld(true);
+  // Each driven pair's direction against ours, turned: the angle between them (radians).
+  let worst = 0;
+  const a = new THREE.Vector3(), b = new THREE.Vector3();
+  for (const [parent, child] of r.pairs) {
+    child.node.getWorldPosition(a).sub(parent.node.getWorldPosition(b));
+    const ours = new THREE.Vector3(...m.positions[child.bone]).sub(new THREE.Vector3(...m.positions[parent.bone])).applyQuaternion(r.turn);
+    if (a.lengthSq() > 1e-12 && ours.lengthSq() > 1e-12) worst = Math.max(worst, a.angleTo(ours));
+  }
+  state.lastAngle = worst;
+  state.worstAngle = Math.max(state.worstAngle ?? 0, worst);
+  follow(r.hips.node.getWorldPosition(a).toArray());
+  ++state.poses;
+  dirty = true;
+}
+
 function applyPose(m) {
   pending = m;
   if (!state.avatarLoaded || !m.rotations) return;
+  if (retarget) return applyRetargeted(m);
   for (let i = 0; i < bones.length; ++i) {
     const q = m.rotations[i];
     bones[i].quaternion.set(q[0], q[1], q[2], q[3]);

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -34,6 +35,7 @@
 #include "geomocap/live/pose_message.h"
 #include "geomocap/media/frame_source.h"
 #include "geomocap/pipeline/capture_session.h"
+#include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/pipeline/track_eval.h"
 #include "geomocap/rig/kinematics.h"
 #include "interrupt.h"
@@ -116,8 +118,8 @@ double Percentile(std::vector<double> v, double p) {
 class LiveSink : public pipeline::CaptureSink {
  public:
   LiveSink(live::WsServer* server, live::VmcSender* vmc, const live::PacedSource* source, const rig::BoneMap* map,
-           live::StreamInfo info)
-      : server_(server), vmc_(vmc), source_(source), map_(map), info_(std::move(info)) {}
+           live::StreamInfo info, const pipeline::CharacterFile* avatar)
+      : server_(server), vmc_(vmc), source_(source), map_(map), info_(std::move(info)), avatar_(avatar) {}
 
   Status OnFrame(const pipeline::CaptureFrame& f) override {
     if (!started_) GEOMOCAP_RETURN_IF_ERROR(Start(f.runner->poser().skeleton()));
@@ -136,8 +138,25 @@ class LiveSink : public pipeline::CaptureSink {
   const std::vector<double>& latencies_ms() const { return latencies_ms_; }
 
  private:
-  // The skeleton message and our avatar, once the poser's skeleton is known (at the first frame).
+  // The skeleton message and our avatar, once the poser's skeleton is known (at the first frame);
+  // with --avatar, the bones the page drives on it: each role both maps resolve to a joint.
   Status Start(const rig::Skeleton& skeleton) {
+    if (avatar_ != nullptr) {
+      GEOMOCAP_ASSIGN_OR_RETURN(const rig::ResolvedBoneMap ours, rig::ResolveBoneMap(*map_, skeleton));
+      const retarget::Character& c = avatar_->character;
+      info_.avatar_bones.clear();
+      for (int r = 0; r < rig::kNumBoneRoles; ++r) {
+        const rig::ResolvedBonePoint &a = c.roles[static_cast<size_t>(r)], &o = ours[static_cast<size_t>(r)];
+        if (a.joint < 0 || a.end_site || o.joint < 0 || o.end_site) continue;
+        info_.avatar_bones.push_back({rig::BoneRoleName(static_cast<rig::BoneRole>(r)), c.skeleton.joints[static_cast<size_t>(a.joint)].name, o.joint});
+      }
+      std::vector<Eigen::Isometry3d> rest(c.skeleton.joints.size());
+      rig::ComputeWorldTransforms(c.skeleton, c.rest, rest);
+      const auto at = [&](rig::BoneRole role) { return rest[static_cast<size_t>(c.roles[static_cast<size_t>(role)].joint)].translation(); };
+      Eigen::Vector3d forward = (at(rig::BoneRole::kLeftHip) - at(rig::BoneRole::kRightHip)).cross(Eigen::Vector3d::UnitY());
+      forward.y() = 0;
+      info_.avatar_forward = forward.norm() > 1e-9 ? forward.normalized() : Eigen::Vector3d::UnitZ();
+    }
     names_ = exporters::ExportJointNames(skeleton, exporters::BoneNames::kRetarget, map_, true);
     world_.resize(skeleton.joints.size());
     rig::Clip rest;
@@ -188,6 +207,7 @@ class LiveSink : public pipeline::CaptureSink {
   const live::PacedSource* source_;
   const rig::BoneMap* map_;
   live::StreamInfo info_;
+  const pipeline::CharacterFile* avatar_;  // --avatar; null: ours
   bool started_ = false;
   rig::Skeleton skeleton_;
   std::vector<std::string> names_;
@@ -234,9 +254,13 @@ int RunLive(const LiveArgs& a) {
   if (!rig.ok()) return Fail(rig.status());
   auto map = rig::LoadBoneMapJson(a.rig_map);
   if (!map.ok()) return Fail(map.status());
+  std::optional<pipeline::CharacterFile> avatar;
   if (!a.avatar.empty()) {
     std::error_code ec;
     if (!fs::is_regular_file(a.avatar, ec)) return Fail(IoError("--avatar " + a.avatar + ": no such file"));
+    auto loaded = pipeline::LoadCharacterFile(a.avatar, "auto");  // its bone map found by its names
+    if (!loaded.ok()) return Fail(loaded.status().WithContext("--avatar: "));
+    avatar = std::move(*loaded);
   }
   const fs::path viewer_dir = ViewerDir();
   for (const char* name : {"live.html", "live.bundle.js"}) {
@@ -327,7 +351,7 @@ int RunLive(const LiveArgs& a) {
   info.image_size = paced.info().size;
   info.avatar_url = a.avatar.empty() ? "/avatar.glb" : "/avatar/" + fs::path(a.avatar).filename().string();
   info.avatar_map = a.avatar.empty() ? "" : "auto";
-  LiveSink sink(server->get(), vmc.get(), &paced, &*map, info);
+  LiveSink sink(server->get(), vmc.get(), &paced, &*map, info, avatar ? &*avatar : nullptr);
   pipeline::CaptureResult result;
   const Status captured = pipeline::Capture(job, &sink, &result);
   const live::WsServerStats net = (*server)->stats();

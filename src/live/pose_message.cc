@@ -60,12 +60,16 @@ std::string FormatSkeletonMessage(const rig::Skeleton& skeleton, std::span<const
                      {"parent", joint.parent},
                      {"offset", {joint.rest_offset.x(), joint.rest_offset.y(), joint.rest_offset.z()}}});
   }
+  nlohmann::json avatar_bones = nlohmann::json::array();
+  for (const AvatarBone& b : info.avatar_bones) avatar_bones.push_back({{"role", b.role}, {"node", b.node}, {"bone", b.bone}});
   nlohmann::json labels = nlohmann::json::array();
   for (const char* l : kLabelNames) labels.push_back(l);
   const nlohmann::json m = {{"version", kProtocolVersion}, {"type", "skeleton"},   {"source", info.source},
                             {"fps", info.fps},             {"image", {info.image_size.width, info.image_size.height}},
                             {"units", "m"},                {"up", "+Y"},         {"forward", "+Z"},
                             {"avatar", info.avatar_url},   {"avatar_map", info.avatar_map},
+                            {"avatar_bones", avatar_bones},
+                            {"avatar_forward", {info.avatar_forward.x(), info.avatar_forward.y(), info.avatar_forward.z()}},
                             {"labels", labels},            {"bones", bones}};
   return m.dump();
 }

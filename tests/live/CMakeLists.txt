@@ -15,13 +15,15 @@ add_dependencies(live_cli_test geomocap)
 gtest_discover_tests(live_cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED capture_sequence)
 
 # The live page in headless Chromium (playwright-core, as tests/viewer): it connects, drives our
-# avatar with every bone within 1e-4 m of the stream, upright. Skips (77) without chromium or
-# the npm packages; not registered without node.
+# avatar with every bone within 1e-4 m of the stream, upright; and, retargeted through the bone
+# maps, another GLB (tests/viewer's track3d clip, Blender bone frames). Skips (77) without
+# chromium or the npm packages; not registered without node.
 find_program(NODE_EXECUTABLE node)
 if(NODE_EXECUTABLE)
   add_test(NAME live_chromium
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/live/live_chromium_test.mjs --geomocap $<TARGET_FILE:geomocap>
       --video ${PROJECT_BINARY_DIR}/tests/capture/sequence/front/video.avi
-      --background ${PROJECT_BINARY_DIR}/tests/capture/sequence/front/background.png)
-  set_tests_properties(live_chromium PROPERTIES FIXTURES_REQUIRED capture_sequence SKIP_RETURN_CODE 77 TIMEOUT 120)
+      --background ${PROJECT_BINARY_DIR}/tests/capture/sequence/front/background.png
+      --avatar ${PROJECT_BINARY_DIR}/tests/viewer/clip/clip.glb)
+  set_tests_properties(live_chromium PROPERTIES FIXTURES_REQUIRED "capture_sequence;viewer_clip" SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()

@@ -10,7 +10,9 @@
 //   are not the plain background is clearly taller than wide and whole in the view; in 3D, the
 //   head is well above the feet;
 // - the command ends at the video's end with 0.
-//   node tests/live/live_chromium_test.mjs --geomocap BIN --video VIDEO --background PLATE [--screenshot PNG]
+// - with --avatar, a second session drives that GLB through the bone maps: every driven bone
+//   pair points as ours within 1e-3 rad; SIGINT ends it with 0.
+//   node tests/live/live_chromium_test.mjs --geomocap BIN --video VIDEO --background PLATE [--avatar GLB] [--screenshot PNG]
 // Chromium is /usr/bin/chromium or $CHROMIUM. Exit: 0 pass, 1 fail, 2 usage, 77 Chromium or the
 // npm packages (playwright-core) not installed.
 
@@ -25,11 +27,11 @@ const MIN_ASPECT = 1.3;         // the figure's pixel box: height / width at lea
 const MAX_BONE_ERROR_M = 1e-4;
 const MIN_POSES = 15;           // of the sequence's 90 frames: a loaded machine (or a sanitizer build) skips stale frames
 
-const usage = 'usage: node tests/live/live_chromium_test.mjs --geomocap BIN --video VIDEO --background PLATE [--screenshot PNG]';
+const usage = 'usage: node tests/live/live_chromium_test.mjs --geomocap BIN --video VIDEO --background PLATE [--avatar GLB] [--screenshot PNG]';
 const options = {};
 const argv = process.argv.slice(2);
 for (let i = 0; i < argv.length; i += 2) {
-  if (!['--geomocap', '--video', '--background', '--screenshot'].includes(argv[i]) || argv[i + 1] === undefined) die(EXIT_USAGE, usage);
+  if (!['--geomocap', '--video', '--background', '--avatar', '--screenshot'].includes(argv[i]) || argv[i + 1] === undefined) die(EXIT_USAGE, usage);
   options[argv[i].slice(2)] = argv[i + 1];
 }
 if (!options.geomocap || !options.video || !options.background) die(EXIT_USAGE, usage);
@@ -47,22 +49,29 @@ const log = (text) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)
 const check = (ok, message) => { if (!ok) failures.push(message); return ok; };
 
 // The command, waiting for the page before its first frame.
-const child = spawn(options.geomocap, ['live', options.video, '--background', options.background, '--no-browser', '--wait-client', '--port', '0'],
-  { stdio: ['ignore', 'pipe', 'pipe'] });
-process.on('exit', () => child.kill('SIGKILL'));
-let stderr = '';
-child.stderr.on('data', (d) => { stderr += d; });
-const exited = new Promise((resolve) => child.on('exit', (code, signal) => resolve(code ?? signal)));
-const url = await new Promise((resolve, reject) => {
-  let stdout = '';
-  child.stdout.on('data', (d) => {
-    stdout += d;
-    if (stdout.includes('\n')) resolve(stdout.slice(0, stdout.indexOf('\n')));
+const children = new Set();
+process.on('exit', () => { for (const c of children) c.kill('SIGKILL'); });
+async function startLive(extra) {
+  const child = spawn(options.geomocap, ['live', options.video, '--background', options.background, '--no-browser', '--wait-client', '--port', '0', ...extra],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  children.add(child);
+  const session = { child, stderr: '' };
+  child.stderr.on('data', (d) => { session.stderr += d; });
+  session.exited = new Promise((resolve) => child.on('exit', (code, signal) => { children.delete(child); resolve(code ?? signal); }));
+  session.url = await new Promise((resolve, reject) => {
+    let stdout = '';
+    child.stdout.on('data', (d) => {
+      stdout += d;
+      if (stdout.includes('\n')) resolve(stdout.slice(0, stdout.indexOf('\n')));
+    });
+    session.exited.then((code) => reject(new Error(`geomocap live exited with ${code} before printing a URL: ${session.stderr}`)));
+    setTimeout(() => reject(new Error('geomocap live printed no URL within 10 s')), 10000).unref();
   });
-  exited.then((code) => reject(new Error(`geomocap live exited with ${code} before printing a URL: ${stderr}`)));
-  setTimeout(() => reject(new Error('geomocap live printed no URL within 10 s')), 10000).unref();
-});
-log(`geomocap live serves ${url}`);
+  log(`geomocap live ${extra.join(' ')} serves ${session.url}`);
+  return session;
+}
+const live = await startLive([]);
+const url = live.url;
 
 const browser = await chromium.launch({
   executablePath: chromiumPath,
@@ -135,12 +144,34 @@ try {
   check(s.latencyMs !== null && s.latencyMs < 1000, `latency readout ${s.latencyMs} ms`);
   log(`${s.poses} poses applied, ${s.missed} missed, worst bone error ${s.worstError.toExponential(2)} m, last latency ${s.latencyMs} ms`);
   for (const problem of problems) check(false, problem);
+
+  // --avatar: another GLB (our rig with Blender's bone frames, so rest rotations that are not
+  // identity, found by its bone map) retargeted on the page: every driven bone pair points as
+  // ours does. Ended by SIGINT once it has moved (exit 0).
+  if (options.avatar) {
+    const session = await startLive(['--avatar', options.avatar]);
+    const other = await browser.newPage({ viewport: VIEWPORT });
+    const otherProblems = [];
+    other.on('console', (m) => { if (m.type() === 'error') otherProblems.push(`avatar page: console error: ${m.text()}`); });
+    other.on('pageerror', (e) => otherProblems.push(`avatar page: page error: ${e.message}`));
+    await other.goto(session.url);
+    await other.waitForFunction(() => window.liveState?.poses >= 10 || window.liveState?.error, null, { timeout: 20000 });
+    const a = await other.evaluate(() => window.liveState);
+    session.child.kill('SIGINT');
+    const avatarCode = await Promise.race([session.exited, new Promise((r) => setTimeout(() => r('no exit within 10 s'), 10000).unref())]);
+    check(!a.error, `avatar page: "${a.error}"`);
+    check(a.retargeted && a.drivenBones.length >= 15, `avatar page: ${a.drivenBones?.length} bones driven: ${a.drivenBones}`);
+    check(a.worstAngle < 1e-3, `avatar page: a driven bone points ${a.worstAngle} rad away from ours`);
+    check(avatarCode === 0, `geomocap live --avatar exited with ${avatarCode} on SIGINT: ${session.stderr}`);
+    log(`avatar: ${a.drivenBones.length} bones driven over ${a.poses} poses, worst direction ${a.worstAngle?.toExponential(2)} rad`);
+    for (const problem of otherProblems) check(false, problem);
+  }
 } finally {
   await browser.close();
 }
-const code = await Promise.race([exited, new Promise((r) => setTimeout(() => r('no exit within 10 s'), 10000).unref())]);
-check(code === 0, `geomocap live exited with ${code}: ${stderr}`);
-log(stderr.trim().split('\n').at(-1) ?? '');
+const code = await Promise.race([live.exited, new Promise((r) => setTimeout(() => r('no exit within 10 s'), 10000).unref())]);
+check(code === 0, `geomocap live exited with ${code}: ${live.stderr}`);
+log(live.stderr.trim().split('\n').at(-1) ?? '');
 if (failures.length > 0) {
   for (const f of failures) console.error(`FAIL: ${f}`);
   process.exit(EXIT_FAIL);

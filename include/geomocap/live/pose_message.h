@@ -30,6 +30,14 @@ namespace geomocap::live {
 
 inline constexpr int kProtocolVersion = 1;
 
+// An --avatar bone the page drives: the avatar's node at a role of the bone maps and our bone
+// at the same role.
+struct AvatarBone {
+  std::string role;  // rig::BoneRoleName
+  std::string node;  // the avatar's node name, as in its file
+  int bone = -1;     // our bone, an index into the skeleton message's bones
+};
+
 // What the skeleton message says besides the bones.
 struct StreamInfo {
   std::string source;      // the input as the user named it
@@ -37,6 +45,10 @@ struct StreamInfo {
   cv::Size image_size;     // the front view's, pixels
   std::string avatar_url;  // where the page fetches the avatar ("/avatar.glb")
   std::string avatar_map;  // for --avatar: the bone map's name the page retargets with; "" ours
+  std::vector<AvatarBone> avatar_bones;  // for --avatar: the bones the page drives, parents first
+  // For --avatar: the direction the avatar faces at rest (its left hip to right hip crossed
+  // with +Y), in its file's axes (Y up).
+  Eigen::Vector3d avatar_forward = Eigen::Vector3d::UnitZ();
 };
 
 // The skeleton message: `names` one per joint of `skeleton` (exporters::ExportJointNames with
