@@ -1,6 +1,7 @@
 // The live module without a network: the paced source (a video file's frames released at its
 // rate; stale frames skipped when the consumer falls behind, the follower view kept paired;
 // stop() ends the input) and the stream's messages (the layout docs/LIVE.md gives).
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -105,21 +106,22 @@ TEST(PacedSource, ADecoderSlowerThanTheRateStillYieldsFrames) {
 
 TEST(PacedSource, StopEndsTheInputLikeItsEnd) {
   MemorySource inner(1000, 10);
-  bool stop = false;
+  std::atomic<bool> stop{false};
   PacedSourceOptions o;
-  o.stop = [&] { return stop; };
+  o.stop = [&] { return stop.load(); };
   PacedSource paced(&inner, o);
   cv::Mat f;
   int index = -1;
   ASSERT_TRUE(*paced.Next(&f, &index));
-  std::thread([&] {
+  std::thread stopper([&] {
     std::this_thread::sleep_for(30ms);
     stop = true;
-  }).detach();
+  });
   const auto start = Clock::now();
   EXPECT_FALSE(*paced.Next(&f, &index));  // frame 1 was due in 100 ms: the stop comes first
   EXPECT_LT(Ms(Clock::now() - start), 95.0);
   EXPECT_TRUE(paced.stopped());
+  stopper.join();
 }
 
 rig::Skeleton TwoBones() {
