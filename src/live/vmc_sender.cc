@@ -52,6 +52,11 @@ StatusOr<std::unique_ptr<VmcSender>> VmcSender::Open(const std::string& host_por
   s->address_ = std::make_unique<Address>();
   s->address_->address = lo_address_new(host.c_str(), port_text.c_str());
   if (s->address_->address == nullptr) return IoError("--vmc " + host_port + ": liblo cannot make the address");
+  // liblo resolves at the first send: one now, "no model loaded yet" in the protocol's terms,
+  // so that an address it cannot use (an IPv6 one on an IPv4-only liblo) fails before the work.
+  if (lo_send(s->address_->address, "/VMC/Ext/OK", "i", 0) < 0) {
+    return IoError("--vmc " + host_port + ": cannot send: " + lo_address_errstr(s->address_->address));
+  }
   return s;
 }
 

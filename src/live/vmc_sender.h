@@ -28,7 +28,8 @@ namespace geomocap::live {
 class VmcSender {
  public:
   // `host_port` "HOST:PORT". InvalidArgument for a malformed one; IoError naming it when the
-  // host cannot be resolved or is unreachable (no route to it). A reachable host where nothing
+  // host cannot be resolved or is unreachable (no route to it), or when a first message
+  // ("/VMC/Ext/OK 0": no model loaded yet) cannot be sent. A reachable host where nothing
   // listens is not an error: UDP cannot tell, and a VTuber tool may start later.
   static StatusOr<std::unique_ptr<VmcSender>> Open(const std::string& host_port);
   ~VmcSender();
