@@ -53,6 +53,7 @@ let bones = [];        // skeleton message order: the avatar's Object3D per bone
 let avatar = null;
 let skeleton = null;   // the skeleton message
 let pending = null;    // the newest pose not yet applied (poses can outrun the avatar's loading)
+let socket = null;
 
 function resize() {
   const canvas = $('view');
@@ -110,6 +111,8 @@ function loadAvatar(message) {
     scene.add(avatar);
     state.avatarLoaded = true;
     dirty = true;
+    // Ready for poses: `geomocap live --wait-client` starts the input on a hello.
+    if (socket?.readyState === WebSocket.OPEN) socket.send(JSON.stringify({ version: PROTOCOL_VERSION, type: 'hello', client: 'geomocap live page' }));
     if (pending) applyPose(pending);
   }, undefined, (err) => fail(`cannot load the avatar ${message.avatar}: ${err.message ?? err}`));
 }
@@ -247,8 +250,8 @@ function connect() {
   ws.onopen = () => {
     state.connected = true;
     $('status').textContent = 'connected';
-    ws.send(JSON.stringify({ version: PROTOCOL_VERSION, type: 'hello', client: 'geomocap live page' }));
   };
+  socket = ws;
   ws.onclose = (e) => {
     state.connected = false;
     state.closed = { code: e.code, reason: e.reason };

@@ -121,8 +121,13 @@ class LiveSink : public pipeline::CaptureSink {
            live::StreamInfo info, const pipeline::CharacterFile* avatar)
       : server_(server), vmc_(vmc), source_(source), map_(map), info_(std::move(info)), avatar_(avatar) {}
 
+  // The skeleton message and the avatar before the first frame, so that a page can be ready
+  // (its avatar loaded) when the poses begin: the poser's skeleton is the rig at the subject's
+  // height, its proportions never refitted live (proportion_frames 0); OnFrame checks that.
+  Status Announce(const rig::Skeleton& skeleton) { return Start(skeleton); }
+
   Status OnFrame(const pipeline::CaptureFrame& f) override {
-    if (!started_) GEOMOCAP_RETURN_IF_ERROR(Start(f.runner->poser().skeleton()));
+    if (!started_ || !SameSkeleton(f.runner->poser().skeleton())) GEOMOCAP_RETURN_IF_ERROR(Start(f.runner->poser().skeleton()));
     if (vmc_ != nullptr && !vmc_->has_skeleton()) GEOMOCAP_RETURN_IF_ERROR(vmc_->SetSkeleton(f.runner->poser().skeleton(), *map_));
     const pipeline::PoseFrame* pose = f.poses.empty() ? nullptr : &f.poses.back();
     live::SilhouetteOutline(f.front_view->mask, 1.5, 160, &outline_);
@@ -172,6 +177,14 @@ class LiveSink : public pipeline::CaptureSink {
     server_->SetSkeleton(live::FormatSkeletonMessage(skeleton, names_, info_), std::move(glb));
     started_ = true;
     return Status::Ok();
+  }
+
+  bool SameSkeleton(const rig::Skeleton& s) const {
+    if (s.joints.size() != skeleton_.joints.size()) return false;
+    for (size_t j = 0; j < s.joints.size(); ++j) {
+      if (s.joints[j].parent != skeleton_.joints[j].parent || !s.joints[j].rest_offset.isApprox(skeleton_.joints[j].rest_offset, 1e-12)) return false;
+    }
+    return true;
   }
 
   Status Send(int frame, bool person, const pipeline::PoseFrame* pose, const label::TrackedFrame* labels) {
@@ -341,9 +354,6 @@ int RunLive(const LiveArgs& a) {
                  a.input.c_str(), paced.fps(), (*server)->port(), (*server)->port(), record != nullptr ? " and commits the recording" : "");
   }
   if (!a.no_browser) OpenBrowser(url, a.quiet);
-  if (a.wait_client) {
-    while ((*server)->stats().clients == 0 && !Interrupted()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
 
   live::StreamInfo info;
   info.source = a.input;
@@ -352,6 +362,17 @@ int RunLive(const LiveArgs& a) {
   info.avatar_url = a.avatar.empty() ? "/avatar.glb" : "/avatar/" + fs::path(a.avatar).filename().string();
   info.avatar_map = a.avatar.empty() ? "" : "auto";
   LiveSink sink(server->get(), vmc.get(), &paced, &*map, info, avatar ? &*avatar : nullptr);
+  {
+    pipeline::Pose3dOptions pose = options.pose;
+    pose.one_camera = a.side.empty();
+    auto poser = pipeline::Pose3dRunner::Create(*rig, *map, pose);
+    if (!poser.ok()) return Fail(poser.status());
+    if (Status s = sink.Announce(poser->skeleton()); !s.ok()) return Fail(s);
+  }
+  if (a.wait_client) {
+    // Ready: a client that said hello (the page does once its avatar is loaded).
+    while ((*server)->stats().clients_ready == 0 && !Interrupted()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   pipeline::CaptureResult result;
   const Status captured = pipeline::Capture(job, &sink, &result);
   const live::WsServerStats net = (*server)->stats();
@@ -393,7 +414,7 @@ void AddLiveCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--vmc", a->vmc, "Also send every pose as VMC protocol (OSC over UDP) to HOST:PORT (VTuber tools listen on 39539)");
   cmd->add_option("--record", a->record, "Write the clip of the frames seen to this BVH at the end (or at Ctrl-C), all or none");
   cmd->add_flag("--no-browser", a->no_browser, "Only print the URL; without it xdg-open opens it when there is a display");
-  cmd->add_flag("--wait-client", a->wait_client, "Read no frame before the first client connects to the stream (a video file then starts with the page)");
+  cmd->add_flag("--wait-client", a->wait_client, "Read no frame before a client is ready (the page says hello once its avatar is loaded): a video then starts with the page");
   cmd->add_flag("-q,--quiet", a->quiet, "Nothing on stderr but errors and the final summary");
   cmd->add_option("--height", a->height_m, "The subject's height, metres")->check(CLI::Range(0.3, 3.0))->capture_default_str();
   cmd->add_option("--profile", a->profile, "Tracking profile: biped_standing, wheelchair, tennis or a JSON file")->capture_default_str();

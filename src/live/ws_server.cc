@@ -83,7 +83,7 @@ struct WsServer::Impl {
   std::set<std::shared_ptr<StreamSession>> sessions;  // network thread only
   std::mutex mutex;                                    // guards skeleton and glb
   Message skeleton, glb;
-  std::atomic<long> clients{0}, clients_total{0}, clients_dropped{0}, sent{0}, dropped{0};
+  std::atomic<long> clients{0}, clients_total{0}, clients_ready{0}, clients_dropped{0}, sent{0}, dropped{0};
 
   void Log(const std::string& s) const {
     if (options.log) options.log(s);
@@ -187,6 +187,10 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
       if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
     }
     server_->Log("live: " + name_ + " says hello (" + client + ")");
+    if (!ready_) {
+      ready_ = true;
+      ++server_->clients_ready;
+    }
     Read();
   }
 
@@ -203,6 +207,7 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
     closing_ = true;
     if (server_->sessions.erase(shared_from_this()) == 0) return;
     --server_->clients;
+    if (ready_) --server_->clients_ready;
     if (!why.empty()) server_->Log("live: " + name_ + " " + why + " (" + std::to_string(dropped_) + " stale frames dropped for it)");
     beast::error_code ec;
     beast::get_lowest_layer(ws_).socket().close(ec);
@@ -213,7 +218,7 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
   std::string name_;
   beast::flat_buffer buffer_;
   std::deque<Message> queue_;
-  bool writing_ = false, closing_ = false;
+  bool writing_ = false, closing_ = false, ready_ = false;
   long dropped_ = 0;
 };
 
@@ -390,6 +395,7 @@ WsServerStats WsServer::stats() const {
   WsServerStats st;
   st.clients = impl_->clients.load();
   st.clients_total = impl_->clients_total.load();
+  st.clients_ready = impl_->clients_ready.load();
   st.clients_dropped = impl_->clients_dropped.load();
   st.messages_sent = impl_->sent.load();
   st.messages_dropped = impl_->dropped.load();

@@ -43,6 +43,7 @@ struct WsServerOptions {
 struct WsServerStats {
   long clients = 0;          // connected now
   long clients_total = 0;    // ever connected to /stream
+  long clients_ready = 0;    // connected now and said hello (the page does once its avatar is loaded)
   long clients_dropped = 0;  // dropped for a bad message or a protocol error
   long messages_sent = 0;    // written to some client, summed over clients
   long messages_dropped = 0; // stale messages replaced in a client's queue, summed over clients

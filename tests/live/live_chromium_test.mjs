@@ -25,7 +25,7 @@ const BACKGROUND = '#2b3038';   // live.js's
 const TOLERANCE = 10;           // per channel, 0-255
 const MIN_ASPECT = 1.3;         // the figure's pixel box: height / width at least this
 const MAX_BONE_ERROR_M = 1e-4;
-const MIN_POSES = 15;           // of the sequence's 90 frames: a loaded machine (or a sanitizer build) skips stale frames
+const MIN_POSES = 3;            // of the sequence's 90 frames: a loaded machine (or a sanitizer build) skips many as stale
 
 const usage = 'usage: node tests/live/live_chromium_test.mjs --geomocap BIN --video VIDEO --background PLATE [--avatar GLB] [--screenshot PNG]';
 const options = {};
@@ -44,6 +44,7 @@ if (!existsSync(chromiumPath)) {
 const { chromium } = await importPinned('playwright-core');
 
 const failures = [];
+let finalPoses = 0;
 const started = Date.now();
 const log = (text) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)} s] ${text}`);
 const check = (ok, message) => { if (!ok) failures.push(message); return ok; };
@@ -85,7 +86,7 @@ try {
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('response', (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()} for ${r.url()}`); });
   await page.goto(`${url}?grid=0`);
-  await page.waitForFunction(() => window.liveState?.poses >= 10 || window.liveState?.error, null, { timeout: 20000 });
+  await page.waitForFunction(() => window.liveState?.poses >= 5 || window.liveState?.error || window.liveState?.closed, null, { timeout: 30000 });
   let s = await page.evaluate(() => window.liveState);
   check(!s.error, `the page reports "${s.error}"`);
   log(`connected; ${s.bones} bones, ${s.poses} poses applied`);
@@ -134,14 +135,15 @@ try {
   log(`screenshot: the figure's box ${w}x${h} px (${box.count} px)`);
 
   // The stream to its end: every pose applied lands within 1e-4 m.
-  await page.waitForFunction(() => window.liveState.closed !== null, null, { timeout: 20000 });
+  await page.waitForFunction(() => window.liveState.closed !== null, null, { timeout: 30000 });
   s = await page.evaluate(() => window.liveState);
-  check(s.poses >= MIN_POSES, `the page applied ${s.poses} poses (${s.missed} missed); expected at least ${MIN_POSES} of 90`);
+  check(s.poses >= MIN_POSES, `the page applied ${s.poses} poses (${s.missed} missed); expected at least ${MIN_POSES}`);
   check(s.worstError <= MAX_BONE_ERROR_M, `a bone was ${s.worstError} m from its streamed position (at most ${MAX_BONE_ERROR_M})`);
   const p = s.positions;
   const headAboveFeet = p.Head[1] - Math.min(p.LeftFoot[1], p.RightFoot[1]);
   check(headAboveFeet > 0.9, `the head is only ${headAboveFeet.toFixed(3)} m above the lower foot: not upright`);
   check(s.latencyMs !== null && s.latencyMs < 1000, `latency readout ${s.latencyMs} ms`);
+  finalPoses = s.poses;
   log(`${s.poses} poses applied, ${s.missed} missed, worst bone error ${s.worstError.toExponential(2)} m, last latency ${s.latencyMs} ms`);
   for (const problem of problems) check(false, problem);
 
@@ -155,12 +157,13 @@ try {
     other.on('console', (m) => { if (m.type() === 'error') otherProblems.push(`avatar page: console error: ${m.text()}`); });
     other.on('pageerror', (e) => otherProblems.push(`avatar page: page error: ${e.message}`));
     await other.goto(session.url);
-    await other.waitForFunction(() => window.liveState?.poses >= 10 || window.liveState?.error, null, { timeout: 20000 });
+    await other.waitForFunction(() => window.liveState?.poses >= 5 || window.liveState?.error || window.liveState?.closed, null, { timeout: 30000 });
     const a = await other.evaluate(() => window.liveState);
     session.child.kill('SIGINT');
     const avatarCode = await Promise.race([session.exited, new Promise((r) => setTimeout(() => r('no exit within 10 s'), 10000).unref())]);
     check(!a.error, `avatar page: "${a.error}"`);
     check(a.retargeted && a.drivenBones.length >= 15, `avatar page: ${a.drivenBones?.length} bones driven: ${a.drivenBones}`);
+    check(a.poses >= MIN_POSES, `avatar page: ${a.poses} poses applied`);
     check(a.worstAngle < 1e-3, `avatar page: a driven bone points ${a.worstAngle} rad away from ours`);
     check(avatarCode === 0, `geomocap live --avatar exited with ${avatarCode} on SIGINT: ${session.stderr}`);
     log(`avatar: ${a.drivenBones.length} bones driven over ${a.poses} poses, worst direction ${a.worstAngle?.toExponential(2)} rad`);
@@ -171,6 +174,14 @@ try {
 }
 const code = await Promise.race([live.exited, new Promise((r) => setTimeout(() => r('no exit within 10 s'), 10000).unref())]);
 check(code === 0, `geomocap live exited with ${code}: ${live.stderr}`);
+// The page got every pose the command streamed (the count of frames streamed depends on the
+// machine's load: stale frames are skipped; a page that keeps up misses none of the rest).
+const streamedMatch = /(\d+) frames streamed/.exec(live.stderr);
+if (check(streamedMatch !== null, `no summary from geomocap live: ${live.stderr}`)) {
+  const streamed = Number(streamedMatch[1]);
+  check(finalPoses >= streamed - 2, `the page applied ${finalPoses} of the ${streamed} poses streamed`);
+  log(`${streamed} poses streamed, ${finalPoses} applied`);
+}
 log(live.stderr.trim().split('\n').at(-1) ?? '');
 if (failures.length > 0) {
   for (const f of failures) console.error(`FAIL: ${f}`);
