@@ -1,7 +1,5 @@
 #include "geomocap/pipeline/clip_check.h"
 
-#include <tiny_gltf.h>
-
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -16,7 +14,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "geomocap/exporters/gltf_accessor.h"
+#include "geomocap/exporters/gltf_keys.h"
 #include "geomocap/exporters/gltf_reader.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/retarget/retarget.h"
@@ -136,39 +134,30 @@ std::string HoldNonFinite(std::string_view text, std::vector<NonFinite>* found) 
   return changed ? out : std::string(text);
 }
 
-// ---- glTF raw accessors ----
-
-std::string NodeName(const tinygltf::Model& model, int node) {
-  if (node < 0 || node >= static_cast<int>(model.nodes.size())) return "node " + std::to_string(node);
-  const std::string& n = model.nodes[static_cast<size_t>(node)].name;
-  return n.empty() ? "node " + std::to_string(node) : "'" + n + "'";
-}
+// ---- glTF raw keys ----
 
 // NaN/Inf, key times and quaternion norms of every animation, from the stored values.
-void CheckGltfAnimations(const tinygltf::Model& model, const ClipCheckOptions& options, ClipCheckReport* r) {
+void CheckGltfAnimations(const exporters::GltfFileKeys& file, const ClipCheckOptions& options, ClipCheckReport* r) {
   int listed_nan = 0, listed_norm = 0;
-  for (size_t ai = 0; ai < model.animations.size(); ++ai) {
-    const tinygltf::Animation& anim = model.animations[ai];
-    const std::string aname = "animation " + std::to_string(ai) + (anim.name.empty() ? "" : " '" + anim.name + "'");
+  for (size_t ai = 0; ai < file.animations.size(); ++ai) {
+    const exporters::GltfAnimationKeys& anim = file.animations[ai];
     const bool chosen = static_cast<int>(ai) == options.animation;
     if (chosen) r->channels = static_cast<int>(anim.channels.size());
-    for (size_t ci = 0; ci < anim.channels.size(); ++ci) {
-      const tinygltf::AnimationChannel& ch = anim.channels[ci];
-      const std::string where = aname + " channel " + std::to_string(ci) + " (" + NodeName(model, ch.target_node) + " " + ch.target_path + ")";
-      if (ch.sampler < 0 || ch.sampler >= static_cast<int>(anim.samplers.size())) {
+    for (const exporters::GltfChannelKeys& ch : anim.channels) {
+      const std::string& where = ch.where;
+      if (ch.sampler < 0 || ch.sampler >= anim.samplers) {
         AddIssue(r, IssueSeverity::kError, "structure", where + ": no sampler " + std::to_string(ch.sampler));
         continue;
       }
-      const tinygltf::AnimationSampler& s = anim.samplers[static_cast<size_t>(ch.sampler)];
-      const int width = ch.target_path == "rotation" ? 4 : ch.target_path == "weights" ? 1 : 3;
-      auto times = exporters::ReadAccessorFloats(model, s.input, 1, where + " input");
-      auto values = exporters::ReadAccessorFloats(model, s.output, width, where + " output");
-      if (!times.ok() || !values.ok()) {
-        const Status& bad = !times.ok() ? times.status() : values.status();
+      const int width = ch.width;
+      const std::vector<float>* times = &ch.times;
+      const std::vector<float>* values = &ch.values;
+      if (!ch.keys_status.ok()) {
+        const Status& bad = ch.keys_status;
         AddIssue(r, bad.code() == StatusCode::kUnsupported ? IssueSeverity::kWarning : IssueSeverity::kError, "structure", bad.message());
         continue;
       }
-      const bool cubic = s.interpolation == "CUBICSPLINE";
+      const bool cubic = ch.interpolation == "CUBICSPLINE";
       const size_t keys = times->size();
       const size_t per_key = (cubic ? 3 : 1) * static_cast<size_t>(width);
       if (chosen) r->keys += static_cast<int>(keys);
@@ -572,22 +561,19 @@ StatusOr<ClipCheckReport> CheckGltf(const std::filesystem::path& path, const std
   ClipCheckReport r;
   r.file = path;
   r.format = binary ? "glb" : "gltf";
-  tinygltf::Model model;
-  std::string warn;
-  // Textures are not the clip: they stay encoded (exporters::GltfLoadOptions).
-  GEOMOCAP_RETURN_IF_ERROR(exporters::LoadGltfModel(bytes, file, path.parent_path(), {}, &model, &warn));
-  if (!warn.empty()) r.notes.push_back("tinygltf: " + warn);
-  r.nodes = static_cast<int>(model.nodes.size());
-  r.skins = static_cast<int>(model.skins.size());
-  r.meshes = static_cast<int>(model.meshes.size());
-  r.animations = static_cast<int>(model.animations.size());
-  for (const tinygltf::Animation& a : model.animations) r.animation_names.push_back(a.name);
-  if (model.skins.empty() && model.animations.empty()) return DataError(file + ": not a clip: no skin and no animation");
-  if (!model.animations.empty() && options.animation >= r.animations) {
+  GEOMOCAP_ASSIGN_OR_RETURN(const exporters::GltfFileKeys stored, exporters::ReadGltfKeys(bytes, file, path.parent_path()));
+  if (!stored.warnings.empty()) r.notes.push_back("tinygltf: " + stored.warnings);
+  r.nodes = static_cast<int>(stored.node_names.size());
+  r.skins = stored.skins;
+  r.meshes = stored.meshes;
+  r.animations = static_cast<int>(stored.animations.size());
+  for (const exporters::GltfAnimationKeys& a : stored.animations) r.animation_names.push_back(a.name);
+  if (stored.skins == 0 && stored.animations.empty()) return DataError(file + ": not a clip: no skin and no animation");
+  if (!stored.animations.empty() && options.animation >= r.animations) {
     return InvalidArgumentError(file + ": no animation " + std::to_string(options.animation) + " (the file has " + std::to_string(r.animations) + ")");
   }
-  if (model.animations.empty()) AddIssue(&r, IssueSeverity::kWarning, "no_frames", "no animation: a skeleton, no motion");
-  CheckGltfAnimations(model, options, &r);
+  if (stored.animations.empty()) AddIssue(&r, IssueSeverity::kWarning, "no_frames", "no animation: a skeleton, no motion");
+  CheckGltfAnimations(stored, options, &r);
   RunValidator(path, options, &r);
 
   auto g = exporters::ReadGltfClip(path, {.animation = options.animation});
@@ -597,7 +583,7 @@ StatusOr<ClipCheckReport> CheckGltf(const std::filesystem::path& path, const std
   }
   for (const std::string& w : g->warnings) r.notes.push_back(w);
   StructureFromSkeleton(g->clip.skeleton, &r);
-  r.frames = model.animations.empty() ? 0 : g->clip.num_frames();
+  r.frames = stored.animations.empty() ? 0 : g->clip.num_frames();
   r.frame_time_s = g->clip.frame_time_s;
   CheckPlausible(g->clip, kMaxPlausibleMetres, "m", options, &r);  // glTF is in metres
   Status fatal;

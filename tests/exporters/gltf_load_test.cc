@@ -3,15 +3,18 @@
 // the reader, tests/fuzz/fuzz_gltf.cc).
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "geomocap/exporters/gltf_accessor.h"
+#include "geomocap/exporters/gltf_keys.h"
 #include "geomocap/exporters/gltf_reader.h"
 #include "support/test_paths.h"
 
@@ -101,6 +104,45 @@ TEST(GltfLoad, AccessorWhoseCountWrapsTheBoundIsRefused) {
   auto one = ReadAccessorFloats(model, 0, 1, "test");
   ASSERT_TRUE(one.ok());
   EXPECT_EQ(one->size(), 1u);
+}
+
+// The checker's plain view of a file: the seed's one animation ("bend": a rotation channel on
+// Spine and a translation on Hips, two samplers), its keys as stored, each channel named for messages.
+TEST(GltfKeys, ReadsChannelsSamplersAndKeysAsStored) {
+  const fs::path seed = test::SourceDir() / "tests/fuzz/corpus/gltf/skin_embedded.gltf";
+  auto keys = ReadGltfKeys(ReadText(seed), seed.string(), seed.parent_path());
+  ASSERT_TRUE(keys.ok()) << keys.status().message();
+  EXPECT_EQ(keys->node_names, (std::vector<std::string>{"Armature", "Hips", "Spine", "Head"}));
+  EXPECT_EQ(keys->skins, 1);
+  ASSERT_EQ(keys->animations.size(), 1u);
+  const GltfAnimationKeys& a = keys->animations[0];
+  EXPECT_EQ(a.name, "bend");
+  EXPECT_EQ(a.samplers, 2);
+  ASSERT_EQ(a.channels.size(), 2u);
+  const GltfChannelKeys& c = a.channels[0];
+  EXPECT_EQ(c.where, "animation 0 'bend' channel 0 ('Spine' rotation)");
+  EXPECT_EQ(c.target_node, 2);
+  EXPECT_EQ(c.width, 4);
+  ASSERT_TRUE(c.keys_status.ok()) << c.keys_status.message();
+  ASSERT_FALSE(c.times.empty());
+  EXPECT_EQ(c.values.size(), 4 * c.times.size());
+  EXPECT_TRUE(std::is_sorted(c.times.begin(), c.times.end()));
+}
+
+TEST(GltfKeys, AChannelsBadAccessorIsItsOwnStatusNotTheFiles) {
+  const fs::path seed = test::SourceDir() / "tests/fuzz/corpus/gltf/skin_embedded.gltf";
+  std::string text = ReadText(seed);
+  // The first sampler's input pointed at an accessor that does not exist.
+  const size_t at = text.find("\"input\"");
+  ASSERT_NE(at, std::string::npos);
+  const size_t colon = text.find(':', at), end = text.find_first_of(",}", colon);
+  text.replace(colon + 1, end - colon - 1, "99");
+  auto keys = ReadGltfKeys(text, "bad.gltf", seed.parent_path());
+  ASSERT_TRUE(keys.ok()) << keys.status().message();
+  const GltfChannelKeys& c = keys->animations.at(0).channels.at(0);
+  EXPECT_EQ(c.keys_status.code(), StatusCode::kDataError);
+  EXPECT_NE(c.keys_status.message().find("channel 0 ('Spine' rotation) input: no accessor 99"), std::string::npos) << c.keys_status.message();
+  EXPECT_TRUE(c.times.empty());
 }
 
 }  // namespace
