@@ -1,4 +1,4 @@
-#include "geomocap/exporters/gltf_accessor.h"
+#include "gltf_accessor.h"
 
 #include <tiny_gltf.h>
 

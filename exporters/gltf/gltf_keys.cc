@@ -4,7 +4,7 @@
 
 #include <utility>
 
-#include "geomocap/exporters/gltf_accessor.h"
+#include "gltf_accessor.h"
 
 namespace geomocap::exporters {
 namespace {

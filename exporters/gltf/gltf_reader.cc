@@ -15,7 +15,7 @@
 #include <sstream>
 
 #include "geomocap/core/atomic_file.h"
-#include "geomocap/exporters/gltf_accessor.h"
+#include "gltf_accessor.h"
 
 namespace geomocap::exporters {
 namespace {

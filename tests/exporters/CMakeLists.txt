@@ -7,6 +7,8 @@ geomocap_test(exporters_test
     export_skeleton_test.cc one_skeleton_test.cc test_clips.cc assimp_positions.cc fbx_records.cc
   LIBS geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::export_fbx geomocap::rig assimp::assimp
     TinyGLTF::TinyGLTF)
+# gltf_load_test drives export_gltf's private loader (exporters/gltf/gltf_accessor.h) directly.
+target_include_directories(exporters_test PRIVATE ${PROJECT_SOURCE_DIR}/exporters)
 
 # The glTF files the outside readers check, with the clip's positions beside each.
 add_executable(gltf_samples gltf_samples.cc test_clips.cc)

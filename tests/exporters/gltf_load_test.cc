@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "geomocap/exporters/gltf_accessor.h"
+#include "gltf/gltf_accessor.h"  // private to export_gltf
 #include "geomocap/exporters/gltf_keys.h"
 #include "geomocap/exporters/gltf_reader.h"
 #include "support/test_paths.h"
