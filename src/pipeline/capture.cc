@@ -8,7 +8,7 @@
 
 #include "geomocap/ik/solver.h"
 #include "geomocap/rig/kinematics.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 

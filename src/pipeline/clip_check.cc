@@ -21,7 +21,7 @@
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/rig/rig_json.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {

@@ -12,7 +12,7 @@
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/rig/kinematics.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {

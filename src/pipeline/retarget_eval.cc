@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "geomocap/rig/kinematics.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {

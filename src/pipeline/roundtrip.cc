@@ -17,7 +17,7 @@
 #include "geomocap/pipeline/capture_session.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/synth/camera.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 

@@ -15,7 +15,7 @@
 #include "geomocap/media/frame_source.h"
 #include "geomocap/media/image_sequence.h"
 #include "geomocap/segment/segmenter.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {
