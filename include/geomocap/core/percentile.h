@@ -1,12 +1,12 @@
-// Internal to the pipeline module: the one percentile its evaluations, the clip checks, the
-// retargeting scores and the capture's clean-up report use (one rank rule, so that a median
-// means the same in every table).
+// The one percentile every table, check and report uses (the evaluations, the clip checks, the
+// retargeting scores, the capture's clean-up and report): one rank rule, so that a median means
+// the same everywhere.
 #pragma once
 
 #include <algorithm>
 #include <vector>
 
-namespace geomocap::pipeline {
+namespace geomocap {
 
 // The value at rank round(q (n - 1)) of `v` in ascending order (q in [0, 1]); 0 when empty.
 inline double Percentile(std::vector<double> v, double q) {
@@ -16,4 +16,4 @@ inline double Percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-}  // namespace geomocap::pipeline
+}  // namespace geomocap
