@@ -11,7 +11,7 @@
 
 #include "commands.h"
 #include "common.h"
-#include "geomocap/pipeline/clip_check.h"
+#include "geomocap/check/clip_check.h"
 
 #ifndef GEOMOCAP_SOURCE_DIR
 #define GEOMOCAP_SOURCE_DIR "."

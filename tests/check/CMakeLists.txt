@@ -4,5 +4,5 @@
 # (skipped with a message without it).
 geomocap_test(check_test
   SOURCES clip_check_test.cc ../exporters/test_clips.cc
-  LIBS geomocap::pipeline geomocap::export_gltf geomocap::export_bvh geomocap::retarget geomocap::rig nlohmann_json::nlohmann_json)
+  LIBS geomocap::check geomocap::export_gltf geomocap::export_bvh geomocap::retarget geomocap::rig nlohmann_json::nlohmann_json)
 add_dependencies(check_test geomocap)

@@ -2,7 +2,7 @@
 // NaN in a BVH motion line, a truncated GLB, a non-unit quaternion, a 180-degree flip, a
 // sliding foot, a file that is no clip) fail or warn with the frame, joint and figure that
 // say why; real CMU and Khronos files when ../shared is present.
-#include "geomocap/pipeline/clip_check.h"
+#include "geomocap/check/clip_check.h"
 
 #include <cmath>
 #include <cstdlib>

@@ -7,5 +7,5 @@ find_package(geomocap 0.1 REQUIRED)
 
 add_executable(consumer main.cc)
 target_link_libraries(consumer PRIVATE
-  geomocap::rig geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::pipeline)
+  geomocap::rig geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::check)
 target_compile_definitions(consumer PRIVATE CONSUMER_RIGS_DIR="${geomocap_RIGS_DIR}")

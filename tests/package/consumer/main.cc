@@ -15,7 +15,7 @@
 #include "geomocap/exporters/bvh_writer.h"
 #include "geomocap/exporters/gltf_reader.h"
 #include "geomocap/exporters/gltf_writer.h"
-#include "geomocap/pipeline/clip_check.h"
+#include "geomocap/check/clip_check.h"
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/rig/pose.h"

@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/clip_check.h"
+#include "geomocap/check/clip_check.h"
 
 #include <algorithm>
 #include <array>
