@@ -23,7 +23,7 @@
 #include "geomocap/rig/rig_json.h"
 #include "geomocap/core/percentile.h"
 
-namespace geomocap::pipeline {
+namespace geomocap::check {
 namespace {
 
 using R = rig::BoneRole;
@@ -442,7 +442,7 @@ StatusOr<retarget::Character> FootCharacter(const std::filesystem::path& path, c
                                             const ClipCheckOptions& options, std::string* map_name) {
   const bool automatic = options.map.empty() || options.map == "auto";
   if (automatic && vrm) {
-    GEOMOCAP_ASSIGN_OR_RETURN(CharacterFile f, LoadCharacterFile(path, "auto", options.animation));
+    GEOMOCAP_ASSIGN_OR_RETURN(pipeline::CharacterFile f, pipeline::LoadCharacterFile(path, "auto", options.animation));
     *map_name = "vrm humanoid";
     return std::move(f.character);
   }
@@ -765,4 +765,4 @@ std::string FormatClipCheckJson(const ClipCheckReport& r, bool strict) {
   return j.dump(2) + "\n";
 }
 
-}  // namespace geomocap::pipeline
+}  // namespace geomocap::check

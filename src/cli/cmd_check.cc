@@ -1,4 +1,4 @@
-// geomocap check: is a BVH or glTF/GLB clip sound before importing it (pipeline/clip_check.h
+// geomocap check: is a BVH or glTF/GLB clip sound before importing it (check/clip_check.h
 // says what is checked and why).
 #include <cstdio>
 #include <cstdlib>
@@ -26,7 +26,7 @@ struct CheckArgs {
   bool quiet = false;
   bool strict = false;
   bool no_validator = false;
-  pipeline::ClipCheckOptions options;
+  check::ClipCheckOptions options;
 };
 
 // The first executable `name` on $PATH, or empty.
@@ -48,7 +48,7 @@ std::filesystem::path FindOnPath(const std::string& name) {
 }
 
 int RunCheck(const CheckArgs& args) {
-  pipeline::ClipCheckOptions options = args.options;
+  check::ClipCheckOptions options = args.options;
   if (!args.no_validator) {
     options.node = FindOnPath("node");
     const char* env = std::getenv("GEOMOCAP_GLTF_VALIDATOR");
@@ -56,7 +56,7 @@ int RunCheck(const CheckArgs& args) {
                                                               : std::filesystem::path(GEOMOCAP_SOURCE_DIR "/tests/js/node_modules/gltf-validator");
   }
   const bool json = args.format == "json";
-  auto report = pipeline::CheckClipFile(args.file, options);
+  auto report = check::CheckClipFile(args.file, options);
   if (!report.ok()) {
     Fail("check", report.status());
     if (json && !args.quiet) {
@@ -67,14 +67,14 @@ int RunCheck(const CheckArgs& args) {
                                                                                                                            : kExitFailure;
   }
   if (args.quiet) {
-    for (const pipeline::CheckIssue& i : report->issues) {
-      if (i.severity == pipeline::IssueSeverity::kError || args.strict) {
-        std::fprintf(stderr, "%s: %s: %s\n", args.file.c_str(), i.severity == pipeline::IssueSeverity::kError ? "error" : "warning",
+    for (const check::CheckIssue& i : report->issues) {
+      if (i.severity == check::IssueSeverity::kError || args.strict) {
+        std::fprintf(stderr, "%s: %s: %s\n", args.file.c_str(), i.severity == check::IssueSeverity::kError ? "error" : "warning",
                      i.message.c_str());
       }
     }
   } else {
-    const std::string out = json ? pipeline::FormatClipCheckJson(*report, args.strict) : pipeline::FormatClipCheckText(*report, args.strict);
+    const std::string out = json ? check::FormatClipCheckJson(*report, args.strict) : check::FormatClipCheckText(*report, args.strict);
     std::fputs(out.c_str(), stdout);
   }
   return report->Passed(args.strict) ? kExitOk : kExitFailure;
@@ -84,7 +84,7 @@ int RunCheck(const CheckArgs& args) {
 
 void AddCheckCommand(CLI::App& app, Runner* runner) {
   auto args = std::make_shared<CheckArgs>();
-  pipeline::ClipCheckOptions& o = args->options;
+  check::ClipCheckOptions& o = args->options;
   CLI::App* cmd = app.add_subcommand(
       "check",
       "Check a BVH or glTF/GLB clip before importing it: structure, frames, NaN/Inf values, quaternion norms (glTF), flipped bones, "

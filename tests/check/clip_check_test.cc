@@ -23,7 +23,7 @@
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
 
-namespace geomocap::pipeline {
+namespace geomocap::check {
 namespace {
 
 using R = rig::BoneRole;
@@ -472,4 +472,4 @@ TEST(ClipCheckReal, KhronosCesiumMan) {
 }
 
 }  // namespace
-}  // namespace geomocap::pipeline
+}  // namespace geomocap::check

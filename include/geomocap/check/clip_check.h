@@ -52,7 +52,7 @@
 
 #include "geomocap/core/status.h"
 
-namespace geomocap::pipeline {
+namespace geomocap::check {
 
 struct ClipCheckOptions {
   std::string map = "auto";         // bone map file (rigs/maps/*.json) for the feet, or "auto"
@@ -165,4 +165,4 @@ std::string FormatClipCheckText(const ClipCheckReport& report, bool strict = fal
 // {"severity", "code", "message", "frame"}), "passed" (Passed(strict)) and "strict" included.
 std::string FormatClipCheckJson(const ClipCheckReport& report, bool strict = false);
 
-}  // namespace geomocap::pipeline
+}  // namespace geomocap::check

@@ -1,6 +1,6 @@
 // The installed package's smoke test (tests/package): load the installed vitruvian rig, pose a
 // short clip, write it as BVH and GLB with the installed exporters, read both back and compare
-// joint positions; check the BVH with the pipeline's checker. Exit 0 only when all agree.
+// joint positions; check the BVH with the clip checker (geomocap::check). Exit 0 only when all agree.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -114,12 +114,12 @@ int main(int argc, char** argv) {
   std::printf("consumer: GLB round trip, max joint error %.3g\n", gltf_error);
   if (!(gltf_error < 1e-5)) return Fail("GLB joint positions differ by " + std::to_string(gltf_error));
 
-  // The pipeline's checker on the BVH.
-  auto report = geomocap::pipeline::CheckClipFile(bvh);
+  // The clip checker on the BVH.
+  auto report = geomocap::check::CheckClipFile(bvh);
   if (!report.ok()) return Fail(report.status().message());
   if (report.value().frames != clip.num_frames() || report.value().non_finite != 0 ||
       report.value().joint_names.size() != back.skeleton.joints.size()) {
-    return Fail("clip check: " + geomocap::pipeline::FormatClipCheckText(report.value()));
+    return Fail("clip check: " + geomocap::check::FormatClipCheckText(report.value()));
   }
   std::printf("consumer: OK (%d joints, %d in the BVH, %d in the GLB, %d frames)\n", skeleton.num_joints(),
               back.skeleton.num_joints(), gback.skeleton.num_joints(), clip.num_frames());
