@@ -16,7 +16,7 @@
 #include "geomocap/features/extractor.h"
 #include "geomocap/features/torso.h"
 #include "geomocap/label/bayes.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 
 namespace geomocap::bench {
 namespace {

@@ -31,7 +31,7 @@
 #include "geomocap/pipeline/capture_overlay.h"
 #include "geomocap/pipeline/capture_session.h"
 #include "geomocap/pipeline/retarget_files.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/synth/contact_sheet.h"
 #include "interrupt.h"
 

@@ -17,7 +17,7 @@
 #include "geomocap/features/extractor.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/io/measures_csv.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/media/image_sequence.h"
 
 namespace geomocap::cli {

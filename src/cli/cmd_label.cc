@@ -13,7 +13,7 @@
 #include "geomocap/core/progress.h"
 #include "geomocap/label/intra.h"
 #include "geomocap/media/image_sequence.h"
-#include "geomocap/pipeline/label_eval.h"
+#include "geomocap/pipeline/intra_labeller.h"
 #include "interrupt.h"
 
 namespace geomocap::cli {

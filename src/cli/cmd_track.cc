@@ -22,7 +22,7 @@
 #include "geomocap/media/video.h"
 #include "geomocap/pipeline/capture_overlay.h"
 #include "geomocap/pipeline/pose2d.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 #include "interrupt.h"
 #include "mask_run.h"
 

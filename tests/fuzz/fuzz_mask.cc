@@ -11,8 +11,8 @@
 
 #include "geomocap/label/bayes.h"
 #include "geomocap/label/intra.h"
-#include "geomocap/pipeline/label_eval.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/intra_labeller.h"
+#include "geomocap/pipeline/track_labeller.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace geomocap;

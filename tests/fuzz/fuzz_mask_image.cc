@@ -10,7 +10,7 @@
 #include "fuzz_util.h"
 #include "geomocap/label/intra.h"
 #include "geomocap/media/image_sequence.h"
-#include "geomocap/pipeline/label_eval.h"
+#include "geomocap/pipeline/intra_labeller.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "4194304", 0);  // 2048 x 2048

@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include "geomocap/ik/planar_body.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/rig/rig_json.h"
 
 namespace geomocap::pipeline {

@@ -15,7 +15,7 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/fusion/two_view.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/rig/rig_json.h"
 
 namespace geomocap::pipeline {

@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/label_eval.h"
+#include "geomocap/pipeline/intra_labeller.h"
 
 #include "geomocap/eval/track_csv.h"
 #include "geomocap/media/image_sequence.h"

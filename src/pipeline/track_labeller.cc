@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 
 #include <algorithm>
 #include <chrono>
