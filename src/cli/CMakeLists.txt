@@ -14,7 +14,7 @@ target_compile_definitions(geomocap PRIVATE GEOMOCAP_VERSION="${PROJECT_VERSION}
   GEOMOCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(geomocap PRIVATE
   geomocap_cli_common
-  geomocap::features geomocap::eval geomocap::io geomocap::media geomocap::synth geomocap::pipeline geomocap::label geomocap::segment geomocap::check geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::export_fbx
+  geomocap::features geomocap::eval geomocap::io geomocap::media geomocap::synth geomocap::pipeline geomocap::label geomocap::segment geomocap::check geomocap::evaluation geomocap::export_bvh geomocap::export_gltf geomocap::export_assimp geomocap::export_fbx
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc PkgConfig::httplib
   geomocap_warnings geomocap_sanitize)
 install(TARGETS geomocap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -36,7 +36,7 @@
 #include "geomocap/eval/report_format.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/frame_source.h"
-#include "geomocap/pipeline/extraction_eval.h"
+#include "geomocap/evaluation/extraction_eval.h"
 #include "geomocap/pipeline/intra_labeller.h"
 #include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/pipeline/parallel.h"

@@ -22,7 +22,7 @@
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/pose3d.h"
-#include "geomocap/pipeline/segmentation_eval.h"
+#include "geomocap/evaluation/segmentation_eval.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
 

@@ -11,7 +11,7 @@
 #include "commands.h"
 #include "common.h"
 #include "output_set.h"
-#include "geomocap/pipeline/retarget_eval.h"
+#include "geomocap/evaluation/retarget_eval.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/rig/kinematics.h"
 

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "geomocap/pipeline/extraction_eval.h"
+#include "geomocap/evaluation/extraction_eval.h"
 #include "geomocap/synth/sequence.h"
 #include "support/test_paths.h"
 

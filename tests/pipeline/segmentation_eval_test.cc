@@ -1,6 +1,6 @@
 // Segmentation scoring on constructed cases: a mask that loses one hand scores 0 for that hand
 // and 100 for the others whatever its IoU; the percentile and the plate-difference reference.
-#include "geomocap/pipeline/segmentation_eval.h"
+#include "geomocap/evaluation/segmentation_eval.h"
 
 #include <filesystem>
 #include <fstream>

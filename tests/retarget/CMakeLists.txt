@@ -2,7 +2,7 @@
 # ../shared when present; skipped with a message without it).
 geomocap_test(retarget_test
   SOURCES retarget_test.cc ../exporters/test_clips.cc
-  LIBS geomocap::retarget geomocap::pipeline geomocap::export_gltf geomocap::rig TinyGLTF::TinyGLTF)
+  LIBS geomocap::retarget geomocap::pipeline geomocap::evaluation geomocap::export_gltf geomocap::rig TinyGLTF::TinyGLTF)
 
 # Retargeted avatars for the outside readers, with the clip's positions beside each.
 add_executable(retarget_samples retarget_samples.cc)

@@ -15,7 +15,7 @@
 
 #include "geomocap/exporters/gltf_reader.h"
 #include "geomocap/exporters/gltf_writer.h"
-#include "geomocap/pipeline/retarget_eval.h"
+#include "geomocap/evaluation/retarget_eval.h"
 #include "geomocap/pipeline/retarget_files.h"
 #include "geomocap/rig/bvh_reader.h"
 #include "geomocap/rig/kinematics.h"

@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/segmentation_eval.h"
+#include "geomocap/evaluation/segmentation_eval.h"
 
 #include <algorithm>
 #include <cassert>

@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/retarget_eval.h"
+#include "geomocap/evaluation/retarget_eval.h"
 
 #include <algorithm>
 #include <array>

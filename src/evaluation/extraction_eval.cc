@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/extraction_eval.h"
+#include "geomocap/evaluation/extraction_eval.h"
 
 #include "geomocap/media/image_sequence.h"
 
