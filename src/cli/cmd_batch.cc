@@ -34,6 +34,8 @@
 #include "geomocap/core/atomic_file.h"
 #include "geomocap/core/progress.h"
 #include "geomocap/eval/report_format.h"
+#include "geomocap/evaluation/intra_eval.h"
+#include "geomocap/evaluation/track_eval.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/frame_source.h"
 #include "geomocap/evaluation/extraction_eval.h"

@@ -19,6 +19,7 @@
 #include "geomocap/eval/oracle.h"
 #include "geomocap/eval/report_format.h"
 #include "geomocap/eval/track_csv.h"
+#include "geomocap/evaluation/track3d_eval.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/pose3d.h"

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "geomocap/evaluation/intra_eval.h"
 #include "geomocap/pipeline/intra_labeller.h"
 #include "geomocap/synth/sequence.h"
 #include "geomocap/synth/stick_figure.h"

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "geomocap/eval/ground_truth.h"
+#include "geomocap/evaluation/track3d_eval.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/synth/sequence.h"
 #include "support/test_paths.h"

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "geomocap/evaluation/track_eval.h"
 #include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/synth/sequence.h"
 #include "support/test_paths.h"

@@ -1,6 +1,7 @@
 // Intra-image labelling (thesis 2.4) wired end to end: mask -> crucial points (features,
 // adaptive H) -> robust skeleton, maps and torso axis (features/skeleton.h) -> classification
-// (label/intra.h). Used by `geomocap label` and scored by `geomocap batch eval --stage intra`.
+// (label/intra.h). Used by `geomocap label`; scored by evaluation/intra_eval.h (`batch eval
+// --stage intra`).
 #pragma once
 
 #include <filesystem>
@@ -11,7 +12,6 @@
 
 #include "geomocap/core/intra_features.h"
 #include "geomocap/core/status.h"
-#include "geomocap/eval/metric.h"
 #include "geomocap/features/extractor.h"
 #include "geomocap/features/skeleton.h"
 #include "geomocap/label/intra.h"
@@ -51,20 +51,5 @@ class IntraLabeller {
   features::SkeletonResult skeleton_;
   IntraFeatures features_;
 };
-
-struct IntraEvalResult {
-  eval::EvalReport report;           // with the oracle on `candidates` (eval/oracle.h)
-  std::string track_csv;             // label::kTrackCsvHeader and every frame's rows
-  std::vector<FrameCandidates> candidates;  // the crucial points the labeller classified, every frame
-  double extraction_ms_per_frame = 0;
-  double skeleton_ms_per_frame = 0;  // skeleton + pruning + maps + torso
-  double mean_reliability = 0;       // eq 4.1 over frames with a silhouette
-};
-
-// Labels <view_dir>/masks/*.png and scores the track against <view_dir>/truth.json and
-// regions/ with the oracle on the same crucial points (eval::EvaluateTrackWithOracle). Errors
-// name the file.
-StatusOr<IntraEvalResult> EvaluateIntraLabelling(const std::filesystem::path& view_dir, const IntraLabelOptions& options,
-                                                 const eval::EvalOptions& scoring);
 
 }  // namespace geomocap::pipeline

@@ -85,18 +85,6 @@ class Track3dRunner {
 inline constexpr char kPoints3dCsvHeader[] = "frame,label,x,y,z,source";
 void AppendPoints3dRows(int frame, const fusion::TrackedFrame3d& points, double height_m, std::string* csv);
 
-struct Track3dLabelError {
-  std::string label;
-  long samples = 0;
-  double median_cm = 0, p90_cm = 0;
-};
-
-struct Track3dEvalResult {
-  std::vector<Track3dLabelError> rows;  // head, hands, feet
-  long frames = 0;
-  long both = 0, one_view = 0, held = 0, key_frames = 0;  // point counts by source
-};
-
 // The roles the five labels end at, in label order: head top, hand tips, toe tips.
 inline constexpr std::array<rig::BoneRole, fusion::kNumLabels> kExtremityRoles = {
     rig::BoneRole::kHeadTop, rig::BoneRole::kLeftHandTip, rig::BoneRole::kRightHandTip, rig::BoneRole::kLeftToe,
@@ -106,12 +94,5 @@ inline constexpr std::array<rig::BoneRole, fusion::kNumLabels> kExtremityRoles =
 // missing.
 StatusOr<std::vector<int>> TruthRoleIndices(const eval::GroundTruth& truth, std::span<const rig::BoneRole> roles,
                                             const std::filesystem::path& view_dir);
-
-// Runs the two views' masks/ through the fusion and compares each point with truth.json's 3D
-// end of its extremity (roles_3d: head top, hand tips, toe tips), in cm for a subject of
-// `height_m`. The fusion is uncalibrated, so each frame is aligned by the translation that
-// best fits its points (their mean offset) before the errors are taken.
-StatusOr<Track3dEvalResult> EvaluateTrack3d(const std::filesystem::path& front_view, const std::filesystem::path& side_view,
-                                            const Track3dOptions& options, double height_m);
 
 }  // namespace geomocap::pipeline

@@ -1,7 +1,7 @@
 // The Bayesian tracker (thesis Chapter 3) wired end to end: mask -> crucial-point candidates
 // (features, fixed H, every maximum) -> silhouette measures for the prior maps (CoG, height,
 // head height limit, lowest row, torso axis: features/torso.h) -> label::BayesTracker. Used by
-// `geomocap track` and scored by `geomocap batch eval --stage track`.
+// `geomocap track` and `capture`; scored by evaluation/track_eval.h (`batch eval --stage track`).
 #pragma once
 
 #include <filesystem>
@@ -11,7 +11,6 @@
 #include <opencv2/core.hpp>
 
 #include "geomocap/core/status.h"
-#include "geomocap/eval/metric.h"
 #include "geomocap/features/extractor.h"
 #include "geomocap/features/torso.h"
 #include "geomocap/label/bayes.h"
@@ -87,22 +86,6 @@ class TrackLabeller {
   double measure_ms_ = 0;
   double tracker_ms_ = 0;
 };
-
-struct TrackEvalResult {
-  eval::EvalReport report;               // with the oracle on `candidates` (eval/oracle.h)
-  std::string track_csv;                 // label::kBayesTrackCsvHeader and every frame's rows
-  std::vector<FrameCandidates> candidates;  // what the tracker saw, every frame (io::AppendCandidateRows)
-  double extraction_ms_per_frame = 0;
-  double measure_ms_per_frame = 0;       // rasterising + torso axis + head limit
-  double tracker_ms_per_frame = 0;       // prior maps + tracking + detection (or the sequence labelling)
-  long detected = 0, tracked = 0, inferred = 0;  // label states over the sequence
-};
-
-// Tracks <view_dir>/masks/*.png and scores the track against <view_dir>/truth.json and
-// regions/ with the oracle on the same candidates (eval::EvaluateTrackWithOracle); labels
-// whose class the profile disables are not scored.
-StatusOr<TrackEvalResult> EvaluateTracking(const std::filesystem::path& view_dir, const TrackLabelOptions& options,
-                                           const eval::EvalOptions& scoring);
 
 // The tracker's input from files: a candidate dump (io/candidates_csv.h) and its measures
 // (io/measures_csv.h, `geomocap features --measures`). One observation per frame from 0 to the
