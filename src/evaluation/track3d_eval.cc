@@ -4,6 +4,7 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/pipeline/truth_roles.h"
 
 namespace geomocap::pipeline {
 

@@ -11,6 +11,7 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/pipeline/truth_roles.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/core/percentile.h"
 

@@ -15,6 +15,7 @@
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/frame_source.h"
 #include "geomocap/pipeline/capture_session.h"
+#include "geomocap/pipeline/truth_roles.h"
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/synth/camera.h"
 #include "geomocap/core/percentile.h"

@@ -13,7 +13,6 @@
 #include <optional>
 #include <vector>
 
-#include "geomocap/eval/ground_truth.h"
 #include "geomocap/fusion/two_view.h"
 #include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/rig/rig_json.h"
@@ -90,9 +89,5 @@ inline constexpr std::array<rig::BoneRole, fusion::kNumLabels> kExtremityRoles =
     rig::BoneRole::kHeadTop, rig::BoneRole::kLeftHandTip, rig::BoneRole::kRightHandTip, rig::BoneRole::kLeftToe,
     rig::BoneRole::kRightToe};
 
-// Indices of `roles` in truth.json's role_names; DataError naming the file and the first role
-// missing.
-StatusOr<std::vector<int>> TruthRoleIndices(const eval::GroundTruth& truth, std::span<const rig::BoneRole> roles,
-                                            const std::filesystem::path& view_dir);
 
 }  // namespace geomocap::pipeline
