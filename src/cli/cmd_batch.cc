@@ -38,6 +38,7 @@
 #include "geomocap/evaluation/track_eval.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/media/frame_source.h"
+#include "geomocap/evaluation/batch_tables.h"
 #include "geomocap/evaluation/extraction_eval.h"
 #include "geomocap/pipeline/intra_labeller.h"
 #include "geomocap/pipeline/track_labeller.h"
@@ -107,62 +108,6 @@ int RunBatchSynth(const BatchArgs& a) {
   });
 }
 
-struct EvalRow {
-  std::string sequence;
-  std::string view;
-  eval::CandidateReport report;
-  double ms_per_frame = 0;
-  bool noisy = false;  // the sequence has segmentation noise models
-};
-
-std::string Percent(double v) {
-  if (std::isnan(v)) return "-";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f", v);
-  return b;
-}
-
-// The mean rows under a table: per group (clean views, noisy views, all), the mean of each
-// numeric column over the views that have it (NaN cells, such as a profile's unlabelled feet,
-// are left out). `lead` holds the cells before the numbers (sequence, view, ...); `format` of
-// column k prints it; frames are summed.
-struct MeanInput {
-  bool noisy = false;
-  int frames = 0;
-  std::vector<double> values;
-};
-std::string MeanRows(const std::vector<MeanInput>& rows, int lead_cells,
-                     const std::function<std::string(size_t column, double value)>& format) {
-  std::string md;
-  for (const int group : {0, 1, 2}) {  // clean, noisy, all
-    std::vector<double> sum;
-    std::vector<int> count;
-    int views = 0, frames = 0;
-    for (const MeanInput& r : rows) {
-      if ((group == 0 && r.noisy) || (group == 1 && !r.noisy)) continue;
-      ++views;
-      frames += r.frames;
-      sum.resize(r.values.size(), 0);
-      count.resize(r.values.size(), 0);
-      for (size_t k = 0; k < r.values.size(); ++k) {
-        if (std::isnan(r.values[k])) continue;
-        sum[k] += r.values[k];
-        ++count[k];
-      }
-    }
-    if (views == 0) continue;
-    md += std::string("| **mean, ") + (group == 0 ? "clean" : group == 1 ? "noisy" : "all") + " (" + std::to_string(views) +
-          " views)** |";
-    for (int c = 1; c < lead_cells; ++c) md += " |";
-    md += " " + std::to_string(frames) + " |";
-    for (size_t k = 0; k < sum.size(); ++k) {
-      md += " " + (count[k] > 0 ? format(k, sum[k] / count[k]) : std::string("-")) + " |";
-    }
-    md += "\n";
-  }
-  return md;
-}
-
 // A candidate dump as io::ReadCandidatesCsv reads it.
 std::string CandidatesCsv(const std::vector<FrameCandidates>& frames) {
   std::string csv = std::string(io::kCandidatesCsvHeader) + "\n";
@@ -170,106 +115,22 @@ std::string CandidatesCsv(const std::vector<FrameCandidates>& frames) {
   return csv;
 }
 
-std::string SummaryMarkdown(const std::vector<EvalRow>& rows, const BatchArgs& a) {
-  std::string md;
-  char line[512];
-  std::snprintf(line, sizeof line,
-                "Extraction (%s mode, H = %.3g x silhouette height, region tolerance %.3g px): share of "
-                "visible extremities reached by a candidate inside their region, %%; oracle: the error rate %% of "
-                "the best labelling of these candidates given the truth (the floor of any labeller).\n\n",
-                a.mode == features::ExtractionMode::kIntra ? "intra" : "candidates", static_cast<double>(a.h_fraction), a.tolerance);
-  md += line;
-  md += "| sequence | view | frames | head | left hand | right hand | left foot | right foot | all | candidates outside regions % | candidates / frame | oracle error % | ms / frame |\n";
-  md += "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
-  std::vector<MeanInput> means;
-  for (const EvalRow& r : rows) {
-    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %.3f |\n",
-                  r.sequence.c_str(), r.view.c_str(), r.report.frames, Percent(r.report.labels[0].detected_percent).c_str(),
-                  Percent(r.report.labels[1].detected_percent).c_str(), Percent(r.report.labels[2].detected_percent).c_str(),
-                  Percent(r.report.labels[3].detected_percent).c_str(), Percent(r.report.labels[4].detected_percent).c_str(),
-                  Percent(r.report.detected_percent).c_str(), Percent(r.report.outside_percent).c_str(),
-                  r.report.mean_candidates_per_frame, Percent(r.report.oracle.average_error_rate_percent).c_str(), r.ms_per_frame);
-    md += line;
-    MeanInput m{r.noisy, r.report.frames, {}};
-    for (const auto& l : r.report.labels) m.values.push_back(l.detected_percent);
-    m.values.insert(m.values.end(), {r.report.detected_percent, r.report.outside_percent, r.report.mean_candidates_per_frame,
-                                     r.report.oracle.average_error_rate_percent, r.ms_per_frame});
-    means.push_back(std::move(m));
-  }
-  md += MeanRows(means, 2, [](size_t k, double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, k == 7 ? "%.2f" : k == 9 ? "%.3f" : "%.1f", v);
-    return std::string(b);
-  });
-  return md;
-}
+using EvalRow = pipeline::ExtractionTableRow;
+using IntraRow = pipeline::IntraTableRow;
+using TrackRow = pipeline::TrackTableRow;
 
-// --stage intra: the intra-image labeller (thesis 2.4) on every view, scored with the thesis's
-// metric (eval::EvaluateTrack); one row per view, error rates per label like Table 2.3.
-struct IntraRow {
-  std::string sequence;
-  std::string view;
-  eval::EvalReport report;
-  double mean_reliability = 0;
-  double extraction_ms = 0;
-  double skeleton_ms = 0;
-  bool noisy = false;
-};
-
-// The per-view columns every labelling table shares, after the five label rates: average,
-// oracle, loss, swaps per 100 frames, class average.
-std::string LabellerCells(const eval::EvalReport& r) {
-  char b[160];
-  std::snprintf(b, sizeof b, "%s | %s | %s | %.1f | %s", Percent(r.average_error_rate_percent).c_str(),
-                Percent(r.average_oracle_error_rate_percent).c_str(), Percent(r.average_loss_percent).c_str(),
-                r.swaps.per_100_frames, Percent(r.average_class_error_rate_percent).c_str());
-  return b;
-}
-std::vector<double> LabellerValues(const eval::EvalReport& r) {
-  std::vector<double> v;
-  for (const auto& l : r.labels) v.push_back(l.error_rate_percent);
-  v.insert(v.end(), {r.average_error_rate_percent, r.average_oracle_error_rate_percent, r.average_loss_percent,
-                     r.swaps.per_100_frames, r.average_class_error_rate_percent});
-  return v;
-}
-constexpr const char* kLabellerHeader =
-    "head | left hand | right hand | left foot | right foot | average | oracle | loss | swaps / 100 frames | class average";
-constexpr const char* kLabellerRule = "---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---:";
-constexpr const char* kLabellerNote =
-    "oracle = the error rate of the best labelling of the same candidates given the truth (eval/oracle.h), "
-    "the floor of any labeller on them; loss = average - oracle, what the labeller itself loses; swaps = "
-    "left/right exchanges relative to the truth per 100 frames.";
-
-std::string IntraSummaryMarkdown(const std::vector<IntraRow>& rows, const BatchArgs& a) {
-  std::string md;
-  char line[640];
-  std::snprintf(line, sizeof line,
-                "Intra-image labelling (thesis 2.4; H = %.3g x silhouette height, adaptive; region tolerance %.3g px): "
-                "error rate %% = (label errors + missed detections) / frames; ",
-                static_cast<double>(a.h_fraction), a.tolerance);
-  md += line;
-  md += std::string(kLabellerNote) + "\n\n";
-  md += std::string("| sequence | view | frames | ") + kLabellerHeader + " | mean RC | extraction ms | skeleton ms |\n";
-  md += std::string("| --- | --- | ---: | ") + kLabellerRule + " | ---: | ---: | ---: |\n";
-  std::vector<MeanInput> means;
-  for (const IntraRow& r : rows) {
-    const auto& l = r.report.labels;
-    std::snprintf(line, sizeof line, "| %s | %s | %d | %s | %s | %s | %s | %s | %s | %.2f | %.3f | %.3f |\n",
-                  r.sequence.c_str(), r.view.c_str(), r.report.frames, Percent(l[0].error_rate_percent).c_str(),
-                  Percent(l[1].error_rate_percent).c_str(), Percent(l[2].error_rate_percent).c_str(),
-                  Percent(l[3].error_rate_percent).c_str(), Percent(l[4].error_rate_percent).c_str(),
-                  LabellerCells(r.report).c_str(), r.mean_reliability, r.extraction_ms, r.skeleton_ms);
-    md += line;
-    MeanInput m{r.noisy, r.report.frames, LabellerValues(r.report)};
-    m.values.insert(m.values.end(), {r.mean_reliability, r.extraction_ms, r.skeleton_ms});
-    means.push_back(std::move(m));
-  }
-  md += MeanRows(means, 2, [](size_t k, double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, k == 10 ? "%.2f" : k > 10 ? "%.3f" : "%.1f", v);
-    return std::string(b);
-  });
-  return md;
+// The tables' captions: the options the rows were measured with.
+pipeline::BatchTableSettings TableSettings(const BatchArgs& a) {
+  pipeline::BatchTableSettings t;
+  t.mode = a.mode;
+  t.h_fraction = a.h_fraction;
+  t.tolerance_px = a.tolerance;
+  t.hold_frames = a.hold_frames;
+  t.joined_feet = !a.no_joined_feet;
+  t.swap_repair = !a.no_swap_repair;
+  t.smooth = a.smooth;
+  t.sequence = a.sequence;
+  return t;
 }
 
 // Scores every rendered view of every sequence with `score_view` (which also writes the
@@ -336,64 +197,11 @@ int RunBatchEvalIntra(const BatchArgs& a) {
         return IntraRow{spec.name, view, r.report, r.mean_reliability, r.extraction_ms_per_frame, r.skeleton_ms_per_frame,
                         !spec.options.noise.IsIdentity()};
       },
-      [&](const std::vector<IntraRow>& rows) { return IntraSummaryMarkdown(rows, a); },
+      [&](const std::vector<IntraRow>& rows) { return pipeline::IntraSummaryMarkdown(rows, TableSettings(a)); },
       [](const IntraRow& r) {
         return nlohmann::json{{"sequence", r.sequence}, {"view", r.view}, {"mean_reliability", r.mean_reliability},
                               {"report", nlohmann::json::parse(eval::FormatJson(r.report))}};
       });
-}
-
-// --stage track: the Bayesian tracker (thesis Chapter 3) with each sequence's profile.
-struct TrackRow {
-  std::string sequence;
-  std::string view;
-  std::string profile;
-  eval::EvalReport report;
-  pipeline::TrackEvalResult timing;  // without the track text and candidates
-  bool noisy = false;
-};
-
-std::string TrackSummaryMarkdown(const std::vector<TrackRow>& rows, const BatchArgs& a) {
-  std::string md;
-  char line[720];
-  if (!a.sequence) {
-    std::snprintf(line, sizeof line,
-                  "Bayesian tracking, frame by frame (thesis 3; H = %.3g x silhouette height, every maximum; region tolerance "
-                  "%.3g px; hold %d frames, joined feet %s, swap repair %s, One Euro %s): error rate %% = (label errors + "
-                  "missed detections) / frames; '-' = not labelled by the profile; ",
-                  static_cast<double>(a.h_fraction), a.tolerance, a.hold_frames, a.no_joined_feet ? "off" : "on",
-                  a.no_swap_repair ? "off" : "on", a.smooth ? "on" : "off");
-  } else {
-    std::snprintf(line, sizeof line,
-                  "Sequence labelling (label/sequence.h: tracklets, min-cost paths on the thesis 3 prior maps, sides "
-                  "per path; H = %.3g x silhouette height, every maximum; region tolerance %.3g px; joined feet %s): "
-                  "error rate %% = (label errors + missed detections) / frames; '-' = not labelled by the profile; ",
-                  static_cast<double>(a.h_fraction), a.tolerance, a.no_joined_feet ? "off" : "on");
-  }
-  md += line;
-  md += std::string(kLabellerNote) + "\n\n";
-  md += std::string("| sequence | view | profile | frames | ") + kLabellerHeader + " | extraction ms | measures ms | tracker ms |\n";
-  md += std::string("| --- | --- | --- | ---: | ") + kLabellerRule + " | ---: | ---: | ---: |\n";
-  std::vector<MeanInput> means;
-  for (const TrackRow& r : rows) {
-    const auto& l = r.report.labels;
-    std::snprintf(line, sizeof line, "| %s | %s | %s | %d | %s | %s | %s | %s | %s | %s | %.3f | %.3f | %.4f |\n",
-                  r.sequence.c_str(), r.view.c_str(), r.profile.c_str(), r.report.frames,
-                  Percent(l[0].error_rate_percent).c_str(), Percent(l[1].error_rate_percent).c_str(),
-                  Percent(l[2].error_rate_percent).c_str(), Percent(l[3].error_rate_percent).c_str(),
-                  Percent(l[4].error_rate_percent).c_str(), LabellerCells(r.report).c_str(), r.timing.extraction_ms_per_frame,
-                  r.timing.measure_ms_per_frame, r.timing.tracker_ms_per_frame);
-    md += line;
-    MeanInput m{r.noisy, r.report.frames, LabellerValues(r.report)};
-    m.values.insert(m.values.end(), {r.timing.extraction_ms_per_frame, r.timing.measure_ms_per_frame, r.timing.tracker_ms_per_frame});
-    means.push_back(std::move(m));
-  }
-  md += MeanRows(means, 3, [](size_t k, double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, k >= 12 ? "%.4f" : k >= 10 ? "%.3f" : "%.1f", v);
-    return std::string(b);
-  });
-  return md;
 }
 
 int RunBatchEvalTrack(const BatchArgs& a) {
@@ -434,7 +242,7 @@ int RunBatchEvalTrack(const BatchArgs& a) {
         r.candidates.clear();
         return TrackRow{spec.name, view, name, r.report, std::move(r), !spec.options.noise.IsIdentity()};
       },
-      [&](const std::vector<TrackRow>& rows) { return TrackSummaryMarkdown(rows, a); },
+      [&](const std::vector<TrackRow>& rows) { return pipeline::TrackSummaryMarkdown(rows, TableSettings(a)); },
       [](const TrackRow& r) {
         return nlohmann::json{{"sequence", r.sequence}, {"view", r.view}, {"profile", r.profile},
                               {"labels", {{"detected", r.timing.detected}, {"tracked", r.timing.tracked}, {"inferred", r.timing.inferred}}},
@@ -458,7 +266,7 @@ int RunBatchEval(const BatchArgs& a) {
         GEOMOCAP_RETURN_IF_ERROR(WriteFileAtomically(view_dir / "candidates_eval.json", eval::FormatJson(r.report)));
         return EvalRow{spec.name, view, r.report, r.extraction_ms_per_frame, !spec.options.noise.IsIdentity()};
       },
-      [&](const std::vector<EvalRow>& rows) { return SummaryMarkdown(rows, a); },
+      [&](const std::vector<EvalRow>& rows) { return pipeline::ExtractionSummaryMarkdown(rows, TableSettings(a)); },
       [](const EvalRow& r) {
         return nlohmann::json{{"sequence", r.sequence}, {"view", r.view}, {"ms_per_frame", r.ms_per_frame},
                               {"report", nlohmann::json::parse(eval::FormatJson(r.report))}};

@@ -1,4 +1,4 @@
-geomocap_test(pipeline_test SOURCES parallel_test.cc sequence_spec_test.cc segmentation_eval_test.cc extraction_accuracy_test.cc label_accuracy_test.cc track_accuracy_test.cc pose2d_accuracy_test.cc track3d_accuracy_test.cc pose3d_accuracy_test.cc
+geomocap_test(pipeline_test SOURCES parallel_test.cc batch_tables_test.cc sequence_spec_test.cc segmentation_eval_test.cc extraction_accuracy_test.cc label_accuracy_test.cc track_accuracy_test.cc pose2d_accuracy_test.cc track3d_accuracy_test.cc pose3d_accuracy_test.cc
   LIBS geomocap::pipeline geomocap::evaluation geomocap::synth opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 
 # The capture's long-input path (streamed writers, the clip grown pose by pose): the same bytes
