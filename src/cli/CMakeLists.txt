@@ -1,11 +1,11 @@
 # What the subcommands share (one error path, the outputs checked and committed all or none,
 # the resume stamps' hashing, batch capture's manifest and summary table, the interrupt flag): a
 # library of its own so that tests/cli tests it without the binary. Not installed: the public API is the modules', this is the command line's.
-add_library(geomocap_cli_common STATIC common.cc output_set.cc file_hash.cc capture_manifest.cc capture_table.cc interrupt.cc)
+add_library(geomocap_cli_common STATIC common.cc output_set.cc file_hash.cc capture_manifest.cc capture_table.cc batch_job.cc interrupt.cc)
 target_include_directories(geomocap_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(geomocap_cli_common
   PUBLIC geomocap::core geomocap::media CLI11::CLI11 opencv_core
-  PRIVATE PkgConfig::xxhash geomocap_warnings geomocap_sanitize)
+  PRIVATE PkgConfig::xxhash nlohmann_json::nlohmann_json geomocap_warnings geomocap_sanitize)
 
 add_executable(geomocap main.cc cmd_features.cc cmd_eval.cc cmd_synth.cc cmd_batch.cc cmd_label.cc cmd_track.cc cmd_segment.cc cmd_track3d.cc cmd_retarget.cc cmd_capture.cc capture_scene.cc cmd_roundtrip.cc cmd_check.cc cmd_view.cc mask_run.cc)
 target_compile_definitions(geomocap PRIVATE GEOMOCAP_VERSION="${PROJECT_VERSION}"

@@ -26,6 +26,7 @@
 
 #include "capture_command.h"
 #include "capture_manifest.h"
+#include "batch_job.h"
 #include "capture_table.h"
 #include "commands.h"
 #include "common.h"
@@ -295,61 +296,6 @@ struct ClipPlan {
   long expected_frames = 0;  // the container's count, for the progress line
   bool run = false;
 };
-
-struct ClipPaths {
-  fs::path bvh, glb, report, log, done;
-};
-
-ClipPaths PathsFor(const fs::path& out, const std::string& name) {
-  return {out / (name + ".bvh"), out / (name + ".glb"), out / (name + ".report.json"), out / (name + ".log"), out / (name + ".done")};
-}
-
-void ReadReportFigures(const fs::path& report, ClipOutcome* o) {
-  std::ifstream in(report);
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object()) return;
-  auto get = [](const nlohmann::json& obj, const char* key) {
-    return obj.is_object() && obj.contains(key) && obj[key].is_number_integer() ? obj[key].get<long>() : -1L;
-  };
-  o->frames = get(j, "frames");
-  if (j.contains("summary")) {
-    o->lost = get(j["summary"], "silhouette_lost_frames");
-    o->merged = get(j["summary"], "merged_frames");
-    o->inferred = get(j["summary"], "inferred_frames");
-  }
-}
-
-// Removes what a failed or interrupted job may have left: its outputs (the earlier run's too,
-// no longer vouched for) and any temporary file of this process for them (TemporaryPathFor's
-// ".STEM.tmp-PID-N.EXT"; the capture removes its own, this catches any it could not).
-void RemoveJobLeftovers(const fs::path& out, const std::string& name) {
-  const pid_t pid = ::getpid();
-  const ClipPaths p = PathsFor(out, name);
-  std::error_code ec;
-  for (const fs::path& f : {p.bvh, p.glb, p.report, p.done}) fs::remove(f, ec);
-  std::vector<std::string> prefixes;
-  for (const fs::path& f : {p.bvh, p.glb, p.report}) prefixes.push_back("." + f.stem().string() + ".tmp-" + std::to_string(pid) + "-");
-  for (const auto& entry : fs::directory_iterator(out, ec)) {
-    const std::string file = entry.path().filename().string();
-    for (const std::string& prefix : prefixes) {
-      if (file.rfind(prefix, 0) == 0) fs::remove(entry.path(), ec);
-    }
-  }
-}
-
-// This binary's path, for the command line each log starts with.
-std::string ExecutablePath() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("/proc/self/exe") : p.string();
-}
-
-std::string ShellQuote(const std::string& s) {
-  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=./:,@") == std::string::npos) return s;
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 // One clip's capture on the calling thread, as `geomocap capture TOKENS` runs it, its messages
 // into `log`; Ctrl-C or SIGTERM stop it between frames. Returns the command's exit code and,

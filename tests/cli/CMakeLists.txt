@@ -11,4 +11,4 @@ add_dependencies(track_cli_test geomocap)
 geomocap_test(segment_cli_test SOURCES segment_cli_test.cc LIBS geomocap::segment opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 add_dependencies(segment_cli_test geomocap)
 # src/cli's shared library (OutputSet, the error path, the stamps' XXH64) without the binary.
-geomocap_test(cli_common_test SOURCES cli_common_test.cc capture_manifest_test.cc LIBS geomocap_cli_common)
+geomocap_test(cli_common_test SOURCES cli_common_test.cc capture_manifest_test.cc batch_job_test.cc LIBS geomocap_cli_common)
