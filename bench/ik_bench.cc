@@ -69,7 +69,7 @@ ik::SilhouetteField CapsuleField(const std::vector<ik::ProjectedCapsule>& body, 
   for (int r = 0; r < f.rows; r += 4) {
     for (int c = 0; c < f.cols; c += 4) {
       float best = 0;
-      Eigen::Vector2d at;
+      Eigen::Vector2d at = Eigen::Vector2d::Zero();
       for (int y = r; y < std::min(f.rows, r + 4); ++y) {
         for (int x = c; x < std::min(f.cols, c + 4); ++x) {
           const float v = f.signed_distance[static_cast<size_t>(y) * static_cast<size_t>(f.cols) + static_cast<size_t>(x)];

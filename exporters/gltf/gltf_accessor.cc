@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <string_view>
 
@@ -36,6 +35,19 @@ bool Inside(const Confinement& c, const std::string& file) {
   return true;
 }
 
+// The whole of `in` read by its size. Not through istreambuf_iterator: GCC 12 warns falsely of a
+// null dereference inside libstdc++'s streambuf there (-Wnull-dereference).
+template <typename Bytes>
+bool ReadWhole(std::ifstream& in, Bytes* out) {
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) return false;
+  in.seekg(0);
+  out->resize(static_cast<size_t>(size));
+  in.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size));
+  return in.gcount() == size;
+}
+
 bool ConfinedExists(const std::string& file, void* user) {
   auto* c = static_cast<Confinement*>(user);
   if (!Inside(*c, file)) {
@@ -60,7 +72,10 @@ bool ConfinedRead(std::vector<unsigned char>* out, std::string* err, const std::
     if (err != nullptr) *err += "cannot open '" + file + "'\n";
     return false;
   }
-  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (!ReadWhole(in, out)) {
+    if (err != nullptr) *err += "cannot read '" + file + "'\n";
+    return false;
+  }
   return true;
 }
 
@@ -154,8 +169,8 @@ Status LoadGltfFile(const fs::path& path, const GltfLoadOptions& options, tinygl
   if (!fs::is_regular_file(path, ec)) return NotFoundError(file + ": no such file");
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(file + ": cannot open");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return IoError(file + ": read error");
+  std::string bytes;
+  if (!ReadWhole(in, &bytes)) return IoError(file + ": read error");
   return LoadGltfModel(bytes, file, path.parent_path(), options, model, warnings);
 }
 

@@ -62,7 +62,9 @@ void RemoveTemporariesNow() {
 
 std::size_t RememberedTemporaryCount() {
   std::size_t n = 0;
-  for (const Slot& s : g_slots) n += s.state.load() == 2 ? 1 : 0;
+  for (const Slot& s : g_slots) {
+    if (s.state.load() == 2) ++n;
+  }
   return n;
 }
 

@@ -140,7 +140,7 @@ void Tracker3d::Step(const std::vector<Point3d>& fused, bool key_frame, TrackedF
     std::array<bool, kNumLabels> taken{};
     auto search = [&](auto&& self, size_t c, double so_far) -> void {
       if (so_far >= best) return;
-      if (c == n) {
+      if (c >= n) {  // ">=": GCC 12 then sees c < n <= kNumLabels below (no -Warray-bounds false positive)
         best = so_far, assigned = current;
         return;
       }

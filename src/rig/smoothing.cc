@@ -131,6 +131,10 @@ Status SmoothClipButterworth(const ButterworthOptions& options, Clip* clip) {
   return Status::Ok();
 }
 
+// GCC 12 warns of a null dereference in Eigen's assignment inlined at `tstate[0] = ...` below: a
+// false positive (the vector has one entry at least, the root's), silenced here only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
 Status SmoothClipOneEuro(const OneEuroClipOptions& options, Clip* clip) {
   if (Status s = clip->Validate(); !s.ok()) return s;
   if (Status s = CheckCutoff(options.min_cutoff_hz, *clip, "One Euro smoothing (min cut-off)"); !s.ok()) return s;
@@ -167,6 +171,7 @@ Status SmoothClipOneEuro(const OneEuroClipOptions& options, Clip* clip) {
   }
   return Status::Ok();
 }
+#pragma GCC diagnostic pop
 
 double RotationJitterDeg(const Clip& clip) {
   const size_t joints = clip.skeleton.joints.size();

@@ -314,8 +314,11 @@ TEST(Capture, BadInputsFailClearlyAndLeaveNothing) {
                               (out / "report.json").string() + " --overlay " + (out / "overlay.avi").string();
   // A video whose bytes after the header are garbage.
   {
-    std::ifstream in(Sequence() / "front/video.avi", std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // By size, not through istreambuf_iterator (GCC 12 warns falsely of a null dereference there).
+    std::ifstream in(Sequence() / "front/video.avi", std::ios::binary | std::ios::ate);
+    std::string bytes(static_cast<size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+    in.seekg(0);
+    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     for (size_t i = 64; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 7919) & 0xff);
     std::ofstream(dir / "corrupt.avi", std::ios::binary) << bytes;
   }

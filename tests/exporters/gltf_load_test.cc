@@ -24,8 +24,12 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  // By size, not through istreambuf_iterator (GCC 12 warns falsely of a null dereference there).
+  std::ifstream in(p, std::ios::binary | std::ios::ate);
+  std::string s(static_cast<size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  in.read(s.data(), static_cast<std::streamsize>(s.size()));
+  return s;
 }
 
 // The fuzz seed with its embedded buffer replaced by `uri`, written into `dir`.
@@ -62,7 +66,7 @@ TEST(GltfLoad, BufferOutsideTheFilesFolderIsRefused) {
   const fs::path dir = test::MakeTempDir("gltf_load_outside");
   WriteSeedBuffer(dir / "secret.bin");  // beside the folder the glTF is in
   fs::create_directories(dir / "avatar");
-  for (const std::string uri : {std::string("../secret.bin"), std::string("sub/../../secret.bin")}) {
+  for (const std::string& uri : {std::string("../secret.bin"), std::string("sub/../../secret.bin")}) {
     auto read = ReadGltfClip(SeedWithBufferUri(dir / "avatar", uri));
     ASSERT_FALSE(read.ok()) << uri;
     EXPECT_NE(read.status().message().find("outside its folder"), std::string::npos) << read.status().message();

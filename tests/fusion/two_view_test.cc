@@ -118,7 +118,7 @@ TEST(FuseViews, TheMoreReliableViewsLabelWinsAConflict) {
 
 std::vector<Point3d> Points(const std::vector<std::pair<int, Eigen::Vector3d>>& body) {
   std::vector<Point3d> out;
-  for (const auto& [l, p] : body) out.push_back({l, p, Source::kBothViews, false});
+  for (const auto& [l, p] : body) out.push_back({l, p, Source::kBothViews, false, {}});
   return out;
 }
 

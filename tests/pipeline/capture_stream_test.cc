@@ -149,8 +149,8 @@ std::vector<PoseFrame> Poses(const rig::Skeleton& skeleton) {
     frame += k % 9 == 4 ? 3 : 1;  // a few gaps
     p.pose = motion.poses[static_cast<size_t>(k)];
     p.residual_m = 0.001 * static_cast<double>(rng() % 120);
-    p.confidence.resize(skeleton.joints.size());
-    for (float& c : p.confidence) c = static_cast<float>(rng() % 5) / 4.0f;
+    p.confidence.clear();
+    for (size_t j = 0; j < skeleton.joints.size(); ++j) p.confidence.push_back(static_cast<float>(rng() % 5) / 4.0f);
     poses.push_back(p);
   }
   return poses;

@@ -162,7 +162,9 @@ TEST(Render, ZeroMarginIsTheOverlapRuleAndProtrusionImpliesOverlap) {
         const size_t ku = static_cast<size_t>(k);
         EXPECT_EQ(zero.truth.visible[ku], zero.truth.visible_overlap[ku]) << view.name << " " << LabelName(static_cast<Label>(k));
         EXPECT_EQ(standard.truth.visible_overlap[ku], zero.truth.visible_overlap[ku]);
-        if (standard.truth.visible[ku]) EXPECT_TRUE(standard.truth.visible_overlap[ku]);
+        if (standard.truth.visible[ku]) {
+          EXPECT_TRUE(standard.truth.visible_overlap[ku]);
+        }
         EXPECT_GE(standard.truth.clearance_px[ku], 0.0);
       }
     }
