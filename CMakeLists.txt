@@ -14,6 +14,9 @@ option(GEOMOCAP_BUILD_TESTS "Build the test suite" ON)
 option(GEOMOCAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GEOMOCAP_BUILD_EXAMPLES "Build the example programs" ON)
 option(GEOMOCAP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Meant for CI's Release build, once that build is warning-free with geomocap_warnings' flags:
+# geomocap's own targets only, never a consumer's.
+option(GEOMOCAP_WERROR "Treat compiler warnings in geomocap's own targets as errors" OFF)
 option(GEOMOCAP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see the fuzz preset)" OFF)
 option(GEOMOCAP_LONG_TESTS "Register the long-input check of tests/pipeline (an hour of video, ctest -L long)" OFF)
 

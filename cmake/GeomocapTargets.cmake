@@ -7,6 +7,9 @@ target_compile_options(geomocap_warnings INTERFACE
     -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough>
   # GCC 12 reports -Wrestrict falsely inside std::string concatenation (GCC bug 105329).
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+if(GEOMOCAP_WERROR)
+  target_compile_options(geomocap_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
+endif()
 
 add_library(geomocap_sanitize INTERFACE)
 if(GEOMOCAP_SANITIZE)
