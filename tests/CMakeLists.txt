@@ -42,5 +42,5 @@ add_subdirectory(fuzz)
 add_subdirectory(bad_inputs)
 add_subdirectory(package)
 
-# docs/ARCHITECTURE.md's module table against the code's includes (a second, no build needed).
+# docs/ARCHITECTURE.md's module table against the code's includes (a few seconds, no build needed).
 add_test(NAME architecture_includes COMMAND bash ${PROJECT_SOURCE_DIR}/tests/architecture/check_includes.sh ${PROJECT_SOURCE_DIR})

@@ -2,6 +2,6 @@
 # through the strict BVH reader and export_gltf's plain-struct keys (no tinygltf here); links
 # pipeline privately for one thing, a VRM's own humanoid bone map (LoadCharacterFile).
 geomocap_module(check
-  SOURCES clip_check.cc
+  SOURCES clip_check.cc khronos_validator.cc clip_check_report.cc
   PUBLIC_DEPS geomocap::core
   PRIVATE_DEPS geomocap::rig geomocap::retarget geomocap::export_gltf geomocap::pipeline nlohmann_json::nlohmann_json)

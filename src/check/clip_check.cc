@@ -22,21 +22,12 @@
 #include "geomocap/rig/kinematics.h"
 #include "geomocap/rig/rig_json.h"
 #include "geomocap/core/percentile.h"
+#include "check_util.h"
 
 namespace geomocap::check {
 namespace {
 
 using R = rig::BoneRole;
-
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-void AddIssue(ClipCheckReport* r, IssueSeverity severity, std::string code, std::string message, int frame = -1) {
-  r->issues.push_back({severity, std::move(code), std::move(message), frame});
-}
 
 StatusOr<std::string> ReadBytes(const std::filesystem::path& path) {
   std::error_code ec;
@@ -212,79 +203,6 @@ void CheckGltfAnimations(const exporters::GltfFileKeys& file, const ClipCheckOpt
   }
 }
 
-// ---- the Khronos validator ----
-
-std::string ShellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// CommonJS, so require() takes the package folder; no single quotes (shell-quoted).
-constexpr const char* kValidatorScript =
-    "const v = require(process.argv[1]); const fs = require(\"fs\"); const path = require(\"path\");"
-    "const file = process.argv[2];"
-    "v.validateBytes(new Uint8Array(fs.readFileSync(file)), {uri: path.basename(file), maxIssues: 0, writeTimestamp: false,"
-    "  externalResourceFunction: (uri) => fs.promises.readFile(path.resolve(path.dirname(file), decodeURIComponent(uri)))"
-    "    .then((d) => new Uint8Array(d))})"
-    ".then((r) => process.stdout.write(JSON.stringify(r.issues)),"
-    "      (e) => process.stdout.write(JSON.stringify({refused: String(e)})));";
-
-void RunValidator(const std::filesystem::path& path, const ClipCheckOptions& options, ClipCheckReport* r) {
-  using V = ClipCheckReport::Validator;
-  std::error_code ec;
-  if (options.node.empty() || options.validator_module.empty()) {
-    r->validator = {V::State::kNotInstalled, options.node.empty() ? "node not found" : "no gltf-validator package given"};
-    return;
-  }
-  if (!std::filesystem::exists(options.validator_module / "package.json", ec)) {
-    r->validator = {V::State::kNotInstalled, options.validator_module.string() + " not found"};
-    return;
-  }
-  const std::string command = ShellQuote(options.node.string()) + " -e " + ShellQuote(kValidatorScript) + " " +
-                              ShellQuote(std::filesystem::absolute(options.validator_module, ec).string()) + " " +
-                              ShellQuote(std::filesystem::absolute(path, ec).string()) + " 2>&1";
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    r->validator = {V::State::kFailed, "could not start " + options.node.string()};
-    return;
-  }
-  std::string output;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) output.append(buf.data(), n);
-  ::pclose(pipe);
-  const nlohmann::json issues = nlohmann::json::parse(output, nullptr, /*allow_exceptions=*/false);
-  if (!issues.is_object()) {
-    r->validator = {V::State::kFailed, output.substr(0, output.find('\n'))};
-    return;
-  }
-  if (issues.contains("refused")) {
-    r->validator = {V::State::kRan, "refused"};
-    r->validator.errors = 1;
-    AddIssue(r, IssueSeverity::kError, "validator", "Khronos validator refused the file: " + issues["refused"].get<std::string>());
-    return;
-  }
-  r->validator.state = V::State::kRan;
-  r->validator.errors = issues.value("numErrors", 0);
-  r->validator.warnings = issues.value("numWarnings", 0);
-  r->validator.infos = issues.value("numInfos", 0);
-  r->validator.hints = issues.value("numHints", 0);
-  int listed = 0;
-  for (const nlohmann::json& m : issues.value("messages", nlohmann::json::array())) {
-    const int severity = m.value("severity", 3);
-    if (severity > 1 || listed++ >= options.max_listed) continue;
-    AddIssue(r, severity == 0 ? IssueSeverity::kError : IssueSeverity::kWarning, "validator",
-             "Khronos validator " + m.value("code", std::string("?")) + " at " + m.value("pointer", std::string("(file)")) + ": " +
-                 m.value("message", std::string()));
-  }
-  const int serious = r->validator.errors + r->validator.warnings;
-  if (serious > listed) {
-    AddIssue(r, r->validator.errors > 0 ? IssueSeverity::kError : IssueSeverity::kWarning, "validator",
-             "Khronos validator: " + std::to_string(serious - std::min(listed, serious)) + " more error(s)/warning(s) not listed");
-  }
-}
-
 // ---- checks on the sampled clip ----
 
 void CheckFlips(const rig::Clip& clip, const ClipCheckOptions& options, ClipCheckReport* r) {
@@ -325,13 +243,6 @@ void GuessUnit(double height, ClipCheckReport::Feet* feet) {
   }
   feet->units_per_metre = height / 1.75;
   feet->unit = "file units scaled to a 1.75 m subject";
-}
-
-std::string AxisName(const Eigen::Vector3d& a) {
-  Eigen::Index i = 0;
-  a.cwiseAbs().maxCoeff(&i);
-  if (std::abs(a[i]) > 0.999) return std::string(a[i] > 0 ? "+" : "-") + "XYZ"[i];
-  return "(" + Fixed(a.x(), 3) + ", " + Fixed(a.y(), 3) + ", " + Fixed(a.z(), 3) + ")";
 }
 
 void CheckFeet(const rig::Clip& clip, const retarget::Character& c, bool is_gltf, const ClipCheckOptions& options, ClipCheckReport* r) {
@@ -592,10 +503,6 @@ StatusOr<ClipCheckReport> CheckGltf(const std::filesystem::path& path, const std
   return r;
 }
 
-const char* SeverityName(IssueSeverity s) { return s == IssueSeverity::kError ? "error" : "warning"; }
-
-std::string Plural(int n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
-
 }  // namespace
 
 bool ClipCheckOptions::IsValid(std::string* error) const {
@@ -630,139 +537,6 @@ StatusOr<ClipCheckReport> CheckClipFile(const std::filesystem::path& path, const
   if (first != std::string_view::npos && head[first] == '{') return CheckGltf(path, bytes, false, options);
   if (bytes.empty()) return DataError(path.string() + ": empty file, not a clip");
   return DataError(path.string() + ": not a clip: neither a BVH (it does not begin with HIERARCHY) nor a glTF (no GLB magic 'glTF', no JSON)");
-}
-
-std::string FormatClipCheckText(const ClipCheckReport& r, bool strict) {
-  std::string s;
-  auto line = [&s](const std::string& l) { s += l + "\n"; };
-  const bool gltf = r.format != "bvh";
-  line(r.file.string() + ": " + (r.format == "bvh" ? "BVH" : r.format == "glb" ? "glTF binary (GLB)" : "glTF (JSON)"));
-  if (gltf) {
-    std::string names;
-    for (size_t i = 0; i < r.animation_names.size() && i < 5; ++i) names += (i ? ", '" : "'") + r.animation_names[i] + "'";
-    line("  structure: " + Plural(r.nodes, "node", "nodes") + ", " + Plural(r.skins, "skin", "skins") + ", " + Plural(r.meshes, "mesh", "meshes") + ", " +
-         Plural(r.animations, "animation", "animations") + (names.empty() ? "" : " (" + names + (r.animations > 5 ? ", ..." : "") + ")"));
-  }
-  if (!r.joint_names.empty()) {
-    line("  skeleton: " + Plural(static_cast<int>(r.joint_names.size()), "joint", "joints") + ", root '" + r.joint_names[0] + "', depth " +
-         std::to_string(r.depth) + ", " + Plural(r.end_sites, "end site", "end sites") +
-         (gltf ? "" : ", " + std::to_string(r.channels) + " channels a frame"));
-  }
-  if (gltf && r.animations > 0) line("  animation: " + Plural(r.channels, "channel", "channels") + ", " + Plural(r.keys, "key", "keys"));
-  if (r.frame_time_s > 0) {
-    line("  frames: " + std::to_string(r.frames) + " at " + Fixed(1 / r.frame_time_s, 2) + " fps (frame time " + Fixed(r.frame_time_s, 6) + " s), " +
-         Fixed(r.frames > 1 ? (r.frames - 1) * r.frame_time_s : 0, 2) + " s");
-  }
-  line(std::string("  values: ") + (r.non_finite == 0 ? "no NaN or Inf" : Plural(r.non_finite, "NaN/Inf", "NaN/Inf") + (gltf ? " keys" : " values")));
-  if (gltf) {
-    line("  quaternions: " + Plural(r.rotation_keys, "rotation key", "rotation keys") +
-         (r.rotation_keys > 0 ? ", norms " + Fixed(r.min_quaternion_norm, 6) + " to " + Fixed(r.max_quaternion_norm, 6) + ", " +
-                                    std::to_string(r.off_unit_quaternions) + " not unit"
-                              : ""));
-  }
-  if (r.frames > 1) {
-    std::string first;
-    int shown = 0, last = -1;
-    for (const CheckIssue& i : r.issues) {
-      if (i.code != "flip" || i.frame < 0 || i.frame == last || shown == 5) continue;
-      first += (shown++ ? ", " : "") + std::to_string(i.frame);
-      last = i.frame;
-    }
-    line("  flips: " + (r.flips == 0 ? std::string("none") : Plural(r.flips, "joint-frame", "joint-frames") + " in " + Plural(r.frames_with_flips, "frame", "frames") +
-                                                             ", first at frame(s) " + first));
-  }
-  const ClipCheckReport::Feet& f = r.feet;
-  if (f.checked) {
-    line("  feet (" + f.map + " map: '" + f.left + "', '" + f.right + "'; up " + AxisName(f.up) + "; " + f.unit + "): lowest " +
-         Fixed(100 * f.lowest_m, 1) + " cm, ground " + Fixed(100 * f.ground_m, 1) + " cm above the origin plane");
-    line("    contact in " + Fixed(100 * f.contact_share, 1) + " % of frames (" + Plural(f.contacts, "contact", "contacts") + "), skating in " +
-         Fixed(100 * f.skating_share, 1) + " % of contact frames, slide " + Fixed(100 * f.mean_slide_m, 1) + " cm per contact (max " +
-         Fixed(100 * f.max_slide_m, 1) + ")");
-  } else if (!f.why_not.empty()) {
-    line("  feet: not checked (" + f.why_not + ")");
-  }
-  using V = ClipCheckReport::Validator;
-  if (r.validator.state == V::State::kNotInstalled) line("  Khronos validator: not installed (skipped)");
-  if (r.validator.state == V::State::kFailed) line("  Khronos validator: could not run (" + r.validator.detail + ")");
-  if (r.validator.state == V::State::kRan) {
-    line("  Khronos validator: " + Plural(r.validator.errors, "error", "errors") + ", " + Plural(r.validator.warnings, "warning", "warnings") + ", " +
-         Plural(r.validator.infos, "info", "infos") + ", " + Plural(r.validator.hints, "hint", "hints"));
-  }
-  for (const std::string& n : r.notes) line("  note: " + n);
-  for (const CheckIssue& i : r.issues) line(std::string(SeverityName(i.severity)) + ": " + i.message);
-  line(std::string(r.Passed(strict) ? "OK" : "FAILED") + ": " + Plural(r.num_errors(), "error", "errors") + ", " +
-       Plural(r.num_warnings(), "warning", "warnings") + (strict ? " (strict: warnings fail)" : ""));
-  return s;
-}
-
-std::string FormatClipCheckJson(const ClipCheckReport& r, bool strict) {
-  using J = nlohmann::ordered_json;
-  J j;
-  j["file"] = r.file.string();
-  j["format"] = r.format;
-  j["passed"] = r.Passed(strict);
-  j["strict"] = strict;
-  j["errors"] = r.num_errors();
-  j["warnings"] = r.num_warnings();
-  J joints = J::array();
-  for (size_t k = 0; k < r.joint_names.size(); ++k) joints.push_back({{"name", r.joint_names[k]}, {"parent", r.parents[k]}});
-  j["joints"] = joints;
-  j["depth"] = r.depth;
-  j["end_sites"] = r.end_sites;
-  j["channels"] = r.channels;
-  if (r.format != "bvh") {
-    j["nodes"] = r.nodes;
-    j["skins"] = r.skins;
-    j["meshes"] = r.meshes;
-    j["animations"] = r.animation_names;
-    j["keys"] = r.keys;
-    j["rotation_keys"] = r.rotation_keys;
-    j["min_quaternion_norm"] = r.min_quaternion_norm;
-    j["max_quaternion_norm"] = r.max_quaternion_norm;
-    j["off_unit_quaternions"] = r.off_unit_quaternions;
-  }
-  j["frames"] = r.frames;
-  j["frame_time_s"] = r.frame_time_s;
-  j["non_finite"] = r.non_finite;
-  j["flips"] = r.flips;
-  j["frames_with_flips"] = r.frames_with_flips;
-  const ClipCheckReport::Feet& f = r.feet;
-  J feet = {{"checked", f.checked}};
-  if (f.checked) {
-    feet["map"] = f.map;
-    feet["left"] = f.left;
-    feet["right"] = f.right;
-    feet["up"] = {f.up.x(), f.up.y(), f.up.z()};
-    feet["units_per_metre"] = f.units_per_metre;
-    feet["unit"] = f.unit;
-    feet["lowest_m"] = f.lowest_m;
-    feet["ground_m"] = f.ground_m;
-    feet["contact_share"] = f.contact_share;
-    feet["contacts"] = f.contacts;
-    feet["contact_frames"] = f.contact_frames;
-    feet["skating_share"] = f.skating_share;
-    feet["mean_slide_m"] = f.mean_slide_m;
-    feet["max_slide_m"] = f.max_slide_m;
-  } else {
-    feet["why_not"] = f.why_not;
-  }
-  j["feet"] = feet;
-  using V = ClipCheckReport::Validator;
-  const char* states[] = {"not_applicable", "not_installed", "ran", "failed"};
-  J v = {{"state", states[static_cast<int>(r.validator.state)]}};
-  if (r.validator.state == V::State::kRan) {
-    v["errors"] = r.validator.errors;
-    v["warnings"] = r.validator.warnings;
-    v["infos"] = r.validator.infos;
-    v["hints"] = r.validator.hints;
-  }
-  if (!r.validator.detail.empty()) v["detail"] = r.validator.detail;
-  j["validator"] = v;
-  j["notes"] = r.notes;
-  J issues = J::array();
-  for (const CheckIssue& i : r.issues) issues.push_back({{"severity", SeverityName(i.severity)}, {"code", i.code}, {"message", i.message}, {"frame", i.frame}});
-  j["issues"] = issues;
-  return j.dump(2) + "\n";
 }
 
 }  // namespace geomocap::check
