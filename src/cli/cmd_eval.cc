@@ -19,10 +19,11 @@
 #include "geomocap/eval/oracle.h"
 #include "geomocap/eval/report_format.h"
 #include "geomocap/eval/track_csv.h"
+#include "geomocap/evaluation/track3d_eval.h"
 #include "geomocap/io/candidates_csv.h"
 #include "geomocap/pipeline/pose2d.h"
 #include "geomocap/pipeline/pose3d.h"
-#include "geomocap/pipeline/segmentation_eval.h"
+#include "geomocap/evaluation/segmentation_eval.h"
 #include "geomocap/pipeline/track3d.h"
 #include "geomocap/rig/rig_json.h"
 

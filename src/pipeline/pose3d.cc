@@ -11,8 +11,9 @@
 
 #include "geomocap/eval/ground_truth.h"
 #include "geomocap/media/image_sequence.h"
+#include "geomocap/pipeline/truth_roles.h"
 #include "geomocap/rig/kinematics.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {

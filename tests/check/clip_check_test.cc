@@ -2,7 +2,7 @@
 // NaN in a BVH motion line, a truncated GLB, a non-unit quaternion, a 180-degree flip, a
 // sliding foot, a file that is no clip) fail or warn with the frame, joint and figure that
 // say why; real CMU and Khronos files when ../shared is present.
-#include "geomocap/pipeline/clip_check.h"
+#include "geomocap/check/clip_check.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -23,7 +23,7 @@
 #include "geomocap/rig/kinematics.h"
 #include "support/test_paths.h"
 
-namespace geomocap::pipeline {
+namespace geomocap::check {
 namespace {
 
 using R = rig::BoneRole;
@@ -472,4 +472,4 @@ TEST(ClipCheckReal, KhronosCesiumMan) {
 }
 
 }  // namespace
-}  // namespace geomocap::pipeline
+}  // namespace geomocap::check

@@ -1,4 +1,4 @@
-#include "geomocap/pipeline/retarget_eval.h"
+#include "geomocap/evaluation/retarget_eval.h"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "geomocap/rig/kinematics.h"
-#include "percentile.h"
+#include "geomocap/core/percentile.h"
 
 namespace geomocap::pipeline {
 namespace {
