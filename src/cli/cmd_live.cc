@@ -36,7 +36,7 @@
 #include "geomocap/media/frame_source.h"
 #include "geomocap/pipeline/capture_session.h"
 #include "geomocap/pipeline/retarget_files.h"
-#include "geomocap/pipeline/track_eval.h"
+#include "geomocap/pipeline/track_labeller.h"
 #include "geomocap/rig/kinematics.h"
 #include "interrupt.h"
 #include "output_set.h"
