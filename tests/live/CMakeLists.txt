@@ -17,9 +17,11 @@ gtest_discover_tests(live_cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 F
 # The live page in headless Chromium (playwright-core, as tests/viewer): it connects, drives our
 # avatar with every bone within 1e-4 m of the stream, upright; and, retargeted through the bone
 # maps, another GLB (tests/viewer's track3d clip, Blender bone frames). Skips (77) without
-# chromium or the npm packages; not registered without node.
+# chromium or the npm packages; not registered without node, nor in the sanitizer suite (the
+# page's JavaScript is what it tests; live_cli_test and live_server_test run the C++ under the
+# sanitizers: tests/viewer says the same of viewer_chromium).
 find_program(NODE_EXECUTABLE node)
-if(NODE_EXECUTABLE)
+if(NODE_EXECUTABLE AND NOT GEOMOCAP_SANITIZE)
   add_test(NAME live_chromium
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/live/live_chromium_test.mjs --geomocap $<TARGET_FILE:geomocap>
       --video ${PROJECT_BINARY_DIR}/tests/capture/sequence/front/video.avi

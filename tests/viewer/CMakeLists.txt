@@ -19,16 +19,21 @@ set_tests_properties(viewer_clip_make viewer_clip_make_gltf PROPERTIES FIXTURES_
 find_program(NODE_EXECUTABLE node)
 if(NODE_EXECUTABLE)
   add_test(NAME viewer_bundle_current COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/viewer/build.mjs --check)
-  add_test(NAME viewer_chromium
-    COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_test.mjs
-      --geomocap $<TARGET_FILE:geomocap> --clips ${VIEWER_CLIP_DIR})
-  set_tests_properties(viewer_chromium PROPERTIES FIXTURES_REQUIRED viewer_clip)
+  # The page in a browser: in the Release suite only. What it tests is the page's JavaScript;
+  # the C++ under it (view's server) runs under the sanitizers in viewer_server below, and the
+  # browser test costs 40 s or more of CI for each suite.
+  if(NOT GEOMOCAP_SANITIZE)
+    add_test(NAME viewer_chromium
+      COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/viewer_test.mjs
+        --geomocap $<TARGET_FILE:geomocap> --clips ${VIEWER_CLIP_DIR})
+    set_tests_properties(viewer_chromium PROPERTIES FIXTURES_REQUIRED viewer_clip SKIP_RETURN_CODE 77 TIMEOUT 120)
+  endif()
   # The server alone, no browser: path confinement of a .gltf's files, slow clients.
   add_test(NAME viewer_server
     COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewer/server_test.mjs
       --geomocap $<TARGET_FILE:geomocap> --clips ${VIEWER_CLIP_DIR})
   set_tests_properties(viewer_server PROPERTIES FIXTURES_REQUIRED viewer_clip TIMEOUT 60)
-  set_tests_properties(viewer_bundle_current viewer_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+  set_tests_properties(viewer_bundle_current PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 else()
   message(STATUS "node not found: the viewer's bundle and browser tests are not registered (scripts/setup.sh installs it)")
 endif()
