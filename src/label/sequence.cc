@@ -13,7 +13,7 @@ constexpr int kHead = 0, kLeftHand = 1, kRightHand = 2, kLeftFoot = 3, kRightFoo
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool Finite(ImagePoint p) { return std::isfinite(p.x) && std::isfinite(p.y); }
-double Distance(ImagePoint a, ImagePoint b) { return std::hypot(static_cast<double>(a.x) - b.x, static_cast<double>(a.y) - b.y); }
+double Distance(ImagePoint a, ImagePoint b) { return std::hypot(static_cast<double>(a.x) - static_cast<double>(b.x), static_cast<double>(a.y) - static_cast<double>(b.y)); }
 
 struct Member {
   int frame = 0;      // index into the observations
@@ -51,7 +51,7 @@ void Link(std::span<const BayesObservation> frames, const SequenceOptions& o, st
       for (size_t a = 0; a < active.size(); ++a) {
         const Tracklet& t = (*tracklets)[static_cast<size_t>(active[a])];
         const ImagePoint last = At(frames, growing[static_cast<size_t>(active[a])].back());
-        const ImagePoint predicted{static_cast<float>(last.x + t.vx), static_cast<float>(last.y + t.vy)};
+        const ImagePoint predicted{static_cast<float>(static_cast<double>(last.x) + t.vx), static_cast<float>(static_cast<double>(last.y) + t.vy)};
         const double gate = o.link_gate * h + o.link_speed * std::hypot(t.vx, t.vy);
         for (size_t c = 0; c < n; ++c) {
           const ImagePoint p = obs.candidates[c].position;
@@ -117,8 +117,8 @@ void Link(std::span<const BayesObservation> frames, const SequenceOptions& o, st
         const ImagePoint last = At(frames, growing[static_cast<size_t>(id)].back());
         const ImagePoint p = obs.candidates[c].position;
         // Smoothed velocity: one pixel of jitter should not send the prediction astray.
-        t.vx = 0.5 * t.vx + 0.5 * (static_cast<double>(p.x) - last.x);
-        t.vy = 0.5 * t.vy + 0.5 * (static_cast<double>(p.y) - last.y);
+        t.vx = 0.5 * t.vx + 0.5 * (static_cast<double>(p.x) - static_cast<double>(last.x));
+        t.vy = 0.5 * t.vy + 0.5 * (static_cast<double>(p.y) - static_cast<double>(last.y));
         t.last = static_cast<int>(f);
       } else {
         id = static_cast<int>(tracklets->size());
@@ -141,8 +141,8 @@ void Link(std::span<const BayesObservation> frames, const SequenceOptions& o, st
     const size_t k = std::min<size_t>(3, growing[i].size() - 1);
     if (k > 0) {
       const ImagePoint a = At(frames, growing[i][0]), b = At(frames, growing[i][k]);
-      t.ux = (static_cast<double>(b.x) - a.x) / static_cast<double>(k);
-      t.uy = (static_cast<double>(b.y) - a.y) / static_cast<double>(k);
+      t.ux = (static_cast<double>(b.x) - static_cast<double>(a.x)) / static_cast<double>(k);
+      t.uy = (static_cast<double>(b.y) - static_cast<double>(a.y)) / static_cast<double>(k);
     }
   }
 }
@@ -166,6 +166,7 @@ class PathFlow {
 
   // `order`: the nodes in an order every edge goes forward in (for the first potentials).
   void Solve(int paths, const std::vector<int>& order) {
+    if (n_ <= kSink) return;  // no graph (and GCC, seeing n_ unbounded, warns of a null vector below)
     std::vector<double> potential(static_cast<size_t>(n_), kInf);
     potential[kSource] = 0;
     for (int v : order) {
@@ -301,8 +302,8 @@ class Labeller {
     // The velocity is extrapolated over a few frames only: a hand does not keep its speed
     // through an occlusion.
     const double lead = std::min(gap, 3);
-    const double px = end.x + t.vx * lead, py = end.y + t.vy * lead;
-    const double z = std::hypot(start.x - px, start.y - py) / (o_.join_sigma * h * std::sqrt(static_cast<double>(gap)));
+    const double px = static_cast<double>(end.x) + t.vx * lead, py = static_cast<double>(end.y) + t.vy * lead;
+    const double z = std::hypot(static_cast<double>(start.x) - px, static_cast<double>(start.y) - py) / (o_.join_sigma * h * std::sqrt(static_cast<double>(gap)));
     if (z > o_.join_reach) return kInf;
     // The motion's direction across the join, between tracklets long enough to have one: two
     // hands that cross keep theirs, a bounce turns back. Its say fades over longer gaps.
@@ -385,8 +386,8 @@ class Labeller {
         const PriorMaps& maps = maps_[static_cast<size_t>(f)];
         if (!maps.valid) continue;
         const ImagePoint a = At(frames_, *at[static_cast<size_t>(f - first)]), b = At(frames_, members_[i]);
-        const double lower = (static_cast<double>(a.y) - b.y) / maps.h;
-        const double toes_left = (static_cast<double>(maps.cog.x) - 0.5 * (static_cast<double>(a.x) + b.x)) / maps.h;
+        const double lower = (static_cast<double>(a.y) - static_cast<double>(b.y)) / maps.h;
+        const double toes_left = (static_cast<double>(maps.cog.x) - 0.5 * (static_cast<double>(a.x) + static_cast<double>(b.x))) / maps.h;
         s += std::clamp(o_.depth_gain * lower * toes_left, -o_.depth_evidence, o_.depth_evidence);
       }
     }
@@ -599,7 +600,8 @@ class Labeller {
         const double a = static_cast<double>(static_cast<int>(f) - previous) / static_cast<double>(static_cast<int>(next) - previous);
         const ImagePoint p0 = (*out)[static_cast<size_t>(previous)].labels[static_cast<size_t>(k)].position;
         const ImagePoint p1 = (*out)[next].labels[static_cast<size_t>(k)].position;
-        const ImagePoint expected{static_cast<float>(p0.x + a * (p1.x - p0.x)), static_cast<float>(p0.y + a * (p1.y - p0.y))};
+        const ImagePoint expected{static_cast<float>(static_cast<double>(p0.x) + a * static_cast<double>(p1.x - p0.x)),
+                                  static_cast<float>(static_cast<double>(p0.y) + a * static_cast<double>(p1.y - p0.y))};
         const TrackedLabel& o = (*out)[f].labels[static_cast<size_t>(other)];
         const double h = std::max(1.0, static_cast<double>(frames_[f].measures.height));
         if (Distance(o.position, expected) > o_.joined_feet * h) continue;

@@ -79,7 +79,7 @@ Score Judge(const Clip& clip, const std::vector<TrackedFrame>& out) {
         right = !present;
       } else {
         const ImagePoint p = clip.frames[f].candidates[static_cast<size_t>(want)].position;
-        right = present && std::hypot(l.position.x - p.x, l.position.y - p.y) < 0.5;
+        right = present && std::hypot(static_cast<double>(l.position.x - p.x), static_cast<double>(l.position.y - p.y)) < 0.5;
       }
       if (!right) ++s.wrong[static_cast<size_t>(k)];
     }
@@ -106,7 +106,8 @@ void Report(const char* what, const Score& greedy, const Score& sequence) {
 }
 
 ImagePoint Lerp(ImagePoint a, ImagePoint b, double t) {
-  return {static_cast<float>(a.x + (b.x - a.x) * t), static_cast<float>(a.y + (b.y - a.y) * t)};
+  return {static_cast<float>(static_cast<double>(a.x) + static_cast<double>(b.x - a.x) * t),
+          static_cast<float>(static_cast<double>(a.y) + static_cast<double>(b.y - a.y) * t)};
 }
 
 // The star: the subject's left hand on the image's right (facing the camera).
@@ -130,11 +131,11 @@ TEST(SequenceLabeller, HandsThatCrossAndUncrossKeepTheirNames) {
   const Clip clip = Make(60, [](int f) {
     Tips t = Star();
     // The left hand's x: 240 -> 80 over frames 10..20, back 80 -> 240 over 26..36.
-    auto x_of = [](int f, double from, double to) {
-      if (f < 10) return from;
-      if (f < 20) return from + (to - from) * (f - 10) / 10.0;
-      if (f < 26) return to;
-      if (f < 36) return to + (from - to) * (f - 26) / 10.0;
+    auto x_of = [](int k, double from, double to) {
+      if (k < 10) return from;
+      if (k < 20) return from + (to - from) * (k - 10) / 10.0;
+      if (k < 26) return to;
+      if (k < 36) return to + (from - to) * (k - 26) / 10.0;
       return from;
     };
     t[kLeftHand] = ImagePoint{static_cast<float>(x_of(f, 240, 80)), 70};

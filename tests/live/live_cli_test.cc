@@ -242,8 +242,8 @@ TEST(LiveCli, StreamVmcAndRecordingAgreeFrameForFrame) {
     for (size_t b = 0; b < skeleton["bones"].size(); ++b) {
       const int j = clip.skeleton.FindJoint(skeleton["bones"][b]["name"].get<std::string>());
       ASSERT_GE(j, 0) << skeleton["bones"][b]["name"];
-      const Eigen::Vector3d streamed(m["positions"][b][0].get<double>(), m["positions"][b][1].get<double>(), m["positions"][b][2].get<double>());
-      worst = std::max(worst, (world[static_cast<size_t>(j)].translation() - streamed).norm());
+      const Eigen::Vector3d sent(m["positions"][b][0].get<double>(), m["positions"][b][1].get<double>(), m["positions"][b][2].get<double>());
+      worst = std::max(worst, (world[static_cast<size_t>(j)].translation() - sent).norm());
     }
     ++compared;
   }
