@@ -20,7 +20,8 @@ if [ "$sanitize" -eq 1 ]; then
   cmake --build --preset sanitize -j "$jobs"
   ctest --preset sanitize -j "$jobs"
 else
-  cmake --preset release
+  # GEOMOCAP_WERROR=ON (CI sets it): warnings in our own targets fail the build.
+  cmake --preset release ${GEOMOCAP_WERROR:+-DGEOMOCAP_WERROR=$GEOMOCAP_WERROR}
   cmake --build --preset release -j "$jobs"
   ctest --preset release -j "$jobs"
 fi
