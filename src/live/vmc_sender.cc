@@ -76,11 +76,7 @@ Status VmcSender::SetSkeleton(const rig::Skeleton& skeleton, const rig::BoneMap&
 Status VmcSender::Send(const rig::Pose& pose, double time_s) {
   if (pose.local_rotations.size() != skeleton_.joints.size()) return InternalError("--vmc: a pose of another skeleton");
   lo_bundle bundle = lo_bundle_new(LO_TT_IMMEDIATE);
-  std::vector<lo_message> messages;
-  auto add = [&](const char* path, lo_message m) {
-    lo_bundle_add_message(bundle, path, m);
-    messages.push_back(m);
-  };
+  auto add = [&](const char* path, lo_message m) { lo_bundle_add_message(bundle, path, m); };
   // (liblo's variadic lo_message_add would promote every float to double: one call per value.)
   auto transform = [](const char* name, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
     lo_message m = lo_message_new();
@@ -102,8 +98,10 @@ Status VmcSender::Send(const rig::Pose& pose, double time_s) {
   lo_message_add_float(t, static_cast<float>(time_s));
   add("/VMC/Ext/T", t);
   const int rc = lo_send_bundle(address_->address, bundle);
-  for (lo_message m : messages) lo_message_free(m);
-  lo_bundle_free(bundle);
+  // The bundle owns its messages and its copies of their paths: its recursive free releases
+  // both (freeing the messages, then lo_bundle_free, leaked the paths: 22 a frame, found by
+  // LeakSanitizer in LiveCli.StreamVmcAndRecordingAgreeFrameForFrame).
+  lo_bundle_free_recursive(bundle);
   if (rc < 0) return IoError("--vmc " + where_ + ": cannot send: " + lo_address_errstr(address_->address));
   ++sent_;
   return Status::Ok();

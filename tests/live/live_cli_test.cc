@@ -14,6 +14,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -140,14 +141,22 @@ struct OscListener {
     l->bundles.push_back(l->current);
     return 0;
   }
+  // liblo's arguments point into the packet at OSC's 4-byte alignment, while lo_arg (a union
+  // holding doubles) needs 8: reading a member through the pointer is undefined (UBSan says
+  // so), copying the bytes is not.
+  static float FloatArg(const lo_arg* a) {
+    float f;
+    std::memcpy(&f, static_cast<const void*>(a), sizeof f);
+    return f;
+  }
   static int Message(const char* path, const char* types, lo_arg** argv, int argc, lo_message, void* self) {
     auto* l = static_cast<OscListener*>(self);
     l->current.paths.push_back(path);
     if (std::string(path) == "/VMC/Ext/Bone/Pos" && argc == 8 && std::string(types) == "sfffffff") {
-      std::vector<float>& v = l->current.bones[&argv[0]->s];
-      for (int k = 1; k < 8; ++k) v.push_back(argv[k]->f);
+      std::vector<float>& v = l->current.bones[reinterpret_cast<const char*>(argv[0])];
+      for (int k = 1; k < 8; ++k) v.push_back(FloatArg(argv[k]));
     }
-    if (std::string(path) == "/VMC/Ext/T" && argc == 1 && types[0] == 'f') l->current.time = argv[0]->f;
+    if (std::string(path) == "/VMC/Ext/T" && argc == 1 && types[0] == 'f') l->current.time = FloatArg(argv[0]);
     return 0;
   }
 };
