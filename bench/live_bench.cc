@@ -33,6 +33,7 @@
 
 #include "bench_frames.h"
 #include "bench_report.h"
+#include "geomocap/core/percentile.h"
 #include "geomocap/exporters/joint_names.h"
 #include "geomocap/live/paced_source.h"
 #include "geomocap/live/pose_message.h"
@@ -137,14 +138,6 @@ class Sink : public pipeline::CaptureSink {
   long seq_ = 0;
 };
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double k = p * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(k), hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (v[hi] - v[lo]) * (k - static_cast<double>(lo));
-}
-
 // Every playthrough's frames, over the repetitions.
 struct Results {
   std::vector<double> latencies_ms;
@@ -248,7 +241,7 @@ int main(int argc, char** argv) {
     if (d == m.end()) d = m.find("decode/" + c.tag + "/real_time");
     const Results& r = results[k];
     if (d == m.end() || r.latencies_ms.empty()) continue;
-    const double dec = d->second / 1e6, p50 = Percentile(r.latencies_ms, 0.5), p95 = Percentile(r.latencies_ms, 0.95);
+    const double dec = d->second / 1e6, p50 = geomocap::Percentile(r.latencies_ms, 0.5), p95 = geomocap::Percentile(r.latencies_ms, 0.95);
     std::printf("%-10s %12.2f %9.1f %9.1f %9.1f %9.1fx %9.1fx %12.2f %8ld/%ld\n", c.tag.c_str(), dec, p50, p95,
                 *std::max_element(r.latencies_ms.begin(), r.latencies_ms.end()), p50 / dec, p95 / dec, p95 / (1000 / kFps), r.dropped,
                 r.frames);

@@ -29,6 +29,7 @@
 #include "capture_command.h"
 #include "commands.h"
 #include "common.h"
+#include "geomocap/core/percentile.h"
 #include "geomocap/exporters/gltf_writer.h"
 #include "geomocap/exporters/joint_names.h"
 #include "geomocap/live/paced_source.h"
@@ -104,14 +105,6 @@ double UnixMs(std::chrono::steady_clock::time_point t) {
   const auto now_system = std::chrono::system_clock::now();
   const auto at = now_system - std::chrono::duration_cast<std::chrono::system_clock::duration>(now_steady - t);
   return std::chrono::duration<double, std::milli>(at.time_since_epoch()).count();
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double k = p * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(k)), hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (v[hi] - v[lo]) * (k - static_cast<double>(lo));
 }
 
 // The sink: each frame's pose to the stream and the VMC receiver as soon as it is solved.
@@ -386,7 +379,7 @@ int RunLive(const LiveArgs& a) {
   std::fprintf(stderr,
                "geomocap live: %s %ld frames streamed (%ld stale input frames skipped), arrival to message p50 %.1f ms, p95 %.1f ms; "
                "%ld clients (%ld dropped for bad messages), %ld messages sent, %ld stale ones dropped for slow clients%s%s\n",
-               paced.stopped() ? "interrupted:" : "input ended:", sink.frames(), paced.dropped(), Percentile(lat, 0.5), Percentile(lat, 0.95),
+               paced.stopped() ? "interrupted:" : "input ended:", sink.frames(), paced.dropped(), geomocap::Percentile(lat, 0.5), geomocap::Percentile(lat, 0.95),
                net.clients_total, net.clients_dropped, net.messages_sent, net.messages_dropped,
                vmc ? ("; " + std::to_string(vmc->sent()) + " VMC bundles to " + a.vmc).c_str() : "",
                record != nullptr ? ("; recorded frames " + std::to_string(result.first_frame) + "-" + std::to_string(result.last_frame) + " to " + a.record).c_str() : "");
